@@ -14,6 +14,8 @@ use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 
 use crate::cmd_plan::{load_scenario, planner_list, run_planner};
+use kessler_learn::PolicyFile;
+use kessler_planners::disturb::{Disturbance, DisturbedRun, fly_disturbed};
 use crate::output::write_atomic_str;
 use crate::report::{ResultRow, Table, per_scenario_plot, summary_markdown};
 
@@ -50,6 +52,14 @@ pub struct EvaluateArgs {
     /// one planner with the whole machine (planners still use every core inside).
     #[arg(long)]
     pub sequential: bool,
+    /// Also fly every scenario with an extra, random service time at each object
+    /// (exponential with this mean, s; the same draws for every planner): online planners
+    /// (greedy, beam, ppo) re-plan after each rendezvous, the others fly their plan as made.
+    #[arg(long, value_name = "MEAN_S")]
+    pub disturb: Option<f64>,
+    /// Policy file of the `ppo` planner [default: the shipped policy].
+    #[arg(long = "model", value_name = "FILE")]
+    pub policy: Option<PathBuf>,
 }
 
 const JOURNAL: &str = "results.partial.csv";
@@ -116,15 +126,32 @@ fn to_csv<T: serde::Serialize>(rows: &[T]) -> Result<String> {
     )?)
 }
 
+/// How an evaluation runs.
+pub struct EvalOptions<'a> {
+    pub seed: u64,
+    /// Discard the journal of an earlier run.
+    pub restart: bool,
+    /// One scenario at a time (fair timings).
+    pub sequential: bool,
+    pub policy: Option<&'a PolicyFile>,
+    /// Also fly every scenario with random extra service times.
+    pub disturb: Option<Disturbance>,
+}
+
 /// Runs (or resumes) the evaluation and returns the finished rows.
 pub fn evaluate(
     scenario_dir: &Path,
     planners: &[String],
     out: &Path,
-    seed: u64,
-    restart: bool,
-    sequential: bool,
+    options: &EvalOptions<'_>,
 ) -> Result<(Vec<ResultRow>, Vec<String>)> {
+    let EvalOptions {
+        seed,
+        restart,
+        sequential,
+        policy,
+        disturb,
+    } = *options;
     let files = scenario_files(scenario_dir)?;
     // Load everything first: a bad scenario file stops the run before any work is done.
     let scenarios: Vec<(String, kessler_planners::scenario::Scenario)> = files
@@ -138,7 +165,7 @@ pub fn evaluate(
         .collect::<Result<_>>()?;
     for p in planners {
         // Unknown names fail here, not after hours of work.
-        crate::planner_spec::build_planner(p, scenarios[0].1.model())?;
+        crate::planner_spec::build_planner(p, scenarios[0].1.model(), policy)?;
     }
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
     let journal = out.join(JOURNAL);
@@ -194,9 +221,16 @@ pub fn evaluate(
     let run_scenario = |(i, names): (usize, &Vec<&String>)| -> Result<()> {
         let (sname, scenario) = &scenarios[i];
         for name in names {
-            match run_planner(scenario, name, seed) {
+            match run_planner(scenario, name, seed, policy) {
                 Ok((plan, exec_s)) => {
+                    let disturbed = match disturb {
+                        Some(d) => Some(run_disturbed(scenario, name, seed, policy, d, i)),
+                        None => None,
+                    };
                     let row = ResultRow {
+                        disturbed_ttr_s: disturbed.as_ref().and_then(|r| r.as_ref().ok()).map(|r| r.ttr_s),
+                        replanned: disturbed.as_ref().and_then(|r| r.as_ref().ok()).map(|r| r.online),
+                        proven: plan.proven_optimal,
                         scenario: sname.clone(),
                         planner: (*name).clone(),
                         ttr_s: plan.tour.ttr_s,
@@ -274,6 +308,62 @@ pub fn evaluate(
     Ok((done_rows, failure_lines))
 }
 
+/// One planner on one scenario under disturbances (scenario index `i` keys the draws).
+fn run_disturbed(
+    scenario: &kessler_planners::scenario::Scenario,
+    name: &str,
+    seed: u64,
+    policy: Option<&PolicyFile>,
+    disturb: Disturbance,
+    i: usize,
+) -> Result<DisturbedRun> {
+    let planner = crate::planner_spec::build_planner(name, scenario.model(), policy)?;
+    let oracle = scenario.oracle()?;
+    Ok(fly_disturbed(planner.as_ref(), &oracle, seed, &|j| {
+        disturb.draw_s(seed, i as u64, j)
+    })?)
+}
+
+/// The summary section on disturbed runs (empty without them).
+pub fn disturbance_markdown(rows: &[ResultRow], planners: &[String], mean_s: Option<f64>) -> String {
+    let mut out = String::new();
+    if rows.iter().all(|r| r.disturbed_ttr_s.is_none()) {
+        return out;
+    }
+    out += "## Dynamic decision-making: removals that take longer than planned
+
+";
+    if let Some(m) = mean_s {
+        out += &format!(
+            "Each object's service time gets an extra exponential delay of mean {m:.0} s (the same draws for every planner). Online planners re-plan from where the chaser really is after each rendezvous; the others fly the plan they made beforehand, each leg leaving when the chaser is ready.
+
+"
+        );
+    }
+    out += "| planner | mode | scenarios | mean planned TTR (s) | mean disturbed TTR (s) | increase |\n|---|---|---:|---:|---:|---:|\n";
+    for p in planners {
+        let both: Vec<(f64, f64, bool)> = rows
+            .iter()
+            .filter(|r| &r.planner == p)
+            .filter_map(|r| Some((r.ttr_s, r.disturbed_ttr_s?, r.replanned.unwrap_or(false))))
+            .collect();
+        if both.is_empty() {
+            continue;
+        }
+        let n = both.len() as f64;
+        let planned = both.iter().map(|b| b.0).sum::<f64>() / n;
+        let disturbed = both.iter().map(|b| b.1).sum::<f64>() / n;
+        out += &format!(
+            "| {p} | {} | {} | {planned:.0} | {disturbed:.0} | {:+.1} % |\n",
+            if both[0].2 { "online re-planning" } else { "fixed plan" },
+            both.len(),
+            100.0 * (disturbed / planned - 1.0)
+        );
+    }
+    out.push('\n');
+    out
+}
+
 /// Writes summary.md and the figures for finished rows; returns the markdown.
 pub fn write_report(
     rows: &[ResultRow],
@@ -282,9 +372,11 @@ pub fn write_report(
     out: &Path,
     title: &str,
     seed_reference: Option<&str>,
+    disturb_mean_s: Option<f64>,
 ) -> Result<String> {
     let table = Table::new(rows, planners);
     let mut md = summary_markdown(&table, title, seed_reference);
+    md += &disturbance_markdown(rows, planners, disturb_mean_s);
     if !failures.is_empty() {
         md += "### Runs without a plan\n\n";
         for f in failures {
@@ -317,6 +409,7 @@ pub fn write_report(
 
 pub fn run(args: &EvaluateArgs) -> Result<()> {
     let planners = planner_list(&args.planners)?;
+    let policy = crate::planner_spec::resolve_policy(args.policy.as_deref(), &planners)?;
     let scenario_dir = match &args.scenarios {
         Some(d) => d.clone(),
         None => {
@@ -337,13 +430,22 @@ pub fn run(args: &EvaluateArgs) -> Result<()> {
         }
     };
     let work = || -> Result<()> {
+        if let Some(d) = args.disturb
+            && !(d.is_finite() && d > 0.0)
+        {
+            bail!("--disturb must be a positive mean time in s, got {d}");
+        }
         let (rows, failures) = evaluate(
             &scenario_dir,
             &planners,
             &args.out,
-            args.seed,
-            args.restart,
-            args.sequential,
+            &EvalOptions {
+                seed: args.seed,
+                restart: args.restart,
+                sequential: args.sequential,
+                policy: policy.as_ref(),
+                disturb: args.disturb.map(|mean_s| Disturbance { mean_s }),
+            },
         )?;
         write_report(
             &rows,
@@ -352,6 +454,7 @@ pub fn run(args: &EvaluateArgs) -> Result<()> {
             &args.out,
             "kessler evaluation",
             None,
+            args.disturb,
         )?;
         eprintln!(
             "wrote {} results ({} runs without a plan) to {}",

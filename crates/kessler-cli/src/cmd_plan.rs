@@ -7,6 +7,7 @@ use anyhow::{Context, Result, anyhow, bail};
 use clap::{Args, Subcommand};
 use kessler_orbits::NoradId;
 use kessler_orbits::time::format_utc;
+use kessler_learn::PolicyFile;
 use kessler_planners::Plan;
 use kessler_planners::planners::PLANNER_NAMES;
 use kessler_planners::scenario::{
@@ -136,6 +137,14 @@ pub struct PlanArgs {
     /// Print JSON instead of tables.
     #[arg(long)]
     pub json: bool,
+    /// Policy file of the `ppo` planner (`kessler train` writes one) [default: the shipped
+    /// policy].
+    #[arg(long = "model", value_name = "FILE")]
+    pub policy: Option<PathBuf>,
+    /// Draw the plan (of the first planner given) as a PNG: its timeline and the objects'
+    /// orbital planes with the visiting order.
+    #[arg(long, value_name = "FILE.png")]
+    pub plot: Option<PathBuf>,
 }
 
 /// Planner names from `a,b,c` or `all`.
@@ -190,8 +199,13 @@ struct PlanOut {
 
 /// Runs one planner on a fresh oracle (so no planner profits from another's cached legs) and
 /// times it from start to complete sequence, legs included.
-pub fn run_planner(scenario: &Scenario, name: &str, seed: u64) -> Result<(Plan, f64)> {
-    let planner = crate::planner_spec::build_planner(name, scenario.model())?;
+pub fn run_planner(
+    scenario: &Scenario,
+    name: &str,
+    seed: u64,
+    policy: Option<&PolicyFile>,
+) -> Result<(Plan, f64)> {
+    let planner = crate::planner_spec::build_planner(name, scenario.model(), policy)?;
     let start = Instant::now();
     let oracle = scenario.oracle()?;
     let plan = planner.plan(&oracle, seed)?;
@@ -215,21 +229,38 @@ fn legs_table(legs: &[LegJson]) -> String {
 pub fn run_plan(args: &PlanArgs) -> Result<()> {
     let scenario = load_scenario(&args.scenario)?;
     let names = planner_list(&args.planner)?;
+    let policy = crate::planner_spec::resolve_policy(args.policy.as_deref(), &names)?;
     let mut outs = Vec::new();
     let mut failures = Vec::new();
+    let mut first_plan = None;
     for name in &names {
-        match run_planner(&scenario, name, args.seed) {
-            Ok((plan, exec_s)) => outs.push(PlanOut {
-                // The name as given: `ga` and `ga[population=50]` stay apart.
-                planner: name.clone(),
-                sequence: plan.norad.clone(),
-                ttr_s: plan.tour.ttr_s,
-                total_dv_km_s: plan.tour.total_dv_km_s,
-                exec_s,
-                proven: plan.proven_optimal,
-                legs: legs_out(&scenario, &plan.tour),
-            }),
+        match run_planner(&scenario, name, args.seed, policy.as_ref()) {
+            Ok((mut plan, exec_s)) => {
+                outs.push(PlanOut {
+                    // The name as given: `ga` and `ga[population=50]` stay apart.
+                    planner: name.clone(),
+                    sequence: plan.norad.clone(),
+                    ttr_s: plan.tour.ttr_s,
+                    total_dv_km_s: plan.tour.total_dv_km_s,
+                    exec_s,
+                    proven: plan.proven_optimal,
+                    legs: legs_out(&scenario, &plan.tour),
+                });
+                if first_plan.is_none() {
+                    plan.planner = name.clone();
+                    first_plan = Some(plan);
+                }
+            }
             Err(e) => failures.push(format!("{name}: {e:#}")),
+        }
+    }
+    if let Some(path) = &args.plot {
+        match &first_plan {
+            Some(plan) => {
+                crate::plan_plot::plot_plan(path, &scenario, plan)?;
+                eprintln!("wrote {} ({})", path.display(), plan.planner);
+            }
+            None => bail!("no plan to draw: every planner failed"),
         }
     }
     if args.json {

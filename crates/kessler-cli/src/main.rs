@@ -11,9 +11,12 @@ mod cmd_evaluate;
 mod cmd_lambert;
 mod cmd_leg;
 mod cmd_plan;
+mod cmd_reproduce;
 mod cmd_synth;
+mod cmd_train;
 mod model_args;
 mod output;
+mod plan_plot;
 mod planner_spec;
 mod plot;
 mod report;
@@ -46,6 +49,11 @@ enum Command {
     Score(cmd_plan::ScoreArgs),
     /// Run planners on every scenario of a directory: results.csv, summary.md, figures.
     Evaluate(cmd_evaluate::EvaluateArgs),
+    /// Train the masked-PPO policy on scenarios sampled from a split.
+    Train(cmd_train::TrainArgs),
+    /// Re-run the seed paper's whole study (split, scenarios, every planner, PPO) and write
+    /// results.csv, summary.md, figures and a self-contained report.html.
+    Reproduce(cmd_reproduce::ReproduceArgs),
 }
 
 fn main() -> ExitCode {
@@ -59,6 +67,8 @@ fn main() -> ExitCode {
         Command::Plan(a) => cmd_plan::run_plan(a),
         Command::Score(a) => cmd_plan::run_score(a),
         Command::Evaluate(a) => cmd_evaluate::run(a),
+        Command::Train(a) => cmd_train::run(a),
+        Command::Reproduce(a) => cmd_reproduce::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

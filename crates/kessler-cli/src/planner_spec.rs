@@ -7,7 +7,9 @@ use anyhow::{Context, Result, anyhow, bail};
 use kessler_planners::planners::{
     BeamPlanner, ExactPlanner, GaPlanner, GreedyPlanner, LocalSearch, RandomPlanner,
 };
+use kessler_learn::{PolicyFile, PpoPlanner};
 use kessler_planners::scenario::ModelSpec;
+use std::path::Path;
 use kessler_planners::{Planner, planner_by_name};
 use serde::Serialize;
 use serde::de::DeserializeOwned;
@@ -64,9 +66,41 @@ fn with_options<T: Serialize + DeserializeOwned>(
     serde_json::from_value(value).with_context(|| format!("planner {spec:?}: bad option value"))
 }
 
-/// Builds the planner named by `spec` for a scenario whose model is `model`.
-pub fn build_planner(spec: &str, model: &ModelSpec) -> Result<Box<dyn Planner>> {
+/// The policy for `ppo` planners: `--policy FILE`, or the shipped one. Loaded only when one
+/// of `planners` is a ppo planner.
+pub fn resolve_policy(path: Option<&Path>, planners: &[String]) -> Result<Option<PolicyFile>> {
+    if !planners.iter().any(|p| split(p).is_ok_and(|(n, _)| n == "ppo")) {
+        return Ok(None);
+    }
+    Ok(Some(match path {
+        Some(p) => PolicyFile::load(p)?,
+        None => kessler_learn::shipped_policy()?,
+    }))
+}
+
+/// Options of the `ppo` planner.
+#[derive(Debug, Clone, Default, Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+struct PpoOptions {
+    /// Sample from the policy instead of taking its most probable action.
+    stochastic: bool,
+}
+
+/// Builds the planner named by `spec` for a scenario whose model is `model`; `ppo` uses
+/// `policy` (see [`resolve_policy`]).
+pub fn build_planner(
+    spec: &str,
+    model: &ModelSpec,
+    policy: Option<&PolicyFile>,
+) -> Result<Box<dyn Planner>> {
     let (name, options) = split(spec)?;
+    if name == "ppo" {
+        let policy = policy.ok_or_else(|| anyhow!("planner {spec:?}: no policy loaded"))?;
+        let opts = with_options(PpoOptions::default(), &options, spec)?;
+        let mut p = PpoPlanner::new(policy)?;
+        p.stochastic = opts.stochastic;
+        return Ok(Box::new(p));
+    }
     if options.is_empty() {
         return Ok(planner_by_name(name, model)?);
     }
@@ -109,13 +143,13 @@ mod tests {
             (ga.population, ga.generations, ga.seed_with_greedy),
             (20, 5, true)
         );
-        assert!(build_planner("beam[width=3]", &m).is_ok());
-        assert!(build_planner("exact[time_limit_s=2.5]", &m).is_ok());
-        assert!(build_planner("local:beam[max_evaluations=100]", &m).is_ok());
-        assert!(build_planner("ga[populaton=20]", &m).is_err());
-        assert!(build_planner("ga[population=-3]", &m).is_err());
-        assert!(build_planner("ga[population=20", &m).is_err());
-        assert!(build_planner("greedy[x=1]", &m).is_err());
-        assert!(build_planner("nonsense", &m).is_err());
+        assert!(build_planner("beam[width=3]", &m, None).is_ok());
+        assert!(build_planner("exact[time_limit_s=2.5]", &m, None).is_ok());
+        assert!(build_planner("local:beam[max_evaluations=100]", &m, None).is_ok());
+        assert!(build_planner("ga[populaton=20]", &m, None).is_err());
+        assert!(build_planner("ga[population=-3]", &m, None).is_err());
+        assert!(build_planner("ga[population=20", &m, None).is_err());
+        assert!(build_planner("greedy[x=1]", &m, None).is_err());
+        assert!(build_planner("nonsense", &m, None).is_err());
     }
 }

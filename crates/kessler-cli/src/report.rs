@@ -24,6 +24,16 @@ pub struct ResultRow {
     pub exec_s: f64,
     /// NORAD ids in visiting order, space-separated.
     pub sequence: String,
+    /// With `--disturb`: the TTR when removals take longer than planned.
+    #[serde(default)]
+    pub disturbed_ttr_s: Option<f64>,
+    /// With `--disturb`: whether the planner re-planned after each rendezvous (online) or its
+    /// plan was flown as made.
+    #[serde(default)]
+    pub replanned: Option<bool>,
+    /// Whether the planner proved its tour optimal (exact planners; empty otherwise).
+    #[serde(default)]
+    pub proven: Option<bool>,
 }
 
 /// Results grouped by planner, each in scenario order; only scenarios every planner solved.
@@ -188,7 +198,7 @@ pub fn summary_markdown(table: &Table, title: &str, seed_reference: Option<&str>
     out
 }
 
-const COLORS: [RGBColor; 8] = [
+pub const COLORS: [RGBColor; 8] = [
     RGBColor(31, 119, 180),
     RGBColor(255, 127, 14),
     RGBColor(44, 160, 44),
@@ -314,6 +324,9 @@ mod tests {
 
     fn row(s: &str, p: &str, ttr: f64) -> ResultRow {
         ResultRow {
+            disturbed_ttr_s: None,
+            replanned: None,
+            proven: None,
             scenario: s.into(),
             planner: p.into(),
             ttr_s: ttr,

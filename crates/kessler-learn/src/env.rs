@@ -9,12 +9,20 @@
 //! - per object, the visited flag (0 or 1).
 //!
 //! **Action**: index of the next object. **Mask**: objects already visited, and objects whose
-//! leg is infeasible under the transfer model (the `min-time` Δv cap).
+//! leg is infeasible under the transfer model (the `min-time` Δv cap; `paper` legs always
+//! exist, so there the mask is the visited flags alone and no leg is computed for it).
+//! An episode that reaches a state with no feasible next object ends there (`done`, without
+//! the +1).
+//!
+//! **Disturbances** (the seed's "dynamic decision-making"): optionally, each rendezvous lasts
+//! an extra, exponentially distributed time of a given mean (a removal that takes longer than
+//! planned), drawn from the episode's seed, so the policy has to act on where it really is.
 //! **Reward**: −T_t / T_max per step (T_t = the leg's wait + flight time, T_max = the model's
 //! longest leg), plus 1 on the last step. An episode's return is therefore
 //! 1 − TTR / T_max when it visits every object.
 
 use kessler_orbits::constants::{EARTH_RADIUS_KM, MU_EARTH_KM3_S2};
+pub use kessler_planners::disturb::Disturbance;
 use kessler_orbits::{Catalog, KeplerElements, StateVector};
 use kessler_planners::scenario::{ModelSpec, Scenario, ScenarioError, sample_scenarios};
 use kessler_transfers::{Leg, LegOracle, Origin};
@@ -39,8 +47,6 @@ pub enum EnvError {
     BadAction { action: usize, n: usize },
     #[error("the episode is over: call reset")]
     Done,
-    #[error("no feasible next object: the scenario cannot be completed from here")]
-    Stuck,
     #[error("cannot build the episode: {0}")]
     Scenario(#[from] ScenarioError),
     #[error("cannot sample an episode: {0}")]
@@ -69,7 +75,20 @@ pub struct Step {
     pub observation: Vec<f32>,
     pub reward: f64,
     pub done: bool,
+    /// `done` because no feasible next object was left (the tour is incomplete).
+    pub stuck: bool,
     pub leg: Leg,
+    /// The disturbance added to the service time at the object just reached, s.
+    pub extra_service_s: f64,
+}
+
+/// Where an environment is, enough to rebuild it exactly (checkpoints): which episode, and the
+/// actions taken in it so far.
+#[derive(Debug, Clone, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct EnvSnapshot {
+    /// Episodes started before the current one.
+    pub episode: u64,
+    pub actions: Vec<usize>,
 }
 
 /// One environment.
@@ -79,9 +98,10 @@ pub struct DebrisEnv {
     origin: Origin,
     ready_s: f64,
     visited: Vec<bool>,
-    steps: usize,
+    actions: Vec<usize>,
     episodes: u64,
     seed: u64,
+    disturbance: Disturbance,
 }
 
 impl DebrisEnv {
@@ -92,10 +112,44 @@ impl DebrisEnv {
             origin: Origin::Parking,
             ready_s: 0.0,
             visited: Vec::new(),
-            steps: 0,
+            actions: Vec::new(),
             episodes: 0,
             seed,
+            disturbance: Disturbance::default(),
         }
+    }
+
+    /// Adds random extra service times (see [`Disturbance`]).
+    pub fn with_disturbance(mut self, disturbance: Disturbance) -> Self {
+        self.disturbance = disturbance;
+        self
+    }
+
+    /// The current episode and its actions (see [`DebrisEnv::restore`]).
+    pub fn snapshot(&self) -> EnvSnapshot {
+        EnvSnapshot {
+            episode: self.episodes.saturating_sub(1),
+            actions: self.actions.clone(),
+        }
+    }
+
+    /// Rebuilds the state of `snapshot`: the same episode's scenario, the same actions replayed
+    /// (and so the same disturbances). Returns the observation and the reward so far.
+    pub fn restore(&mut self, snapshot: &EnvSnapshot) -> Result<(Vec<f32>, f64), EnvError> {
+        self.episodes = snapshot.episode;
+        let mut obs = self.reset()?;
+        let mut reward = 0.0;
+        for &a in &snapshot.actions {
+            let step = self.step(a)?;
+            obs = step.observation;
+            reward += step.reward;
+            if step.done {
+                return Err(EnvError::Sample(
+                    "snapshot replays past the end of its episode".into(),
+                ));
+            }
+        }
+        Ok((obs, reward))
     }
 
     /// Objects per episode (the action count).
@@ -136,7 +190,7 @@ impl DebrisEnv {
         self.origin = Origin::Parking;
         self.ready_s = 0.0;
         self.visited = vec![false; scenario.objects().len()];
-        self.steps = 0;
+        self.actions.clear();
         self.observation()
     }
 
@@ -146,18 +200,18 @@ impl DebrisEnv {
 
     /// Which actions are allowed now: not visited, and a feasible leg exists.
     pub fn action_mask(&self) -> Result<Vec<bool>, EnvError> {
-        let oracle = self.oracle_ref()?;
-        Ok((0..self.visited.len())
-            .map(|j| {
-                !self.visited[j] && matches!(oracle.leg(self.origin, j, self.ready_s), Ok(Ok(_)))
-            })
-            .collect())
+        Ok(action_mask(
+            self.oracle_ref()?,
+            self.origin,
+            self.ready_s,
+            &self.visited,
+        ))
     }
 
     /// Takes action `action` (the next object).
     pub fn step(&mut self, action: usize) -> Result<Step, EnvError> {
         let n = self.visited.len();
-        if self.oracle.is_none() || self.steps >= n {
+        if self.oracle.is_none() || self.actions.len() >= n {
             return Err(EnvError::Done);
         }
         if action >= n {
@@ -173,35 +227,60 @@ impl DebrisEnv {
         };
         let t_max = oracle.model().max_leg_duration_s();
         let service = oracle.model().service_time_s();
+        let extra_service_s =
+            self.disturbance.draw_s(self.seed, self.episodes, action);
         self.visited[action] = true;
         self.origin = Origin::Object(action);
-        self.ready_s = leg.arrive_s + service;
-        self.steps += 1;
-        let done = self.steps == n;
+        self.ready_s = leg.arrive_s + service + extra_service_s;
+        self.actions.push(action);
+        let complete = self.actions.len() == n;
         let mut reward = -leg.duration_s() / t_max;
-        if done {
+        if complete {
             reward += 1.0;
         }
         let observation = self.observation()?;
-        if !done && !self.action_mask()?.iter().any(|&m| m) {
-            return Err(EnvError::Stuck);
-        }
+        let stuck = !complete && !self.action_mask()?.iter().any(|&m| m);
         Ok(Step {
             observation,
             reward,
-            done,
+            done: complete || stuck,
+            stuck,
             leg,
+            extra_service_s,
         })
     }
 
     /// The observation at the current time (see the module docs for the layout and scaling).
     pub fn observation(&self) -> Result<Vec<f32>, EnvError> {
-        let oracle = self.oracle_ref()?;
+        observe(self.oracle_ref()?, self.origin, self.ready_s, &self.visited)
+    }
+}
+
+/// Which actions are allowed at `origin`, ready at `ready_s`, with `visited` done: not
+/// visited, and a feasible leg exists (legs are only computed when the model can refuse one).
+pub fn action_mask(oracle: &LegOracle, origin: Origin, ready_s: f64, visited: &[bool]) -> Vec<bool> {
+    let check_legs = !oracle.model().legs_always_exist();
+    (0..visited.len())
+        .map(|j| {
+            !visited[j] && (!check_legs || matches!(oracle.leg(origin, j, ready_s), Ok(Ok(_))))
+        })
+        .collect()
+}
+
+/// The observation of a chaser at `origin`, ready at `ready_s`, with `visited` done (see the
+/// module docs for the layout and scaling).
+pub fn observe(
+    oracle: &LegOracle,
+    origin: Origin,
+    ready_s: f64,
+    visited: &[bool],
+) -> Result<Vec<f32>, EnvError> {
+    {
         let n = oracle.len();
-        let t = self.ready_s;
+        let t = ready_s;
         let state = |o: Origin| -> Result<StateVector, EnvError> {
             oracle
-                .track(o)
+                .direct_track(o)
                 .map_err(|e| EnvError::State(e.to_string()))?
                 .state_at(t)
                 .map_err(|e| EnvError::State(e.to_string()))
@@ -229,8 +308,8 @@ impl DebrisEnv {
         for p in &positions {
             obs.extend((*p / POSITION_SCALE_KM).to_array());
         }
-        obs.extend((state(self.origin)?.position_km / POSITION_SCALE_KM).to_array());
-        obs.extend(self.visited.iter().map(|&v| if v { 1.0 } else { 0.0 }));
+        obs.extend((state(origin)?.position_km / POSITION_SCALE_KM).to_array());
+        obs.extend(visited.iter().map(|&v| if v { 1.0 } else { 0.0 }));
         Ok(obs.into_iter().map(|x| x as f32).collect())
     }
 }

@@ -1,7 +1,16 @@
-//! Learning for kessler. So far: the reinforcement-learning environment of SPEC §6 (one episode
-//! = one scenario, one step = choose the next object), its observation scaling and action mask,
-//! and a vector of environments stepped in parallel. The masked-PPO trainer builds on it.
+//! Learning for kessler: the reinforcement-learning environment of SPEC §6 ([`env`]), the
+//! actor-critic networks ([`policy`], burn on its pure-Rust CPU backend), masked PPO with
+//! sb3-contrib `MaskablePPO` semantics ([`ppo`]), the training loop with exact checkpoints
+//! ([`train`]), and the trained policy as a planner ([`planner`]).
 
 pub mod env;
+pub mod planner;
+pub mod policy;
+pub mod ppo;
+pub mod train;
 
-pub use env::{DebrisEnv, EnvError, EpisodeSource, Step, VecEnv, obs_dim};
+pub use env::{DebrisEnv, Disturbance, EnvError, EnvSnapshot, EpisodeSource, Step, VecEnv, obs_dim};
+pub use planner::{PolicyFile, PpoPlanner, TrainingInfo, shipped_policy};
+pub use policy::{ActorCritic, PolicyConfig};
+pub use ppo::PpoConfig;
+pub use train::{EpisodeRow, TrainConfig, TrainError, Trainer, UpdateRow};

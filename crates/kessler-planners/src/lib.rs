@@ -21,10 +21,11 @@
 //! reuses its legs. Give each planner a fresh [`Scenario::oracle`](scenario::Scenario::oracle)
 //! when comparing execution times.
 
+pub mod disturb;
 pub mod plan;
 pub mod planners;
-mod rng;
+pub mod rng;
 pub mod scenario;
 
-pub use plan::{Limit, Plan, PlanError, PlanStats, Planner};
+pub use plan::{Limit, Plan, PlanError, PlanStats, Planner, Stop};
 pub use planners::planner_by_name;

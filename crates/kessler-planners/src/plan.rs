@@ -20,6 +20,27 @@ pub trait Planner: Send + Sync {
     /// Plans the scenario of `oracle`. Never returns a tour with an infeasible leg or over the
     /// model's Δv budget: [`PlanError::Infeasible`] when no feasible tour was found.
     fn plan(&self, oracle: &LegOracle, seed: u64) -> Result<Plan, PlanError>;
+
+    /// Whether [`Planner::next_from`] re-plans from a mid-tour state (online planners).
+    fn replans_online(&self) -> bool {
+        false
+    }
+
+    /// Online re-planning: the next object after `done` (visited in that order), with the
+    /// chaser at `stop`; `Ok(None)` at a dead end. Only planners whose
+    /// [`Planner::replans_online`] is true implement it.
+    fn next_from(
+        &self,
+        _oracle: &LegOracle,
+        _done: &[usize],
+        _stop: &Stop,
+        _seed: u64,
+    ) -> Result<Option<usize>, PlanError> {
+        Err(PlanError::Other {
+            planner: self.name(),
+            message: "plans ahead of time only; it cannot re-plan from a mid-tour state".into(),
+        })
+    }
 }
 
 /// A planner's result: the visiting order, the tour it flies (from [`fly`], so re-flying
@@ -39,6 +60,25 @@ pub struct Plan {
 }
 
 impl Plan {
+    /// The plan of `order` as [`fly`] flies it: for planners outside this crate.
+    pub fn from_order(
+        planner: String,
+        oracle: &LegOracle,
+        order: Vec<usize>,
+        stats: PlanStats,
+    ) -> Result<Plan, PlanError> {
+        let tour = fly(oracle, &order)?;
+        let norad = order.iter().map(|&i| oracle.objects()[i].norad).collect();
+        Ok(Plan {
+            planner,
+            order,
+            norad,
+            tour,
+            proven_optimal: None,
+            stats,
+        })
+    }
+
     /// Time to rendezvous, s.
     pub fn ttr_s(&self) -> f64 {
         self.tour.ttr_s
@@ -89,9 +129,11 @@ pub enum PlanError {
         max: usize,
     },
     #[error(
-        "unknown planner {0:?} (expected random, greedy, ga, beam, exact, local or local:PLANNER)"
+        "unknown planner {0:?} (expected random, greedy, ga, beam, exact, local, local:PLANNER or ppo)"
     )]
     UnknownPlanner(String),
+    #[error("{planner}: {message}")]
+    Other { planner: String, message: String },
     #[error(transparent)]
     Oracle(#[from] OracleError),
     #[error("the planned order does not fly (a planner bug): {0}")]
@@ -108,7 +150,7 @@ pub(crate) fn bad_option(planner: &str, option: &'static str, message: String) -
 
 /// Where the chaser is after some legs of a tour: enough to take the next one.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct Stop {
+pub struct Stop {
     pub origin: Origin,
     /// When the chaser is ready to leave (arrival + service time; 0 at the start).
     pub ready_s: f64,

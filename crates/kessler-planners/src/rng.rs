@@ -11,14 +11,14 @@ use rand_chacha::rand_core::{RngCore, SeedableRng};
 
 /// The generator of `seed` on an independent `stream` (so, e.g., scenario k of a sample does
 /// not depend on how many scenarios are drawn).
-pub(crate) fn rng(seed: u64, stream: u64) -> ChaCha8Rng {
+pub fn rng(seed: u64, stream: u64) -> ChaCha8Rng {
     let mut r = ChaCha8Rng::seed_from_u64(seed);
     r.set_stream(stream);
     r
 }
 
 /// Uniform integer in `0..n` (`n > 0`), unbiased (Lemire 2019).
-pub(crate) fn below(rng: &mut ChaCha8Rng, n: usize) -> usize {
+pub fn below(rng: &mut ChaCha8Rng, n: usize) -> usize {
     debug_assert!(n > 0);
     let n = n as u64;
     let threshold = n.wrapping_neg() % n;
@@ -31,17 +31,17 @@ pub(crate) fn below(rng: &mut ChaCha8Rng, n: usize) -> usize {
 }
 
 /// Uniform float in [0, 1) with 53 random bits.
-pub(crate) fn unit(rng: &mut ChaCha8Rng) -> f64 {
+pub fn unit(rng: &mut ChaCha8Rng) -> f64 {
     (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
 }
 
 /// Bernoulli trial with probability `p`.
-pub(crate) fn chance(rng: &mut ChaCha8Rng, p: f64) -> bool {
+pub fn chance(rng: &mut ChaCha8Rng, p: f64) -> bool {
     unit(rng) < p
 }
 
 /// In-place Fisher–Yates shuffle.
-pub(crate) fn shuffle<T>(rng: &mut ChaCha8Rng, v: &mut [T]) {
+pub fn shuffle<T>(rng: &mut ChaCha8Rng, v: &mut [T]) {
     for i in (1..v.len()).rev() {
         let j = below(rng, i + 1);
         v.swap(i, j);
@@ -49,7 +49,7 @@ pub(crate) fn shuffle<T>(rng: &mut ChaCha8Rng, v: &mut [T]) {
 }
 
 /// A uniformly random permutation of `0..n`.
-pub(crate) fn permutation(rng: &mut ChaCha8Rng, n: usize) -> Vec<usize> {
+pub fn permutation(rng: &mut ChaCha8Rng, n: usize) -> Vec<usize> {
     let mut v: Vec<usize> = (0..n).collect();
     shuffle(rng, &mut v);
     v

@@ -74,6 +74,11 @@ pub trait TransferModel: Send + Sync + std::fmt::Debug {
     fn dv_budget_km_s(&self) -> f64 {
         f64::INFINITY
     }
+    /// Whether every leg exists by construction (no Δv cap or window that can exclude one), so
+    /// a caller may skip computing legs just to learn which are feasible.
+    fn legs_always_exist(&self) -> bool {
+        false
+    }
 }
 
 /// The seed paper's model (SPEC §4 `paper`). Defaults are the SPEC's values.
@@ -173,6 +178,11 @@ pub fn fixed_single_rev_leg(
 impl TransferModel for PaperModel {
     fn name(&self) -> &'static str {
         "paper"
+    }
+
+    /// The τ scan keeps its best point whatever the Δv.
+    fn legs_always_exist(&self) -> bool {
+        true
     }
 
     fn leg(&self, chaser: &dyn Track, target: &dyn Track, ready_s: f64) -> Result<Leg, LegError> {

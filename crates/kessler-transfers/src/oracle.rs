@@ -127,6 +127,22 @@ impl LegOracle {
         self.objects.iter().position(|o| o.norad == norad)
     }
 
+    /// The untabulated track at an origin (SGP4 itself for an object): for a few scattered
+    /// times, such as observations, where building table chunks would cost more.
+    pub fn direct_track(&self, origin: Origin) -> Result<&dyn Track, OracleError> {
+        match origin {
+            Origin::Parking => Ok(&self.parking),
+            Origin::Object(i) => self
+                .objects
+                .get(i)
+                .map(|o| o.track.direct() as &dyn Track)
+                .ok_or(OracleError::BadIndex {
+                    index: i,
+                    len: self.objects.len(),
+                }),
+        }
+    }
+
     /// The chaser's track at an origin.
     pub fn track(&self, origin: Origin) -> Result<&dyn Track, OracleError> {
         match origin {

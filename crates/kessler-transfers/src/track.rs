@@ -93,6 +93,12 @@ impl TabulatedTrack {
         }
     }
 
+    /// The SGP4 track the table samples: cheaper for a few scattered times than building
+    /// table chunks.
+    pub fn direct(&self) -> &Sgp4Track {
+        &self.direct
+    }
+
     fn chunk(&self, index: usize) -> &Chunk {
         self.chunks[index].get_or_init(|| {
             let start = index as f64 * CHUNK_S;

@@ -49,12 +49,21 @@ pub(crate) fn beam_search(
     width: usize,
     merge: bool,
 ) -> Result<Option<(Vec<usize>, f64)>, PlanError> {
+    beam_search_from(ctx, Vec::new(), Stop::START, width, merge)
+}
+
+/// Beam search completing the tour that visited `done` and stands at `stop`.
+fn beam_search_from(
+    ctx: &Ctx<'_>,
+    done: Vec<usize>,
+    stop: Stop,
+    width: usize,
+    merge: bool,
+) -> Result<Option<(Vec<usize>, f64)>, PlanError> {
     let n = ctx.n;
-    let mut beam = vec![Prefix {
-        order: Vec::new(),
-        stop: Stop::START,
-    }];
-    for _ in 0..n {
+    let steps = n.saturating_sub(done.len());
+    let mut beam = vec![Prefix { order: done, stop }];
+    for _ in 0..steps {
         let children: Vec<(usize, usize)> = beam
             .iter()
             .enumerate()
@@ -111,6 +120,25 @@ pub(crate) fn beam_search(
 impl Planner for BeamPlanner {
     fn name(&self) -> String {
         "beam".into()
+    }
+
+    fn replans_online(&self) -> bool {
+        true
+    }
+
+    fn next_from(
+        &self,
+        oracle: &LegOracle,
+        done: &[usize],
+        stop: &Stop,
+        _seed: u64,
+    ) -> Result<Option<usize>, PlanError> {
+        if self.width == 0 {
+            return Err(bad_option("beam", "width", "must be at least 1".into()));
+        }
+        let ctx = Ctx::new(oracle, None);
+        let found = beam_search_from(&ctx, done.to_vec(), *stop, self.width, self.merge)?;
+        Ok(found.and_then(|(order, _)| order.get(done.len()).copied()))
     }
 
     fn plan(&self, oracle: &LegOracle, _seed: u64) -> Result<Plan, PlanError> {

@@ -5,6 +5,11 @@ use rayon::prelude::*;
 
 use crate::plan::{Ctx, Plan, PlanError, Planner, Stop};
 
+/// The objects not in `done`.
+pub(crate) fn remaining(n: usize, done: &[usize]) -> Vec<usize> {
+    (0..n).filter(|j| !done.contains(j)).collect()
+}
+
 /// From the current object, go to the unvisited object whose leg takes the least time
 /// (arrive − ready; ties go to the lower object index). The legs of one step are computed in
 /// parallel. Infeasible legs are skipped; if every remaining leg is infeasible greedy does not
@@ -54,6 +59,21 @@ pub(crate) fn complete_greedily(
 impl Planner for GreedyPlanner {
     fn name(&self) -> String {
         "greedy".into()
+    }
+
+    fn replans_online(&self) -> bool {
+        true
+    }
+
+    fn next_from(
+        &self,
+        oracle: &LegOracle,
+        done: &[usize],
+        stop: &Stop,
+        _seed: u64,
+    ) -> Result<Option<usize>, PlanError> {
+        let ctx = Ctx::new(oracle, None);
+        Ok(best_next(&ctx, stop, &remaining(ctx.n, done))?.map(|(j, _)| j))
     }
 
     fn plan(&self, oracle: &LegOracle, _seed: u64) -> Result<Plan, PlanError> {

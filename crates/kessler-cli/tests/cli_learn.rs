@@ -1,0 +1,268 @@
+//! `kessler train` (logs, checkpoints, resume after a kill), the `ppo` planner with a trained
+//! policy file, `plan --plot`, and `evaluate --disturb`.
+
+use std::path::Path;
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+mod common;
+use common::{kessler, shared};
+
+const TLE: &str = "data/iridium-33-debris-2021-10-02.tle";
+
+fn train_args(out: &str, steps: &str) -> Vec<String> {
+    [
+        "train",
+        "--catalog",
+        &shared(TLE),
+        "--objects",
+        "4",
+        "--steps",
+        steps,
+        "--envs",
+        "2",
+        "--n-steps",
+        "30",
+        "--batch-size",
+        "16",
+        "--n-epochs",
+        "2",
+        "--seed",
+        "3",
+        "--out",
+        out,
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect()
+}
+
+fn run(args: &[String]) -> std::process::Output {
+    let a: Vec<&str> = args.iter().map(String::as_str).collect();
+    kessler(&a)
+}
+
+fn assert_ok(out: &std::process::Output) {
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+/// train_log.csv without its wall-clock columns.
+fn log_without_timings(dir: &Path) -> Vec<Vec<String>> {
+    let mut r = csv::Reader::from_path(dir.join("train_log.csv")).unwrap();
+    let headers = r.headers().unwrap().clone();
+    let skip: Vec<usize> = headers
+        .iter()
+        .enumerate()
+        .filter(|(_, h)| ["steps_per_s", "elapsed_s", "rollout_s", "optimise_s"].contains(h))
+        .map(|(i, _)| i)
+        .collect();
+    r.records()
+        .map(|rec| {
+            rec.unwrap()
+                .iter()
+                .enumerate()
+                .filter(|(i, _)| !skip.contains(i))
+                .map(|(_, v)| v.to_string())
+                .collect()
+        })
+        .collect()
+}
+
+#[test]
+fn train_writes_its_outputs_and_resumes_exactly() {
+    let tmp = tempfile::tempdir().unwrap();
+    let full = tmp.path().join("full");
+    let full_s = full.to_str().unwrap();
+    assert_ok(&run(&train_args(full_s, "240")));
+    for f in [
+        "train_log.csv",
+        "episodes.csv",
+        "policy.json",
+        "learning_curve.png",
+        "checkpoint.bin",
+        "run.json",
+    ] {
+        assert!(full.join(f).exists(), "{f} missing");
+    }
+    let log = log_without_timings(&full);
+    assert_eq!(log.len(), 4, "240 steps / (2 envs × 30) = 4 updates");
+
+    // A second run into the same folder without --resume is refused.
+    let again = run(&train_args(full_s, "240"));
+    assert!(!again.status.success());
+    assert!(String::from_utf8_lossy(&again.stderr).contains("--resume"));
+
+    // Stop after 2 updates, resume to 4: the same log as the uninterrupted run.
+    let part = tmp.path().join("part");
+    let part_s = part.to_str().unwrap();
+    assert_ok(&run(&train_args(part_s, "120")));
+    let mut resume = train_args(part_s, "240");
+    resume.push("--resume".into());
+    assert_ok(&run(&resume));
+    assert_eq!(log_without_timings(&part), log);
+
+    // Resuming with other settings is refused.
+    let mut other = train_args(part_s, "300");
+    other.extend(["--resume", "--gamma", "0.5"].map(String::from));
+    let out = run(&other);
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("other settings"));
+}
+
+#[test]
+fn a_killed_training_resumes_without_losing_updates() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("run");
+    let dir_s = dir.to_str().unwrap();
+    let mut child = Command::new(env!("CARGO_BIN_EXE_kessler"))
+        .args(train_args(dir_s, "100000"))
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let started = Instant::now();
+    // Wait for at least two finished updates, then kill it hard.
+    loop {
+        let rows = std::fs::read_to_string(dir.join("train_log.csv"))
+            .map(|s| s.lines().count())
+            .unwrap_or(0);
+        if rows >= 3 && dir.join("checkpoint.bin").exists() {
+            break;
+        }
+        assert!(
+            started.elapsed() < Duration::from_secs(120),
+            "training made no progress"
+        );
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let before = log_without_timings(&dir);
+    let mut resume = train_args(dir_s, "480");
+    resume.push("--resume".into());
+    assert_ok(&run(&resume));
+    let after = log_without_timings(&dir);
+    assert_eq!(after.len(), 8, "480 steps = 8 updates");
+    // Updates are numbered 0..8 exactly once, and those finished before the kill are kept.
+    let updates: Vec<u64> = after.iter().map(|r| r[0].parse().unwrap()).collect();
+    assert_eq!(updates, (0..8).collect::<Vec<_>>());
+    // Resuming is exact, so even a row written after the last checkpoint (and redone) agrees.
+    assert!(before.len() >= 2 && before.len() <= after.len());
+    assert_eq!(before[..], after[..before.len()]);
+}
+
+#[test]
+fn ppo_plans_with_a_trained_policy_and_evaluate_disturbs() {
+    let tmp = tempfile::tempdir().unwrap();
+    let run = tmp.path().join("run");
+    assert_ok(&run(&train_args(run.to_str().unwrap(), "120")));
+    let policy = run.join("policy.json");
+    let scen = tmp.path().join("scen");
+    assert_ok(&kessler(&[
+        "scenario",
+        "sample",
+        "--catalog",
+        &shared(TLE),
+        "--count",
+        "2",
+        "--size",
+        "4",
+        "--out",
+        scen.to_str().unwrap(),
+    ]));
+    let scenario = scen.join("scenario-000.json");
+    let png = tmp.path().join("plan.png");
+    let out = kessler(&[
+        "plan",
+        "--scenario",
+        scenario.to_str().unwrap(),
+        "--planner",
+        "ppo,greedy",
+        "--model",
+        policy.to_str().unwrap(),
+        "--json",
+        "--plot",
+        png.to_str().unwrap(),
+    ]);
+    assert_ok(&out);
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let mut seq: Vec<u64> = v["plans"][0]["sequence"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_u64().unwrap())
+        .collect();
+    assert_eq!(v["plans"][0]["planner"], "ppo");
+    seq.sort_unstable();
+    seq.dedup();
+    assert_eq!(seq.len(), 4);
+    assert!(std::fs::metadata(&png).unwrap().len() > 10_000);
+
+    // The shipped policy is for 10 objects: a 4-object scenario is a clear error.
+    let out = kessler(&[
+        "plan",
+        "--scenario",
+        scenario.to_str().unwrap(),
+        "--planner",
+        "ppo",
+    ]);
+    assert!(String::from_utf8_lossy(&out.stderr).contains("trained for scenarios of 10"));
+    // A bad policy file names itself.
+    let bad = tmp.path().join("bad.json");
+    std::fs::write(&bad, "{\"format\": 3}").unwrap();
+    let out = kessler(&[
+        "plan",
+        "--scenario",
+        scenario.to_str().unwrap(),
+        "--planner",
+        "ppo",
+        "--model",
+        bad.to_str().unwrap(),
+    ]);
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("bad.json"));
+
+    let eval = tmp.path().join("eval");
+    assert_ok(&kessler(&[
+        "evaluate",
+        "--scenarios",
+        scen.to_str().unwrap(),
+        "--planners",
+        "greedy,ppo,ga[population=10;generations=5]",
+        "--model",
+        policy.to_str().unwrap(),
+        "--disturb",
+        "600",
+        "--out",
+        eval.to_str().unwrap(),
+    ]));
+    let mut r = csv::Reader::from_path(eval.join("results.csv")).unwrap();
+    let h = r.headers().unwrap().clone();
+    let col = |name: &str| h.iter().position(|x| x == name).unwrap();
+    let (ttr, dist, rep, planner) = (
+        col("ttr_s"),
+        col("disturbed_ttr_s"),
+        col("replanned"),
+        col("planner"),
+    );
+    let mut rows = 0;
+    for rec in r.records() {
+        let rec = rec.unwrap();
+        let d: f64 = rec[dist].parse().unwrap();
+        let t: f64 = rec[ttr].parse().unwrap();
+        assert!(d.is_finite() && d > 0.0 && t > 0.0);
+        if &rec[planner] != "greedy" && &rec[planner] != "ppo" {
+            assert_eq!(&rec[rep], "false");
+        } else {
+            assert_eq!(&rec[rep], "true");
+        }
+        rows += 1;
+    }
+    assert_eq!(rows, 6);
+    let summary = std::fs::read_to_string(eval.join("summary.md")).unwrap();
+    assert!(summary.contains("longer than planned") && summary.contains("online re-planning"));
+}

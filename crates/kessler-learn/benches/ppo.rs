@@ -1,0 +1,77 @@
+//! Training throughput (one PPO update: a 2,048-step rollout over 16 environments and its 10
+//! epochs) and the time the shipped policy takes to plan a 10-object scenario, with its legs
+//! already computed (the policy's own cost) and from scratch (legs included).
+
+use std::hint::black_box;
+use std::path::PathBuf;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use kessler_learn::{
+    DebrisEnv, EpisodeSource, PolicyConfig, PpoConfig, PpoPlanner, TrainConfig, Trainer,
+    shipped_policy,
+};
+use kessler_orbits::{Catalog, LoadOptions};
+use kessler_planners::Planner;
+use kessler_planners::scenario::{ModelSpec, sample_scenarios, split_objects};
+
+fn bench(c: &mut Criterion) {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../../shared/data/iridium-33-debris-2021-10-02.tle");
+    let cat = Catalog::load(&path, LoadOptions::default()).unwrap();
+    let split = split_objects(&cat, 2024);
+
+    let n_envs = 16;
+    let envs: Vec<DebrisEnv> = (0..n_envs)
+        .map(|k| {
+            DebrisEnv::new(
+                EpisodeSource::Sampled {
+                    catalog: Box::new(cat.clone()),
+                    pool: split.train.clone(),
+                    size: 10,
+                    model: ModelSpec::default(),
+                },
+                k as u64,
+            )
+        })
+        .collect();
+    let config = TrainConfig {
+        ppo: PpoConfig {
+            n_steps: 2048 / n_envs,
+            ..PpoConfig::default()
+        },
+        total_steps: u64::MAX,
+        n_envs,
+        seed: 0,
+        policy: PolicyConfig::for_objects(10),
+    };
+    let mut trainer = Trainer::new(config, envs).unwrap();
+    let mut g = c.benchmark_group("ppo training");
+    g.sample_size(10);
+    g.throughput(criterion::Throughput::Elements(2048));
+    g.bench_function("update (2048 env steps, 16 envs)", |b| {
+        b.iter(|| black_box(trainer.update().unwrap()))
+    });
+    g.finish();
+
+    let planner = PpoPlanner::new(&shipped_policy().unwrap()).unwrap();
+    let scenario = sample_scenarios(&cat, &split.eval, 1, 10, &ModelSpec::default(), 1)
+        .unwrap()
+        .remove(0);
+    let warm = scenario.oracle().unwrap();
+    planner.plan(&warm, 0).unwrap();
+    let mut g = c.benchmark_group("ppo plan");
+    g.bench_function("policy only (legs cached)", |b| {
+        b.iter(|| black_box(planner.plan(&warm, 0).unwrap()))
+    });
+    g.sample_size(20);
+    g.bench_function("from scratch (legs included)", |b| {
+        b.iter(|| {
+            let oracle = scenario.oracle().unwrap();
+            black_box(planner.plan(&oracle, 0).unwrap())
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

@@ -1,0 +1,499 @@
+//! The PPO training loop: collect a rollout from the environments (stepped in parallel), then
+//! optimise the clipped objective for `n_epochs` passes of shuffled minibatches.
+//!
+//! Everything random comes from the seed: environment `k` draws its episodes from
+//! `seed + k`, and update `u` samples actions and shuffles minibatches from stream `u` of the
+//! seed. A [`Trainer`] can be saved after any update ([`Trainer::checkpoint`]) and rebuilt
+//! ([`Trainer::restore`]) exactly: the network, Adam's moments, the counters and each
+//! environment's episode (replayed from its actions), so an interrupted run resumed from its
+//! last checkpoint continues as if it had never stopped.
+
+use std::time::Instant;
+
+use burn::module::Module;
+use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
+use burn::store::ModuleRecord;
+use burn::tensor::{Bytes, Device, Tensor, TensorData};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use crate::env::{DebrisEnv, EnvError, EnvSnapshot};
+use crate::policy::{
+    ActorCritic, PolicyConfig, invalid_tensor, masked_log_probs, sample_masked, to_f32_vec,
+};
+use crate::ppo::{
+    Minibatch, PpoConfig, Rollout, clip_grad_norm, compute_gae, explained_variance, ppo_loss,
+};
+
+/// What to train and for how long.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TrainConfig {
+    pub ppo: PpoConfig,
+    /// Environment steps in all (the run stops at the first update boundary at or past it).
+    pub total_steps: u64,
+    pub n_envs: usize,
+    pub seed: u64,
+    pub policy: PolicyConfig,
+}
+
+impl TrainConfig {
+    pub fn validate(&self) -> Result<(), TrainError> {
+        self.ppo.validate().map_err(TrainError::Config)?;
+        if self.n_envs == 0 {
+            return Err(TrainError::Config("n_envs must be at least 1".into()));
+        }
+        if self.policy.hidden.is_empty() || self.policy.hidden.contains(&0) {
+            return Err(TrainError::Config(
+                "hidden layers must be given and non-zero".into(),
+            ));
+        }
+        Ok(())
+    }
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum TrainError {
+    #[error("bad training configuration: {0}")]
+    Config(String),
+    #[error("environment {env}: {source}")]
+    Env {
+        env: usize,
+        #[source]
+        source: EnvError,
+    },
+    #[error("checkpoint: {0}")]
+    Checkpoint(String),
+    #[error("the policy produced a non-finite {0}: training diverged")]
+    NonFinite(&'static str),
+}
+
+/// One row of `train_log.csv`: an update.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct UpdateRow {
+    pub update: u64,
+    pub global_step: u64,
+    /// Episodes finished so far.
+    pub episodes: u64,
+    /// Mean return of the episodes finished during this update's rollout (empty if none).
+    pub episode_reward_mean: Option<f64>,
+    /// Their mean TTR, s.
+    pub episode_ttr_mean_s: Option<f64>,
+    pub policy_loss: f64,
+    pub value_loss: f64,
+    pub entropy_loss: f64,
+    pub approx_kl: f64,
+    pub clip_fraction: f64,
+    pub explained_variance: f64,
+    /// Mean global gradient norm before clipping.
+    pub grad_norm: f64,
+    pub learning_rate: f64,
+    /// Environment steps per second of this update (rollout + optimisation).
+    pub steps_per_s: f64,
+    /// Wall time of the rollout (environments and inference), s.
+    pub rollout_s: f64,
+    /// Wall time of the optimisation epochs, s.
+    pub optimise_s: f64,
+    /// Training wall time so far, s (all sessions of a resumed run).
+    pub elapsed_s: f64,
+}
+
+/// One row of `episodes.csv`: a finished episode.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EpisodeRow {
+    pub episode: u64,
+    pub update: u64,
+    pub global_step: u64,
+    pub env: usize,
+    /// Cumulative reward (1 − TTR/T_max for a complete tour).
+    pub reward: f64,
+    pub ttr_s: f64,
+    pub completed: bool,
+}
+
+/// Counters and environment states saved with a checkpoint.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+struct TrainerState {
+    config: TrainConfig,
+    update: u64,
+    global_step: u64,
+    episodes: u64,
+    elapsed_s: f64,
+    envs: Vec<EnvSnapshot>,
+}
+
+const CHECKPOINT_MAGIC: &[u8] = b"kessler-ppo-checkpoint-v1\n";
+
+pub struct Trainer {
+    config: TrainConfig,
+    device: Device,
+    model: ActorCritic,
+    optim: ModuleOptimizer,
+    envs: Vec<DebrisEnv>,
+    obs: Vec<Vec<f32>>,
+    episode_starts: Vec<bool>,
+    episode_returns: Vec<f64>,
+    update: u64,
+    global_step: u64,
+    episodes: u64,
+    elapsed_s: f64,
+}
+
+fn optimizer(cfg: &PpoConfig) -> ModuleOptimizer {
+    AdamConfig::new().with_epsilon(cfg.adam_eps as f32).init()
+}
+
+impl Trainer {
+    /// A fresh run over `envs` (one per `config.n_envs`, built by the caller with seeds
+    /// `config.seed + k`).
+    pub fn new(config: TrainConfig, mut envs: Vec<DebrisEnv>) -> Result<Self, TrainError> {
+        config.validate()?;
+        check_envs(&config, &envs)?;
+        let device = Device::flex().autodiff();
+        let model = config.policy.init(config.seed, &device);
+        let obs = envs
+            .par_iter_mut()
+            .enumerate()
+            .map(|(k, e)| e.reset().map_err(|source| TrainError::Env { env: k, source }))
+            .collect::<Result<Vec<_>, _>>()?;
+        let n = envs.len();
+        Ok(Self {
+            optim: optimizer(&config.ppo),
+            config,
+            device,
+            model,
+            envs,
+            obs,
+            episode_starts: vec![true; n],
+            episode_returns: vec![0.0; n],
+            update: 0,
+            global_step: 0,
+            episodes: 0,
+            elapsed_s: 0.0,
+        })
+    }
+
+    pub fn config(&self) -> &TrainConfig {
+        &self.config
+    }
+
+    pub fn global_step(&self) -> u64 {
+        self.global_step
+    }
+
+    pub fn updates_done(&self) -> u64 {
+        self.update
+    }
+
+    pub fn elapsed_s(&self) -> f64 {
+        self.elapsed_s
+    }
+
+    /// Whether the step budget is spent.
+    pub fn finished(&self) -> bool {
+        self.global_step >= self.config.total_steps
+    }
+
+    /// Allows extending (or shortening) a resumed run.
+    pub fn set_total_steps(&mut self, steps: u64) {
+        self.config.total_steps = steps;
+    }
+
+    /// The current policy, without autodiff (for planning and saving).
+    pub fn policy(&self) -> ActorCritic {
+        self.model.valid()
+    }
+
+    /// Collects one rollout and optimises on it.
+    pub fn update(&mut self) -> Result<(UpdateRow, Vec<EpisodeRow>), TrainError> {
+        let started = Instant::now();
+        let cfg = self.config.ppo.clone();
+        let k_envs = self.envs.len();
+        let (obs_dim, n_actions) = (self.config.policy.obs_dim, self.config.policy.n_actions);
+        let mut rng = kessler_planners::rng::rng(self.config.seed, 0x7241_0000 + self.update);
+        let mut rollout = Rollout::new(k_envs, obs_dim, n_actions);
+        let mut finished = Vec::new();
+        let acting = self.model.valid();
+        let inference = self.device.clone().inner();
+
+        for _ in 0..cfg.n_steps {
+            let masks = self
+                .envs
+                .par_iter()
+                .enumerate()
+                .map(|(k, e)| {
+                    e.action_mask()
+                        .map_err(|source| TrainError::Env { env: k, source })
+                })
+                .collect::<Result<Vec<_>, _>>()?;
+            let flat_obs: Vec<f32> = self.obs.concat();
+            let flat_masks: Vec<bool> = masks.concat();
+            let obs_t = Tensor::<2>::from_data(
+                TensorData::new(flat_obs.clone(), [k_envs, obs_dim]),
+                &inference,
+            );
+            let log_probs = to_f32_vec(masked_log_probs(
+                acting.logits(obs_t.clone()),
+                invalid_tensor(&flat_masks, n_actions, &inference),
+            ));
+            let values = to_f32_vec(acting.values(obs_t));
+            let mut actions = Vec::with_capacity(k_envs);
+            for k in 0..k_envs {
+                let row = &log_probs[k * n_actions..(k + 1) * n_actions];
+                let a = sample_masked(row, &masks[k], &mut rng).ok_or(TrainError::Env {
+                    env: k,
+                    source: EnvError::Done,
+                })?;
+                actions.push(a);
+            }
+            let steps = self
+                .envs
+                .par_iter_mut()
+                .zip(actions.par_iter())
+                .enumerate()
+                .map(|(k, (e, &a))| {
+                    e.step(a)
+                        .map_err(|source| TrainError::Env { env: k, source })
+                })
+                .collect::<Result<Vec<_>, _>>()?;
+            self.global_step += k_envs as u64;
+            rollout.obs.extend_from_slice(&flat_obs);
+            rollout.masks.extend_from_slice(&flat_masks);
+            for (k, step) in steps.into_iter().enumerate() {
+                let lp = log_probs[k * n_actions + actions[k]];
+                if !lp.is_finite() || !values[k].is_finite() {
+                    return Err(TrainError::NonFinite("log-probability or value"));
+                }
+                rollout.actions.push(actions[k]);
+                rollout.log_probs.push(lp);
+                rollout.values.push(f64::from(values[k]));
+                rollout.rewards.push(step.reward);
+                rollout.episode_starts.push(self.episode_starts[k]);
+                self.episode_returns[k] += step.reward;
+                if step.done {
+                    finished.push(EpisodeRow {
+                        episode: self.episodes,
+                        update: self.update,
+                        global_step: self.global_step,
+                        env: k,
+                        reward: self.episode_returns[k],
+                        ttr_s: step.leg.arrive_s,
+                        completed: !step.stuck,
+                    });
+                    self.episodes += 1;
+                    self.episode_returns[k] = 0.0;
+                    self.obs[k] = self.envs[k]
+                        .reset()
+                        .map_err(|source| TrainError::Env { env: k, source })?;
+                    self.episode_starts[k] = true;
+                } else {
+                    self.obs[k] = step.observation;
+                    self.episode_starts[k] = false;
+                }
+            }
+        }
+
+        // Bootstrap from the value of the observations after the rollout.
+        let last_obs = Tensor::<2>::from_data(
+            TensorData::new(self.obs.concat(), [k_envs, obs_dim]),
+            &inference,
+        );
+        let last_values: Vec<f64> = to_f32_vec(acting.values(last_obs))
+            .into_iter()
+            .map(f64::from)
+            .collect();
+        let (advantages, returns) = compute_gae(
+            &rollout,
+            &last_values,
+            &self.episode_starts,
+            cfg.gamma,
+            cfg.gae_lambda,
+        );
+
+        let rollout_s = started.elapsed().as_secs_f64();
+        let mut sums = [0.0f64; 6];
+        let mut batches = 0usize;
+        let mut indices: Vec<usize> = (0..rollout.len()).collect();
+        for _ in 0..cfg.n_epochs {
+            kessler_planners::rng::shuffle(&mut rng, &mut indices);
+            for chunk in indices.chunks(cfg.batch_size) {
+                let mb = Minibatch::gather(
+                    &rollout,
+                    &advantages,
+                    &returns,
+                    chunk,
+                    cfg.normalize_advantage,
+                    &self.device,
+                );
+                let loss = ppo_loss(&self.model, &mb, &cfg);
+                if !loss.policy.is_finite() || !loss.value.is_finite() {
+                    return Err(TrainError::NonFinite("loss"));
+                }
+                let mut grads = GradientsParams::from_grads(loss.total.backward(), &self.model);
+                let norm = clip_grad_norm(&self.model, &mut grads, cfg.max_grad_norm);
+                self.model = self
+                    .optim
+                    .step(cfg.learning_rate, self.model.clone(), grads);
+                for (s, v) in sums.iter_mut().zip([
+                    loss.policy,
+                    loss.value,
+                    loss.entropy,
+                    loss.approx_kl,
+                    loss.clip_fraction,
+                    norm,
+                ]) {
+                    *s += v;
+                }
+                batches += 1;
+            }
+        }
+        let mean = |i: usize| sums[i] / batches.max(1) as f64;
+        let secs = started.elapsed().as_secs_f64();
+        self.elapsed_s += secs;
+        let row = UpdateRow {
+            update: self.update,
+            global_step: self.global_step,
+            episodes: self.episodes,
+            episode_reward_mean: mean_of(finished.iter().map(|e| e.reward)),
+            episode_ttr_mean_s: mean_of(finished.iter().map(|e| e.ttr_s)),
+            policy_loss: mean(0),
+            value_loss: mean(1),
+            entropy_loss: mean(2),
+            approx_kl: mean(3),
+            clip_fraction: mean(4),
+            explained_variance: explained_variance(&rollout.values, &returns),
+            grad_norm: mean(5),
+            learning_rate: cfg.learning_rate,
+            steps_per_s: rollout.len() as f64 / secs.max(1e-9),
+            rollout_s,
+            optimise_s: secs - rollout_s,
+            elapsed_s: self.elapsed_s,
+        };
+        self.update += 1;
+        Ok((row, finished))
+    }
+
+    /// The whole training state as bytes (write them atomically).
+    pub fn checkpoint(&self) -> Result<Vec<u8>, TrainError> {
+        let state = TrainerState {
+            config: self.config.clone(),
+            update: self.update,
+            global_step: self.global_step,
+            episodes: self.episodes,
+            elapsed_s: self.elapsed_s,
+            envs: self.envs.iter().map(DebrisEnv::snapshot).collect(),
+        };
+        let json = serde_json::to_vec(&state).map_err(|e| TrainError::Checkpoint(e.to_string()))?;
+        let model = self
+            .model
+            .clone()
+            .into_record()
+            .into_bytes()
+            .map_err(|e| TrainError::Checkpoint(e.to_string()))?;
+        let optim = self
+            .optim
+            .into_bytes()
+            .map_err(|e| TrainError::Checkpoint(e.to_string()))?;
+        let mut out = CHECKPOINT_MAGIC.to_vec();
+        for part in [&json[..], &model[..], &optim[..]] {
+            out.extend_from_slice(&(part.len() as u64).to_le_bytes());
+            out.extend_from_slice(part);
+        }
+        Ok(out)
+    }
+
+    /// Rebuilds a trainer from [`Trainer::checkpoint`] bytes over freshly built `envs` (the
+    /// same sources and seeds as the original run).
+    pub fn restore(bytes: &[u8], mut envs: Vec<DebrisEnv>) -> Result<Self, TrainError> {
+        let bad = |m: &str| TrainError::Checkpoint(m.to_string());
+        let mut rest = bytes
+            .strip_prefix(CHECKPOINT_MAGIC)
+            .ok_or_else(|| bad("not a kessler PPO checkpoint (wrong header)"))?;
+        let mut parts = Vec::new();
+        for _ in 0..3 {
+            if rest.len() < 8 {
+                return Err(bad("truncated"));
+            }
+            let (len, tail) = rest.split_at(8);
+            let len = u64::from_le_bytes(len.try_into().map_err(|_| bad("truncated"))?) as usize;
+            if tail.len() < len {
+                return Err(bad("truncated"));
+            }
+            let (part, tail) = tail.split_at(len);
+            parts.push(part);
+            rest = tail;
+        }
+        let state: TrainerState = serde_json::from_slice(parts[0])
+            .map_err(|e| TrainError::Checkpoint(format!("state: {e}")))?;
+        let config = state.config.clone();
+        config.validate()?;
+        check_envs(&config, &envs)?;
+        if envs.len() != state.envs.len() {
+            return Err(TrainError::Checkpoint(format!(
+                "the checkpoint has {} environments, {} given",
+                state.envs.len(),
+                envs.len()
+            )));
+        }
+        let device = Device::flex().autodiff();
+        let record = ModuleRecord::from_bytes(Bytes::from_bytes_vec(parts[1].to_vec()))
+            .map_err(|e| TrainError::Checkpoint(format!("model: {e}")))?;
+        let model = config
+            .policy
+            .init(config.seed, &device)
+            .try_load_record(record)
+            .map_err(|e| TrainError::Checkpoint(format!("model: {e}")))?;
+        let optim = optimizer(&config.ppo)
+            .from_bytes(Bytes::from_bytes_vec(parts[2].to_vec()))
+            .map_err(|e| TrainError::Checkpoint(format!("optimizer: {e}")))?;
+        let mut obs = Vec::with_capacity(envs.len());
+        let mut returns = Vec::with_capacity(envs.len());
+        let mut starts = Vec::with_capacity(envs.len());
+        for (k, (env, snap)) in envs.iter_mut().zip(&state.envs).enumerate() {
+            let (o, ret) = env
+                .restore(snap)
+                .map_err(|source| TrainError::Env { env: k, source })?;
+            obs.push(o);
+            returns.push(ret);
+            starts.push(snap.actions.is_empty());
+        }
+        Ok(Self {
+            config,
+            device,
+            model,
+            optim,
+            envs,
+            obs,
+            episode_starts: starts,
+            episode_returns: returns,
+            update: state.update,
+            global_step: state.global_step,
+            episodes: state.episodes,
+            elapsed_s: state.elapsed_s,
+        })
+    }
+}
+
+fn check_envs(config: &TrainConfig, envs: &[DebrisEnv]) -> Result<(), TrainError> {
+    if envs.len() != config.n_envs {
+        return Err(TrainError::Config(format!(
+            "{} environments given for n_envs = {}",
+            envs.len(),
+            config.n_envs
+        )));
+    }
+    for e in envs {
+        let n = e.n_objects();
+        if n != config.policy.n_actions || crate::env::obs_dim(n) != config.policy.obs_dim {
+            return Err(TrainError::Config(format!(
+                "an environment has {n} objects; the policy is for {}",
+                config.policy.n_actions
+            )));
+        }
+    }
+    Ok(())
+}
+
+fn mean_of(it: impl Iterator<Item = f64>) -> Option<f64> {
+    let v: Vec<f64> = it.collect();
+    (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
+}
