@@ -14,10 +14,10 @@ use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 
 use crate::cmd_plan::{load_scenario, planner_list, run_planner};
-use kessler_learn::PolicyFile;
-use kessler_planners::disturb::{Disturbance, DisturbedRun, fly_disturbed};
 use crate::output::write_atomic_str;
 use crate::report::{ResultRow, Table, per_scenario_plot, summary_markdown};
+use kessler_learn::PolicyFile;
+use kessler_planners::disturb::{Disturbance, DisturbedRun, fly_disturbed};
 
 #[derive(Args, Debug)]
 pub struct EvaluateArgs {
@@ -223,13 +223,17 @@ pub fn evaluate(
         for name in names {
             match run_planner(scenario, name, seed, policy) {
                 Ok((plan, exec_s)) => {
-                    let disturbed = match disturb {
-                        Some(d) => Some(run_disturbed(scenario, name, seed, policy, d, i)),
-                        None => None,
-                    };
+                    let disturbed =
+                        disturb.map(|d| run_disturbed(scenario, name, seed, policy, d, i));
                     let row = ResultRow {
-                        disturbed_ttr_s: disturbed.as_ref().and_then(|r| r.as_ref().ok()).map(|r| r.ttr_s),
-                        replanned: disturbed.as_ref().and_then(|r| r.as_ref().ok()).map(|r| r.online),
+                        disturbed_ttr_s: disturbed
+                            .as_ref()
+                            .and_then(|r| r.as_ref().ok())
+                            .map(|r| r.ttr_s),
+                        replanned: disturbed
+                            .as_ref()
+                            .and_then(|r| r.as_ref().ok())
+                            .map(|r| r.online),
                         proven: plan.proven_optimal,
                         scenario: sname.clone(),
                         planner: (*name).clone(),
@@ -325,7 +329,11 @@ fn run_disturbed(
 }
 
 /// The summary section on disturbed runs (empty without them).
-pub fn disturbance_markdown(rows: &[ResultRow], planners: &[String], mean_s: Option<f64>) -> String {
+pub fn disturbance_markdown(
+    rows: &[ResultRow],
+    planners: &[String],
+    mean_s: Option<f64>,
+) -> String {
     let mut out = String::new();
     if rows.iter().all(|r| r.disturbed_ttr_s.is_none()) {
         return out;
@@ -355,7 +363,11 @@ pub fn disturbance_markdown(rows: &[ResultRow], planners: &[String], mean_s: Opt
         let disturbed = both.iter().map(|b| b.1).sum::<f64>() / n;
         out += &format!(
             "| {p} | {} | {} | {planned:.0} | {disturbed:.0} | {:+.1} % |\n",
-            if both[0].2 { "online re-planning" } else { "fixed plan" },
+            if both[0].2 {
+                "online re-planning"
+            } else {
+                "fixed plan"
+            },
             both.len(),
             100.0 * (disturbed / planned - 1.0)
         );

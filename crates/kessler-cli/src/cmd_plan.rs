@@ -5,9 +5,9 @@ use std::time::Instant;
 
 use anyhow::{Context, Result, anyhow, bail};
 use clap::{Args, Subcommand};
+use kessler_learn::PolicyFile;
 use kessler_orbits::NoradId;
 use kessler_orbits::time::format_utc;
-use kessler_learn::PolicyFile;
 use kessler_planners::Plan;
 use kessler_planners::planners::PLANNER_NAMES;
 use kessler_planners::scenario::{

@@ -21,7 +21,7 @@ use crate::report::{ResultRow, Table};
 
 /// The planners of the study. `exact` gets a per-scenario time limit so that the whole run
 /// stays within minutes; it reports whether it proved its tour optimal.
-pub const DEFAULT_PLANNERS: &str = "greedy,ga,ppo,beam,exact[time_limit_s=2],local";
+pub const DEFAULT_PLANNERS: &str = "greedy,ga,ppo,beam,exact[time_limit_s=1],local";
 
 #[derive(Args, Debug)]
 pub struct ReproduceArgs {

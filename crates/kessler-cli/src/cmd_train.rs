@@ -340,7 +340,10 @@ pub fn run(args: &TrainArgs) -> Result<()> {
 /// Appends rows to a CSV file (header when the file is new), flushed before the checkpoint
 /// that covers them is written.
 fn append_rows<T: Serialize>(path: &Path, rows: &[T]) -> Result<()> {
-    let exists = path.exists() && std::fs::metadata(path).map(|m| m.len() > 0).unwrap_or(false);
+    let exists = path.exists()
+        && std::fs::metadata(path)
+            .map(|m| m.len() > 0)
+            .unwrap_or(false);
     let file = OpenOptions::new()
         .create(true)
         .append(true)
@@ -418,9 +421,11 @@ pub fn learning_curve(path: &Path, episodes: &[EpisodeRow]) -> Result<()> {
         }
         running.push((p.0, sum / (i + 1).min(window) as f64));
     }
-    let (lo, hi) = pts.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
-        (a.min(p.1), b.max(p.1))
-    });
+    let (lo, hi) = pts
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+            (a.min(p.1), b.max(p.1))
+        });
     let pad = ((hi - lo) * 0.05).max(0.01);
     let x_max = pts.last().map_or(1.0, |p| p.0.max(1.0));
     let err = |e: String| anyhow!("cannot draw {}: {e}", path.display());
@@ -429,10 +434,7 @@ pub fn learning_curve(path: &Path, episodes: &[EpisodeRow]) -> Result<()> {
         let root = BitMapBackend::new(tmp, (1100, 600)).into_drawing_area();
         root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
         let mut chart = ChartBuilder::on(&root)
-            .caption(
-                "Learning curve: cumulative reward per episode",
-                (FONT, 22),
-            )
+            .caption("Learning curve: cumulative reward per episode", (FONT, 22))
             .margin(12)
             .x_label_area_size(45)
             .y_label_area_size(70)

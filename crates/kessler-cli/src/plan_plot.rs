@@ -16,10 +16,13 @@ use plotters::prelude::*;
 use crate::output::produce_atomic;
 use crate::plot::{FONT, init_fonts, viridis};
 
-/// (RAAN °, inclination °) of the parking orbit and of every object at t0.
-fn planes(scenario: &Scenario) -> Result<(Option<(f64, f64)>, Vec<(f64, f64)>)> {
+/// (RAAN °, inclination °) of an orbit.
+type Plane = (f64, f64);
+
+/// The planes of the parking orbit and of every object at t0.
+fn planes(scenario: &Scenario) -> Result<(Option<Plane>, Vec<Plane>)> {
     let oracle = scenario.oracle()?;
-    let plane = |o: Origin| -> Result<(f64, f64)> {
+    let plane = |o: Origin| -> Result<Plane> {
         let s = oracle.direct_track(o)?.state_at(0.0)?;
         let el = KeplerElements::from_state(&s, MU_EARTH_KM3_S2)?;
         Ok((el.raan_rad.to_degrees(), el.inclination_rad.to_degrees()))
@@ -125,7 +128,7 @@ fn timeline(area: &Area<'_>, scenario: &Scenario, plan: &Plan) -> Result<()> {
     }
     chart
         .configure_series_labels()
-        .position(SeriesLabelPosition::LowerRight)
+        .position(SeriesLabelPosition::UpperRight)
         .background_style(WHITE.mix(0.9))
         .border_style(BLACK)
         .label_font((FONT, 13))
@@ -140,7 +143,12 @@ fn plane_map(area: &Area<'_>, scenario: &Scenario, plan: &Plan) -> Result<()> {
     let mut pts: Vec<(f64, f64)> = objects.clone();
     pts.extend(parking);
     let (r_lo, r_hi, i_lo, i_hi) = pts.iter().fold(
-        (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY),
+        (
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        ),
         |(a, b, c, d), p| (a.min(p.0), b.max(p.0), c.min(p.1), d.max(p.1)),
     );
     let r_pad = ((r_hi - r_lo) * 0.12).max(0.5);
@@ -150,7 +158,10 @@ fn plane_map(area: &Area<'_>, scenario: &Scenario, plan: &Plan) -> Result<()> {
         .margin(12)
         .x_label_area_size(40)
         .y_label_area_size(60)
-        .build_cartesian_2d((r_lo - r_pad)..(r_hi + r_pad), (i_lo - i_pad)..(i_hi + i_pad))
+        .build_cartesian_2d(
+            (r_lo - r_pad)..(r_hi + r_pad),
+            (i_lo - i_pad)..(i_hi + i_pad),
+        )
         .map_err(|e| err(e.to_string()))?;
     chart
         .configure_mesh()
@@ -162,7 +173,10 @@ fn plane_map(area: &Area<'_>, scenario: &Scenario, plan: &Plan) -> Result<()> {
     let mut path: Vec<(f64, f64)> = parking.into_iter().collect();
     path.extend(plan.order.iter().map(|&i| objects[i]));
     chart
-        .draw_series(LineSeries::new(path.clone(), BLACK.mix(0.5).stroke_width(1)))
+        .draw_series(LineSeries::new(
+            path.clone(),
+            BLACK.mix(0.5).stroke_width(1),
+        ))
         .map_err(|e| err(e.to_string()))?;
     let n = plan.order.len();
     for (k, &i) in plan.order.iter().enumerate() {
@@ -175,11 +189,12 @@ fn plane_map(area: &Area<'_>, scenario: &Scenario, plan: &Plan) -> Result<()> {
             ])
             .map_err(|e| err(e.to_string()))?;
         chart
-            .draw_series([Text::new(
-                format!("{} · {}", k + 1, scenario.objects()[i].norad),
-                (p.0, p.1),
-                (FONT, 12).into_font().color(&BLACK),
-            )])
+            .draw_series([EmptyElement::at(p)
+                + Text::new(
+                    format!("{} · {}", k + 1, scenario.objects()[i].norad),
+                    (10, -6),
+                    (FONT, 12).into_font().color(&BLACK),
+                )])
             .map_err(|e| err(e.to_string()))?;
     }
     if let Some(p) = parking {

@@ -4,16 +4,16 @@
 //! (documented defaults in kessler-planners); unknown keys are an error.
 
 use anyhow::{Context, Result, anyhow, bail};
+use kessler_learn::{PolicyFile, PpoPlanner};
 use kessler_planners::planners::{
     BeamPlanner, ExactPlanner, GaPlanner, GreedyPlanner, LocalSearch, RandomPlanner,
 };
-use kessler_learn::{PolicyFile, PpoPlanner};
 use kessler_planners::scenario::ModelSpec;
-use std::path::Path;
 use kessler_planners::{Planner, planner_by_name};
 use serde::Serialize;
 use serde::de::DeserializeOwned;
 use serde_json::{Map, Value};
+use std::path::Path;
 
 /// Splits `name[opts]` into the name and its option map.
 fn split(spec: &str) -> Result<(&str, Map<String, Value>)> {
@@ -69,7 +69,10 @@ fn with_options<T: Serialize + DeserializeOwned>(
 /// The policy for `ppo` planners: `--policy FILE`, or the shipped one. Loaded only when one
 /// of `planners` is a ppo planner.
 pub fn resolve_policy(path: Option<&Path>, planners: &[String]) -> Result<Option<PolicyFile>> {
-    if !planners.iter().any(|p| split(p).is_ok_and(|(n, _)| n == "ppo")) {
+    if !planners
+        .iter()
+        .any(|p| split(p).is_ok_and(|(n, _)| n == "ppo"))
+    {
         return Ok(None);
     }
     Ok(Some(match path {

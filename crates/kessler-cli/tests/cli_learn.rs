@@ -158,9 +158,9 @@ fn a_killed_training_resumes_without_losing_updates() {
 #[test]
 fn ppo_plans_with_a_trained_policy_and_evaluate_disturbs() {
     let tmp = tempfile::tempdir().unwrap();
-    let run = tmp.path().join("run");
-    assert_ok(&run(&train_args(run.to_str().unwrap(), "120")));
-    let policy = run.join("policy.json");
+    let run_dir = tmp.path().join("run");
+    assert_ok(&run(&train_args(run_dir.to_str().unwrap(), "120")));
+    let policy = run_dir.join("policy.json");
     let scen = tmp.path().join("scen");
     assert_ok(&kessler(&[
         "scenario",

@@ -22,8 +22,8 @@
 //! 1 − TTR / T_max when it visits every object.
 
 use kessler_orbits::constants::{EARTH_RADIUS_KM, MU_EARTH_KM3_S2};
-pub use kessler_planners::disturb::Disturbance;
 use kessler_orbits::{Catalog, KeplerElements, StateVector};
+pub use kessler_planners::disturb::Disturbance;
 use kessler_planners::scenario::{ModelSpec, Scenario, ScenarioError, sample_scenarios};
 use kessler_transfers::{Leg, LegOracle, Origin};
 use rayon::prelude::*;
@@ -227,8 +227,7 @@ impl DebrisEnv {
         };
         let t_max = oracle.model().max_leg_duration_s();
         let service = oracle.model().service_time_s();
-        let extra_service_s =
-            self.disturbance.draw_s(self.seed, self.episodes, action);
+        let extra_service_s = self.disturbance.draw_s(self.seed, self.episodes, action);
         self.visited[action] = true;
         self.origin = Origin::Object(action);
         self.ready_s = leg.arrive_s + service + extra_service_s;
@@ -258,7 +257,12 @@ impl DebrisEnv {
 
 /// Which actions are allowed at `origin`, ready at `ready_s`, with `visited` done: not
 /// visited, and a feasible leg exists (legs are only computed when the model can refuse one).
-pub fn action_mask(oracle: &LegOracle, origin: Origin, ready_s: f64, visited: &[bool]) -> Vec<bool> {
+pub fn action_mask(
+    oracle: &LegOracle,
+    origin: Origin,
+    ready_s: f64,
+    visited: &[bool],
+) -> Vec<bool> {
     let check_legs = !oracle.model().legs_always_exist();
     (0..visited.len())
         .map(|j| {

@@ -9,7 +9,9 @@ pub mod policy;
 pub mod ppo;
 pub mod train;
 
-pub use env::{DebrisEnv, Disturbance, EnvError, EnvSnapshot, EpisodeSource, Step, VecEnv, obs_dim};
+pub use env::{
+    DebrisEnv, Disturbance, EnvError, EnvSnapshot, EpisodeSource, Step, VecEnv, obs_dim,
+};
 pub use planner::{PolicyFile, PpoPlanner, TrainingInfo, shipped_policy};
 pub use policy::{ActorCritic, PolicyConfig};
 pub use ppo::PpoConfig;

@@ -165,7 +165,11 @@ pub fn compute_gae(
             adv[i] = last_gae;
         }
     }
-    let returns = adv.iter().zip(&rollout.values).map(|(a, v)| a + v).collect();
+    let returns = adv
+        .iter()
+        .zip(&rollout.values)
+        .map(|(a, v)| a + v)
+        .collect();
     (adv, returns)
 }
 

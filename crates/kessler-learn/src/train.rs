@@ -153,7 +153,10 @@ impl Trainer {
         let obs = envs
             .par_iter_mut()
             .enumerate()
-            .map(|(k, e)| e.reset().map_err(|source| TrainError::Env { env: k, source }))
+            .map(|(k, e)| {
+                e.reset()
+                    .map_err(|source| TrainError::Env { env: k, source })
+            })
             .collect::<Result<Vec<_>, _>>()?;
         let n = envs.len();
         Ok(Self {

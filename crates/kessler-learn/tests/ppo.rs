@@ -12,8 +12,7 @@ use kessler_learn::ppo::{
     Minibatch, PpoConfig, Rollout, clip_grad_norm, compute_gae, normalise_advantages, ppo_loss,
 };
 use kessler_learn::{
-    DebrisEnv, EpisodeSource, PolicyFile, PpoPlanner, TrainConfig, Trainer, TrainingInfo,
-    UpdateRow,
+    DebrisEnv, EpisodeSource, PolicyFile, PpoPlanner, TrainConfig, Trainer, TrainingInfo, UpdateRow,
 };
 use kessler_orbits::{Catalog, LoadOptions};
 use kessler_planners::Planner;
@@ -71,11 +70,8 @@ proptest! {
 fn masked_log_probs_give_masked_actions_zero_probability_in_burn() {
     let device = Device::flex();
     let logits = Tensor::<2>::from_floats([[5.0, 1.0, 30.0], [0.0, 0.0, 0.0]], &device);
-    let invalid = kessler_learn::policy::invalid_tensor(
-        &[true, true, false, false, true, true],
-        3,
-        &device,
-    );
+    let invalid =
+        kessler_learn::policy::invalid_tensor(&[true, true, false, false, true, true], 3, &device);
     let lp = kessler_learn::policy::masked_log_probs(logits, invalid);
     let p: Vec<f32> = kessler_learn::policy::to_f32_vec(lp.exp());
     assert_eq!(p[2], 0.0);
@@ -187,8 +183,8 @@ fn direct_loss(file: &PolicyFile, b: &TinyBatch, cfg: &PpoConfig) -> f64 {
     let adv = normalise_advantages(&b.adv);
     let n = b.obs.len() as f64;
     let (mut pg, mut vf, mut ent) = (0.0, 0.0, 0.0);
-    for i in 0..b.obs.len() {
-        let logits = forward_f64(&file.actor, &b.obs[i]);
+    for (i, obs) in b.obs.iter().enumerate() {
+        let logits = forward_f64(&file.actor, obs);
         let max = logits
             .iter()
             .zip(&b.valid[i])
@@ -205,7 +201,7 @@ fn direct_loss(file: &PolicyFile, b: &TinyBatch, cfg: &PpoConfig) -> f64 {
         let ratio = (lp(b.actions[i]) - b.old_lp[i]).exp();
         let clipped = ratio.clamp(1.0 - cfg.clip_range, 1.0 + cfg.clip_range);
         pg += -(adv[i] * ratio).min(adv[i] * clipped);
-        let v = forward_f64(&file.critic, &b.obs[i])[0];
+        let v = forward_f64(&file.critic, obs)[0];
         vf += (b.ret[i] - v).powi(2);
         ent += -(0..logits.len())
             .filter(|&j| b.valid[i][j])
@@ -289,12 +285,18 @@ fn ppo_loss_and_gradient_match_a_direct_computation() {
     for (i, j) in [(0, 0), (3, 1), (17, 2), (30, 0)] {
         let g = fd(&|f: &mut PolicyFile, d| f.actor[0].weight[i][j] += d);
         let b = f64::from(actor_w0[i * cols + j]);
-        assert!((g - b).abs() < 2e-3 * (1.0 + g.abs()), "actor w0[{i}][{j}]: {g} vs {b}");
+        assert!(
+            (g - b).abs() < 2e-3 * (1.0 + g.abs()),
+            "actor w0[{i}][{j}]: {g} vs {b}"
+        );
     }
-    for i in 0..3 {
+    for (i, &b) in critic_w1.iter().enumerate() {
         let g = fd(&|f: &mut PolicyFile, d| f.critic[1].weight[i][0] += d);
-        let b = f64::from(critic_w1[i]);
-        assert!((g - b).abs() < 2e-3 * (1.0 + g.abs()), "critic w1[{i}]: {g} vs {b}");
+        let b = f64::from(b);
+        assert!(
+            (g - b).abs() < 2e-3 * (1.0 + g.abs()),
+            "critic w1[{i}]: {g} vs {b}"
+        );
     }
     assert!(actor_w0.iter().any(|g| g.abs() > 1e-3), "{actor_w0:?}");
 }
@@ -367,7 +369,9 @@ fn same_seed_same_log_and_resume_is_exact() {
     let cfg = tiny_trainer_config(72, 4);
     let run = |updates: usize| {
         let mut t = Trainer::new(cfg.clone(), sampled_envs(2, 4, 5)).unwrap();
-        (0..updates).map(|_| t.update().unwrap()).collect::<Vec<_>>()
+        (0..updates)
+            .map(|_| t.update().unwrap())
+            .collect::<Vec<_>>()
     };
     let a = run(4);
     let b = run(4);
@@ -475,7 +479,9 @@ fn policy_files_are_checked() {
     let (file, _) = tiny_policy();
     let json = file.to_json();
     assert!(PolicyFile::from_json(&json, "ok").is_ok());
-    let err = PolicyFile::from_json("{", "bad.json").unwrap_err().to_string();
+    let err = PolicyFile::from_json("{", "bad.json")
+        .unwrap_err()
+        .to_string();
     assert!(err.contains("bad.json") && err.contains("line"), "{err}");
     let mut wrong = file.clone();
     wrong.actor[0].weight.pop();

@@ -23,7 +23,7 @@ impl Disturbance {
     /// arguments give the same draw, so every planner meets the same delays at the same
     /// objects (common random numbers).
     pub fn draw_s(&self, seed: u64, scenario: u64, object: usize) -> f64 {
-        if !(self.mean_s > 0.0) {
+        if self.mean_s.is_nan() || self.mean_s <= 0.0 {
             return 0.0;
         }
         let mut r = rng(
