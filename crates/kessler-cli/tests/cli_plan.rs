@@ -179,6 +179,7 @@ fn evaluate_writes_consistent_outputs_and_resumes() {
     );
     let mut r = csv::Reader::from_path(out.join("results.csv")).unwrap();
     let headers: Vec<String> = r.headers().unwrap().iter().map(String::from).collect();
+    // The issue's columns first, in this order; later issues append theirs.
     assert_eq!(
         headers,
         [
@@ -187,7 +188,10 @@ fn evaluate_writes_consistent_outputs_and_resumes() {
             "ttr_s",
             "total_dv_km_s",
             "exec_s",
-            "sequence"
+            "sequence",
+            "disturbed_ttr_s",
+            "replanned",
+            "proven"
         ]
     );
     let rows: Vec<csv::StringRecord> = r.records().map(|x| x.unwrap()).collect();
