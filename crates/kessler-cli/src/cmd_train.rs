@@ -377,15 +377,26 @@ fn count_rows(path: &Path) -> Result<u64> {
     Ok(read_rows::<EpisodeRow>(path)?.len() as u64)
 }
 
+/// The rows of a log up to its first unreadable one: a kill in the middle of an append leaves
+/// a partial last line, which the resumed run rewrites.
+fn read_complete_rows<T: serde::de::DeserializeOwned>(path: &Path) -> Result<Vec<T>> {
+    if !path.exists() {
+        return Ok(Vec::new());
+    }
+    let mut r =
+        csv::Reader::from_path(path).with_context(|| format!("cannot read {}", path.display()))?;
+    Ok(r.deserialize().map_while(Result::ok).collect())
+}
+
 /// Drops log rows written after the checkpoint (an interruption between the two).
 fn truncate_logs(out: &Path, updates_done: u64) -> Result<()> {
-    let log: Vec<UpdateRow> = read_rows(&out.join(TRAIN_LOG))?;
+    let log: Vec<UpdateRow> = read_complete_rows(&out.join(TRAIN_LOG))?;
     let keep: Vec<UpdateRow> = log
         .into_iter()
         .filter(|r| r.update < updates_done)
         .collect();
     rewrite(&out.join(TRAIN_LOG), &keep)?;
-    let eps: Vec<EpisodeRow> = read_rows(&out.join(EPISODES))?;
+    let eps: Vec<EpisodeRow> = read_complete_rows(&out.join(EPISODES))?;
     let keep: Vec<EpisodeRow> = eps
         .into_iter()
         .filter(|r| r.update < updates_done)

@@ -100,6 +100,15 @@ fn train_writes_its_outputs_and_resumes_exactly() {
     let part = tmp.path().join("part");
     let part_s = part.to_str().unwrap();
     assert_ok(&run(&train_args(part_s, "120")));
+    // A kill in the middle of an append leaves a partial last line: resuming drops it.
+    for f in ["train_log.csv", "episodes.csv"] {
+        use std::io::Write;
+        let mut file = std::fs::OpenOptions::new()
+            .append(true)
+            .open(part.join(f))
+            .unwrap();
+        file.write_all(b"2,24").unwrap();
+    }
     let mut resume = train_args(part_s, "240");
     resume.push("--resume".into());
     assert_ok(&run(&resume));
