@@ -116,7 +116,8 @@ fn append<T: serde::Serialize>(path: &Path, lock: &Mutex<()>, row: &T) -> Result
     Ok(())
 }
 
-fn to_csv<T: serde::Serialize>(rows: &[T]) -> Result<String> {
+/// Rows as CSV text with a header.
+pub fn to_csv<T: serde::Serialize>(rows: &[T]) -> Result<String> {
     let mut w = csv::Writer::from_writer(Vec::new());
     for r in rows {
         w.serialize(r)?;

@@ -405,12 +405,7 @@ fn truncate_logs(out: &Path, updates_done: u64) -> Result<()> {
 }
 
 fn rewrite<T: Serialize>(path: &Path, rows: &[T]) -> Result<()> {
-    let mut w = csv::Writer::from_writer(Vec::new());
-    for r in rows {
-        w.serialize(r)?;
-    }
-    let bytes = w.into_inner().map_err(|e| anyhow!("{e}"))?;
-    write_atomic(path, &bytes)
+    write_atomic_str(path, &crate::cmd_evaluate::to_csv(rows)?)
 }
 
 /// The seed's Fig. 5: cumulative reward of every episode, with a running mean.
