@@ -13,10 +13,10 @@ use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 
-use crate::cmd_plan::{load_scenario, planner_list, run_planner};
+use crate::cmd_plan::{load_scenario, run_planner};
+use kessler_planners::{NamedPlanner, Planner};
 use crate::output::write_atomic_str;
 use crate::report::{ResultRow, Table, per_scenario_plot, summary_markdown};
-use kessler_learn::PolicyFile;
 use kessler_planners::disturb::{Disturbance, DisturbedRun, fly_disturbed};
 
 #[derive(Args, Debug)]
@@ -57,8 +57,9 @@ pub struct EvaluateArgs {
     /// (greedy, beam, ppo) re-plan after each rendezvous, the others fly their plan as made.
     #[arg(long, value_name = "MEAN_S")]
     pub disturb: Option<f64>,
-    /// Policy file of the `ppo` planner [default: the shipped policy].
-    #[arg(long = "model", value_name = "FILE")]
+    /// Policy file of the `ppo` planner [default: the shipped policy]; `ppo[policy=FILE]` sets
+    /// it for one planner.
+    #[arg(long, value_name = "FILE")]
     pub policy: Option<PathBuf>,
 }
 
@@ -128,13 +129,12 @@ pub fn to_csv<T: serde::Serialize>(rows: &[T]) -> Result<String> {
 }
 
 /// How an evaluation runs.
-pub struct EvalOptions<'a> {
+pub struct EvalOptions {
     pub seed: u64,
     /// Discard the journal of an earlier run.
     pub restart: bool,
     /// One scenario at a time (fair timings).
     pub sequential: bool,
-    pub policy: Option<&'a PolicyFile>,
     /// Also fly every scenario with random extra service times.
     pub disturb: Option<Disturbance>,
 }
@@ -142,15 +142,14 @@ pub struct EvalOptions<'a> {
 /// Runs (or resumes) the evaluation and returns the finished rows.
 pub fn evaluate(
     scenario_dir: &Path,
-    planners: &[String],
+    planners: &[NamedPlanner],
     out: &Path,
-    options: &EvalOptions<'_>,
+    options: &EvalOptions,
 ) -> Result<(Vec<ResultRow>, Vec<String>)> {
     let EvalOptions {
         seed,
         restart,
         sequential,
-        policy,
         disturb,
     } = *options;
     let files = scenario_files(scenario_dir)?;
@@ -164,10 +163,6 @@ pub fn evaluate(
             load_scenario(f).map(|s| (name, s))
         })
         .collect::<Result<_>>()?;
-    for p in planners {
-        // Unknown names fail here, not after hours of work.
-        crate::planner_spec::build_planner(p, scenarios[0].1.model(), policy)?;
-    }
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
     let journal = out.join(JOURNAL);
     let failure_journal = out.join(FAILURE_JOURNAL);
@@ -186,9 +181,9 @@ pub fn evaluate(
                 .map(|r| (r.scenario.clone(), r.planner.clone())),
         )
         .collect();
-    let tasks: Vec<(usize, &String)> = (0..scenarios.len())
+    let tasks: Vec<(usize, &NamedPlanner)> = (0..scenarios.len())
         .flat_map(|i| planners.iter().map(move |p| (i, p)))
-        .filter(|(i, p)| !done.contains(&(scenarios[*i].0.clone(), (*p).clone())))
+        .filter(|(i, p)| !done.contains(&(scenarios[*i].0.clone(), p.label.clone())))
         .collect();
     if !done.is_empty() {
         eprintln!(
@@ -210,7 +205,7 @@ pub fn evaluate(
     let new_failures = Mutex::new(Vec::new());
     // Parallel across scenarios; one scenario's planners run one after another so that each
     // timing sees the same machine load.
-    let by_scenario: Vec<Vec<&String>> = (0..scenarios.len())
+    let by_scenario: Vec<Vec<&NamedPlanner>> = (0..scenarios.len())
         .map(|i| {
             tasks
                 .iter()
@@ -219,13 +214,17 @@ pub fn evaluate(
                 .collect()
         })
         .collect();
-    let run_scenario = |(i, names): (usize, &Vec<&String>)| -> Result<()> {
+    let run_scenario = |(i, names): (usize, &Vec<&NamedPlanner>)| -> Result<()> {
         let (sname, scenario) = &scenarios[i];
-        for name in names {
-            match run_planner(scenario, name, seed, policy) {
+        for NamedPlanner {
+            label: name,
+            planner,
+        } in names.iter().copied()
+        {
+            match run_planner(scenario, planner.as_ref(), seed) {
                 Ok((plan, exec_s)) => {
                     let disturbed =
-                        disturb.map(|d| run_disturbed(scenario, name, seed, policy, d, i));
+                        disturb.map(|d| run_disturbed(scenario, planner.as_ref(), seed, d, i));
                     let row = ResultRow {
                         disturbed_ttr_s: disturbed
                             .as_ref()
@@ -237,7 +236,7 @@ pub fn evaluate(
                             .map(|r| r.online),
                         proven: plan.proven_optimal,
                         scenario: sname.clone(),
-                        planner: (*name).clone(),
+                        planner: name.clone(),
                         ttr_s: plan.tour.ttr_s,
                         total_dv_km_s: plan.tour.total_dv_km_s,
                         exec_s,
@@ -257,7 +256,7 @@ pub fn evaluate(
                 Err(e) => {
                     let row = FailureRow {
                         scenario: sname.clone(),
-                        planner: (*name).clone(),
+                        planner: name.clone(),
                         error: format!("{e:#}"),
                     };
                     append(&failure_journal, &lock, &row)?;
@@ -292,7 +291,7 @@ pub fn evaluate(
             .unwrap_or_else(std::sync::PoisonError::into_inner),
     );
     // Keep only what this run asked for, in a stable order.
-    let rank = |p: &str| planners.iter().position(|q| q == p);
+    let rank = |p: &str| planners.iter().position(|q| q.label == p);
     done_rows
         .retain(|r| rank(&r.planner).is_some() && scenarios.iter().any(|(n, _)| *n == r.scenario));
     done_rows.sort_by(|a, b| {
@@ -316,15 +315,13 @@ pub fn evaluate(
 /// One planner on one scenario under disturbances (scenario index `i` keys the draws).
 fn run_disturbed(
     scenario: &kessler_planners::scenario::Scenario,
-    name: &str,
+    planner: &dyn Planner,
     seed: u64,
-    policy: Option<&PolicyFile>,
     disturb: Disturbance,
     i: usize,
 ) -> Result<DisturbedRun> {
-    let planner = crate::planner_spec::build_planner(name, scenario.model(), policy)?;
     let oracle = scenario.oracle()?;
-    Ok(fly_disturbed(planner.as_ref(), &oracle, seed, &|j| {
+    Ok(fly_disturbed(planner, seed, &|j| {
         disturb.draw_s(seed, i as u64, j)
     })?)
 }
@@ -421,8 +418,8 @@ pub fn write_report(
 }
 
 pub fn run(args: &EvaluateArgs) -> Result<()> {
-    let planners = planner_list(&args.planners)?;
-    let policy = crate::planner_spec::resolve_policy(args.policy.as_deref(), &planners)?;
+    let planners = crate::planner_spec::build_list(&args.planners, args.policy.as_deref())?;
+    let labels: Vec<String> = planners.iter().map(|p| p.label.clone()).collect();
     let scenario_dir = match &args.scenarios {
         Some(d) => d.clone(),
         None => {
@@ -456,14 +453,13 @@ pub fn run(args: &EvaluateArgs) -> Result<()> {
                 seed: args.seed,
                 restart: args.restart,
                 sequential: args.sequential,
-                policy: policy.as_ref(),
                 disturb: args.disturb.map(|mean_s| Disturbance { mean_s }),
             },
         )?;
         write_report(
             &rows,
             &failures,
-            &planners,
+            &labels,
             &args.out,
             "kessler evaluation",
             None,

@@ -5,11 +5,9 @@ use std::time::Instant;
 
 use anyhow::{Context, Result, anyhow, bail};
 use clap::{Args, Subcommand};
-use kessler_learn::PolicyFile;
 use kessler_orbits::NoradId;
 use kessler_orbits::time::format_utc;
-use kessler_planners::Plan;
-use kessler_planners::planners::PLANNER_NAMES;
+use kessler_planners::{NamedPlanner, Plan, Planner};
 use kessler_planners::scenario::{
     ModelSpec, Scenario, SplitName, sample_scenarios, sampling::DEFAULT_SPLIT_SEED, split_objects,
 };
@@ -138,29 +136,13 @@ pub struct PlanArgs {
     #[arg(long)]
     pub json: bool,
     /// Policy file of the `ppo` planner (`kessler train` writes one) [default: the shipped
-    /// policy].
-    #[arg(long = "model", value_name = "FILE")]
+    /// policy]; `ppo[policy=FILE]` sets it for one planner.
+    #[arg(long, value_name = "FILE")]
     pub policy: Option<PathBuf>,
     /// Draw the plan (of the first planner given) as a PNG: its timeline and the objects'
     /// orbital planes with the visiting order.
     #[arg(long, value_name = "FILE.png")]
     pub plot: Option<PathBuf>,
-}
-
-/// Planner names from `a,b,c` or `all`.
-pub fn planner_list(spec: &str) -> Result<Vec<String>> {
-    let names: Vec<String> = if spec.trim() == "all" {
-        PLANNER_NAMES.iter().map(|s| s.to_string()).collect()
-    } else {
-        spec.split(',')
-            .map(|s| s.trim().to_string())
-            .filter(|s| !s.is_empty())
-            .collect()
-    };
-    if names.is_empty() {
-        bail!("no planner given");
-    }
-    Ok(names)
 }
 
 pub fn load_scenario(path: &Path) -> Result<Scenario> {
@@ -199,13 +181,7 @@ struct PlanOut {
 
 /// Runs one planner on a fresh oracle (so no planner profits from another's cached legs) and
 /// times it from start to complete sequence, legs included.
-pub fn run_planner(
-    scenario: &Scenario,
-    name: &str,
-    seed: u64,
-    policy: Option<&PolicyFile>,
-) -> Result<(Plan, f64)> {
-    let planner = crate::planner_spec::build_planner(name, scenario.model(), policy)?;
+pub fn run_planner(scenario: &Scenario, planner: &dyn Planner, seed: u64) -> Result<(Plan, f64)> {
     let start = Instant::now();
     let oracle = scenario.oracle()?;
     let plan = planner.plan(&oracle, seed)?;
@@ -228,13 +204,16 @@ fn legs_table(legs: &[LegJson]) -> String {
 
 pub fn run_plan(args: &PlanArgs) -> Result<()> {
     let scenario = load_scenario(&args.scenario)?;
-    let names = planner_list(&args.planner)?;
-    let policy = crate::planner_spec::resolve_policy(args.policy.as_deref(), &names)?;
+    let planners = crate::planner_spec::build_list(&args.planner, args.policy.as_deref())?;
     let mut outs = Vec::new();
     let mut failures = Vec::new();
     let mut first_plan = None;
-    for name in &names {
-        match run_planner(&scenario, name, args.seed, policy.as_ref()) {
+    for NamedPlanner {
+        label: name,
+        planner,
+    } in &planners
+    {
+        match run_planner(&scenario, planner.as_ref(), args.seed) {
             Ok((mut plan, exec_s)) => {
                 outs.push(PlanOut {
                     // The name as given: `ga` and `ga[population=50]` stay apart.
@@ -315,7 +294,7 @@ pub fn run_plan(args: &PlanArgs) -> Result<()> {
         bail!(
             "{} of {} planner(s) found no plan",
             failures.len(),
-            names.len()
+            planners.len()
         );
     }
     Ok(())

@@ -14,7 +14,6 @@ use plotters::prelude::*;
 
 use crate::catalog_source::CatalogArgs;
 use crate::cmd_evaluate::{EvalOptions, evaluate, write_report};
-use crate::cmd_plan::planner_list;
 use crate::output::{produce_atomic, write_atomic_str};
 use crate::plot::{FONT, init_fonts};
 use crate::report::{ResultRow, Table};
@@ -37,7 +36,7 @@ pub struct ReproduceArgs {
     #[arg(long, default_value_t = 10)]
     pub objects: usize,
     /// Policy file for `ppo` [default: the shipped policy].
-    #[arg(long = "model", value_name = "FILE", conflicts_with = "train_steps")]
+    #[arg(long, value_name = "FILE", conflicts_with = "train_steps")]
     pub policy: Option<PathBuf>,
     /// Train a policy here first, for this many steps, on the catalog's train split.
     #[arg(long)]
@@ -73,7 +72,9 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
     if args.scenarios == 0 {
         bail!("--scenarios must be at least 1");
     }
-    let planners = planner_list(&args.planners)?;
+    // Bad specs fail here, before scenarios are sampled; built for real below, once the
+    // policy is known.
+    crate::planner_spec::build_list(&args.planners, args.policy.as_deref())?;
     let out = &args.out;
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
     let scenario_dir = out.join("scenarios");
@@ -129,16 +130,16 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
         }
         (None, p) => p.clone(),
     };
-    let policy = crate::planner_spec::resolve_policy(policy_path.as_deref(), &planners)?;
+    let named = crate::planner_spec::build_list(&args.planners, policy_path.as_deref())?;
+    let planners: Vec<String> = named.iter().map(|p| p.label.clone()).collect();
     let (rows, failures) = evaluate(
         &scenario_dir,
-        &planners,
+        &named,
         out,
         &EvalOptions {
             seed: args.planner_seed,
             restart: args.restart,
             sequential: false,
-            policy: policy.as_ref(),
             disturb: None,
         },
     )?;

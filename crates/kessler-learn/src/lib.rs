@@ -7,6 +7,7 @@ pub mod env;
 pub mod planner;
 pub mod policy;
 pub mod ppo;
+pub mod registry;
 pub mod train;
 
 pub use env::{
@@ -15,4 +16,5 @@ pub use env::{
 pub use planner::{PolicyFile, PpoPlanner, TrainingInfo, shipped_policy};
 pub use policy::{ActorCritic, PolicyConfig};
 pub use ppo::PpoConfig;
+pub use registry::{PpoOptions, registry};
 pub use train::{EpisodeRow, TrainConfig, TrainError, Trainer, UpdateRow};

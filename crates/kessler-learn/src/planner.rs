@@ -5,12 +5,11 @@
 //! without kessler (NumPy: `np.tanh(x @ W + b)`).
 
 use std::path::Path;
-use std::time::Instant;
 
 use burn::tensor::{Device, Tensor, TensorData};
 use kessler_planners::scenario::ModelSpec;
-use kessler_planners::{Plan, PlanError, PlanStats, Planner, Stop};
-use kessler_transfers::{LegOracle, Origin};
+use kessler_planners::{Plan, PlanContext, PlanError, Planner, Stop};
+use kessler_transfers::LegOracle;
 use serde::{Deserialize, Serialize};
 
 use crate::env::{action_mask, observe};
@@ -177,20 +176,31 @@ impl PpoPlanner {
         Ok(())
     }
 
-    /// The policy's choice at (`origin`, `ready_s`, `visited`); `None` when nothing is valid.
+    /// The policy's choice at `stop` with `visited` objects done; `None` when nothing is
+    /// valid. Valid: not visited, a feasible leg under the model (its action mask) and, with a
+    /// finite Δv budget, within what is left of it.
     fn choose(
         &self,
-        oracle: &LegOracle,
-        origin: Origin,
-        ready_s: f64,
+        ctx: &PlanContext<'_>,
+        stop: &Stop,
         visited: &[bool],
         rng: &mut rand_chacha::ChaCha8Rng,
     ) -> Result<Option<usize>, PlanError> {
-        let obs = observe(oracle, origin, ready_s, visited).map_err(|e| PlanError::Other {
-            planner: self.name(),
-            message: e.to_string(),
+        let oracle = ctx.oracle;
+        let obs = observe(oracle, stop.origin, stop.ready_s, visited).map_err(|e| {
+            PlanError::Other {
+                planner: self.name(),
+                message: e.to_string(),
+            }
         })?;
-        let mask = action_mask(oracle, origin, ready_s, visited);
+        let mut mask = action_mask(oracle, stop.origin, stop.ready_s, visited);
+        if ctx.has_budget() {
+            for (j, valid) in mask.iter_mut().enumerate() {
+                if *valid {
+                    *valid = ctx.step(stop, j)?.is_some();
+                }
+            }
+        }
         let d = obs.len();
         let x = Tensor::<2>::from_data(TensorData::new(obs, [1, d]), &self.device);
         let logits = to_f32_vec(self.model.logits(x));
@@ -213,42 +223,31 @@ impl Planner for PpoPlanner {
 
     fn plan(&self, oracle: &LegOracle, seed: u64) -> Result<Plan, PlanError> {
         self.check(oracle)?;
-        let started = Instant::now();
-        let cached = oracle.cached_legs();
+        let ctx = PlanContext::new(oracle, None);
         let mut rng = kessler_planners::rng::rng(seed, 0x0BB0);
         let n = oracle.len();
-        let service = oracle.model().service_time_s();
         let mut visited = vec![false; n];
         let mut order = Vec::with_capacity(n);
-        let (mut origin, mut ready) = (Origin::Parking, 0.0);
-        let mut queries = 0u64;
+        let mut stop = Stop::START;
+        ctx.count_tour();
         while order.len() < n {
-            let Some(j) = self.choose(oracle, origin, ready, &visited, &mut rng)? else {
-                return Err(PlanError::Infeasible {
-                    planner: self.name(),
-                    reason: format!("no feasible leg after {} of {n} objects", order.len()),
-                });
+            let infeasible = || {
+                ctx.infeasible(
+                    &self.name(),
+                    format!("no feasible leg after {} of {n} objects", order.len()),
+                )
             };
-            queries += 1;
-            let leg = oracle
-                .leg(origin, j, ready)?
-                .map_err(|e| PlanError::Infeasible {
-                    planner: self.name(),
-                    reason: e.to_string(),
-                })?;
+            let Some(j) = self.choose(&ctx, &stop, &visited, &mut rng)? else {
+                return Err(infeasible());
+            };
+            let Some((next, _)) = ctx.step(&stop, j)? else {
+                return Err(infeasible());
+            };
             visited[j] = true;
             order.push(j);
-            origin = Origin::Object(j);
-            ready = leg.arrive_s + service;
+            stop = next;
         }
-        let stats = PlanStats {
-            leg_queries: queries,
-            new_legs: oracle.cached_legs().saturating_sub(cached) as u64,
-            tours_evaluated: 1,
-            elapsed_s: started.elapsed().as_secs_f64(),
-            stopped_by: None,
-        };
-        Plan::from_order(self.name(), oracle, order, stats)
+        ctx.finish(self.name(), order, None, None)
     }
 
     fn replans_online(&self) -> bool {
@@ -270,6 +269,6 @@ impl Planner for PpoPlanner {
             }
         }
         let mut rng = kessler_planners::rng::rng(seed, 0x0BB1 + done.len() as u64);
-        self.choose(oracle, stop.origin, stop.ready_s, &visited, &mut rng)
+        self.choose(&PlanContext::new(oracle, None), stop, &visited, &mut rng)
     }
 }

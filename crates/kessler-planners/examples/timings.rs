@@ -7,7 +7,7 @@ use std::path::Path;
 use std::time::Instant;
 
 use kessler_orbits::{Catalog, LoadOptions};
-use kessler_planners::planner_by_name;
+use kessler_planners::PlannerRegistry;
 use kessler_planners::scenario::sampling::DEFAULT_SPLIT_SEED;
 use kessler_planners::scenario::{ModelSpec, sample_scenarios, split_objects};
 
@@ -31,7 +31,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut ttrs: Vec<Vec<f64>> = vec![Vec::new(); names.len()];
     for (k, s) in scenarios.iter().enumerate() {
         for (p, name) in names.iter().enumerate() {
-            let planner = planner_by_name(name, &model)?;
+            let planner = PlannerRegistry::builtin().build(name)?;
             let oracle = s.oracle()?;
             let t = Instant::now();
             let plan = planner.plan(&oracle, 7)?;

@@ -9,7 +9,7 @@ use std::time::Instant;
 use kessler_transfers::LegOracle;
 use serde::Serialize;
 
-use crate::plan::{Ctx, PlanError, Planner, Stop};
+use crate::plan::{PlanContext, PlanError, Planner, Stop};
 use crate::rng::{rng, unit};
 
 /// Extra service time at each object: exponential with mean `mean_s` (0: none).
@@ -60,7 +60,7 @@ pub fn fly_disturbed(
     extra_s: &dyn Fn(usize) -> f64,
 ) -> Result<DisturbedRun, PlanError> {
     let started = Instant::now();
-    let ctx = Ctx::new(oracle, None);
+    let ctx = PlanContext::new(oracle, None);
     let online = planner.replans_online();
     let (fixed, planned_ttr_s) = if online {
         (None, None)

@@ -3,7 +3,8 @@
 //!
 //! - [`scenario`]: versioned, self-contained JSON scenarios (epoch, parking orbit, transfer
 //!   model, objects with their TLE lines); the 70/15/15 object split and scenario sampling.
-//! - [`Planner`]: `random`, `greedy`, `ga`, `beam`, `exact` and `local` (see [`planners`]).
+//! - [`Planner`]: `random`, `greedy`, `ga`, `beam`, `exact` and `local` (see [`planners`]),
+//!   by name and options through the [`registry`].
 //!   Every plan is a permutation whose tour is [`kessler_transfers::fly`]'s, and planners
 //!   never return an infeasible tour.
 //!
@@ -24,8 +25,12 @@
 pub mod disturb;
 pub mod plan;
 pub mod planners;
+pub mod registry;
 pub mod rng;
 pub mod scenario;
 
-pub use plan::{Limit, Plan, PlanError, PlanStats, Planner, Stop};
-pub use planners::planner_by_name;
+pub use plan::{
+    Limit, MAX_TIME_LIMIT_S, Plan, PlanContext, PlanError, PlanStats, Planner, Stop, Walk,
+    bad_option, check_time_limit,
+};
+pub use registry::{NamedPlanner, PlannerEntry, PlannerRegistry, PlannerSpec};

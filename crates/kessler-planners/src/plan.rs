@@ -128,10 +128,10 @@ pub enum PlanError {
         objects: usize,
         max: usize,
     },
-    #[error(
-        "unknown planner {0:?} (expected random, greedy, ga, beam, exact, local, local:PLANNER or ppo)"
-    )]
-    UnknownPlanner(String),
+    #[error("unknown planner {name:?} (known: {known})")]
+    UnknownPlanner { name: String, known: String },
+    #[error("planner {spec:?}: {message}")]
+    BadSpec { spec: String, message: String },
     #[error("{planner}: {message}")]
     Other { planner: String, message: String },
     #[error(transparent)]
@@ -140,7 +140,8 @@ pub enum PlanError {
     Tour(#[from] TourError),
 }
 
-pub(crate) fn bad_option(planner: &str, option: &'static str, message: String) -> PlanError {
+/// The error of an option value out of range.
+pub fn bad_option(planner: &str, option: &'static str, message: String) -> PlanError {
     PlanError::BadOption {
         planner: planner.into(),
         option,
@@ -169,10 +170,30 @@ impl Stop {
     };
 }
 
-/// A planner's view of the oracle: legs as feasible-or-not, the model's service time and Δv
-/// budget applied exactly as [`fly`] applies them, and counters.
-pub(crate) struct Ctx<'a> {
+/// Longest time limit a planner accepts, s (about 31 years: beyond it a limit is a typo, and
+/// [`Duration`] could not hold every float).
+pub const MAX_TIME_LIMIT_S: f64 = 1e9;
+
+/// Checks a planner's `time_limit_s` option: `None`, or a number in [0, [`MAX_TIME_LIMIT_S`]].
+pub fn check_time_limit(planner: &str, time_limit_s: Option<f64>) -> Result<(), PlanError> {
+    match time_limit_s {
+        Some(t) if !(0.0..=MAX_TIME_LIMIT_S).contains(&t) => Err(bad_option(
+            planner,
+            "time_limit_s",
+            format!("{t} must be in [0, {MAX_TIME_LIMIT_S:e}] s"),
+        )),
+        _ => Ok(()),
+    }
+}
+
+/// What a planner works with: the oracle's legs as feasible-or-not, the model's service time
+/// and Δv budget applied exactly as [`fly`] applies them, the time limit, and the counters that
+/// become the plan's [`PlanStats`]. A new planner that takes its legs through
+/// [`PlanContext::step`] and ends with [`PlanContext::finish`] gets the budget check, the
+/// statistics and the final re-flight for free.
+pub struct PlanContext<'a> {
     pub oracle: &'a LegOracle,
+    /// Objects in the scenario.
     pub n: usize,
     service_s: f64,
     budget_km_s: f64,
@@ -183,7 +204,9 @@ pub(crate) struct Ctx<'a> {
     deadline: Option<Instant>,
 }
 
-impl<'a> Ctx<'a> {
+impl<'a> PlanContext<'a> {
+    /// A context whose clock starts now; `time_limit_s` (None: no limit) sets the deadline of
+    /// [`PlanContext::out_of_time`]. A limit too large for the clock is no limit.
     pub fn new(oracle: &'a LegOracle, time_limit_s: Option<f64>) -> Self {
         let started = Instant::now();
         let model = oracle.model();
@@ -197,11 +220,12 @@ impl<'a> Ctx<'a> {
             cached_at_start: oracle.cached_legs(),
             started,
             deadline: time_limit_s
-                .filter(|t| t.is_finite())
-                .map(|t| started + Duration::from_secs_f64(t.max(0.0))),
+                .and_then(|t| Duration::try_from_secs_f64(t.max(0.0)).ok())
+                .and_then(|d| started.checked_add(d)),
         }
     }
 
+    /// Service time at each object, s.
     pub fn service_s(&self) -> f64 {
         self.service_s
     }
@@ -211,10 +235,12 @@ impl<'a> Ctx<'a> {
         self.budget_km_s.is_finite()
     }
 
+    /// Whether the time limit is reached.
     pub fn out_of_time(&self) -> bool {
         self.deadline.is_some_and(|d| Instant::now() >= d)
     }
 
+    /// Counts one tour scored (complete or abandoned).
     pub fn count_tour(&self) {
         self.tours.fetch_add(1, Ordering::Relaxed);
     }
@@ -316,6 +342,7 @@ impl<'a> Ctx<'a> {
         })
     }
 
+    /// The error of a planner that found no feasible tour.
     pub fn infeasible(&self, planner: &str, reason: impl Into<String>) -> PlanError {
         PlanError::Infeasible {
             planner: planner.into(),
@@ -324,9 +351,9 @@ impl<'a> Ctx<'a> {
     }
 }
 
-/// The result of [`Ctx::walk`].
+/// The result of [`PlanContext::walk`].
 #[derive(Debug, Clone, Copy)]
-pub(crate) struct Walk {
+pub struct Walk {
     /// Legs flown.
     pub done: usize,
     /// State after them.

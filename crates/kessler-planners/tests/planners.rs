@@ -8,7 +8,7 @@ use kessler_planners::planners::{
     LocalSearch, RandomPlanner, Strategy,
 };
 use kessler_planners::scenario::ModelSpec;
-use kessler_planners::{Plan, PlanError, Planner, planner_by_name};
+use kessler_planners::{Plan, PlanError, Planner, PlannerRegistry};
 use kessler_transfers::{LegOracle, MinTimeModel, Origin, PaperModel, fly};
 
 /// A small GA budget for tests (the default 100 × 100 is for experiments).
@@ -87,14 +87,14 @@ fn exact_matches_brute_force_paper() {
         let oracle = s.oracle().unwrap();
         let exact = ExactPlanner {
             time_limit_s: None,
-            ..ExactPlanner::for_model(&model)
+            ..ExactPlanner::default()
         };
         let best = check_exact(&oracle, &exact, &format!("paper scenario {k}"));
         // Without an incumbent and without a leg bound it still proves the same optimum.
         let bare = ExactPlanner {
             time_limit_s: None,
             incumbent_width: 0,
-            min_leg_duration_s: 0.0,
+            min_leg_duration_s: Some(0.0),
             ..ExactPlanner::default()
         };
         let p = bare.plan(&oracle, 0).unwrap();
@@ -142,13 +142,13 @@ fn exact_matches_brute_force_min_time_capped() {
         }
         let dp = ExactPlanner {
             time_limit_s: None,
-            ..ExactPlanner::for_model(&model)
+            ..ExactPlanner::default()
         };
         let best = check_exact(&oracle, &dp, &format!("min-time capped {checked}"));
         let bnb = ExactPlanner {
             method: ExactMethod::BranchAndBound,
             time_limit_s: None,
-            ..ExactPlanner::for_model(&model)
+            ..ExactPlanner::default()
         };
         let p = bnb.plan(&oracle, 0).unwrap();
         assert_eq!(p.proven_optimal, Some(true));
@@ -204,7 +204,7 @@ fn exact_matches_brute_force_min_time_budgeted() {
     let s = s.with_model(model).unwrap();
     let oracle = s.oracle().unwrap();
     let (_, best) = brute_force(&oracle).unwrap();
-    let p = ExactPlanner::for_model(&model).plan(&oracle, 0).unwrap();
+    let p = ExactPlanner::default().plan(&oracle, 0).unwrap();
     assert_valid(&oracle, &p);
     assert_eq!(p.proven_optimal, Some(true));
     assert!((p.ttr_s() - best).abs() <= 1e-6, "{} vs {best}", p.ttr_s());
@@ -369,10 +369,10 @@ fn no_feasible_tour_is_a_clear_error() {
     let s = &scenarios(model, 4, 1, 90)[0];
     let oracle = s.oracle().unwrap();
     let mut all: Vec<Box<dyn Planner>> = heuristics();
-    all.push(Box::new(ExactPlanner::for_model(&model)));
+    all.push(Box::new(ExactPlanner::default()));
     all.push(Box::new(ExactPlanner {
         method: ExactMethod::BranchAndBound,
-        ..ExactPlanner::for_model(&model)
+        ..ExactPlanner::default()
     }));
     all.push(Box::new(FixedOrder {
         order: vec![0, 1, 2, 3],
@@ -394,7 +394,7 @@ fn exact_time_limit_returns_the_incumbent_unproven() {
     let oracle = s.oracle().unwrap();
     let p = ExactPlanner {
         time_limit_s: Some(0.0),
-        ..ExactPlanner::for_model(&model)
+        ..ExactPlanner::default()
     }
     .plan(&oracle, 0)
     .unwrap();
@@ -408,7 +408,7 @@ fn exact_time_limit_returns_the_incumbent_unproven() {
     let o6 = s6.oracle().unwrap();
     let dp = ExactPlanner {
         method: ExactMethod::Dp,
-        ..ExactPlanner::for_model(&model)
+        ..ExactPlanner::default()
     }
     .plan(&o6, 0)
     .unwrap();
@@ -416,7 +416,7 @@ fn exact_time_limit_returns_the_incumbent_unproven() {
     assert_eq!(dp.proven_optimal, Some(false));
     // A leg bound that is not a lower bound (legs are ~1-2 h, not 6 h) is detected: no claim.
     let wrong = ExactPlanner {
-        min_leg_duration_s: 6.0 * 3600.0,
+        min_leg_duration_s: Some(6.0 * 3600.0),
         time_limit_s: None,
         ..ExactPlanner::default()
     }
@@ -424,7 +424,7 @@ fn exact_time_limit_returns_the_incumbent_unproven() {
     .unwrap();
     assert_valid(&o6, &wrong);
     assert_eq!(wrong.proven_optimal, Some(false));
-    let right = ExactPlanner::for_model(&model).plan(&o6, 0).unwrap();
+    let right = ExactPlanner::default().plan(&o6, 0).unwrap();
     assert_eq!(right.proven_optimal, Some(true));
     assert!(right.ttr_s() <= wrong.ttr_s());
 }
@@ -432,6 +432,7 @@ fn exact_time_limit_returns_the_incumbent_unproven() {
 #[test]
 fn planners_by_name_and_fixed_orders() {
     let model = ModelSpec::default();
+    let registry = PlannerRegistry::builtin();
     for name in [
         "random",
         "greedy",
@@ -441,17 +442,14 @@ fn planners_by_name_and_fixed_orders() {
         "local",
         "local:beam",
     ] {
-        assert!(planner_by_name(name, &model).is_ok(), "{name}");
+        assert!(registry.build(name).is_ok(), "{name}");
     }
-    assert_eq!(
-        planner_by_name("local:beam", &model).unwrap().name(),
-        "local(beam)"
-    );
+    assert_eq!(registry.build("local:beam").unwrap().name(), "local(beam)");
     assert!(matches!(
-        planner_by_name("annealing", &model),
-        Err(PlanError::UnknownPlanner(_))
+        registry.build("annealing"),
+        Err(PlanError::UnknownPlanner { .. })
     ));
-    assert!(planner_by_name("local:", &model).is_err());
+    assert!(registry.build("local:").is_err());
 
     // Options read from JSON: missing fields take their documented defaults.
     let ga: GaPlanner =

@@ -17,6 +17,8 @@ pub mod track;
 pub use lambert::{
     Branch, LambertArc, LambertSolveError, solve_lambert, solve_lambert_single, two_impulse_dv,
 };
-pub use model::{Leg, LegError, MinTimeModel, PaperModel, TransferModel};
+pub use model::{
+    Leg, LegError, MAX_GRID_POINTS, MinTimeModel, ModelParamError, PaperModel, TransferModel,
+};
 pub use oracle::{LegOracle, Origin};
 pub use tour::{Tour, fly};

@@ -79,6 +79,73 @@ pub trait TransferModel: Send + Sync + std::fmt::Debug {
     fn legs_always_exist(&self) -> bool {
         false
     }
+    /// FIFO: a later ready time never gives an earlier arrival at the same target. Exact
+    /// earliest-arrival dynamic programming relies on it.
+    fn is_fifo(&self) -> bool {
+        false
+    }
+    /// A lower bound on the duration (arrive − ready) of every leg the model can return (its
+    /// shortest time of flight; waits are ≥ 0). Exact planners use it as an admissible bound.
+    fn min_leg_duration_s(&self) -> f64 {
+        0.0
+    }
+    /// Checks every parameter: finite where it must be, positive steps and tolerances, ordered
+    /// ranges, and grids of a sane size (a bad value would otherwise hang or panic a leg).
+    fn validate(&self) -> Result<(), ModelParamError>;
+}
+
+/// Most grid points a model may scan per leg (a guard against a typo such as a 0.001 s step
+/// turning every leg into minutes of work).
+pub const MAX_GRID_POINTS: f64 = 1e7;
+
+/// A model parameter that is out of range.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{model} model: {field} = {value}: {rule}")]
+pub struct ModelParamError {
+    pub model: &'static str,
+    pub field: &'static str,
+    pub value: f64,
+    pub rule: &'static str,
+}
+
+/// `Ok` when `ok`, else the error naming the field and the rule it breaks.
+fn check(
+    model: &'static str,
+    field: &'static str,
+    value: f64,
+    ok: bool,
+    rule: &'static str,
+) -> Result<(), ModelParamError> {
+    if ok {
+        Ok(())
+    } else {
+        Err(ModelParamError {
+            model,
+            field,
+            value,
+            rule,
+        })
+    }
+}
+
+fn finite_pos(x: f64) -> bool {
+    x.is_finite() && x > 0.0
+}
+
+fn finite_non_negative(x: f64) -> bool {
+    x.is_finite() && x >= 0.0
+}
+
+/// Both models scan times of flight in [tau_min_s, tau_max_s].
+fn check_tof_window(model: &'static str, tau_min: f64, tau_max: f64) -> Result<(), ModelParamError> {
+    check(model, "tau_min_s", tau_min, finite_pos(tau_min), "must be > 0")?;
+    check(
+        model,
+        "tau_max_s",
+        tau_max,
+        tau_max.is_finite() && tau_max >= tau_min,
+        "must be finite and ≥ tau_min_s",
+    )
 }
 
 /// The seed paper's model (SPEC §4 `paper`). Defaults are the SPEC's values.
@@ -183,6 +250,44 @@ impl TransferModel for PaperModel {
     /// The τ scan keeps its best point whatever the Δv.
     fn legs_always_exist(&self) -> bool {
         true
+    }
+
+    fn min_leg_duration_s(&self) -> f64 {
+        self.tau_min_s
+    }
+
+    fn validate(&self) -> Result<(), ModelParamError> {
+        let m = self;
+        let model = self.name();
+        check_tof_window(model, m.tau_min_s, m.tau_max_s)?;
+        check(
+            model,
+            "tau_step_s",
+            m.tau_step_s,
+            finite_pos(m.tau_step_s),
+            "must be > 0",
+        )?;
+        check(
+            model,
+            "tau_step_s",
+            m.tau_step_s,
+            (m.tau_max_s - m.tau_min_s) / m.tau_step_s <= MAX_GRID_POINTS,
+            "gives more than 1e7 scan points",
+        )?;
+        check(
+            model,
+            "refine_half_width_s",
+            m.refine_half_width_s,
+            finite_non_negative(m.refine_half_width_s),
+            "must be finite and ≥ 0",
+        )?;
+        check(
+            model,
+            "refine_tolerance_s",
+            m.refine_tolerance_s,
+            finite_pos(m.refine_tolerance_s),
+            "must be > 0",
+        )
     }
 
     fn leg(&self, chaser: &dyn Track, target: &dyn Track, ready_s: f64) -> Result<Leg, LegError> {
@@ -462,5 +567,79 @@ impl TransferModel for MinTimeModel {
 
     fn dv_budget_km_s(&self) -> f64 {
         self.dv_budget_km_s
+    }
+
+    /// Each departure's best τ depends only on the departure time, and the set of departures
+    /// shrinks as the ready time grows (see the type's documentation).
+    fn is_fifo(&self) -> bool {
+        true
+    }
+
+    fn min_leg_duration_s(&self) -> f64 {
+        self.tau_min_s
+    }
+
+    fn validate(&self) -> Result<(), ModelParamError> {
+        let m = self;
+        let model = self.name();
+        let pos_or_inf = |x: f64| x > 0.0 && !x.is_nan();
+        check_tof_window(model, m.tau_min_s, m.tau_max_s)?;
+        check(
+            model,
+            "wait_max_s",
+            m.wait_max_s,
+            finite_non_negative(m.wait_max_s),
+            "must be finite and ≥ 0",
+        )?;
+        check(
+            model,
+            "grid_step_s",
+            m.grid_step_s,
+            finite_pos(m.grid_step_s),
+            "must be > 0",
+        )?;
+        let cells = (m.wait_max_s / m.grid_step_s + 1.0) * (m.tau_max_s / m.grid_step_s + 1.0);
+        check(
+            model,
+            "grid_step_s",
+            m.grid_step_s,
+            cells <= MAX_GRID_POINTS,
+            "gives more than 1e7 (departure, flight) grid cells",
+        )?;
+        check(
+            model,
+            "refine_tolerance_s",
+            m.refine_tolerance_s,
+            finite_pos(m.refine_tolerance_s),
+            "must be > 0",
+        )?;
+        check(
+            model,
+            "max_revs",
+            f64::from(m.max_revs),
+            m.max_revs <= 20,
+            "must be at most 20",
+        )?;
+        check(
+            model,
+            "dv_leg_max_km_s",
+            m.dv_leg_max_km_s,
+            pos_or_inf(m.dv_leg_max_km_s),
+            "must be > 0 (or \"inf\")",
+        )?;
+        check(
+            model,
+            "dv_budget_km_s",
+            m.dv_budget_km_s,
+            pos_or_inf(m.dv_budget_km_s),
+            "must be > 0 (or \"inf\")",
+        )?;
+        check(
+            model,
+            "service_time_s",
+            m.service_time_s,
+            finite_non_negative(m.service_time_s),
+            "must be finite and ≥ 0",
+        )
     }
 }

@@ -9,7 +9,7 @@ use std::sync::{Arc, Mutex};
 use chrono::{DateTime, Utc};
 use kessler_orbits::{CatalogObject, NoradId, ParkingOrbit, PropagationError};
 
-use crate::model::{Leg, LegError, TransferModel};
+use crate::model::{Leg, LegError, ModelParamError, TransferModel};
 use crate::track::{Sgp4Track, TabulatedTrack, Track};
 
 /// Where the chaser is when it is ready to leave.
@@ -38,6 +38,8 @@ pub enum OracleError {
     },
     #[error("object index {index} out of range (the scenario has {len} objects)")]
     BadIndex { index: usize, len: usize },
+    #[error(transparent)]
+    Model(#[from] ModelParamError),
 }
 
 const SHARDS: usize = 16;
@@ -72,6 +74,8 @@ impl LegOracle {
         objects: &[&CatalogObject],
         model: Arc<dyn TransferModel>,
     ) -> Result<Self, OracleError> {
+        // Every entry point builds an oracle, so a model with a bad parameter stops here.
+        model.validate()?;
         let objects = objects
             .iter()
             .map(|o| {

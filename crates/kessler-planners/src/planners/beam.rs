@@ -6,7 +6,7 @@ use kessler_transfers::LegOracle;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::plan::{Ctx, Plan, PlanError, Planner, Stop, bad_option};
+use crate::plan::{PlanContext, Plan, PlanError, Planner, Stop, bad_option};
 
 /// Default for [`BeamPlanner::width`].
 pub const DEFAULT_BEAM_WIDTH: usize = 8;
@@ -28,6 +28,16 @@ pub struct BeamPlanner {
     pub merge: bool,
 }
 
+impl BeamPlanner {
+    /// Rejects option values it cannot run with.
+    pub fn validate(&self) -> Result<(), PlanError> {
+        if self.width == 0 {
+            return Err(bad_option("beam", "width", "must be at least 1".into()));
+        }
+        Ok(())
+    }
+}
+
 impl Default for BeamPlanner {
     fn default() -> Self {
         Self {
@@ -45,7 +55,7 @@ struct Prefix {
 
 /// Beam search on `ctx`: the best complete order and its TTR, or `None` if every prefix died.
 pub(crate) fn beam_search(
-    ctx: &Ctx<'_>,
+    ctx: &PlanContext<'_>,
     width: usize,
     merge: bool,
 ) -> Result<Option<(Vec<usize>, f64)>, PlanError> {
@@ -54,7 +64,7 @@ pub(crate) fn beam_search(
 
 /// Beam search completing the tour that visited `done` and stands at `stop`.
 fn beam_search_from(
-    ctx: &Ctx<'_>,
+    ctx: &PlanContext<'_>,
     done: Vec<usize>,
     stop: Stop,
     width: usize,
@@ -133,19 +143,15 @@ impl Planner for BeamPlanner {
         stop: &Stop,
         _seed: u64,
     ) -> Result<Option<usize>, PlanError> {
-        if self.width == 0 {
-            return Err(bad_option("beam", "width", "must be at least 1".into()));
-        }
-        let ctx = Ctx::new(oracle, None);
+        self.validate()?;
+        let ctx = PlanContext::new(oracle, None);
         let found = beam_search_from(&ctx, done.to_vec(), *stop, self.width, self.merge)?;
         Ok(found.and_then(|(order, _)| order.get(done.len()).copied()))
     }
 
     fn plan(&self, oracle: &LegOracle, _seed: u64) -> Result<Plan, PlanError> {
-        if self.width == 0 {
-            return Err(bad_option("beam", "width", "must be at least 1".into()));
-        }
-        let ctx = Ctx::new(oracle, None);
+        self.validate()?;
+        let ctx = PlanContext::new(oracle, None);
         match beam_search(&ctx, self.width, self.merge)? {
             Some((order, _)) => ctx.finish(self.name(), order, None, None),
             None => Err(ctx.infeasible(

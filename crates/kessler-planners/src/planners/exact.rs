@@ -7,9 +7,8 @@ use kessler_transfers::LegOracle;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::plan::{Ctx, Limit, Plan, PlanError, Planner, Stop, bad_option};
+use crate::plan::{PlanContext, Limit, Plan, PlanError, Planner, Stop, bad_option, check_time_limit};
 use crate::planners::beam::beam_search;
-use crate::scenario::ModelSpec;
 
 /// Default wall-clock limit of [`ExactPlanner`], s.
 pub const DEFAULT_EXACT_TIME_LIMIT_S: f64 = 60.0;
@@ -69,9 +68,10 @@ pub struct ExactPlanner {
     /// [`DEFAULT_EXACT_TIME_LIMIT_S`]). A limit that is reached makes the result depend on
     /// the machine.
     pub time_limit_s: Option<f64>,
-    /// Lower bound on every leg's duration used by branch and bound, s (default 0, always
-    /// admissible; [`ExactPlanner::for_model`] sets the model's shortest time of flight).
-    pub min_leg_duration_s: f64,
+    /// Lower bound on every leg's duration used by branch and bound, s; `None` (the default)
+    /// takes the model's own ([`kessler_transfers::TransferModel::min_leg_duration_s`], its
+    /// shortest time of flight). 0 is always admissible.
+    pub min_leg_duration_s: Option<f64>,
     /// Beam width of the incumbent search; 0 starts without one (default
     /// [`DEFAULT_EXACT_INCUMBENT_WIDTH`]).
     pub incumbent_width: usize,
@@ -82,25 +82,31 @@ impl Default for ExactPlanner {
         Self {
             method: ExactMethod::Auto,
             time_limit_s: Some(DEFAULT_EXACT_TIME_LIMIT_S),
-            min_leg_duration_s: 0.0,
+            min_leg_duration_s: None,
             incumbent_width: DEFAULT_EXACT_INCUMBENT_WIDTH,
         }
     }
 }
 
 impl ExactPlanner {
-    /// Defaults, with the tightest admissible leg bound of `model` (its shortest flight).
-    pub fn for_model(model: &ModelSpec) -> Self {
-        Self {
-            min_leg_duration_s: model.min_leg_duration_s(),
-            ..Self::default()
+    /// Rejects option values it cannot run with.
+    pub fn validate(&self) -> Result<(), PlanError> {
+        if let Some(m) = self.min_leg_duration_s
+            && !(m.is_finite() && m >= 0.0)
+        {
+            return Err(bad_option(
+                "exact",
+                "min_leg_duration_s",
+                format!("{m} must be finite and ≥ 0"),
+            ));
         }
+        check_time_limit("exact", self.time_limit_s)
     }
 }
 
 /// Whether earliest-arrival DP is exact for this oracle's model and mission.
-fn dp_is_exact(ctx: &Ctx<'_>) -> bool {
-    ctx.oracle.model().name() == "min-time" && !ctx.has_budget()
+fn dp_is_exact(ctx: &PlanContext<'_>) -> bool {
+    ctx.oracle.model().is_fifo() && !ctx.has_budget()
 }
 
 /// Outcome of a search: the best order found (if it beat the incumbent) and whether it ran to
@@ -116,17 +122,11 @@ impl Planner for ExactPlanner {
     }
 
     fn plan(&self, oracle: &LegOracle, _seed: u64) -> Result<Plan, PlanError> {
-        if !(self.min_leg_duration_s >= 0.0 && self.min_leg_duration_s.is_finite()) {
-            return Err(bad_option(
-                "exact",
-                "min_leg_duration_s",
-                format!("{} must be finite and ≥ 0", self.min_leg_duration_s),
-            ));
-        }
-        if self.time_limit_s.is_some_and(|t| t.is_nan() || t < 0.0) {
-            return Err(bad_option("exact", "time_limit_s", "must be ≥ 0".into()));
-        }
-        let ctx = Ctx::new(oracle, self.time_limit_s);
+        self.validate()?;
+        let min_leg_s = self
+            .min_leg_duration_s
+            .unwrap_or_else(|| oracle.model().min_leg_duration_s());
+        let ctx = PlanContext::new(oracle, self.time_limit_s);
         let use_dp = match self.method {
             ExactMethod::Auto => dp_is_exact(&ctx),
             ExactMethod::Dp => true,
@@ -146,13 +146,13 @@ impl Planner for ExactPlanner {
         };
         let cut = incumbent.as_ref().map_or(f64::INFINITY, |b| b.1);
         let (outcome, exact_method) = if use_dp {
-            let (outcome, bound_held) = dp(&ctx, cut, self.min_leg_duration_s)?;
+            let (outcome, bound_held) = dp(&ctx, cut, min_leg_s)?;
             (outcome, bound_held && dp_is_exact(&ctx))
         } else {
             let mut bnb = Bnb {
                 ctx: &ctx,
-                per_leg: ctx.service_s() + self.min_leg_duration_s,
-                min_leg: self.min_leg_duration_s,
+                per_leg: ctx.service_s() + min_leg_s,
+                min_leg: min_leg_s,
                 best: None,
                 cut,
                 aborted: false,
@@ -205,7 +205,7 @@ struct State {
 /// Earliest-arrival DP layer by layer (layer k: states with k objects visited). Children whose
 /// bound cannot beat `cut` (the incumbent's TTR) are dropped.
 /// A DP run's result and whether the leg bound held on every leg it saw.
-fn dp(ctx: &Ctx<'_>, cut: f64, min_leg: f64) -> Result<(Outcome, bool), PlanError> {
+fn dp(ctx: &PlanContext<'_>, cut: f64, min_leg: f64) -> Result<(Outcome, bool), PlanError> {
     let per_leg = ctx.service_s() + min_leg;
     let violated = AtomicBool::new(false);
     let outcome = dp_layers(ctx, cut, per_leg, min_leg, &violated)?;
@@ -213,7 +213,7 @@ fn dp(ctx: &Ctx<'_>, cut: f64, min_leg: f64) -> Result<(Outcome, bool), PlanErro
 }
 
 fn dp_layers(
-    ctx: &Ctx<'_>,
+    ctx: &PlanContext<'_>,
     cut: f64,
     per_leg: f64,
     min_leg: f64,
@@ -313,7 +313,7 @@ fn dp_layers(
 }
 
 struct Bnb<'c, 'a> {
-    ctx: &'c Ctx<'a>,
+    ctx: &'c PlanContext<'a>,
     per_leg: f64,
     min_leg: f64,
     best: Option<(Vec<usize>, f64)>,

@@ -3,7 +3,7 @@
 use kessler_transfers::LegOracle;
 use kessler_transfers::tour::TourError;
 
-use crate::plan::{Ctx, Plan, PlanError, Planner, bad_option};
+use crate::plan::{PlanContext, Plan, PlanError, Planner, bad_option};
 
 /// Flies exactly `order` (object indices). Not a search: it gives a fixed order the same
 /// [`Plan`] form and checks as the planners' results. An infeasible leg or a Δv budget overrun
@@ -47,7 +47,7 @@ impl Planner for FixedOrder {
                 format!("visits {} of the scenario's {n} objects", self.order.len()),
             ));
         }
-        let ctx = Ctx::new(oracle, None);
+        let ctx = PlanContext::new(oracle, None);
         ctx.count_tour();
         match ctx.finish(self.name(), self.order.clone(), None, None) {
             Err(PlanError::Tour(e @ (TourError::Leg { .. } | TourError::OverBudget { .. }))) => {

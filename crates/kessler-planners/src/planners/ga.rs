@@ -8,7 +8,7 @@ use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::plan::{Ctx, Limit, Plan, PlanError, Planner, Stop, bad_option};
+use crate::plan::{PlanContext, Limit, Plan, PlanError, Planner, Stop, bad_option, check_time_limit};
 use crate::planners::greedy::complete_greedily;
 use crate::rng;
 
@@ -163,7 +163,8 @@ fn check_prob(name: &'static str, p: f64) -> Result<(), PlanError> {
 }
 
 impl GaPlanner {
-    fn validate(&self) -> Result<(), PlanError> {
+    /// Rejects option values it cannot run with.
+    pub fn validate(&self) -> Result<(), PlanError> {
         if self.population < 2 {
             return Err(bad_option("ga", "population", "must be at least 2".into()));
         }
@@ -185,10 +186,7 @@ impl GaPlanner {
         check_prob("mutation_prob", self.mutation_prob)?;
         check_prob("shuffle_indpb", self.shuffle_indpb)?;
         check_prob("flip_prob", self.flip_prob)?;
-        if self.time_limit_s.is_some_and(|t| t.is_nan() || t < 0.0) {
-            return Err(bad_option("ga", "time_limit_s", "must be ≥ 0".into()));
-        }
-        Ok(())
+        check_time_limit("ga", self.time_limit_s)
     }
 
     fn select(&self, r: &mut ChaCha8Rng, pop: &[Individual]) -> usize {
@@ -205,7 +203,7 @@ impl GaPlanner {
 
 /// Scores chromosomes not seen before (in parallel), then returns every chromosome's fitness.
 fn evaluate(
-    ctx: &Ctx<'_>,
+    ctx: &PlanContext<'_>,
     memo: &mut HashMap<Vec<usize>, Fitness>,
     chromosomes: Vec<Vec<usize>>,
 ) -> Result<Vec<Individual>, PlanError> {
@@ -245,7 +243,7 @@ impl Planner for GaPlanner {
 
     fn plan(&self, oracle: &LegOracle, seed: u64) -> Result<Plan, PlanError> {
         self.validate()?;
-        let ctx = Ctx::new(oracle, self.time_limit_s);
+        let ctx = PlanContext::new(oracle, self.time_limit_s);
         let n = ctx.n;
         if n < 2 {
             // One order only; nothing to evolve.

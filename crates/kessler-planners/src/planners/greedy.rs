@@ -3,7 +3,7 @@
 use kessler_transfers::LegOracle;
 use rayon::prelude::*;
 
-use crate::plan::{Ctx, Plan, PlanError, Planner, Stop};
+use crate::plan::{PlanContext, Plan, PlanError, Planner, Stop};
 
 /// The objects not in `done`.
 pub(crate) fn remaining(n: usize, done: &[usize]) -> Vec<usize> {
@@ -19,7 +19,7 @@ pub struct GreedyPlanner;
 
 /// One greedy step: the best feasible next object from `stop`, by leg duration.
 pub(crate) fn best_next(
-    ctx: &Ctx<'_>,
+    ctx: &PlanContext<'_>,
     stop: &Stop,
     unvisited: &[usize],
 ) -> Result<Option<(usize, Stop)>, PlanError> {
@@ -40,7 +40,7 @@ pub(crate) fn best_next(
 
 /// Greedy from `stop` over `unvisited`, appending to `order`; `false` at a dead end.
 pub(crate) fn complete_greedily(
-    ctx: &Ctx<'_>,
+    ctx: &PlanContext<'_>,
     mut stop: Stop,
     order: &mut Vec<usize>,
     unvisited: &mut Vec<usize>,
@@ -72,12 +72,12 @@ impl Planner for GreedyPlanner {
         stop: &Stop,
         _seed: u64,
     ) -> Result<Option<usize>, PlanError> {
-        let ctx = Ctx::new(oracle, None);
+        let ctx = PlanContext::new(oracle, None);
         Ok(best_next(&ctx, stop, &remaining(ctx.n, done))?.map(|(j, _)| j))
     }
 
     fn plan(&self, oracle: &LegOracle, _seed: u64) -> Result<Plan, PlanError> {
-        let ctx = Ctx::new(oracle, None);
+        let ctx = PlanContext::new(oracle, None);
         ctx.count_tour();
         let mut order = Vec::with_capacity(ctx.n);
         let mut unvisited: Vec<usize> = (0..ctx.n).collect();

@@ -6,7 +6,7 @@ use kessler_transfers::LegOracle;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::plan::{Ctx, Limit, Plan, PlanError, Planner, Stop, bad_option};
+use crate::plan::{PlanContext, Limit, Plan, PlanError, Planner, Stop, bad_option, check_time_limit};
 
 /// Default budget of [`LocalOptions::max_evaluations`] (about the GA's default budget).
 pub const DEFAULT_LOCAL_MAX_EVALUATIONS: u64 = 10_000;
@@ -49,6 +49,20 @@ pub struct LocalOptions {
     pub time_limit_s: Option<f64>,
     /// Smallest TTR gain accepted, s (default [`DEFAULT_MIN_IMPROVEMENT_S`]).
     pub min_improvement_s: f64,
+}
+
+impl LocalOptions {
+    /// Rejects option values it cannot run with.
+    pub fn validate(&self) -> Result<(), PlanError> {
+        if !(self.min_improvement_s >= 0.0 && self.min_improvement_s.is_finite()) {
+            return Err(bad_option(
+                "local",
+                "min_improvement_s",
+                "must be finite and ≥ 0".into(),
+            ));
+        }
+        check_time_limit("local", self.time_limit_s)
+    }
 }
 
 impl Default for LocalOptions {
@@ -133,7 +147,7 @@ fn neighbours(order: &[usize], o: &LocalOptions) -> Vec<(Vec<usize>, usize)> {
 }
 
 /// States after each prefix of `order` (`stops[k]` after k legs); `None` if a leg fails.
-fn prefix_stops(ctx: &Ctx<'_>, order: &[usize]) -> Result<Option<Vec<Stop>>, PlanError> {
+fn prefix_stops(ctx: &PlanContext<'_>, order: &[usize]) -> Result<Option<Vec<Stop>>, PlanError> {
     let mut stops = Vec::with_capacity(order.len() + 1);
     stops.push(Stop::START);
     for &to in order {
@@ -152,17 +166,8 @@ impl Planner for LocalSearch {
 
     fn plan(&self, oracle: &LegOracle, seed: u64) -> Result<Plan, PlanError> {
         let o = &self.options;
-        if !(o.min_improvement_s >= 0.0 && o.min_improvement_s.is_finite()) {
-            return Err(bad_option(
-                "local",
-                "min_improvement_s",
-                "must be finite and ≥ 0".into(),
-            ));
-        }
-        if o.time_limit_s.is_some_and(|t| t.is_nan() || t < 0.0) {
-            return Err(bad_option("local", "time_limit_s", "must be ≥ 0".into()));
-        }
-        let ctx = Ctx::new(oracle, o.time_limit_s);
+        o.validate()?;
+        let ctx = PlanContext::new(oracle, o.time_limit_s);
         let start = self.start.plan(oracle, seed)?;
         let n = ctx.n;
         let mut order = start.order.clone();

@@ -3,7 +3,7 @@
 use kessler_transfers::LegOracle;
 use serde::{Deserialize, Serialize};
 
-use crate::plan::{Ctx, Plan, PlanError, Planner, bad_option};
+use crate::plan::{PlanContext, Plan, PlanError, Planner, bad_option};
 use crate::rng;
 
 /// Default for [`RandomPlanner::max_attempts`].
@@ -21,6 +21,20 @@ pub struct RandomPlanner {
     pub max_attempts: usize,
 }
 
+impl RandomPlanner {
+    /// Rejects option values it cannot run with.
+    pub fn validate(&self) -> Result<(), PlanError> {
+        if self.max_attempts == 0 {
+            return Err(bad_option(
+                "random",
+                "max_attempts",
+                "must be at least 1".into(),
+            ));
+        }
+        Ok(())
+    }
+}
+
 impl Default for RandomPlanner {
     fn default() -> Self {
         Self {
@@ -35,14 +49,8 @@ impl Planner for RandomPlanner {
     }
 
     fn plan(&self, oracle: &LegOracle, seed: u64) -> Result<Plan, PlanError> {
-        if self.max_attempts == 0 {
-            return Err(bad_option(
-                "random",
-                "max_attempts",
-                "must be at least 1".into(),
-            ));
-        }
-        let ctx = Ctx::new(oracle, None);
+        self.validate()?;
+        let ctx = PlanContext::new(oracle, None);
         let mut r = rng::rng(seed, 0);
         let n = ctx.n;
         let mut deepest = 0;

@@ -7,14 +7,11 @@
 
 use std::sync::Arc;
 
+pub use kessler_transfers::{MAX_GRID_POINTS, ModelParamError};
 use kessler_transfers::{MinTimeModel, PaperModel, TransferModel};
 use serde::de::{self, IntoDeserializer, Visitor};
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 use serde_json::{Map, Value};
-
-/// Most grid points a model may scan per leg (a guard against a typo such as a 0.001 s step
-/// turning every leg into minutes of work).
-pub const MAX_GRID_POINTS: f64 = 1e7;
 
 /// A transfer model and its parameters.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -28,16 +25,6 @@ impl Default for ModelSpec {
     fn default() -> Self {
         Self::Paper(PaperModel::default())
     }
-}
-
-/// A model parameter that is out of range.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("{model} model: {field} = {value}: {rule}")]
-pub struct ModelParamError {
-    pub model: &'static str,
-    pub field: &'static str,
-    pub value: f64,
-    pub rule: &'static str,
 }
 
 impl ModelSpec {
@@ -66,126 +53,12 @@ impl ModelSpec {
         }
     }
 
-    /// A lower bound on the duration (arrive − ready) of every leg the model can return: its
-    /// shortest time of flight (waits are ≥ 0). Exact planners use it as an admissible bound.
-    pub fn min_leg_duration_s(&self) -> f64 {
-        match self {
-            Self::Paper(m) => m.tau_min_s,
-            Self::MinTime(m) => m.tau_min_s,
-        }
-    }
-
-    /// Checks every parameter: finite where it must be, positive steps and tolerances, ordered
-    /// ranges, and grids of a sane size (a bad value would otherwise hang or panic a leg).
+    /// Checks every parameter (the model's own [`TransferModel::validate`]).
     pub fn validate(&self) -> Result<(), ModelParamError> {
-        let model = self.name();
-        let check = |field: &'static str, value: f64, ok: bool, rule: &'static str| {
-            if ok {
-                Ok(())
-            } else {
-                Err(ModelParamError {
-                    model,
-                    field,
-                    value,
-                    rule,
-                })
-            }
-        };
-        let finite_pos = |x: f64| x.is_finite() && x > 0.0;
-        let pos_or_inf = |x: f64| x > 0.0 && !x.is_nan();
-        // Both models scan times of flight in [tau_min_s, tau_max_s].
-        let tof_window = |tau_min: f64, tau_max: f64| {
-            check("tau_min_s", tau_min, finite_pos(tau_min), "must be > 0")?;
-            check(
-                "tau_max_s",
-                tau_max,
-                tau_max.is_finite() && tau_max >= tau_min,
-                "must be finite and ≥ tau_min_s",
-            )
-        };
         match self {
-            Self::Paper(m) => {
-                tof_window(m.tau_min_s, m.tau_max_s)?;
-                check(
-                    "tau_step_s",
-                    m.tau_step_s,
-                    finite_pos(m.tau_step_s),
-                    "must be > 0",
-                )?;
-                check(
-                    "tau_step_s",
-                    m.tau_step_s,
-                    (m.tau_max_s - m.tau_min_s) / m.tau_step_s <= MAX_GRID_POINTS,
-                    "gives more than 1e7 scan points",
-                )?;
-                check(
-                    "refine_half_width_s",
-                    m.refine_half_width_s,
-                    m.refine_half_width_s.is_finite() && m.refine_half_width_s >= 0.0,
-                    "must be finite and ≥ 0",
-                )?;
-                check(
-                    "refine_tolerance_s",
-                    m.refine_tolerance_s,
-                    finite_pos(m.refine_tolerance_s),
-                    "must be > 0",
-                )?;
-            }
-            Self::MinTime(m) => {
-                tof_window(m.tau_min_s, m.tau_max_s)?;
-                check(
-                    "wait_max_s",
-                    m.wait_max_s,
-                    m.wait_max_s.is_finite() && m.wait_max_s >= 0.0,
-                    "must be finite and ≥ 0",
-                )?;
-                check(
-                    "grid_step_s",
-                    m.grid_step_s,
-                    finite_pos(m.grid_step_s),
-                    "must be > 0",
-                )?;
-                let cells =
-                    (m.wait_max_s / m.grid_step_s + 1.0) * (m.tau_max_s / m.grid_step_s + 1.0);
-                check(
-                    "grid_step_s",
-                    m.grid_step_s,
-                    cells <= MAX_GRID_POINTS,
-                    "gives more than 1e7 (departure, flight) grid cells",
-                )?;
-                check(
-                    "refine_tolerance_s",
-                    m.refine_tolerance_s,
-                    finite_pos(m.refine_tolerance_s),
-                    "must be > 0",
-                )?;
-                check(
-                    "max_revs",
-                    f64::from(m.max_revs),
-                    m.max_revs <= 20,
-                    "must be at most 20",
-                )?;
-                check(
-                    "dv_leg_max_km_s",
-                    m.dv_leg_max_km_s,
-                    pos_or_inf(m.dv_leg_max_km_s),
-                    "must be > 0 (or \"inf\")",
-                )?;
-                check(
-                    "dv_budget_km_s",
-                    m.dv_budget_km_s,
-                    pos_or_inf(m.dv_budget_km_s),
-                    "must be > 0 (or \"inf\")",
-                )?;
-                check(
-                    "service_time_s",
-                    m.service_time_s,
-                    m.service_time_s.is_finite() && m.service_time_s >= 0.0,
-                    "must be finite and ≥ 0",
-                )?;
-            }
+            Self::Paper(m) => m.validate(),
+            Self::MinTime(m) => m.validate(),
         }
-        Ok(())
     }
 
     /// The JSON object of the file (`name` first, infinities as `"inf"`).

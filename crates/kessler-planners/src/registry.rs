@@ -1,0 +1,464 @@
+//! The planner registry: every planner by name, with its options (and their defaults) and a
+//! one-line description, built from a specification such as `ga[population=50;generations=200]`.
+//!
+//! One registry serves every caller (the CLI's `plan`, `evaluate`, `reproduce`, `planners`, and
+//! the Python binding), so a spec means the same everywhere and a bad one is the same error
+//! everywhere: unknown names and keys, mistyped and out-of-range values are rejected when the
+//! spec is parsed, before any work is done. [`PlannerRegistry::builtin`] holds this crate's
+//! planners; crates above add theirs with [`PlannerRegistry::register`] (`kessler-learn` adds
+//! `ppo`).
+//!
+//! Planners do not depend on the scenario (a planner reads what it needs of the transfer model
+//! from the oracle), so one built planner plans any number of scenarios, from any thread.
+//!
+//! ```
+//! use kessler_planners::registry::PlannerRegistry;
+//! let registry = PlannerRegistry::builtin();
+//! let beam = registry.build("beam[width=32]").unwrap();
+//! assert_eq!(beam.name(), "beam");
+//! assert!(registry.build("beam[widht=32]").is_err());
+//! ```
+
+use std::sync::Arc;
+
+use serde::Serialize;
+use serde::de::DeserializeOwned;
+use serde_json::{Map, Value};
+
+use crate::plan::{PlanError, Planner};
+use crate::planners::{
+    BeamPlanner, ExactPlanner, GaPlanner, GreedyPlanner, LocalOptions, LocalSearch, RandomPlanner,
+};
+
+/// Builds a planner from complete options (the entry's defaults with the spec's keys merged
+/// in); the registry is passed so that a planner can build another (`local`'s start).
+pub type BuildFn =
+    dyn Fn(&Map<String, Value>, &PlannerRegistry) -> Result<Box<dyn Planner>, String> + Send + Sync;
+
+/// One planner of the registry.
+#[derive(Clone)]
+pub struct PlannerEntry {
+    pub name: &'static str,
+    /// One line for `kessler planners`.
+    pub about: &'static str,
+    /// Every option with its default (a JSON object; empty when the planner has none).
+    pub defaults: Map<String, Value>,
+    build: Arc<BuildFn>,
+}
+
+impl std::fmt::Debug for PlannerEntry {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("PlannerEntry")
+            .field("name", &self.name)
+            .field("defaults", &self.defaults)
+            .finish()
+    }
+}
+
+impl PlannerEntry {
+    /// An entry from a build function and the defaults it documents.
+    pub fn new(
+        name: &'static str,
+        about: &'static str,
+        defaults: Map<String, Value>,
+        build: impl Fn(&Map<String, Value>, &PlannerRegistry) -> Result<Box<dyn Planner>, String>
+        + Send
+        + Sync
+        + 'static,
+    ) -> Self {
+        Self {
+            name,
+            about,
+            defaults,
+            build: Arc::new(build),
+        }
+    }
+
+    /// The usual entry: the options are the fields of `T` (serde), its `Default` are the
+    /// defaults, `validate` checks a value and `make` turns it into the planner.
+    pub fn from_options<T>(
+        name: &'static str,
+        about: &'static str,
+        validate: fn(&T) -> Result<(), PlanError>,
+        make: fn(T) -> Box<dyn Planner>,
+    ) -> Self
+    where
+        T: Default + Serialize + DeserializeOwned + 'static,
+    {
+        Self::new(name, about, options_of(&T::default()), move |opts, _| {
+            let value: T = from_options(opts)?;
+            validate(&value).map_err(|e| e.to_string())?;
+            Ok(make(value))
+        })
+    }
+
+    /// The entry as `kessler planners --json` lists it.
+    pub fn describe(&self) -> Value {
+        serde_json::json!({
+            "name": self.name,
+            "options": self.defaults,
+            "about": self.about,
+        })
+    }
+}
+
+/// The fields of an options value as a JSON object (empty for a unit struct).
+pub fn options_of<T: Serialize>(value: &T) -> Map<String, Value> {
+    match serde_json::to_value(value) {
+        Ok(Value::Object(m)) => m,
+        _ => Map::new(),
+    }
+}
+
+/// Options read back into their struct; the message is serde's (field and expected type).
+pub fn from_options<T: DeserializeOwned>(options: &Map<String, Value>) -> Result<T, String> {
+    serde_json::from_value(Value::Object(options.clone())).map_err(|e| e.to_string())
+}
+
+/// A parsed planner specification: `NAME`, `NAME[key=value;…]`, or `local:START[…]`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlannerSpec {
+    /// The text as given: the planner's label in tables and files.
+    pub text: String,
+    pub name: String,
+    /// The keys given (not yet merged with the defaults).
+    pub options: Map<String, Value>,
+}
+
+impl PlannerSpec {
+    /// Splits the text into a name and options. Values are read as a boolean, an integer, a
+    /// finite number, `none`/`null` (an unset optional value) or else a string.
+    pub fn parse(text: &str) -> Result<Self, PlanError> {
+        let text = text.trim();
+        let bad = |message: String| PlanError::BadSpec {
+            spec: text.to_string(),
+            message,
+        };
+        let (head, body) = match text.find('[') {
+            None => (text, None),
+            Some(open) => {
+                let body = text[open + 1..]
+                    .strip_suffix(']')
+                    .ok_or_else(|| bad("options must end with ']'".into()))?;
+                (&text[..open], Some(body))
+            }
+        };
+        let mut options = Map::new();
+        let name = match head.split_once(':') {
+            Some(("local", start)) if !start.trim().is_empty() => {
+                options.insert("start".into(), Value::String(start.trim().to_string()));
+                "local".to_string()
+            }
+            Some(_) => return Err(bad("only `local:START` takes a start planner".into())),
+            None => head.trim().to_string(),
+        };
+        if name.is_empty() {
+            return Err(bad("no planner name".into()));
+        }
+        for part in body
+            .unwrap_or("")
+            .split(';')
+            .map(str::trim)
+            .filter(|p| !p.is_empty())
+        {
+            let (k, v) = part
+                .split_once('=')
+                .ok_or_else(|| bad(format!("option {part:?} is not key=value")))?;
+            let (k, v) = (k.trim(), v.trim());
+            let value = if let Ok(b) = v.parse::<bool>() {
+                Value::Bool(b)
+            } else if let Ok(i) = v.parse::<u64>() {
+                Value::from(i)
+            } else if let Ok(x) = v.parse::<f64>() {
+                serde_json::Number::from_f64(x)
+                    .map(Value::Number)
+                    .ok_or_else(|| bad(format!("{k} = {v} is not a finite number")))?
+            } else if v.eq_ignore_ascii_case("none") || v.eq_ignore_ascii_case("null") {
+                Value::Null
+            } else {
+                Value::String(v.to_string())
+            };
+            if options.insert(k.to_string(), value).is_some() {
+                return Err(bad(format!("option {k:?} is given twice")));
+            }
+        }
+        Ok(Self {
+            text: text.to_string(),
+            name,
+            options,
+        })
+    }
+}
+
+/// Planners by name.
+#[derive(Debug, Clone, Default)]
+pub struct PlannerRegistry {
+    entries: Vec<PlannerEntry>,
+}
+
+impl PlannerRegistry {
+    /// An empty registry.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// This crate's planners: random, greedy, ga, beam, exact, local.
+    pub fn builtin() -> Self {
+        let mut r = Self::new();
+        r.register(PlannerEntry::from_options::<RandomPlanner>(
+            "random",
+            "a uniformly random visiting order (infeasible draws redrawn)",
+            RandomPlanner::validate,
+            |p| Box::new(p),
+        ));
+        r.register(PlannerEntry::new(
+            "greedy",
+            "the seed's baseline: always the object reached soonest from where the chaser is",
+            Map::new(),
+            |_, _| Ok(Box::new(GreedyPlanner)),
+        ));
+        r.register(PlannerEntry::from_options::<GaPlanner>(
+            "ga",
+            "the seed's genetic algorithm over permutations (DEAP-style operators)",
+            GaPlanner::validate,
+            |p| Box::new(p),
+        ));
+        r.register(PlannerEntry::from_options::<BeamPlanner>(
+            "beam",
+            "beam search over partial tours, keeping the `width` earliest-arriving",
+            BeamPlanner::validate,
+            |p| Box::new(p),
+        ));
+        r.register(PlannerEntry::from_options::<ExactPlanner>(
+            "exact",
+            "optimal tour: DP for FIFO models, branch and bound otherwise, within a time limit",
+            ExactPlanner::validate,
+            |p| Box::new(p),
+        ));
+        let mut local_defaults = options_of(&LocalOptions::default());
+        local_defaults.insert("start".into(), Value::String("greedy".into()));
+        r.register(PlannerEntry::new(
+            "local",
+            "local search (swap, 2-opt, or-opt) from the tour of `start` (`local:ga` = start=ga)",
+            local_defaults,
+            |opts, registry| {
+                let mut opts = opts.clone();
+                let start = match opts.remove("start") {
+                    Some(Value::String(s)) => s,
+                    other => return Err(format!("start must be a planner name, got {other:?}")),
+                };
+                if start == "local" || start.starts_with("local:") {
+                    return Err("start cannot be another local search".into());
+                }
+                let options: LocalOptions = from_options(&opts)?;
+                options.validate().map_err(|e| e.to_string())?;
+                let start = registry.build(&start).map_err(|e| format!("start: {e}"))?;
+                Ok(Box::new(LocalSearch { start, options }))
+            },
+        ));
+        r
+    }
+
+    /// Adds `entry`, replacing an entry of the same name.
+    pub fn register(&mut self, entry: PlannerEntry) {
+        match self.entries.iter_mut().find(|e| e.name == entry.name) {
+            Some(e) => *e = entry,
+            None => self.entries.push(entry),
+        }
+    }
+
+    /// Every entry, in registration order.
+    pub fn entries(&self) -> &[PlannerEntry] {
+        &self.entries
+    }
+
+    pub fn get(&self, name: &str) -> Option<&PlannerEntry> {
+        self.entries.iter().find(|e| e.name == name)
+    }
+
+    /// Every planner name, in registration order.
+    pub fn names(&self) -> Vec<&'static str> {
+        self.entries.iter().map(|e| e.name).collect()
+    }
+
+    /// The complete options of `spec` (its keys over the entry's defaults); unknown names and
+    /// keys are errors.
+    pub fn resolve(&self, spec: &PlannerSpec) -> Result<(&PlannerEntry, Map<String, Value>), PlanError> {
+        let entry = self
+            .get(&spec.name)
+            .ok_or_else(|| PlanError::UnknownPlanner {
+                name: spec.name.clone(),
+                known: self.names().join(", "),
+            })?;
+        let mut options = entry.defaults.clone();
+        for (k, v) in &spec.options {
+            if !options.contains_key(k) {
+                let known: Vec<&str> = entry.defaults.keys().map(String::as_str).collect();
+                return Err(PlanError::BadSpec {
+                    spec: spec.text.clone(),
+                    message: if known.is_empty() {
+                        format!("unknown option {k:?}: {} takes no options", entry.name)
+                    } else {
+                        format!(
+                            "unknown option {k:?} ({}'s options: {})",
+                            entry.name,
+                            known.join(", ")
+                        )
+                    },
+                });
+            }
+            options.insert(k.clone(), v.clone());
+        }
+        Ok((entry, options))
+    }
+
+    /// Builds the planner of a parsed spec.
+    pub fn build_spec(&self, spec: &PlannerSpec) -> Result<Box<dyn Planner>, PlanError> {
+        let (entry, options) = self.resolve(spec)?;
+        (entry.build)(&options, self).map_err(|message| PlanError::BadSpec {
+            spec: spec.text.clone(),
+            message,
+        })
+    }
+
+    /// Parses and builds `spec` (see [`PlannerSpec::parse`]).
+    pub fn build(&self, spec: &str) -> Result<Box<dyn Planner>, PlanError> {
+        self.build_spec(&PlannerSpec::parse(spec)?)
+    }
+
+    /// Every planner of a comma-separated list (`all`: one of each with defaults), built once
+    /// and labelled with its spec as given. Fails on the first bad spec.
+    pub fn build_list(&self, list: &str) -> Result<Vec<NamedPlanner>, PlanError> {
+        let specs: Vec<String> = if list.trim() == "all" {
+            self.names().into_iter().map(String::from).collect()
+        } else {
+            split_list(list)
+        };
+        if specs.is_empty() {
+            return Err(PlanError::BadSpec {
+                spec: list.to_string(),
+                message: "no planner given".into(),
+            });
+        }
+        specs
+            .iter()
+            .map(|text| {
+                let spec = PlannerSpec::parse(text)?;
+                Ok(NamedPlanner {
+                    label: spec.text.clone(),
+                    planner: Arc::from(self.build_spec(&spec)?),
+                })
+            })
+            .collect()
+    }
+}
+
+/// Splits a comma-separated list of specs; commas inside `[…]` belong to the options.
+pub fn split_list(list: &str) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut depth = 0usize;
+    let mut current = String::new();
+    for c in list.chars() {
+        match c {
+            '[' => depth += 1,
+            ']' => depth = depth.saturating_sub(1),
+            ',' if depth == 0 => {
+                out.push(std::mem::take(&mut current));
+                continue;
+            }
+            _ => {}
+        }
+        current.push(c);
+    }
+    out.push(current);
+    out.into_iter()
+        .map(|s| s.trim().to_string())
+        .filter(|s| !s.is_empty())
+        .collect()
+}
+
+/// A built planner and the label it is reported under (the spec as given, so `ga` and
+/// `ga[population=50]` stay apart).
+#[derive(Clone)]
+pub struct NamedPlanner {
+    pub label: String,
+    pub planner: Arc<dyn Planner>,
+}
+
+impl std::fmt::Debug for NamedPlanner {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("NamedPlanner")
+            .field("label", &self.label)
+            .finish()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn options_override_defaults_and_bad_ones_are_errors() {
+        let r = PlannerRegistry::builtin();
+        let spec = PlannerSpec::parse("ga[population=20;generations=5;seed_with_greedy=true]").unwrap();
+        assert_eq!(spec.name, "ga");
+        let (_, opts) = r.resolve(&spec).unwrap();
+        let ga: GaPlanner = from_options(&opts).unwrap();
+        assert_eq!((ga.population, ga.generations, ga.seed_with_greedy), (20, 5, true));
+        for good in [
+            "beam[width=3]",
+            "exact[time_limit_s=2.5]",
+            "exact[time_limit_s=none]",
+            "local:beam[max_evaluations=100]",
+            "local[start=ga;swap=false]",
+            "greedy",
+        ] {
+            assert!(r.build(good).is_ok(), "{good}");
+        }
+        assert_eq!(r.build("local:beam").unwrap().name(), "local(beam)");
+        for (bad, says) in [
+            ("ga[populaton=20]", "unknown option \"populaton\""),
+            ("ga[population=-3]", "invalid value"),
+            ("ga[population=0]", "population: must be at least 2"),
+            ("ga[population=20", "must end with ']'"),
+            ("greedy[x=1]", "greedy takes no options"),
+            ("exact[time_limit_s=1e19]", "time_limit_s"),
+            ("ga[time_limit_s=1e300]", "time_limit_s"),
+            ("local[time_limit_s=-1]", "time_limit_s"),
+            ("local:local", "another local search"),
+            ("local:nonsense", "unknown planner \"nonsense\""),
+            ("beam[width=1;width=2]", "given twice"),
+            ("nonsense", "unknown planner \"nonsense\""),
+        ] {
+            let e = r.build(bad).err().map(|e| e.to_string()).unwrap_or_default();
+            assert!(e.contains(says), "{bad}: {e}");
+        }
+    }
+
+    #[test]
+    fn lists_split_outside_brackets() {
+        assert_eq!(
+            split_list("greedy, ga[population=5], beam"),
+            vec!["greedy", "ga[population=5]", "beam"]
+        );
+        let r = PlannerRegistry::builtin();
+        let all = r.build_list("all").unwrap();
+        assert_eq!(
+            all.iter().map(|p| p.label.as_str()).collect::<Vec<_>>(),
+            ["random", "greedy", "ga", "beam", "exact", "local"]
+        );
+        assert!(r.build_list(" , ").is_err());
+    }
+
+    #[test]
+    fn every_entry_builds_with_its_defaults_and_describes_itself() {
+        let r = PlannerRegistry::builtin();
+        for e in r.entries() {
+            assert!(r.build(e.name).is_ok(), "{}", e.name);
+            let d = e.describe();
+            assert_eq!(d["name"], e.name);
+            assert!(d["options"].is_object() && !e.about.is_empty());
+        }
+        assert_eq!(r.get("beam").unwrap().defaults["width"], 8);
+    }
+}
