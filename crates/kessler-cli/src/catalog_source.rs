@@ -59,3 +59,11 @@ fn report_skipped(catalog: &Catalog) {
         eprintln!("  {s}");
     }
 }
+
+/// How a summary names the catalog of `args`: its path, or the built-in data's description.
+pub fn catalog_label(args: &CatalogArgs) -> String {
+    args.catalog.as_ref().map_or_else(
+        || kessler_synth::default_dataset().description.to_string(),
+        |p| p.display().to_string(),
+    )
+}

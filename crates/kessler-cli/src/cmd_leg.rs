@@ -74,11 +74,29 @@ fn parse_from(s: &str) -> Result<From> {
     })
 }
 
+/// Where a leg starts: an object's NORAD id (a JSON number, like `to`), or the parking orbit
+/// (the string `parking`, or the parking-orbit spec `leg --from` was given).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(untagged)]
+pub enum LegFrom {
+    Object(NoradId),
+    Parking(String),
+}
+
+impl std::fmt::Display for LegFrom {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::Object(n) => write!(f, "{n}"),
+            Self::Parking(s) => f.write_str(s),
+        }
+    }
+}
+
 /// One leg as the CLI prints it (`leg --json`, and every leg of `plan --json` / `score --json`).
 #[derive(Serialize)]
 pub struct LegJson {
-    /// NORAD id of the object the chaser leaves, or `parking` / the parking orbit spec.
-    pub from: String,
+    /// The object the chaser leaves (a NORAD number), or the parking orbit (a string).
+    pub from: LegFrom,
     pub to: NoradId,
     pub ready_s: f64,
     pub depart_s: f64,
@@ -95,7 +113,7 @@ pub struct LegJson {
 }
 
 impl LegJson {
-    pub fn new(from: String, to: NoradId, t0: &chrono::DateTime<chrono::Utc>, leg: &Leg) -> Self {
+    pub fn new(from: LegFrom, to: NoradId, t0: &chrono::DateTime<chrono::Utc>, leg: &Leg) -> Self {
         let utc = |s: f64| {
             add_seconds(t0, s)
                 .map(|t| format_utc(&t))
@@ -156,7 +174,15 @@ pub fn run_leg(args: &LegArgs) -> Result<()> {
     let j = SingleLegJson {
         model: model.name(),
         t0: format_utc(&t0),
-        leg: LegJson::new(args.from.trim().to_string(), args.to, &t0, &leg),
+        leg: LegJson::new(
+            match &from {
+                From::Object(n) => LegFrom::Object(*n),
+                From::Parking(_) => LegFrom::Parking(args.from.trim().to_string()),
+            },
+            args.to,
+            &t0,
+            &leg,
+        ),
     };
     if args.json {
         return emit_json(&j);

@@ -1,13 +1,12 @@
 //! `kessler scenario sample`, `kessler plan` and `kessler score`.
 
 use std::path::{Path, PathBuf};
-use std::time::Instant;
 
-use anyhow::{Context, Result, anyhow, bail};
+use anyhow::{Result, anyhow, bail};
 use clap::{Args, Subcommand};
 use kessler_orbits::NoradId;
 use kessler_orbits::time::format_utc;
-use kessler_planners::{NamedPlanner, Plan, Planner};
+use kessler_planners::NamedPlanner;
 use kessler_planners::scenario::{
     ModelSpec, Scenario, SplitName, sample_scenarios, sampling::DEFAULT_SPLIT_SEED, split_objects,
 };
@@ -15,9 +14,9 @@ use kessler_transfers::{Tour, fly};
 use serde::Serialize;
 
 use crate::catalog_source::{CatalogArgs, resolve_catalog};
-use crate::cmd_leg::LegJson;
+use crate::cmd_leg::{LegFrom, LegJson};
 use crate::model_args::ModelArgs;
-use crate::output::{emit, emit_json, write_atomic_str};
+use crate::output::{emit, emit_json};
 
 #[derive(Subcommand, Debug)]
 pub enum ScenarioCommand {
@@ -37,11 +36,11 @@ pub struct SampleArgs {
     #[arg(long, default_value_t = 100)]
     pub count: usize,
     /// Objects per scenario.
-    #[arg(long, default_value_t = 10)]
-    pub size: usize,
+    #[arg(long, visible_alias = "size", default_value_t = 10)]
+    pub objects: usize,
     /// Seed of the scenario draws.
-    #[arg(long, default_value_t = 1)]
-    pub seed: u64,
+    #[arg(long, visible_alias = "seed", default_value_t = 1)]
+    pub scenario_seed: u64,
     /// Seed of the 70/15/15 object split (the reference experiment's by default).
     #[arg(long, default_value_t = DEFAULT_SPLIT_SEED)]
     pub split_seed: u64,
@@ -63,29 +62,10 @@ fn sample(args: &SampleArgs) -> Result<()> {
     write_samples(
         &args.catalog,
         &args.split,
-        (args.count, args.size),
-        (args.seed, args.split_seed),
+        (args.count, args.objects),
+        (args.scenario_seed, args.split_seed),
         &model,
         &args.out,
-    )
-}
-
-/// Samples paper-model scenarios of the reference split into `out` (used by `evaluate`).
-pub fn sample_into(
-    catalog: &CatalogArgs,
-    split: &str,
-    count: usize,
-    size: usize,
-    seed: u64,
-    out: &Path,
-) -> Result<()> {
-    write_samples(
-        catalog,
-        split,
-        (count, size),
-        (seed, DEFAULT_SPLIT_SEED),
-        &ModelSpec::default(),
-        out,
     )
 }
 
@@ -102,10 +82,7 @@ fn write_samples(
     let split_sets = split_objects(&catalog, split_seed);
     let pool = split_sets.get(split_name);
     let scenarios = sample_scenarios(&catalog, pool, count, size, model, seed)?;
-    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
-    for (k, s) in scenarios.iter().enumerate() {
-        write_atomic_str(&out.join(format!("scenario-{k:03}.json")), &s.to_json())?;
-    }
+    kessler_eval::write_scenarios(out, &scenarios)?;
     eprintln!(
         "wrote {} scenarios of {size} objects from the {split} split ({} of {} objects: train {}, test {}, eval {}) to {}",
         scenarios.len(),
@@ -130,7 +107,7 @@ pub struct PlanArgs {
     #[arg(long, default_value = "greedy")]
     pub planner: String,
     /// Seed of the randomised planners.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, visible_alias = "planner-seed", default_value_t = 0)]
     pub seed: u64,
     /// Print JSON instead of tables.
     #[arg(long)]
@@ -158,9 +135,9 @@ pub fn legs_out(scenario: &Scenario, tour: &Tour) -> Vec<LegJson> {
         .enumerate()
         .map(|(k, (leg, &to))| {
             let from = if k == 0 {
-                "parking".to_string()
+                LegFrom::Parking("parking".into())
             } else {
-                norad(tour.order[k - 1]).to_string()
+                LegFrom::Object(norad(tour.order[k - 1]))
             };
             LegJson::new(from, norad(to), &t0, leg)
         })
@@ -181,12 +158,6 @@ struct PlanOut {
 
 /// Runs one planner on a fresh oracle (so no planner profits from another's cached legs) and
 /// times it from start to complete sequence, legs included.
-pub fn run_planner(scenario: &Scenario, planner: &dyn Planner, seed: u64) -> Result<(Plan, f64)> {
-    let start = Instant::now();
-    let oracle = scenario.oracle()?;
-    let plan = planner.plan(&oracle, seed)?;
-    Ok((plan, start.elapsed().as_secs_f64()))
-}
 
 fn legs_table(legs: &[LegJson]) -> String {
     let mut s = format!(
@@ -213,7 +184,7 @@ pub fn run_plan(args: &PlanArgs) -> Result<()> {
         planner,
     } in &planners
     {
-        match run_planner(&scenario, planner.as_ref(), args.seed) {
+        match kessler_eval::run_planner(&scenario, planner.as_ref(), args.seed) {
             Ok((mut plan, exec_s)) => {
                 outs.push(PlanOut {
                     // The name as given: `ga` and `ga[population=50]` stay apart.
@@ -236,7 +207,7 @@ pub fn run_plan(args: &PlanArgs) -> Result<()> {
     if let Some(path) = &args.plot {
         match &first_plan {
             Some(plan) => {
-                crate::plan_plot::plot_plan(path, &scenario, plan)?;
+                kessler_eval::plan_plot::plot_plan(path, &scenario, plan)?;
                 eprintln!("wrote {} ({})", path.display(), plan.planner);
             }
             None => bail!("no plan to draw: every planner failed"),

@@ -405,7 +405,7 @@ fn truncate_logs(out: &Path, updates_done: u64) -> Result<()> {
 }
 
 fn rewrite<T: Serialize>(path: &Path, rows: &[T]) -> Result<()> {
-    write_atomic_str(path, &crate::cmd_evaluate::to_csv(rows)?)
+    write_atomic_str(path, &kessler_io::to_csv(rows)?)
 }
 
 /// The seed's Fig. 5: cumulative reward of every episode, with a running mean.

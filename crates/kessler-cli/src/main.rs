@@ -1,5 +1,5 @@
 //! `kessler`: plan active-debris-removal missions. A thin layer over the library crates:
-//! parse arguments, call the library, print tables or JSON.
+//! parse arguments, call the library, draw progress bars, print tables or JSON.
 
 use std::process::ExitCode;
 
@@ -11,16 +11,14 @@ mod cmd_evaluate;
 mod cmd_lambert;
 mod cmd_leg;
 mod cmd_plan;
+mod cmd_planners;
 mod cmd_reproduce;
 mod cmd_synth;
 mod cmd_train;
 mod model_args;
 mod output;
-mod plan_plot;
 mod planner_spec;
 mod plot;
-mod report;
-mod stats;
 
 #[derive(Parser, Debug)]
 #[command(name = "kessler", version, about = "Plan active-debris-removal missions: which debris to visit, in which order, and when", long_about = None)]
@@ -45,6 +43,8 @@ enum Command {
     Scenario(cmd_plan::ScenarioCommand),
     /// Plan a scenario with one or more planners.
     Plan(cmd_plan::PlanArgs),
+    /// List every planner with its options and their defaults.
+    Planners(cmd_planners::PlannersArgs),
     /// Score a given visiting order on a scenario.
     Score(cmd_plan::ScoreArgs),
     /// Run planners on every scenario of a directory: results.csv, summary.md, figures.
@@ -65,6 +65,7 @@ fn main() -> ExitCode {
         Command::Porkchop(a) => cmd_leg::run_porkchop(a),
         Command::Scenario(c) => cmd_plan::run_scenario(c),
         Command::Plan(a) => cmd_plan::run_plan(a),
+        Command::Planners(a) => cmd_planners::run(a),
         Command::Score(a) => cmd_plan::run_score(a),
         Command::Evaluate(a) => cmd_evaluate::run(a),
         Command::Train(a) => cmd_train::run(a),

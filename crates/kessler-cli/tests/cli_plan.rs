@@ -25,7 +25,7 @@ fn sample(dir: &Path, count: &str, size: &str) {
         "eval",
         "--count",
         count,
-        "--size",
+        "--objects",
         size,
         "--seed",
         "7",

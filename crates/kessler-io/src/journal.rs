@@ -98,7 +98,10 @@ impl<T: Serialize + DeserializeOwned> CsvJournal<T> {
             .lock
             .lock()
             .unwrap_or_else(std::sync::PoisonError::into_inner);
-        write_atomic(&self.path, to_csv(rows).map_err(|e| other(&self.path, e))?.as_bytes())
+        write_atomic(
+            &self.path,
+            to_csv(rows).map_err(|e| other(&self.path, e))?.as_bytes(),
+        )
     }
 }
 
@@ -110,7 +113,9 @@ fn other(path: &Path, e: impl std::fmt::Display) -> IoError {
 }
 
 fn parse_rows<T: DeserializeOwned>(path: &Path, bytes: &[u8]) -> Result<Vec<T>, IoError> {
-    let mut r = csv::ReaderBuilder::new().has_headers(true).from_reader(bytes);
+    let mut r = csv::ReaderBuilder::new()
+        .has_headers(true)
+        .from_reader(bytes);
     r.deserialize()
         .map(|row| {
             row.map_err(|e| IoError::BadRow {
@@ -173,7 +178,10 @@ mod tests {
         let (_, rows) = CsvJournal::<Row>::open(&p).unwrap();
         assert_eq!(rows.len(), 4);
         assert_eq!(rows[3], row("d", 4.0));
-        assert_eq!(std::fs::read_to_string(&p).unwrap().matches("name").count(), 1);
+        assert_eq!(
+            std::fs::read_to_string(&p).unwrap().matches("name").count(),
+            1
+        );
     }
 
     #[test]

@@ -187,12 +187,11 @@ impl PpoPlanner {
         rng: &mut rand_chacha::ChaCha8Rng,
     ) -> Result<Option<usize>, PlanError> {
         let oracle = ctx.oracle;
-        let obs = observe(oracle, stop.origin, stop.ready_s, visited).map_err(|e| {
-            PlanError::Other {
+        let obs =
+            observe(oracle, stop.origin, stop.ready_s, visited).map_err(|e| PlanError::Other {
                 planner: self.name(),
                 message: e.to_string(),
-            }
-        })?;
+            })?;
         let mut mask = action_mask(oracle, stop.origin, stop.ready_s, visited);
         if ctx.has_budget() {
             for (j, valid) in mask.iter_mut().enumerate() {

@@ -283,7 +283,10 @@ impl PlannerRegistry {
 
     /// The complete options of `spec` (its keys over the entry's defaults); unknown names and
     /// keys are errors.
-    pub fn resolve(&self, spec: &PlannerSpec) -> Result<(&PlannerEntry, Map<String, Value>), PlanError> {
+    pub fn resolve(
+        &self,
+        spec: &PlannerSpec,
+    ) -> Result<(&PlannerEntry, Map<String, Value>), PlanError> {
         let entry = self
             .get(&spec.name)
             .ok_or_else(|| PlanError::UnknownPlanner {
@@ -400,11 +403,15 @@ mod tests {
     #[test]
     fn options_override_defaults_and_bad_ones_are_errors() {
         let r = PlannerRegistry::builtin();
-        let spec = PlannerSpec::parse("ga[population=20;generations=5;seed_with_greedy=true]").unwrap();
+        let spec =
+            PlannerSpec::parse("ga[population=20;generations=5;seed_with_greedy=true]").unwrap();
         assert_eq!(spec.name, "ga");
         let (_, opts) = r.resolve(&spec).unwrap();
         let ga: GaPlanner = from_options(&opts).unwrap();
-        assert_eq!((ga.population, ga.generations, ga.seed_with_greedy), (20, 5, true));
+        assert_eq!(
+            (ga.population, ga.generations, ga.seed_with_greedy),
+            (20, 5, true)
+        );
         for good in [
             "beam[width=3]",
             "exact[time_limit_s=2.5]",
@@ -430,7 +437,11 @@ mod tests {
             ("beam[width=1;width=2]", "given twice"),
             ("nonsense", "unknown planner \"nonsense\""),
         ] {
-            let e = r.build(bad).err().map(|e| e.to_string()).unwrap_or_default();
+            let e = r
+                .build(bad)
+                .err()
+                .map(|e| e.to_string())
+                .unwrap_or_default();
             assert!(e.contains(says), "{bad}: {e}");
         }
     }

@@ -137,8 +137,18 @@ fn finite_non_negative(x: f64) -> bool {
 }
 
 /// Both models scan times of flight in [tau_min_s, tau_max_s].
-fn check_tof_window(model: &'static str, tau_min: f64, tau_max: f64) -> Result<(), ModelParamError> {
-    check(model, "tau_min_s", tau_min, finite_pos(tau_min), "must be > 0")?;
+fn check_tof_window(
+    model: &'static str,
+    tau_min: f64,
+    tau_max: f64,
+) -> Result<(), ModelParamError> {
+    check(
+        model,
+        "tau_min_s",
+        tau_min,
+        finite_pos(tau_min),
+        "must be > 0",
+    )?;
     check(
         model,
         "tau_max_s",

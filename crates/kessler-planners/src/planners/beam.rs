@@ -6,7 +6,7 @@ use kessler_transfers::LegOracle;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::plan::{PlanContext, Plan, PlanError, Planner, Stop, bad_option};
+use crate::plan::{Plan, PlanContext, PlanError, Planner, Stop, bad_option};
 
 /// Default for [`BeamPlanner::width`].
 pub const DEFAULT_BEAM_WIDTH: usize = 8;

@@ -7,7 +7,9 @@ use kessler_transfers::LegOracle;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::plan::{PlanContext, Limit, Plan, PlanError, Planner, Stop, bad_option, check_time_limit};
+use crate::plan::{
+    Limit, Plan, PlanContext, PlanError, Planner, Stop, bad_option, check_time_limit,
+};
 use crate::planners::beam::beam_search;
 
 /// Default wall-clock limit of [`ExactPlanner`], s.

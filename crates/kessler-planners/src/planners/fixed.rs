@@ -3,7 +3,7 @@
 use kessler_transfers::LegOracle;
 use kessler_transfers::tour::TourError;
 
-use crate::plan::{PlanContext, Plan, PlanError, Planner, bad_option};
+use crate::plan::{Plan, PlanContext, PlanError, Planner, bad_option};
 
 /// Flies exactly `order` (object indices). Not a search: it gives a fixed order the same
 /// [`Plan`] form and checks as the planners' results. An infeasible leg or a Δv budget overrun

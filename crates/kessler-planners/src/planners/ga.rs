@@ -8,7 +8,9 @@ use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::plan::{PlanContext, Limit, Plan, PlanError, Planner, Stop, bad_option, check_time_limit};
+use crate::plan::{
+    Limit, Plan, PlanContext, PlanError, Planner, Stop, bad_option, check_time_limit,
+};
 use crate::planners::greedy::complete_greedily;
 use crate::rng;
 

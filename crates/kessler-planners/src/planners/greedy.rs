@@ -3,7 +3,7 @@
 use kessler_transfers::LegOracle;
 use rayon::prelude::*;
 
-use crate::plan::{PlanContext, Plan, PlanError, Planner, Stop};
+use crate::plan::{Plan, PlanContext, PlanError, Planner, Stop};
 
 /// The objects not in `done`.
 pub(crate) fn remaining(n: usize, done: &[usize]) -> Vec<usize> {

@@ -6,7 +6,9 @@ use kessler_transfers::LegOracle;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::plan::{PlanContext, Limit, Plan, PlanError, Planner, Stop, bad_option, check_time_limit};
+use crate::plan::{
+    Limit, Plan, PlanContext, PlanError, Planner, Stop, bad_option, check_time_limit,
+};
 
 /// Default budget of [`LocalOptions::max_evaluations`] (about the GA's default budget).
 pub const DEFAULT_LOCAL_MAX_EVALUATIONS: u64 = 10_000;

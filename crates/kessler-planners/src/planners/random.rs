@@ -3,7 +3,7 @@
 use kessler_transfers::LegOracle;
 use serde::{Deserialize, Serialize};
 
-use crate::plan::{PlanContext, Plan, PlanError, Planner, bad_option};
+use crate::plan::{Plan, PlanContext, PlanError, Planner, bad_option};
 use crate::rng;
 
 /// Default for [`RandomPlanner::max_attempts`].

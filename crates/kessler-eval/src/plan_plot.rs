@@ -1,43 +1,41 @@
-//! `kessler plan … --plot FILE.png`: one plan as a picture. Left, the tour as a timeline (one
+//! One plan as a picture (`kessler plan … --plot FILE.png`). Left, the tour as a timeline (one
 //! row per leg: waiting, flight, service, with each leg's Δv); right, the objects' orbital
 //! planes at t0 (RAAN against inclination) with the visiting order drawn through them.
 
 use std::path::Path;
 
-use anyhow::{Result, anyhow};
 use kessler_orbits::KeplerElements;
 use kessler_orbits::constants::MU_EARTH_KM3_S2;
 use kessler_planners::Plan;
 use kessler_planners::scenario::Scenario;
 use kessler_transfers::Origin;
-use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use crate::output::produce_atomic;
-use crate::plot::{FONT, init_fonts, viridis};
+use crate::error::Result;
+use crate::plot::{Drawn, FONT, Png, draw_png, viridis};
 
 /// (RAAN °, inclination °) of an orbit.
 type Plane = (f64, f64);
 
 /// The planes of the parking orbit and of every object at t0.
-fn planes(scenario: &Scenario) -> Result<(Option<Plane>, Vec<Plane>)> {
-    let oracle = scenario.oracle()?;
-    let plane = |o: Origin| -> Result<Plane> {
-        let s = oracle.direct_track(o)?.state_at(0.0)?;
-        let el = KeplerElements::from_state(&s, MU_EARTH_KM3_S2)?;
+fn planes(scenario: &Scenario) -> Result<(Option<Plane>, Vec<Plane>), String> {
+    let oracle = scenario.oracle().drawn()?;
+    let plane = |o: Origin| -> Result<Plane, String> {
+        let s = oracle.direct_track(o).drawn()?.state_at(0.0).drawn()?;
+        let el = KeplerElements::from_state(&s, MU_EARTH_KM3_S2).drawn()?;
         Ok((el.raan_rad.to_degrees(), el.inclination_rad.to_degrees()))
     };
     let parking = plane(Origin::Parking).ok();
     let objects = (0..oracle.len())
         .map(|i| plane(Origin::Object(i)))
-        .collect::<Result<Vec<_>>>()?;
+        .collect::<Result<Vec<_>, String>>()?;
     Ok((parking, objects))
 }
 
-type Area<'a> = DrawingArea<BitMapBackend<'a>, Shift>;
+type Area<'a> = Png<'a>;
 
-fn timeline(area: &Area<'_>, scenario: &Scenario, plan: &Plan) -> Result<()> {
-    let err = |e: String| anyhow!("cannot draw the timeline: {e}");
+fn timeline(area: &Area<'_>, scenario: &Scenario, plan: &Plan) -> Result<(), String> {
+    let err = |e: String| format!("the timeline: {e}");
     let legs = &plan.tour.legs;
     let service = scenario.model().build().service_time_s();
     let n = legs.len();
@@ -137,8 +135,8 @@ fn timeline(area: &Area<'_>, scenario: &Scenario, plan: &Plan) -> Result<()> {
     Ok(())
 }
 
-fn plane_map(area: &Area<'_>, scenario: &Scenario, plan: &Plan) -> Result<()> {
-    let err = |e: String| anyhow!("cannot draw the orbital planes: {e}");
+fn plane_map(area: &Area<'_>, scenario: &Scenario, plan: &Plan) -> Result<(), String> {
+    let err = |e: String| format!("the orbital planes: {e}");
     let (parking, objects) = planes(scenario)?;
     let mut pts: Vec<(f64, f64)> = objects.clone();
     pts.extend(parking);
@@ -217,16 +215,9 @@ fn plane_map(area: &Area<'_>, scenario: &Scenario, plan: &Plan) -> Result<()> {
 
 /// Draws `plan` of `scenario` into `path` (PNG).
 pub fn plot_plan(path: &Path, scenario: &Scenario, plan: &Plan) -> Result<()> {
-    produce_atomic(path, |tmp| {
-        init_fonts();
-        let root = BitMapBackend::new(tmp, (1500, 650)).into_drawing_area();
-        root.fill(&WHITE)
-            .map_err(|e| anyhow!("cannot draw {}: {e}", path.display()))?;
+    draw_png(path, (1500, 650), |root| {
         let (left, right) = root.split_horizontally(900);
         timeline(&left, scenario, plan)?;
-        plane_map(&right, scenario, plan)?;
-        root.present()
-            .map_err(|e| anyhow!("cannot write {}: {e}", path.display()))?;
-        Ok(())
+        plane_map(&right, scenario, plan)
     })
 }

@@ -1,0 +1,319 @@
+//! Every planner on every scenario, in parallel across scenarios. Finished (scenario, planner)
+//! results are appended to a journal as they complete, so an interrupted run resumes where it
+//! stopped; progress is reported through a callback.
+
+use std::collections::HashSet;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::time::Instant;
+
+use kessler_io::{CsvJournal, to_csv, write_atomic};
+use kessler_planners::disturb::{Disturbance, DisturbedRun, fly_disturbed};
+use kessler_planners::scenario::Scenario;
+use kessler_planners::{NamedPlanner, Plan, PlanError, Planner};
+use rayon::prelude::*;
+
+use crate::error::{EvalError, Result};
+use crate::rows::{FailureRow, ResultRow};
+
+/// The journal of finished results in an evaluation folder.
+pub const JOURNAL: &str = "results.partial.csv";
+/// The journal of runs without a plan.
+pub const FAILURE_JOURNAL: &str = "failures.partial.csv";
+/// The results, written when the evaluation ends.
+pub const RESULTS: &str = "results.csv";
+pub const FAILURES: &str = "failures.csv";
+
+/// A scenario and the name its results are reported under (its file stem).
+#[derive(Debug, Clone)]
+pub struct NamedScenario {
+    pub name: String,
+    pub scenario: Scenario,
+}
+
+/// How an evaluation runs.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct EvalOptions {
+    /// Seed of the randomised planners (the same for every scenario).
+    pub seed: u64,
+    /// Discard the journal of an earlier run.
+    pub restart: bool,
+    /// One scenario at a time (fair timings: each planner has the whole machine).
+    pub sequential: bool,
+    /// Also fly every scenario with random extra service times.
+    pub disturb: Option<Disturbance>,
+}
+
+/// What the progress callback hears.
+#[derive(Debug, Clone, Copy)]
+pub enum Progress<'a> {
+    /// Before any work: runs to do now, and runs found finished in the journal.
+    Start { to_do: usize, resumed: usize },
+    /// One (scenario, planner) run finished.
+    Done { scenario: &'a str, planner: &'a str },
+}
+
+/// The finished evaluation, in (scenario, planner order) order.
+#[derive(Debug, Clone, Default)]
+pub struct Evaluation {
+    pub rows: Vec<ResultRow>,
+    pub failures: Vec<FailureRow>,
+}
+
+/// Scenario files (`*.json`) of a directory, sorted by name.
+pub fn scenario_files(dir: &Path) -> Result<Vec<PathBuf>> {
+    let entries = std::fs::read_dir(dir).map_err(|e| {
+        EvalError::Invalid(format!(
+            "cannot read scenario directory {}: {e}",
+            dir.display()
+        ))
+    })?;
+    let mut files: Vec<PathBuf> = entries
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|e| e == "json"))
+        .collect();
+    files.sort();
+    if files.is_empty() {
+        return Err(EvalError::Invalid(format!(
+            "no scenario files (*.json) in {}",
+            dir.display()
+        )));
+    }
+    Ok(files)
+}
+
+/// Every scenario of a directory, named by file stem. A bad file stops here, before any work.
+pub fn load_scenarios(dir: &Path) -> Result<Vec<NamedScenario>> {
+    scenario_files(dir)?
+        .iter()
+        .map(|f| {
+            let scenario = Scenario::load(f)?;
+            let name = f
+                .file_stem()
+                .map_or_else(String::new, |s| s.to_string_lossy().into_owned());
+            Ok(NamedScenario { name, scenario })
+        })
+        .collect()
+}
+
+/// Writes scenarios as `scenario-000.json`, `scenario-001.json`, … into `dir`.
+pub fn write_scenarios(dir: &Path, scenarios: &[Scenario]) -> Result<()> {
+    for (k, s) in scenarios.iter().enumerate() {
+        write_atomic(
+            &dir.join(format!("scenario-{k:03}.json")),
+            s.to_json().as_bytes(),
+        )?;
+    }
+    Ok(())
+}
+
+/// Runs one planner on a fresh oracle (so no planner profits from another's cached legs) and
+/// times it from start to complete sequence, legs included — the seed's execution time.
+pub fn run_planner(
+    scenario: &Scenario,
+    planner: &dyn Planner,
+    seed: u64,
+) -> Result<(Plan, f64), PlanError> {
+    let start = Instant::now();
+    let oracle = scenario.oracle().map_err(|e| PlanError::Other {
+        planner: planner.name(),
+        message: e.to_string(),
+    })?;
+    let plan = planner.plan(&oracle, seed)?;
+    Ok((plan, start.elapsed().as_secs_f64()))
+}
+
+/// One planner on one scenario under disturbances (scenario index `i` keys the draws, so
+/// every planner meets the same delays).
+pub fn run_disturbed(
+    scenario: &Scenario,
+    planner: &dyn Planner,
+    seed: u64,
+    disturb: Disturbance,
+    i: usize,
+) -> Result<DisturbedRun, PlanError> {
+    let oracle = scenario.oracle().map_err(|e| PlanError::Other {
+        planner: planner.name(),
+        message: e.to_string(),
+    })?;
+    fly_disturbed(planner, &oracle, seed, &|j| {
+        disturb.draw_s(seed, i as u64, j)
+    })
+}
+
+/// The row of a finished plan.
+fn result_row(
+    scenario: &str,
+    label: &str,
+    plan: &Plan,
+    exec_s: f64,
+    disturbed: Option<&DisturbedRun>,
+) -> ResultRow {
+    ResultRow {
+        scenario: scenario.to_string(),
+        planner: label.to_string(),
+        ttr_s: plan.tour.ttr_s,
+        total_dv_km_s: plan.tour.total_dv_km_s,
+        exec_s,
+        sequence: plan
+            .norad
+            .iter()
+            .map(|n| n.to_string())
+            .collect::<Vec<_>>()
+            .join(" "),
+        disturbed_ttr_s: disturbed.map(|r| r.ttr_s),
+        replanned: disturbed.map(|r| r.online),
+        proven: plan.proven_optimal,
+    }
+}
+
+/// Journals of an evaluation folder, and the runs they already hold.
+struct Journals {
+    results: CsvJournal<ResultRow>,
+    failures: CsvJournal<FailureRow>,
+    rows: Vec<ResultRow>,
+    failed: Vec<FailureRow>,
+}
+
+impl Journals {
+    fn open(out: &Path, restart: bool) -> Result<Self> {
+        let (results, failures) = (out.join(JOURNAL), out.join(FAILURE_JOURNAL));
+        if restart {
+            return Ok(Self {
+                results: CsvJournal::create(&results)?,
+                failures: CsvJournal::create(&failures)?,
+                rows: Vec::new(),
+                failed: Vec::new(),
+            });
+        }
+        let (results, rows) = CsvJournal::open(&results)?;
+        let (failures, failed) = CsvJournal::open(&failures)?;
+        Ok(Self {
+            results,
+            failures,
+            rows,
+            failed,
+        })
+    }
+
+    fn done(&self) -> HashSet<(String, String)> {
+        let key = |s: &str, p: &str| (s.to_string(), p.to_string());
+        self.rows
+            .iter()
+            .map(|r| key(&r.scenario, &r.planner))
+            .chain(self.failed.iter().map(|r| key(&r.scenario, &r.planner)))
+            .collect()
+    }
+}
+
+/// Runs (or resumes) the evaluation of `planners` on `scenarios` into `out` (journals, then
+/// `results.csv` and, if any run failed, `failures.csv`) and returns the finished rows.
+pub fn evaluate(
+    scenarios: &[NamedScenario],
+    planners: &[NamedPlanner],
+    out: &Path,
+    options: &EvalOptions,
+    progress: &(dyn Fn(Progress<'_>) + Sync),
+) -> Result<Evaluation> {
+    if scenarios.is_empty() || planners.is_empty() {
+        return Err(EvalError::Invalid(
+            "an evaluation needs at least one scenario and one planner".into(),
+        ));
+    }
+    std::fs::create_dir_all(out)
+        .map_err(|e| EvalError::Invalid(format!("cannot create {}: {e}", out.display())))?;
+    let journals = Journals::open(out, options.restart)?;
+    let done = journals.done();
+    // Per scenario, the planners still to run. Scenarios run in parallel; one scenario's
+    // planners one after another, so that each timing sees the same machine load.
+    let to_run: Vec<Vec<&NamedPlanner>> = scenarios
+        .iter()
+        .map(|s| {
+            planners
+                .iter()
+                .filter(|p| !done.contains(&(s.name.clone(), p.label.clone())))
+                .collect()
+        })
+        .collect();
+    progress(Progress::Start {
+        to_do: to_run.iter().map(Vec::len).sum(),
+        resumed: done.len(),
+    });
+    let new_rows = Mutex::new(Vec::new());
+    let new_failures = Mutex::new(Vec::new());
+    let run_scenario = |(i, todo): (usize, &Vec<&NamedPlanner>)| -> Result<()> {
+        let NamedScenario { name, scenario } = &scenarios[i];
+        for p in todo {
+            match run_planner(scenario, p.planner.as_ref(), options.seed) {
+                Ok((plan, exec_s)) => {
+                    let disturbed = options.disturb.and_then(|d| {
+                        run_disturbed(scenario, p.planner.as_ref(), options.seed, d, i).ok()
+                    });
+                    let row = result_row(name, &p.label, &plan, exec_s, disturbed.as_ref());
+                    journals.results.append(std::slice::from_ref(&row))?;
+                    lock(&new_rows).push(row);
+                }
+                Err(e) => {
+                    let row = FailureRow {
+                        scenario: name.clone(),
+                        planner: p.label.clone(),
+                        error: e.to_string(),
+                    };
+                    journals.failures.append(std::slice::from_ref(&row))?;
+                    lock(&new_failures).push(row);
+                }
+            }
+            progress(Progress::Done {
+                scenario: name,
+                planner: &p.label,
+            });
+        }
+        Ok(())
+    };
+    if options.sequential {
+        to_run.iter().enumerate().try_for_each(run_scenario)?;
+    } else {
+        to_run.par_iter().enumerate().try_for_each(run_scenario)?;
+    }
+    let Journals {
+        mut rows,
+        mut failed,
+        ..
+    } = journals;
+    rows.extend(into_inner(new_rows));
+    failed.extend(into_inner(new_failures));
+    // Keep only what this run asked for, in a stable order.
+    let rank = |s: &str, p: &str| {
+        let si = scenarios.iter().position(|x| x.name == s)?;
+        let pi = planners.iter().position(|x| x.label == p)?;
+        Some((si, pi))
+    };
+    rows.retain(|r| rank(&r.scenario, &r.planner).is_some());
+    rows.sort_by_key(|r| rank(&r.scenario, &r.planner));
+    failed.retain(|r| rank(&r.scenario, &r.planner).is_some());
+    failed.sort_by_key(|r| rank(&r.scenario, &r.planner));
+    let csv_err = |e: csv::Error| EvalError::Invalid(format!("cannot write CSV: {e}"));
+    write_atomic(
+        &out.join(RESULTS),
+        to_csv(&rows).map_err(csv_err)?.as_bytes(),
+    )?;
+    if !failed.is_empty() {
+        write_atomic(
+            &out.join(FAILURES),
+            to_csv(&failed).map_err(csv_err)?.as_bytes(),
+        )?;
+    }
+    Ok(Evaluation {
+        rows,
+        failures: failed,
+    })
+}
+
+fn lock<T>(m: &Mutex<T>) -> std::sync::MutexGuard<'_, T> {
+    m.lock().unwrap_or_else(std::sync::PoisonError::into_inner)
+}
+
+fn into_inner<T>(m: Mutex<T>) -> T {
+    m.into_inner()
+        .unwrap_or_else(std::sync::PoisonError::into_inner)
+}

@@ -1,0 +1,44 @@
+//! Evaluation for kessler: planners over sets of scenarios and what is said about them.
+//!
+//! - [`evaluate()`]: every planner on every scenario, in parallel, journaled as it goes (an
+//!   interrupted run resumes), progress through a callback; the execution-time rule
+//!   ([`run_planner`]: a fresh oracle, legs included).
+//! - [`stats`]: the seed's Table I/II moments, one-way ANOVA, paired t comparisons.
+//! - [`summary`]: `summary.md` (tables, paired comparisons once per pair, optimality gaps,
+//!   disturbed runs) and its figures; [`html`]: the self-contained `report.html`.
+//! - [`plot`]: the figure frame and charts (box plots, distribution functions, the learning
+//!   curve, one plan as a picture).
+//! - [`reproduce()`]: the seed paper's whole study as one function.
+//!
+//! ```no_run
+//! # fn main() -> Result<(), Box<dyn std::error::Error>> {
+//! use kessler_eval::{EvalOptions, evaluate, load_scenarios, summary};
+//! let scenarios = load_scenarios("scenarios".as_ref())?;
+//! let planners = kessler_learn::registry(None).build_list("greedy,beam[width=16]")?;
+//! let done = evaluate(&scenarios, &planners, "eval".as_ref(), &EvalOptions::default(), &|_| {})?;
+//! let labels: Vec<String> = planners.iter().map(|p| p.label.clone()).collect();
+//! let table = summary::Table::new(&done.rows, &labels);
+//! println!("{}", summary::summary_markdown(&table, "my evaluation", None));
+//! # Ok(()) }
+//! ```
+
+mod error;
+mod evaluate;
+pub mod html;
+pub mod plan_plot;
+pub mod plot;
+mod reproduce;
+mod rows;
+pub mod stats;
+pub mod summary;
+
+pub use error::{EvalError, Result};
+pub use evaluate::{
+    EvalOptions, Evaluation, FAILURE_JOURNAL, FAILURES, JOURNAL, NamedScenario, Progress, RESULTS,
+    evaluate, load_scenarios, run_disturbed, run_planner, scenario_files, write_scenarios,
+};
+pub use reproduce::{
+    DEFAULT_PLANNERS, PolicySource, SEED_NUMBERS, Study, StudyOutcome, StudyProgress,
+    eval_scenarios, reproduce, seed_comparison, training_dir,
+};
+pub use rows::{FailureRow, ResultRow};
