@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Reference TEME states from python-sgp4 (Vallado's C++ SGP4, WGS-72, improved mode) for the
-kessler-orbits test `sgp4_reference`. Reads TLEs from ../shared/data (never copied into the
-project); writes only NORAD ids, instants and states.
+kessler-orbits test `sgp4_reference`. Reads TLEs from testdata/data (byte-for-byte copies of the
+public files listed in testdata/data/SOURCES.md); writes only NORAD ids, instants and states.
 
     pip install sgp4==2.27
     python3 scripts/make_sgp4_reference.py > crates/kessler-orbits/tests/data/sgp4-python-reference.csv
@@ -15,7 +15,7 @@ import sgp4
 from sgp4.api import Satrec, WGS72, jday
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-DATA = os.path.join(HERE, "..", "..", "shared", "data")
+DATA = os.path.join(HERE, "..", "testdata", "data")
 FILES = [
     "iridium-33-debris-2021-10-02.tle",
     "iridium-33-debris-2017-03-06.tle",

@@ -252,7 +252,7 @@ mod tests {
 
     fn reference_csv() -> PathBuf {
         PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-            .join("../../../shared/reference/lambert-pykep-leo.csv")
+            .join("../../testdata/reference/lambert-pykep-leo.csv")
     }
 
     /// Writes `text` as the input file, runs the command, returns the result and the output

@@ -11,9 +11,9 @@ fn kessler(args: &[&str]) -> Output {
         .expect("run kessler")
 }
 
-fn shared(name: &str) -> PathBuf {
+fn testdata(name: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../../shared/data")
+        .join("../../testdata/data")
         .join(name)
 }
 
@@ -121,7 +121,7 @@ fn skip_bad_reports_what_was_skipped() {
 
 #[test]
 fn info_json_on_a_real_file() {
-    let f = shared("iridium-33-debris-2021-10-02.tle");
+    let f = testdata("iridium-33-debris-2021-10-02.tle");
     let out = kessler(&["catalog", "info", f.to_str().unwrap(), "--json"]);
     assert!(out.status.success());
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
@@ -142,7 +142,7 @@ fn info_json_on_a_real_file() {
 
 #[test]
 fn states_json_matches_the_library() {
-    let f = shared("iridium-33-debris-2025-02-15.tle");
+    let f = testdata("iridium-33-debris-2025-02-15.tle");
     let out = kessler(&[
         "catalog",
         "states",

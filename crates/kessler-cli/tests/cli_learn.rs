@@ -6,7 +6,7 @@ use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 mod common;
-use common::{kessler, shared};
+use common::{kessler, testdata};
 
 const TLE: &str = "data/iridium-33-debris-2021-10-02.tle";
 
@@ -14,7 +14,7 @@ fn train_args(out: &str, steps: &str) -> Vec<String> {
     [
         "train",
         "--catalog",
-        &shared(TLE),
+        &testdata(TLE),
         "--objects",
         "4",
         "--steps",
@@ -175,7 +175,7 @@ fn ppo_plans_with_a_trained_policy_and_evaluate_disturbs() {
         "scenario",
         "sample",
         "--catalog",
-        &shared(TLE),
+        &testdata(TLE),
         "--count",
         "2",
         "--size",

@@ -1,12 +1,12 @@
 //! `kessler leg` and `kessler porkchop` end to end against the pykep reference legs.
 
 mod common;
-use common::{kessler, shared};
+use common::{kessler, testdata};
 
 #[test]
 fn leg_json_reproduces_reference_legs() {
-    let cat = shared("data/iridium-33-debris-2021-10-02.tle");
-    let mut reader = csv::Reader::from_path(shared("reference/legs-paper-model.csv")).unwrap();
+    let cat = testdata("data/iridium-33-debris-2021-10-02.tle");
+    let mut reader = csv::Reader::from_path(testdata("reference/legs-paper-model.csv")).unwrap();
     for row in reader.records().take(8) {
         let row = row.unwrap();
         let out = kessler(&[
@@ -43,7 +43,7 @@ fn leg_json_reproduces_reference_legs() {
 
 #[test]
 fn min_time_leg_respects_cap_or_says_infeasible() {
-    let cat = shared("data/iridium-33-debris-2021-10-02.tle");
+    let cat = testdata("data/iridium-33-debris-2021-10-02.tle");
     let base = [
         "leg",
         "--catalog",
@@ -79,7 +79,7 @@ fn min_time_leg_respects_cap_or_says_infeasible() {
 
 #[test]
 fn leg_rejects_bad_input_cleanly() {
-    let cat = shared("data/iridium-33-debris-2021-10-02.tle");
+    let cat = testdata("data/iridium-33-debris-2021-10-02.tle");
     let cases: [(&[&str], &str); 5] = [
         (
             &["--from", "parking:700:86.4:0", "--to", "33867"],
@@ -126,7 +126,7 @@ fn leg_rejects_bad_input_cleanly() {
 
 #[test]
 fn porkchop_writes_png_and_svg() {
-    let cat = shared("data/iridium-33-debris-2021-10-02.tle");
+    let cat = testdata("data/iridium-33-debris-2021-10-02.tle");
     let dir = tempfile::tempdir().unwrap();
     for ext in ["png", "svg"] {
         let out_path = dir.path().join(format!("p.{ext}"));

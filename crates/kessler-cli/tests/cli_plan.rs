@@ -4,7 +4,7 @@ use std::path::Path;
 use std::process::Output;
 
 mod common;
-use common::{kessler, shared};
+use common::{kessler, testdata};
 
 fn ok(out: &Output) -> serde_json::Value {
     assert!(
@@ -20,7 +20,7 @@ fn sample(dir: &Path, count: &str, size: &str) {
         "scenario",
         "sample",
         "--catalog",
-        &shared("data/iridium-33-debris-2021-10-02.tle"),
+        &testdata("data/iridium-33-debris-2021-10-02.tle"),
         "--split",
         "eval",
         "--count",
@@ -112,7 +112,7 @@ fn plan_json_is_a_permutation_and_score_agrees() {
 fn score_reproduces_reference_sequences() {
     // Build scenario files from the reference tours (explicit parking orbit, TLE lines of the
     // shared file) and score the reference order: TTR within 0.1 %.
-    let tle = std::fs::read_to_string(shared("data/iridium-33-debris-2021-10-02.tle")).unwrap();
+    let tle = std::fs::read_to_string(testdata("data/iridium-33-debris-2021-10-02.tle")).unwrap();
     let lines: Vec<&str> = tle.lines().map(|l| l.trim_end()).collect();
     let find = |id: &str| -> (String, String) {
         let i = lines
@@ -122,7 +122,7 @@ fn score_reproduces_reference_sequences() {
         (lines[i].to_string(), lines[i + 1].to_string())
     };
     let dir = tempfile::tempdir().unwrap();
-    let mut r = csv::Reader::from_path(shared("reference/sequences-paper-model.csv")).unwrap();
+    let mut r = csv::Reader::from_path(testdata("reference/sequences-paper-model.csv")).unwrap();
     for (k, row) in r.records().enumerate() {
         let row = row.unwrap();
         let objects: Vec<serde_json::Value> = row[5]

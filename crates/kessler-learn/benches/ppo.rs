@@ -16,7 +16,7 @@ use kessler_planners::scenario::{ModelSpec, sample_scenarios, split_objects};
 
 fn bench(c: &mut Criterion) {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../../shared/data/iridium-33-debris-2021-10-02.tle");
+        .join("../../testdata/data/iridium-33-debris-2021-10-02.tle");
     let cat = Catalog::load(&path, LoadOptions::default()).unwrap();
     let split = split_objects(&cat, 2024);
 

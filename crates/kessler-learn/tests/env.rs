@@ -10,7 +10,7 @@ use proptest::prelude::*;
 
 fn catalog() -> Catalog {
     let p = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../../shared/data/iridium-33-debris-2021-10-02.tle");
+        .join("../../testdata/data/iridium-33-debris-2021-10-02.tle");
     Catalog::load(&p, LoadOptions::default()).unwrap()
 }
 

@@ -1,4 +1,4 @@
-//! Catalog loading and SGP4 throughput on the real files in ../shared/data.
+//! Catalog loading and SGP4 throughput on the real files in testdata/data.
 
 use std::hint::black_box;
 use std::path::PathBuf;
@@ -6,14 +6,14 @@ use std::path::PathBuf;
 use criterion::{Criterion, criterion_group, criterion_main};
 use kessler_orbits::{Catalog, LoadOptions};
 
-fn shared(name: &str) -> PathBuf {
+fn testdata(name: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../../shared/data")
+        .join("../../testdata/data")
         .join(name)
 }
 
 fn bench(c: &mut Criterion) {
-    let full = std::fs::read(shared("full-catalog-all-2020-05-24.tle")).unwrap();
+    let full = std::fs::read(testdata("full-catalog-all-2020-05-24.tle")).unwrap();
     let mut g = c.benchmark_group("catalog");
     g.sample_size(20);
     g.bench_function("load full catalogue (19,084 objects, 3.0 MB)", |b| {
@@ -21,7 +21,7 @@ fn bench(c: &mut Criterion) {
     });
     g.finish();
     let iridium = Catalog::load(
-        &shared("iridium-33-debris-2021-10-02.tle"),
+        &testdata("iridium-33-debris-2021-10-02.tle"),
         LoadOptions::default(),
     )
     .unwrap();

@@ -1,4 +1,4 @@
-//! The real catalogs in ../shared/data: every file loads with the object count of its
+//! The real catalogs in testdata/data: every file loads with the object count of its
 //! SOURCES.md, SGP4 states agree with python-sgp4, and the OMM forms give the same states.
 
 use std::path::PathBuf;
@@ -7,13 +7,13 @@ use kessler_orbits::catalog::CatalogFormat;
 use kessler_orbits::time::parse_utc;
 use kessler_orbits::{Catalog, LoadOptions};
 
-fn shared(name: &str) -> PathBuf {
+fn testdata(name: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../../shared/data")
+        .join("../../testdata/data")
         .join(name)
 }
 
-/// (file, object count) as listed in ../shared/data/SOURCES.md.
+/// (file, object count) as listed in testdata/data/SOURCES.md.
 const FILES: [(&str, usize); 9] = [
     ("iridium-33-debris-2026-02-10.tle", 110),
     ("iridium-33-debris-2025-02-15.tle", 119),
@@ -32,7 +32,7 @@ const FILES: [(&str, usize); 9] = [
 #[test]
 fn every_shared_file_loads_with_its_documented_count() {
     for (name, count) in FILES {
-        let c = Catalog::load(&shared(name), LoadOptions::default())
+        let c = Catalog::load(&testdata(name), LoadOptions::default())
             .unwrap_or_else(|e| panic!("{name}: {e}"));
         assert_eq!(c.objects.len(), count, "{name}");
         assert!(c.skipped.is_empty());
@@ -47,7 +47,7 @@ fn every_shared_file_loads_with_its_documented_count() {
 #[test]
 fn names_without_zero_prefix() {
     let c = Catalog::load(
-        &shared("leo-debris-mixed-cosmos2251-iridium33-fengyun-2022-03-09.tle"),
+        &testdata("leo-debris-mixed-cosmos2251-iridium33-fengyun-2022-03-09.tle"),
         LoadOptions::default(),
     )
     .unwrap();
@@ -68,7 +68,7 @@ fn teme_states_match_python_sgp4_to_a_metre() {
         let f: Vec<&str> = line.split(',').collect();
         let catalog = catalogs
             .entry(f[0].to_string())
-            .or_insert_with(|| Catalog::load(&shared(f[0]), LoadOptions::default()).unwrap());
+            .or_insert_with(|| Catalog::load(&testdata(f[0]), LoadOptions::default()).unwrap());
         let norad: u32 = f[1].parse().unwrap();
         let t = parse_utc(f[2]).unwrap();
         let v: Vec<f64> = f[3..9].iter().map(|x| x.parse().unwrap()).collect();
@@ -130,7 +130,7 @@ fn to_omm(catalog: &Catalog) -> (String, String) {
 #[test]
 fn omm_json_and_csv_give_the_same_states_as_tle() {
     let tle = Catalog::load(
-        &shared("iridium-33-debris-2021-10-02.tle"),
+        &testdata("iridium-33-debris-2021-10-02.tle"),
         LoadOptions::default(),
     )
     .unwrap();

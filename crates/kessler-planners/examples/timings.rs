@@ -14,7 +14,7 @@ use kessler_planners::scenario::{ModelSpec, sample_scenarios, split_objects};
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let path = concat!(
         env!("CARGO_MANIFEST_DIR"),
-        "/../../../shared/data/iridium-33-debris-2021-10-02.tle"
+        "/../../testdata/data/iridium-33-debris-2021-10-02.tle"
     );
     let catalog = Catalog::load(Path::new(path), LoadOptions::default())?;
     let split = split_objects(&catalog, DEFAULT_SPLIT_SEED);

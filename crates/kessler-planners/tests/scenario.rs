@@ -1,5 +1,5 @@
 //! Scenario files (round trip, errors), the object split and scenario sampling, and the
-//! reference tours of ../shared/reference/sequences-paper-model.csv scored from scenarios.
+//! reference tours of testdata/reference/sequences-paper-model.csv scored from scenarios.
 
 mod common;
 

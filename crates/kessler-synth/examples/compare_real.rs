@@ -1,7 +1,7 @@
 //! Compares the built-in synthetic Iridium 33 cloud with the real Iridium 33 debris files in
-//! ../shared/data at their epochs and prints the markdown table of docs/synthetic-data.md.
+//! testdata/data at their epochs and prints the markdown table of docs/synthetic-data.md.
 //!
-//! cargo run --release -p kessler-synth --example compare_real [-- SHARED_DATA_DIR]
+//! cargo run --release -p kessler-synth --example compare_real [-- DATA_DIR]
 
 use std::path::PathBuf;
 
@@ -21,7 +21,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .nth(1)
         .map(PathBuf::from)
         .unwrap_or_else(|| {
-            PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data"))
+            PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../testdata/data"))
         });
     let event = kessler_synth::builtin_event(kessler_synth::DEFAULT_EVENT)?;
     let options = kessler_synth::default_options();

@@ -10,7 +10,7 @@ use kessler_orbits::{Catalog, LoadOptions};
 use kessler_synth::compare::{Quantity, compare_at_epoch_of, debris_only};
 use plotters::prelude::*;
 
-const DATA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data/");
+const DATA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../testdata/data/");
 const FILES: [&str; 5] = [
     "iridium-33-debris-2017-03-06.tle",
     "iridium-33-debris-2021-01-30.tle",

@@ -1,5 +1,5 @@
 //! The synthetic Iridium 33 cloud against the real Iridium 33 debris catalogs of
-//! ../shared/data at their epochs: inclination, mean altitude, eccentricity and RAAN spread,
+//! testdata/data at their epochs: inclination, mean altitude, eccentricity and RAAN spread,
 //! each with its Kolmogorov–Smirnov distance. The bounds below are the honest state of the
 //! model (see docs/synthetic-data.md for why the widths differ), and the table committed in
 //! the docs must be the one this test computes.
@@ -8,7 +8,7 @@ use kessler_orbits::{Catalog, LoadOptions};
 use kessler_synth::compare::{CatalogComparison, Quantity, compare_at_epoch_of, markdown_table};
 use kessler_synth::stats::wrap_signed_deg;
 
-const DATA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data/");
+const DATA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../testdata/data/");
 const DOC: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../docs/synthetic-data.md");
 
 pub const FILES: [&str; 5] = [
@@ -34,7 +34,7 @@ fn comparisons() -> Vec<(String, CatalogComparison)> {
                 },
             )
             .unwrap_or_else(|e| {
-                panic!("{e} (the real files live in ../shared/data beside the checkout)")
+                panic!("{e} (the real files live in testdata/data of the repository)")
             });
             let (epoch, _, c) = compare_at_epoch_of(&real, &event, &options).unwrap();
             (epoch.format("%Y-%m-%d").to_string(), c)

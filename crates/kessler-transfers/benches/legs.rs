@@ -12,7 +12,7 @@ use kessler_transfers::{LegOracle, MinTimeModel, Origin, PaperModel, TransferMod
 
 fn bench(c: &mut Criterion) {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../../shared/data/iridium-33-debris-2021-10-02.tle");
+        .join("../../testdata/data/iridium-33-debris-2021-10-02.tle");
     let cat = Catalog::load(&path, LoadOptions::default()).unwrap();
     let t0 = parse_utc("2021-10-02T00:00:00Z").unwrap();
     let a = Sgp4Track::new(cat.objects[3].ephemeris.clone(), &t0).unwrap();

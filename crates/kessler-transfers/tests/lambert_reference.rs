@@ -38,8 +38,7 @@ struct Row {
 }
 
 fn reference_path() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../../shared/reference/lambert-pykep-leo.csv")
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../testdata/reference/lambert-pykep-leo.csv")
 }
 
 fn load_reference() -> BTreeMap<u64, Vec<Row>> {

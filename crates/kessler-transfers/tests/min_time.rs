@@ -14,7 +14,7 @@ fn catalog() -> &'static Catalog {
     static C: OnceLock<Catalog> = OnceLock::new();
     C.get_or_init(|| {
         let p = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-            .join("../../../shared/data/iridium-33-debris-2021-10-02.tle");
+            .join("../../testdata/data/iridium-33-debris-2021-10-02.tle");
         Catalog::load(&p, LoadOptions::default()).unwrap()
     })
 }

@@ -1,5 +1,5 @@
 //! The `paper` model against independent legs and tours computed with python-sgp4 + pykep
-//! (../shared/reference/legs-paper-model.csv and sequences-paper-model.csv).
+//! (testdata/reference/legs-paper-model.csv and sequences-paper-model.csv).
 
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -10,22 +10,22 @@ use kessler_transfers::model::fixed_single_rev_leg;
 use kessler_transfers::track::{Sgp4Track, Track};
 use kessler_transfers::{LegOracle, Origin, PaperModel, TransferModel, fly};
 
-fn shared(rel: &str) -> PathBuf {
+fn testdata(rel: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../../shared")
+        .join("../../testdata")
         .join(rel)
 }
 
 fn catalog() -> Catalog {
     Catalog::load(
-        &shared("data/iridium-33-debris-2021-10-02.tle"),
+        &testdata("data/iridium-33-debris-2021-10-02.tle"),
         LoadOptions::default(),
     )
     .unwrap()
 }
 
 fn rows(rel: &str) -> Vec<csv::StringRecord> {
-    let mut r = csv::Reader::from_path(shared(rel)).unwrap();
+    let mut r = csv::Reader::from_path(testdata(rel)).unwrap();
     r.records().map(|x| x.unwrap()).collect()
 }
 

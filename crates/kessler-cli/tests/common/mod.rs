@@ -1,4 +1,4 @@
-//! Helpers shared by the CLI tests: run the binary, find ../shared.
+//! Helpers shared by the CLI tests: run the binary, find testdata/.
 #![allow(dead_code)]
 
 use std::path::PathBuf;
@@ -11,10 +11,10 @@ pub fn kessler(args: &[&str]) -> Output {
         .expect("run kessler")
 }
 
-/// A path under ../shared (beside the repository, as CI has it).
-pub fn shared(rel: &str) -> String {
+/// A path under testdata/ at the repository root.
+pub fn testdata(rel: &str) -> String {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../../shared")
+        .join("../../testdata")
         .join(rel)
         .display()
         .to_string()

@@ -13,11 +13,11 @@ use rayon::prelude::*;
 
 pub const IRIDIUM: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),
-    "/../../../shared/data/iridium-33-debris-2021-10-02.tle"
+    "/../../testdata/data/iridium-33-debris-2021-10-02.tle"
 );
 pub const SEQUENCES: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),
-    "/../../../shared/reference/sequences-paper-model.csv"
+    "/../../testdata/reference/sequences-paper-model.csv"
 );
 
 pub fn catalog() -> &'static Catalog {
