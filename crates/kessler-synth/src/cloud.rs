@@ -538,52 +538,7 @@ pub fn synthesize(
     event: &BreakupEvent,
     options: &SynthOptions,
 ) -> Result<SyntheticCloud, SynthError> {
-    event.validate()?;
-    if options.epoch < event.epoch {
-        return Err(SynthError::EpochBeforeBreakup {
-            epoch: options.epoch,
-            breakup: event.epoch,
-        });
-    }
-    if !(options.drag_coefficient.is_finite() && options.drag_coefficient > 0.0) {
-        return Err(SynthError::BadOption {
-            field: "drag_coefficient",
-            value: options.drag_coefficient,
-            reason: "must be positive",
-        });
-    }
-    let scale = options.atmosphere.density_scale;
-    if !(scale.is_finite() && scale >= 0.0) {
-        return Err(SynthError::BadOption {
-            field: "density_scale",
-            value: scale,
-            reason: "must be zero or positive",
-        });
-    }
-    let selected: Vec<bool> = match &options.parents {
-        ParentSelection::All => vec![true; event.parents.len()],
-        ParentSelection::Keys(keys) => {
-            for k in keys {
-                if !event.parents.iter().any(|p| &p.key == k) {
-                    return Err(SynthError::UnknownParent {
-                        key: k.clone(),
-                        available: event
-                            .parents
-                            .iter()
-                            .map(|p| p.key.as_str())
-                            .collect::<Vec<_>>()
-                            .join(", "),
-                    });
-                }
-            }
-            event
-                .parents
-                .iter()
-                .map(|p| keys.contains(&p.key))
-                .collect()
-        }
-    };
-
+    let selected = check_options(event, options)?;
     // Every parent's fragments are drawn (cheap) so catalog numbers do not depend on the
     // selection; only the selected ones are propagated.
     let mut drawn = Vec::with_capacity(event.parents.len());
@@ -627,85 +582,15 @@ pub fn synthesize(
         let at_breakup = parent_at_breakup(parent, &event.epoch)?;
         let launch = launch_of(&parent.intl_designator);
         for (k, f) in fragments.iter().enumerate() {
-            let state = StateVector::new(
-                at_breakup.state.position_km,
-                at_breakup.state.velocity_km_s + f.delta_v_km_s,
-            );
-            let Ok(osc) = KeplerElements::from_state(&state, MU_EARTH_KM3_S2) else {
-                tally.escaped += 1;
-                continue;
-            };
-            if !(osc.eccentricity < 1.0 && osc.semi_major_axis_km > 0.0) {
-                tally.escaped += 1;
-                continue;
-            }
-            let mean = Nonsingular::of_kepler(&osc)
-                .corrected(&at_breakup.offset)
-                .to_mean();
-            if mean.eccentricity >= 1.0 || mean.perigee_altitude_km() < REENTRY_PERIGEE_ALTITUDE_KM
-            {
-                tally.reentered += 1;
-                continue;
-            }
-            let b_m2_kg = options.drag_coefficient * f.area_to_mass_m2_kg;
-            let outcome = propagate_mean_orbit(
-                &mean,
-                &event.epoch,
-                &options.epoch,
-                b_m2_kg,
-                &options.atmosphere,
-            )?;
-            let PropagationOutcome::InOrbit {
-                orbit,
-                decay,
-                mean_anomaly_advance_rad,
-            } = outcome
-            else {
-                tally.reentered += 1;
-                continue;
-            };
-            tally.in_orbit += 1;
             let norad = first_of_parent + k as NoradId;
-            // ṅ = −(3/2)(n/a)·ȧ, written as ṅ/2 in rev/day².
-            let n_rad_s = orbit.mean_motion_rad_s();
-            let ndot_rad_s2 =
-                -1.5 * n_rad_s / orbit.semi_major_axis_km * decay.semi_major_axis_km_s;
-            let ndot_half_rev_day2 = ndot_rad_s2 * 86_400.0 * 86_400.0 / TAU / 2.0;
-            let intl_designator = match (launch, piece_code(24 + f.index_in_parent)) {
-                (Some(l), Some(p)) => format!("{l}{p}"),
-                _ => String::new(),
-            };
-            let tle = TleElements {
-                name: Some(format!("{} DEB (SYN)", parent.name)),
-                norad,
-                classification: 'U',
-                intl_designator,
-                epoch: options.epoch,
-                mean_motion_dot_rev_day2: ndot_half_rev_day2,
-                mean_motion_ddot_rev_day3: 0.0,
-                bstar_per_earth_radius: bstar_per_earth_radius(
-                    b_m2_kg,
-                    orbit.perigee_altitude_km(),
-                    &options.atmosphere,
-                ),
-                element_set_number: 999,
-                inclination_deg: orbit.inclination_rad.to_degrees(),
-                raan_deg: orbit.raan_rad.to_degrees(),
-                eccentricity: orbit.eccentricity,
-                arg_perigee_deg: orbit.arg_perigee_rad.to_degrees(),
-                mean_anomaly_deg: orbit.mean_anomaly_rad.to_degrees(),
-                mean_motion_rev_day: orbit.mean_motion_rev_day(),
-                revolution_number: ((mean_anomaly_advance_rad / TAU).floor().max(0.0) as u64
-                    % 100_000) as u32,
-            };
-            let record =
-                format_tle_record(&tle).map_err(|source| SynthError::Tle { norad, source })?;
-            objects.push(SyntheticObject {
-                fragment: *f,
-                orbit,
-                tle,
-                record,
-            });
+            match fragment_fate(event, options, parent, &at_breakup, launch, f, norad)? {
+                Fate::Escaped => tally.escaped += 1,
+                Fate::Reentered => tally.reentered += 1,
+                Fate::InOrbit(object) => {
+                    tally.in_orbit += 1;
+                    objects.push(*object);
+                }
+            }
         }
         tallies.push(tally);
     }
@@ -718,6 +603,147 @@ pub fn synthesize(
         parents: tallies,
         objects,
     })
+}
+
+/// Checks the event and the options; returns which parents are selected.
+fn check_options(event: &BreakupEvent, options: &SynthOptions) -> Result<Vec<bool>, SynthError> {
+    event.validate()?;
+    if options.epoch < event.epoch {
+        return Err(SynthError::EpochBeforeBreakup {
+            epoch: options.epoch,
+            breakup: event.epoch,
+        });
+    }
+    if !(options.drag_coefficient.is_finite() && options.drag_coefficient > 0.0) {
+        return Err(SynthError::BadOption {
+            field: "drag_coefficient",
+            value: options.drag_coefficient,
+            reason: "must be positive",
+        });
+    }
+    let scale = options.atmosphere.density_scale;
+    if !(scale.is_finite() && scale >= 0.0) {
+        return Err(SynthError::BadOption {
+            field: "density_scale",
+            value: scale,
+            reason: "must be zero or positive",
+        });
+    }
+    Ok(match &options.parents {
+        ParentSelection::All => vec![true; event.parents.len()],
+        ParentSelection::Keys(keys) => {
+            for k in keys {
+                if !event.parents.iter().any(|p| &p.key == k) {
+                    return Err(SynthError::UnknownParent {
+                        key: k.clone(),
+                        available: event
+                            .parents
+                            .iter()
+                            .map(|p| p.key.as_str())
+                            .collect::<Vec<_>>()
+                            .join(", "),
+                    });
+                }
+            }
+            event
+                .parents
+                .iter()
+                .map(|p| keys.contains(&p.key))
+                .collect()
+        }
+    })
+}
+
+/// What became of one fragment by the epoch.
+enum Fate {
+    /// Left on a hyperbolic or degenerate orbit.
+    Escaped,
+    /// Its perigee was too low at the breakup, or drag brought it down before the epoch.
+    Reentered,
+    InOrbit(Box<SyntheticObject>),
+}
+
+/// Follows fragment `f` of `parent` from the breakup to the epoch; in orbit, it becomes the
+/// catalog object `norad` with its TLE.
+fn fragment_fate(
+    event: &BreakupEvent,
+    options: &SynthOptions,
+    parent: &ParentBody,
+    at_breakup: &ParentAtBreakup,
+    launch: Option<&str>,
+    f: &Fragment,
+    norad: NoradId,
+) -> Result<Fate, SynthError> {
+    let state = StateVector::new(
+        at_breakup.state.position_km,
+        at_breakup.state.velocity_km_s + f.delta_v_km_s,
+    );
+    let Ok(osc) = KeplerElements::from_state(&state, MU_EARTH_KM3_S2) else {
+        return Ok(Fate::Escaped);
+    };
+    if !(osc.eccentricity < 1.0 && osc.semi_major_axis_km > 0.0) {
+        return Ok(Fate::Escaped);
+    }
+    let mean = Nonsingular::of_kepler(&osc)
+        .corrected(&at_breakup.offset)
+        .to_mean();
+    if mean.eccentricity >= 1.0 || mean.perigee_altitude_km() < REENTRY_PERIGEE_ALTITUDE_KM {
+        return Ok(Fate::Reentered);
+    }
+    let b_m2_kg = options.drag_coefficient * f.area_to_mass_m2_kg;
+    let outcome = propagate_mean_orbit(
+        &mean,
+        &event.epoch,
+        &options.epoch,
+        b_m2_kg,
+        &options.atmosphere,
+    )?;
+    let PropagationOutcome::InOrbit {
+        orbit,
+        decay,
+        mean_anomaly_advance_rad,
+    } = outcome
+    else {
+        return Ok(Fate::Reentered);
+    };
+    // ṅ = −(3/2)(n/a)·ȧ, written as ṅ/2 in rev/day².
+    let n_rad_s = orbit.mean_motion_rad_s();
+    let ndot_rad_s2 = -1.5 * n_rad_s / orbit.semi_major_axis_km * decay.semi_major_axis_km_s;
+    let ndot_half_rev_day2 = ndot_rad_s2 * 86_400.0 * 86_400.0 / TAU / 2.0;
+    let intl_designator = match (launch, piece_code(24 + f.index_in_parent)) {
+        (Some(l), Some(p)) => format!("{l}{p}"),
+        _ => String::new(),
+    };
+    let tle = TleElements {
+        name: Some(format!("{} DEB (SYN)", parent.name)),
+        norad,
+        classification: 'U',
+        intl_designator,
+        epoch: options.epoch,
+        mean_motion_dot_rev_day2: ndot_half_rev_day2,
+        mean_motion_ddot_rev_day3: 0.0,
+        bstar_per_earth_radius: bstar_per_earth_radius(
+            b_m2_kg,
+            orbit.perigee_altitude_km(),
+            &options.atmosphere,
+        ),
+        element_set_number: 999,
+        inclination_deg: orbit.inclination_rad.to_degrees(),
+        raan_deg: orbit.raan_rad.to_degrees(),
+        eccentricity: orbit.eccentricity,
+        arg_perigee_deg: orbit.arg_perigee_rad.to_degrees(),
+        mean_anomaly_deg: orbit.mean_anomaly_rad.to_degrees(),
+        mean_motion_rev_day: orbit.mean_motion_rev_day(),
+        revolution_number: ((mean_anomaly_advance_rad / TAU).floor().max(0.0) as u64 % 100_000)
+            as u32,
+    };
+    let record = format_tle_record(&tle).map_err(|source| SynthError::Tle { norad, source })?;
+    Ok(Fate::InOrbit(Box::new(SyntheticObject {
+        fragment: *f,
+        orbit,
+        tle,
+        record,
+    })))
 }
 
 /// Mean altitude a − R⊕ of a mean orbit, km (as `kessler catalog info` computes it).
