@@ -7,16 +7,12 @@ use anyhow::{Context, Result, anyhow, bail};
 use clap::Args;
 use kessler_orbits::time::{add_seconds, format_utc, parse_utc};
 use kessler_orbits::{Catalog, CatalogObject, NoradId, ParkingOrbit};
-use kessler_transfers::model::fixed_single_rev_leg;
-use kessler_transfers::{Leg, LegOracle, Origin, PaperModel};
-use plotters::prelude::*;
-use rayon::prelude::*;
+use kessler_transfers::{Leg, LegOracle, Origin, PaperModel, PorkchopGrid};
 use serde::Serialize;
 
 use crate::catalog_source::{CatalogArgs, resolve_catalog};
 use crate::model_args::ModelArgs;
-use crate::output::{emit, emit_json, produce_atomic};
-use crate::plot::{FONT, init_fonts, viridis};
+use crate::output::{emit, emit_json};
 
 #[derive(Args, Debug)]
 pub struct LegArgs {
@@ -286,136 +282,31 @@ pub fn run_porkchop(args: &PorkchopArgs) -> Result<()> {
         &[chaser, target],
         Arc::new(PaperModel::default()),
     )?;
-    let (ct, tt) = (
+    let departures: Vec<f64> = (0..nd).map(|i| i as f64 * args.depart_step_s).collect();
+    let tofs: Vec<f64> = (0..nt)
+        .map(|i| args.tof_min_s + i as f64 * args.tof_step_s)
+        .collect();
+    let grid = PorkchopGrid::compute(
         oracle.track(Origin::Object(0))?,
         oracle.track(Origin::Object(1))?,
+        departures,
+        tofs,
     );
-    let grid: Vec<f64> = (0..nd * nt)
-        .into_par_iter()
-        .map(|k| {
-            let d = (k / nt) as f64 * args.depart_step_s;
-            let tau = args.tof_min_s + (k % nt) as f64 * args.tof_step_s;
-            fixed_single_rev_leg(ct, tt, d, tau).map_or(f64::NAN, |l| l.dv_km_s)
-        })
-        .collect();
-    let (kmin, dvmin) = grid
-        .iter()
-        .enumerate()
-        .filter(|(_, v)| v.is_finite())
-        .min_by(|a, b| a.1.total_cmp(b.1))
-        .map(|(k, v)| (k, *v))
+    let (best_d, best_tau, dvmin) = grid
+        .minimum()
         .ok_or_else(|| anyhow!("no Lambert arc anywhere on the grid"))?;
-    let mut finite: Vec<f64> = grid.iter().copied().filter(|v| v.is_finite()).collect();
-    finite.sort_by(f64::total_cmp);
-    // Colour scale from the minimum to the 90th percentile: the few huge Δv near 180°
-    // transfers would otherwise wash out the structure.
-    let vmax = finite[(finite.len() - 1) * 9 / 10].max(dvmin + 1e-6);
-    let best_d = (kmin / nt) as f64 * args.depart_step_s;
-    let best_tau = args.tof_min_s + (kmin % nt) as f64 * args.tof_step_s;
-
     let title = format!(
         "Δv [km/s], {} → {}   (t0 {})",
         args.from,
         args.to,
         format_utc(&t0)
     );
-    let draw = |path: &std::path::Path| -> Result<()> {
-        init_fonts();
-        let size = (1000, 720);
-        let err = |e: String| anyhow!("cannot draw {}: {e}", args.out.display());
-        macro_rules! render {
-            ($backend:expr) => {{
-                let root = $backend.into_drawing_area();
-                root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
-                let (main, bar) = root.split_horizontally(850);
-                let mut chart = ChartBuilder::on(&main)
-                    .caption(&title, (FONT, 22))
-                    .margin(12)
-                    .x_label_area_size(45)
-                    .y_label_area_size(65)
-                    .build_cartesian_2d(
-                        0.0..args.depart_span_s / 3600.0,
-                        args.tof_min_s / 60.0..args.tof_max_s / 60.0,
-                    )
-                    .map_err(|e| err(e.to_string()))?;
-                chart
-                    .configure_mesh()
-                    .disable_mesh()
-                    .x_desc("departure after t0 [h]")
-                    .y_desc("time of flight [min]")
-                    .x_label_formatter(&|v| format!("{v:.1}"))
-                    .y_label_formatter(&|v| format!("{v:.0}"))
-                    .label_style((FONT, 15))
-                    .draw()
-                    .map_err(|e| err(e.to_string()))?;
-                let (dh, tm) = (args.depart_step_s / 3600.0, args.tof_step_s / 60.0);
-                chart
-                    .draw_series(grid.iter().enumerate().map(|(k, v)| {
-                        let x = (k / nt) as f64 * dh;
-                        let y = args.tof_min_s / 60.0 + (k % nt) as f64 * tm;
-                        let c = if v.is_finite() {
-                            viridis((v - dvmin) / (vmax - dvmin))
-                        } else {
-                            RGBColor(200, 200, 200)
-                        };
-                        Rectangle::new([(x, y), (x + dh, y + tm)], c.filled())
-                    }))
-                    .map_err(|e| err(e.to_string()))?;
-                chart
-                    .draw_series(std::iter::once(Cross::new(
-                        (best_d / 3600.0 + dh / 2.0, best_tau / 60.0 + tm / 2.0),
-                        9,
-                        RED.stroke_width(3),
-                    )))
-                    .map_err(|e| err(e.to_string()))?
-                    .label(format!(
-                        "minimum {dvmin:.3} km/s: depart +{best_d:.0} s, τ {best_tau:.0} s"
-                    ))
-                    .legend(|(x, y)| Cross::new((x + 8, y), 6, RED.stroke_width(3)));
-                chart
-                    .configure_series_labels()
-                    .background_style(WHITE.mix(0.85))
-                    .border_style(BLACK)
-                    .label_font((FONT, 15))
-                    .draw()
-                    .map_err(|e| err(e.to_string()))?;
-                // Colour bar.
-                let mut cb = ChartBuilder::on(&bar)
-                    .margin_top(50)
-                    .margin_bottom(57)
-                    .margin_right(10)
-                    .y_label_area_size(95)
-                    .build_cartesian_2d(0.0..1.0, dvmin..vmax)
-                    .map_err(|e| err(e.to_string()))?;
-                cb.configure_mesh()
-                    .disable_mesh()
-                    .disable_x_axis()
-                    .y_desc("Δv [km/s]")
-                    .y_label_formatter(&|v| format!("{v:.0}"))
-                    .label_style((FONT, 14))
-                    .draw()
-                    .map_err(|e| err(e.to_string()))?;
-                let steps = 100;
-                cb.draw_series((0..steps).map(|i| {
-                    let a = dvmin + (vmax - dvmin) * i as f64 / steps as f64;
-                    let b = dvmin + (vmax - dvmin) * (i + 1) as f64 / steps as f64;
-                    Rectangle::new(
-                        [(0.0, a), (1.0, b)],
-                        viridis(i as f64 / steps as f64).filled(),
-                    )
-                }))
-                .map_err(|e| err(e.to_string()))?;
-                root.present().map_err(|e| err(e.to_string()))?;
-            }};
-        }
-        if ext.as_deref() == Some("svg") {
-            render!(SVGBackend::new(path, size));
-        } else {
-            render!(BitMapBackend::new(path, size));
-        }
-        Ok(())
-    };
-    produce_atomic(&args.out, draw)?;
+    kessler_eval::plot::porkchop_plot(
+        &args.out,
+        &grid,
+        (args.depart_step_s, args.tof_step_s),
+        &title,
+    )?;
     eprintln!(
         "wrote {} ({nd} departures × {nt} flight times); minimum Δv {dvmin:.4} km/s at departure +{best_d:.0} s, τ {best_tau:.0} s",
         args.out.display()

@@ -24,7 +24,13 @@ fn planners_lists_every_planner_with_its_options() {
         names,
         ["random", "greedy", "ga", "beam", "exact", "local", "ppo"]
     );
-    let get = |name: &str| v.as_array().unwrap().iter().find(|p| p["name"] == name).unwrap();
+    let get = |name: &str| {
+        v.as_array()
+            .unwrap()
+            .iter()
+            .find(|p| p["name"] == name)
+            .unwrap()
+    };
     assert_eq!(get("beam")["options"]["width"], 8);
     assert_eq!(get("ga")["options"]["population"], 100);
     assert_eq!(get("ga")["options"]["generations"], 100);

@@ -335,6 +335,132 @@ pub fn ecdf_plot(
     })
 }
 
+/// A porkchop plot of `grid` (PNG or SVG by the extension of `path`): Δv over departure ×
+/// time of flight, the minimum marked; `steps` are the grid spacings (departure, flight), s.
+pub fn porkchop_plot(
+    path: &Path,
+    grid: &kessler_transfers::PorkchopGrid,
+    (depart_step_s, tof_step_s): (f64, f64),
+    title: &str,
+) -> Result<()> {
+    let Some((best_d, best_tau, dvmin)) = grid.minimum() else {
+        return Err(EvalError::plot(path, "no Lambert arc anywhere on the grid"));
+    };
+    let nt = grid.tofs_s.len();
+    let mut finite: Vec<f64> = grid
+        .dv_km_s
+        .iter()
+        .copied()
+        .filter(|v| v.is_finite())
+        .collect();
+    finite.sort_by(f64::total_cmp);
+    // Colour scale from the minimum to the 90th percentile: the few huge Δv near 180°
+    // transfers would otherwise wash out the structure.
+    let vmax = finite[(finite.len() - 1) * 9 / 10].max(dvmin + 1e-6);
+    let last = |v: &[f64]| v.last().copied().unwrap_or(0.0);
+    let span_h = (last(&grid.departures_s) + depart_step_s) / 3600.0;
+    let tof_min_m = grid.tofs_s.first().copied().unwrap_or(0.0) / 60.0;
+    let tof_max_m = (last(&grid.tofs_s) + tof_step_s) / 60.0;
+    let svg = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("svg"));
+    let size = (1000, 720);
+    kessler_io::produce_atomic(path, |tmp| {
+        init_fonts();
+        let draw = || -> Result<(), String> {
+            macro_rules! render {
+                ($backend:expr) => {{
+                    let root = $backend.into_drawing_area();
+                    root.fill(&WHITE).drawn()?;
+                    let (main, bar) = root.split_horizontally(850);
+                    let mut chart = ChartBuilder::on(&main)
+                        .caption(title, (FONT, 22))
+                        .margin(12)
+                        .x_label_area_size(45)
+                        .y_label_area_size(65)
+                        .build_cartesian_2d(0.0..span_h, tof_min_m..tof_max_m)
+                        .drawn()?;
+                    chart
+                        .configure_mesh()
+                        .disable_mesh()
+                        .x_desc("departure after t0 [h]")
+                        .y_desc("time of flight [min]")
+                        .x_label_formatter(&|v| format!("{v:.1}"))
+                        .y_label_formatter(&|v| format!("{v:.0}"))
+                        .label_style((FONT, 15))
+                        .draw()
+                        .drawn()?;
+                    let (dh, tm) = (depart_step_s / 3600.0, tof_step_s / 60.0);
+                    chart
+                        .draw_series(grid.dv_km_s.iter().enumerate().map(|(k, v)| {
+                            let x = grid.departures_s[k / nt] / 3600.0;
+                            let y = grid.tofs_s[k % nt] / 60.0;
+                            let c = if v.is_finite() {
+                                viridis((v - dvmin) / (vmax - dvmin))
+                            } else {
+                                RGBColor(200, 200, 200)
+                            };
+                            Rectangle::new([(x, y), (x + dh, y + tm)], c.filled())
+                        }))
+                        .drawn()?;
+                    chart
+                        .draw_series(std::iter::once(Cross::new(
+                            (best_d / 3600.0 + dh / 2.0, best_tau / 60.0 + tm / 2.0),
+                            9,
+                            RED.stroke_width(3),
+                        )))
+                        .drawn()?
+                        .label(format!(
+                            "minimum {dvmin:.3} km/s: depart +{best_d:.0} s, τ {best_tau:.0} s"
+                        ))
+                        .legend(|(x, y)| Cross::new((x + 8, y), 6, RED.stroke_width(3)));
+                    chart
+                        .configure_series_labels()
+                        .background_style(WHITE.mix(0.85))
+                        .border_style(BLACK)
+                        .label_font((FONT, 15))
+                        .draw()
+                        .drawn()?;
+                    // Colour bar.
+                    let mut cb = ChartBuilder::on(&bar)
+                        .margin_top(50)
+                        .margin_bottom(57)
+                        .margin_right(10)
+                        .y_label_area_size(95)
+                        .build_cartesian_2d(0.0..1.0, dvmin..vmax)
+                        .drawn()?;
+                    cb.configure_mesh()
+                        .disable_mesh()
+                        .disable_x_axis()
+                        .y_desc("Δv [km/s]")
+                        .y_label_formatter(&|v| format!("{v:.0}"))
+                        .label_style((FONT, 14))
+                        .draw()
+                        .drawn()?;
+                    let steps = 100;
+                    cb.draw_series((0..steps).map(|i| {
+                        let a = dvmin + (vmax - dvmin) * i as f64 / steps as f64;
+                        let b = dvmin + (vmax - dvmin) * (i + 1) as f64 / steps as f64;
+                        Rectangle::new(
+                            [(0.0, a), (1.0, b)],
+                            viridis(i as f64 / steps as f64).filled(),
+                        )
+                    }))
+                    .drawn()?;
+                    root.present().drawn()?;
+                }};
+            }
+            if svg {
+                render!(SVGBackend::new(tmp, size));
+            } else {
+                render!(BitMapBackend::new(tmp, size));
+            }
+            Ok(())
+        };
+        draw().map_err(|e| EvalError::plot(path, e))
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -18,7 +18,8 @@ pub use lambert::{
     Branch, LambertArc, LambertSolveError, solve_lambert, solve_lambert_single, two_impulse_dv,
 };
 pub use model::{
-    Leg, LegError, MAX_GRID_POINTS, MinTimeModel, ModelParamError, PaperModel, TransferModel,
+    Leg, LegError, MAX_GRID_POINTS, MinTimeModel, ModelParamError, PaperModel, PorkchopGrid,
+    TransferModel,
 };
 pub use oracle::{LegOracle, Origin};
 pub use tour::{Tour, fly};

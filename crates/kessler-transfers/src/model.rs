@@ -653,3 +653,51 @@ impl TransferModel for MinTimeModel {
         )
     }
 }
+
+/// Δv of fixed single-revolution legs over a grid of departure times × times of flight (a
+/// porkchop plot's data), computed in parallel.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PorkchopGrid {
+    /// Departure times, s after t0.
+    pub departures_s: Vec<f64>,
+    /// Times of flight, s.
+    pub tofs_s: Vec<f64>,
+    /// `dv_km_s[d * tofs_s.len() + t]`: the leg's Δv, NaN where no arc exists.
+    pub dv_km_s: Vec<f64>,
+}
+
+impl PorkchopGrid {
+    pub fn compute(
+        chaser: &dyn Track,
+        target: &dyn Track,
+        departures_s: Vec<f64>,
+        tofs_s: Vec<f64>,
+    ) -> Self {
+        use rayon::prelude::*;
+        let nt = tofs_s.len();
+        let dv_km_s = (0..departures_s.len() * nt)
+            .into_par_iter()
+            .map(|k| {
+                fixed_single_rev_leg(chaser, target, departures_s[k / nt], tofs_s[k % nt])
+                    .map_or(f64::NAN, |l| l.dv_km_s)
+            })
+            .collect();
+        Self {
+            departures_s,
+            tofs_s,
+            dv_km_s,
+        }
+    }
+
+    /// The cheapest grid point: (departure s, time of flight s, Δv km/s); `None` when no arc
+    /// exists anywhere.
+    pub fn minimum(&self) -> Option<(f64, f64, f64)> {
+        let nt = self.tofs_s.len();
+        self.dv_km_s
+            .iter()
+            .enumerate()
+            .filter(|(_, v)| v.is_finite())
+            .min_by(|a, b| a.1.total_cmp(b.1))
+            .map(|(k, v)| (self.departures_s[k / nt], self.tofs_s[k % nt], *v))
+    }
+}
