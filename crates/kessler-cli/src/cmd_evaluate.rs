@@ -79,10 +79,13 @@ pub fn show_progress(bar: &ProgressBar, p: Progress<'_>) {
     match p {
         Progress::Start { to_do, resumed } => {
             if resumed > 0 {
-                bar.println(format!(
-                    "resuming: {resumed} of {} runs already done",
-                    resumed + to_do
-                ));
+                // Not `bar.println`: a hidden bar (no terminal) would swallow it.
+                bar.suspend(|| {
+                    eprintln!(
+                        "resuming: {resumed} of {} runs already done",
+                        resumed + to_do
+                    )
+                });
             }
             bar.set_length(to_do as u64);
         }

@@ -74,17 +74,22 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
     let outcome = reproduce(&study, &catalog, &|p| match p {
-        StudyProgress::Scenarios { count, sampled } => eval_bar.println(if sampled {
-            format!(
-                "sampled {count} evaluation scenarios into {}",
-                args.out.join("scenarios").display()
-            )
-        } else {
-            format!(
-                "using the {count} scenarios sampled earlier in {}",
-                args.out.join("scenarios").display()
-            )
-        }),
+        StudyProgress::Scenarios { count, sampled } => {
+            let dir = args.out.join("scenarios");
+            let line = if sampled {
+                format!(
+                    "sampled {count} evaluation scenarios into {}",
+                    dir.display()
+                )
+            } else {
+                format!(
+                    "using the {count} scenarios sampled earlier in {}",
+                    dir.display()
+                )
+            };
+            // Not `println` on the bar: a hidden bar (no terminal) would swallow it.
+            eval_bar.suspend(|| eprintln!("{line}"));
+        }
         StudyProgress::Training { steps, total } => {
             if train_bar.is_hidden() {
                 train_bar.set_draw_target(indicatif::ProgressDrawTarget::stderr());

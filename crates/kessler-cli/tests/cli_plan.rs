@@ -213,7 +213,7 @@ fn evaluate_writes_consistent_outputs_and_resumes() {
         );
     }
     assert!(summary.contains("ANOVA"));
-    for png in ["ttr_per_scenario.png", "exec_time_per_scenario.png"] {
+    for png in ["ttr_by_planner.png", "exec_time_by_planner.png"] {
         assert!(
             std::fs::read(out.join(png))
                 .unwrap()

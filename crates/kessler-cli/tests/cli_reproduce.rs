@@ -30,8 +30,8 @@ fn reproduce_writes_a_consistent_report() {
         "results.csv",
         "summary.md",
         "report.html",
-        "ttr_per_scenario.png",
-        "exec_time_per_scenario.png",
+        "ttr_by_planner.png",
+        "exec_time_by_planner.png",
         "gap_distribution.png",
         "learning_curve.png",
     ] {

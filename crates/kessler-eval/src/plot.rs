@@ -461,6 +461,73 @@ pub fn porkchop_plot(
     })
 }
 
+/// The seed's Fig. 5: cumulative reward of every training episode, with a running mean.
+pub fn learning_curve(path: &Path, episodes: &[kessler_learn::EpisodeRow]) -> Result<()> {
+    if episodes.is_empty() {
+        return Err(EvalError::plot(path, "no finished episode to plot"));
+    }
+    let pts: Vec<(f64, f64)> = episodes
+        .iter()
+        .map(|e| (e.episode as f64, e.reward))
+        .collect();
+    let window = (episodes.len() / 100).clamp(1, 2000);
+    let mut running = Vec::with_capacity(pts.len());
+    let mut sum = 0.0;
+    for (i, p) in pts.iter().enumerate() {
+        sum += p.1;
+        if i >= window {
+            sum -= pts[i - window].1;
+        }
+        running.push((p.0, sum / (i + 1).min(window) as f64));
+    }
+    let (lo, hi) = pts
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+            (a.min(p.1), b.max(p.1))
+        });
+    let pad = ((hi - lo) * 0.05).max(0.01);
+    let x_max = pts.last().map_or(1.0, |p| p.0.max(1.0));
+    let cloud = RGBColor(120, 150, 200);
+    let line = RGBColor(200, 60, 40);
+    draw_png(path, (1100, 600), |root| {
+        let mut chart = ChartBuilder::on(root)
+            .caption("Learning curve: cumulative reward per episode", (FONT, 22))
+            .margin(12)
+            .x_label_area_size(45)
+            .y_label_area_size(70)
+            .build_cartesian_2d(0.0..x_max, (lo - pad)..(hi + pad))
+            .drawn()?;
+        chart
+            .configure_mesh()
+            .x_desc("episode")
+            .y_desc("cumulative reward (1 − TTR / T_max)")
+            .x_label_formatter(&|v| format!("{v:.0}"))
+            .label_style((FONT, 15))
+            .draw()
+            .drawn()?;
+        // Thin the cloud to at most ~20,000 points: the picture is the same.
+        let stride = (pts.len() / 20_000).max(1);
+        chart
+            .draw_series(
+                pts.iter()
+                    .step_by(stride)
+                    .map(|&p| Circle::new(p, 1, cloud.mix(0.35).filled())),
+            )
+            .drawn()?
+            .label("episode")
+            .legend(move |(x, y)| Circle::new((x + 10, y), 3, cloud.filled()));
+        chart
+            .draw_series(LineSeries::new(
+                running.iter().step_by(stride).copied(),
+                line.stroke_width(2),
+            ))
+            .drawn()?
+            .label(format!("running mean ({window} episodes)"))
+            .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], line.stroke_width(2)));
+        legend(&mut chart, SeriesLabelPosition::LowerRight)
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

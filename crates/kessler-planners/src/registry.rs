@@ -425,7 +425,7 @@ mod tests {
         assert_eq!(r.build("local:beam").unwrap().name(), "local(beam)");
         for (bad, says) in [
             ("ga[populaton=20]", "unknown option \"populaton\""),
-            ("ga[population=-3]", "invalid value"),
+            ("ga[population=-3]", "expected usize"),
             ("ga[population=0]", "population: must be at least 2"),
             ("ga[population=20", "must end with ']'"),
             ("greedy[x=1]", "greedy takes no options"),
