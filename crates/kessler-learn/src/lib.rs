@@ -1,7 +1,8 @@
-//! Learning for kessler: the reinforcement-learning environment of SPEC §6 ([`env`]), the
-//! actor-critic networks ([`policy`], burn on its pure-Rust CPU backend), masked PPO with
-//! sb3-contrib `MaskablePPO` semantics ([`ppo`]), the training loop with exact checkpoints
-//! ([`train`]), and the trained policy as a planner ([`planner`]).
+//! Learning for kessler: the reinforcement-learning environment of SPEC §6 ([`env`](mod@env)), the
+//! [`Policy`] trait and its architectures ([`policy`], burn on its pure-Rust CPU backend; the
+//! seed's actor-critic MLP is `seed-mlp`), masked PPO with sb3-contrib `MaskablePPO`
+//! semantics ([`ppo`]), the training loop with exact checkpoints ([`train`]), and the trained
+//! policy as a planner ([`planner`]).
 
 pub mod env;
 pub mod planner;
@@ -13,8 +14,11 @@ pub mod train;
 pub use env::{
     DebrisEnv, Disturbance, EnvError, EnvSnapshot, EpisodeSource, Step, VecEnv, obs_dim,
 };
-pub use planner::{PolicyFile, PpoPlanner, TrainingInfo, shipped_policy};
-pub use policy::{ActorCritic, PolicyConfig};
+pub use planner::{PolicyFile, PolicyFileError, PpoPlanner, TrainingInfo, shipped_policy};
+pub use policy::{
+    ActorCritic, Architecture, Objects, Policy, PolicyConfig, PolicyInput, SEED_MLP,
+    SeedMlpWeights, architectures,
+};
 pub use ppo::PpoConfig;
 pub use registry::{PpoOptions, registry};
 pub use train::{EpisodeRow, TrainConfig, TrainError, Trainer, UpdateRow};

@@ -1,12 +1,16 @@
 //! The trained policy as a planner (`ppo`), and the policy file it is read from.
 //!
-//! A policy file is JSON: the network shapes, how it was trained, and every weight as a plain
-//! number (`weight[input][output]`, y = x·W + b, tanh between layers), so it can be read
-//! without kessler (NumPy: `np.tanh(x @ W + b)`).
+//! A policy file is JSON: its format and version, the policy's architecture (`arch`), how it
+//! was trained, and the architecture's own fields with every weight as a plain number, so it
+//! can be read without kessler. For `seed-mlp` (the only architecture of files written
+//! before `arch` existed, which is what a file without it means) those fields are `policy`
+//! (the shapes), `actor` and `critic`: lists of layers `{"weight": [[…]], "bias": […]}` with
+//! `weight[input][output]`, y = x·W + b and tanh between layers (NumPy:
+//! `h = np.tanh(x @ W + b)`, no tanh after the last layer).
 
 use std::path::Path;
 
-use burn::tensor::{Device, Tensor, TensorData};
+use burn::tensor::Device;
 use kessler_planners::scenario::ModelSpec;
 use kessler_planners::{Plan, PlanContext, PlanError, Planner, Stop};
 use kessler_transfers::LegOracle;
@@ -14,7 +18,8 @@ use serde::{Deserialize, Serialize};
 
 use crate::env::{action_mask, observe};
 use crate::policy::{
-    ActorCritic, DenseLayer, Mlp, PolicyConfig, argmax_masked, sample_masked, to_f32_vec,
+    Network, Policy, PolicyInput, SEED_MLP, argmax_masked, load_policy, sample_masked, to_f32_vec,
+    unknown_arch,
 };
 use crate::ppo::PpoConfig;
 
@@ -48,16 +53,23 @@ pub struct TrainingInfo {
     pub ppo: PpoConfig,
 }
 
+fn seed_mlp() -> String {
+    SEED_MLP.into()
+}
+
 /// The saved policy.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
 pub struct PolicyFile {
     pub format: String,
     pub version: u32,
-    pub policy: PolicyConfig,
+    /// The policy's architecture ([`crate::policy::architectures`]); `seed-mlp` when absent.
+    #[serde(default = "seed_mlp")]
+    pub arch: String,
     pub training: TrainingInfo,
-    pub actor: Vec<DenseLayer>,
-    pub critic: Vec<DenseLayer>,
+    /// The architecture's fields ([`Policy::save`]), at the top level of the file beside
+    /// the others; the architecture rejects fields it does not know.
+    #[serde(flatten)]
+    pub network: Network,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -67,14 +79,14 @@ pub enum PolicyFileError {
 }
 
 impl PolicyFile {
-    pub fn new(model: &ActorCritic, policy: PolicyConfig, training: TrainingInfo) -> Self {
+    /// The file of `policy` (any architecture) trained as `training` says.
+    pub fn new(policy: &dyn Policy, training: TrainingInfo) -> Self {
         Self {
             format: POLICY_FORMAT.into(),
             version: POLICY_VERSION,
-            policy,
+            arch: policy.arch().into(),
             training,
-            actor: model.actor.to_dense(),
-            critic: model.critic.to_dense(),
+            network: policy.save(),
         }
     }
 
@@ -82,7 +94,8 @@ impl PolicyFile {
         serde_json::to_string(self).unwrap_or_default()
     }
 
-    /// Parses and checks a policy file's text (`path` names it in errors).
+    /// Parses and checks a policy file's text (`path` names it in errors): its format and
+    /// version, a known architecture, and a network that builds.
     pub fn from_json(text: &str, path: &str) -> Result<Self, PolicyFileError> {
         let err = |message: String| PolicyFileError::Read {
             path: path.into(),
@@ -107,13 +120,6 @@ impl PolicyFile {
                 file.version
             )));
         }
-        let expected = crate::env::obs_dim(file.policy.n_actions);
-        if file.policy.obs_dim != expected {
-            return Err(err(format!(
-                "obs_dim {} does not match {} objects (expected {expected})",
-                file.policy.obs_dim, file.policy.n_actions
-            )));
-        }
         file.build(&Device::flex()).map_err(err)?;
         Ok(file)
     }
@@ -126,50 +132,78 @@ impl PolicyFile {
         Self::from_json(&text, &path.display().to_string())
     }
 
-    /// The networks on `device`.
-    pub fn build(&self, device: &Device) -> Result<ActorCritic, String> {
-        let p = &self.policy;
-        Ok(ActorCritic {
-            actor: Mlp::from_dense(&self.actor, p.obs_dim, p.n_actions, device)
-                .map_err(|e| format!("actor: {e}"))?,
-            critic: Mlp::from_dense(&self.critic, p.obs_dim, 1, device)
-                .map_err(|e| format!("critic: {e}"))?,
-        })
+    /// The network on `device`, of whatever architecture the file names.
+    pub fn build(&self, device: &Device) -> Result<Box<dyn Policy>, String> {
+        load_policy(&self.arch, &self.network, device)
+    }
+
+    /// The network as architecture `P` (an error if the file is of another one).
+    pub fn build_as<P: Policy>(&self, device: &Device) -> Result<P, String> {
+        let policy = P::load(&self.network, device)?;
+        if policy.arch() != self.arch {
+            return Err(
+                if crate::policy::architectures().contains(&self.arch.as_str()) {
+                    format!(
+                        "the file holds a {:?} policy, not {:?}",
+                        self.arch,
+                        policy.arch()
+                    )
+                } else {
+                    unknown_arch(&self.arch)
+                },
+            );
+        }
+        Ok(policy)
     }
 }
 
-/// Plans by following the policy: at each stop, the most probable unmasked object
-/// (`stochastic`: a draw from the masked distribution, seeded).
+/// Plans by following the policy (of any architecture): at each stop, the most probable
+/// unmasked object (`stochastic`: a draw from the masked distribution, seeded).
 pub struct PpoPlanner {
-    model: ActorCritic,
+    policy: Box<dyn Policy>,
     device: Device,
-    n_objects: usize,
     pub stochastic: bool,
 }
 
 impl PpoPlanner {
     pub fn new(file: &PolicyFile) -> Result<Self, PlanError> {
         let device = Device::flex();
-        let model = file.build(&device).map_err(|message| PlanError::Other {
+        let policy = file.build(&device).map_err(|message| PlanError::Other {
             planner: "ppo".into(),
             message,
         })?;
-        Ok(Self {
-            model,
+        Ok(Self::from_policy(policy, device))
+    }
+
+    /// A planner for a policy already built on `device`.
+    pub fn from_policy(policy: Box<dyn Policy>, device: Device) -> Self {
+        Self {
+            policy,
             device,
-            n_objects: file.policy.n_actions,
             stochastic: false,
-        })
+        }
     }
 
     fn check(&self, oracle: &LegOracle) -> Result<(), PlanError> {
-        if oracle.len() != self.n_objects {
+        if !self.policy.objects().admits(oracle.len()) {
             return Err(PlanError::Other {
                 planner: self.name(),
                 message: format!(
                     "the policy was trained for scenarios of {} objects; this one has {}",
-                    self.n_objects,
+                    self.policy.objects(),
                     oracle.len()
+                ),
+            });
+        }
+        let (wants, given) = (
+            self.policy.obs_dim(oracle.len()),
+            crate::env::obs_dim(oracle.len()),
+        );
+        if wants != given {
+            return Err(PlanError::Other {
+                planner: self.name(),
+                message: format!(
+                    "the policy reads observations of {wants} values; the environment gives {given}"
                 ),
             });
         }
@@ -187,12 +221,11 @@ impl PpoPlanner {
         rng: &mut rand_chacha::ChaCha8Rng,
     ) -> Result<Option<usize>, PlanError> {
         let oracle = ctx.oracle;
-        let obs = observe(oracle, stop.origin, stop.ready_s, visited).map_err(|e| {
-            PlanError::Other {
+        let obs =
+            observe(oracle, stop.origin, stop.ready_s, visited).map_err(|e| PlanError::Other {
                 planner: self.name(),
                 message: e.to_string(),
-            }
-        })?;
+            })?;
         let mut mask = action_mask(oracle, stop.origin, stop.ready_s, visited);
         if ctx.has_budget() {
             for (j, valid) in mask.iter_mut().enumerate() {
@@ -201,9 +234,8 @@ impl PpoPlanner {
                 }
             }
         }
-        let d = obs.len();
-        let x = Tensor::<2>::from_data(TensorData::new(obs, [1, d]), &self.device);
-        let logits = to_f32_vec(self.model.logits(x));
+        let input = PolicyInput::new(obs, &mask, 1, &self.device);
+        let logits = to_f32_vec(self.policy.logits(&input));
         Ok(if self.stochastic {
             sample_masked(&logits, &mask, rng)
         } else {

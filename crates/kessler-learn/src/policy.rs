@@ -1,10 +1,18 @@
-//! The actor-critic policy of SPEC §6: two separate MLPs (64-64, tanh) over the observation,
-//! one giving a logit per object (the actor), one giving the state value (the critic).
+//! Policies: the [`Policy`] trait every architecture implements (what PPO's loss, the trainer,
+//! the policy file and the `ppo` planner use), the [`Architecture`] trait the trainer builds
+//! a fresh one from, and the first architecture, `seed-mlp` ([`ActorCritic`]): SPEC §6's two
+//! separate MLPs (64-64, tanh) over the observation, one giving a logit per object (the actor),
+//! one giving the state value (the critic).
 //!
-//! The model is plain burn modules with no reference to the trainer, so another architecture
-//! only has to provide [`ActorCritic::logits`] and [`ActorCritic::values`]. Masking and
-//! sampling are free functions: an invalid action gets a logit of −1e8 (what sb3-contrib's
-//! `MaskableCategorical` does), so its probability is exactly 0 in f32.
+//! Masking and sampling are free functions, the same for every architecture: an invalid
+//! action gets a logit of −1e8 (what sb3-contrib's `MaskableCategorical` does), so its
+//! probability is exactly 0 in f32.
+//!
+//! Architectures are found by name in the policy file ([`architectures`], [`load_policy`]);
+//! adding one is an implementation of [`Policy`] (and of [`Architecture`] for its shape, to
+//! train it) and an entry in `ARCHITECTURES`.
+
+use std::fmt;
 
 use burn::module::{Module, Param};
 use burn::nn::Linear;
@@ -12,12 +20,162 @@ use burn::tensor::activation::log_softmax;
 use burn::tensor::{Bool, Device, Tensor, TensorData};
 use kessler_planners::rng::unit;
 use rand_chacha::ChaCha8Rng;
+use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
+
+/// The architecture-specific fields of a policy file (its shapes and weights), as
+/// [`Policy::save`] writes them and [`Policy::load`] reads them.
+pub type Network = serde_json::Map<String, serde_json::Value>;
+
+/// How many objects (the action count) a policy can plan for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Objects {
+    /// Scenarios of exactly this many objects (its layers are sized for them).
+    Exactly(usize),
+    /// Any number of objects.
+    Any,
+}
+
+impl Objects {
+    pub fn admits(self, n: usize) -> bool {
+        match self {
+            Self::Exactly(k) => k == n,
+            Self::Any => true,
+        }
+    }
+}
+
+impl fmt::Display for Objects {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::Exactly(n) => write!(f, "{n}"),
+            Self::Any => f.write_str("any number of"),
+        }
+    }
+}
+
+/// What a policy acts on: a batch of observation rows and their action masks.
+#[derive(Debug, Clone)]
+pub struct PolicyInput {
+    /// `[batch, obs_dim]`, the environment's observations.
+    pub obs: Tensor<2>,
+    /// `[batch, n_actions]`, `true` where an action is *invalid* (visited or infeasible).
+    pub invalid: Tensor<2, Bool>,
+}
+
+impl PolicyInput {
+    /// `batch` rows: `obs` row-major (`batch × obs_dim` values) and `valid`, the action masks
+    /// (`true` = valid, `batch × n_actions` values).
+    pub fn new(obs: Vec<f32>, valid: &[bool], batch: usize, device: &Device) -> Self {
+        let batch = batch.max(1);
+        let d = obs.len() / batch;
+        Self {
+            obs: Tensor::from_data(TensorData::new(obs, [batch, d]), device),
+            invalid: invalid_tensor(valid, valid.len() / batch, device),
+        }
+    }
+}
+
+/// A policy network: batched logits and values from observations with their masks, and its
+/// weights as plain numbers for the policy file.
+///
+/// The trait is object-safe (the planner holds a `Box<dyn Policy>` of whatever architecture
+/// its file names); training also needs the network to be a burn [`Module`] (see
+/// [`Architecture`]). Nothing here fixes the observation length or the action count: each
+/// policy declares them ([`Policy::objects`], [`Policy::obs_dim`]).
+pub trait Policy: Send + Sync + fmt::Debug {
+    /// The architecture's name, recorded in the policy file (`"seed-mlp"`).
+    fn arch(&self) -> &'static str;
+    /// The scenario sizes it can plan for.
+    fn objects(&self) -> Objects;
+    /// The length of the observation rows it reads for a scenario of `n_objects` objects.
+    fn obs_dim(&self, n_objects: usize) -> usize;
+    /// Unmasked logits, `[batch, n_actions]` (the caller masks them: [`masked_log_probs`]).
+    fn logits(&self, input: &PolicyInput) -> Tensor<2>;
+    /// State values, `[batch]`.
+    fn values(&self, input: &PolicyInput) -> Tensor<1>;
+    /// Its fields of the policy file: shapes and every weight as plain numbers.
+    fn save(&self) -> Network;
+    /// Rebuilds the policy on `device` from the fields [`Policy::save`] wrote, checking them.
+    fn load(network: &Network, device: &Device) -> Result<Self, String>
+    where
+        Self: Sized;
+}
+
+/// The shape of a policy before it has weights: what a training run is configured with (and
+/// records in its checkpoint and `run.json`), and how to initialise such a network.
+pub trait Architecture:
+    Clone + fmt::Debug + PartialEq + Serialize + DeserializeOwned + Send + Sync + 'static
+{
+    /// The network it builds.
+    type Policy: Policy + Module + 'static;
+    /// The architecture's name (what [`Policy::arch`] of its networks returns).
+    const NAME: &'static str;
+    /// Rejects shapes that cannot be built.
+    fn validate(&self) -> Result<(), String>;
+    /// The scenario sizes its networks plan for.
+    fn objects(&self) -> Objects;
+    /// A fresh network, initialised from `seed`.
+    fn init_policy(&self, seed: u64, device: &Device) -> Self::Policy;
+}
+
+/// The name of the seed's architecture ([`ActorCritic`]).
+pub const SEED_MLP: &str = "seed-mlp";
+
+/// Loads a network of one architecture from its policy-file fields.
+type LoadFn = fn(&Network, &Device) -> Result<Box<dyn Policy>, String>;
+
+/// One known architecture: its name and how to load a network of it.
+struct ArchEntry {
+    name: &'static str,
+    load: LoadFn,
+}
+
+fn load_boxed<P: Policy + 'static>(
+    network: &Network,
+    device: &Device,
+) -> Result<Box<dyn Policy>, String> {
+    Ok(Box::new(P::load(network, device)?))
+}
+
+/// Every architecture this kessler reads.
+const ARCHITECTURES: &[ArchEntry] = &[ArchEntry {
+    name: SEED_MLP,
+    load: load_boxed::<ActorCritic>,
+}];
+
+/// The names of the known architectures.
+pub fn architectures() -> Vec<&'static str> {
+    ARCHITECTURES.iter().map(|a| a.name).collect()
+}
+
+/// A network of architecture `arch` from its policy-file fields; an unknown architecture is
+/// an error naming it and the known ones.
+pub fn load_policy(
+    arch: &str,
+    network: &Network,
+    device: &Device,
+) -> Result<Box<dyn Policy>, String> {
+    let entry = ARCHITECTURES
+        .iter()
+        .find(|a| a.name == arch)
+        .ok_or_else(|| unknown_arch(arch))?;
+    (entry.load)(network, device)
+}
+
+/// The error for an architecture this kessler does not know.
+pub fn unknown_arch(arch: &str) -> String {
+    format!(
+        "unknown policy architecture {arch:?} (this kessler knows: {})",
+        architectures().join(", ")
+    )
+}
 
 /// Logit given to masked actions (sb3-contrib's value).
 pub const MASKED_LOGIT: f32 = -1e8;
 
-/// Shape of the policy: observation length, action count and hidden layer widths.
+/// The shape of a `seed-mlp` policy ([`ActorCritic`]): observation length, action count and
+/// hidden layer widths.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 pub struct PolicyConfig {
     pub obs_dim: usize,
@@ -51,6 +209,36 @@ impl PolicyConfig {
             ),
             critic: Mlp::orthogonal(self.obs_dim, &self.hidden, 1, 1.0, &mut rng, device),
         }
+    }
+}
+
+impl Architecture for PolicyConfig {
+    type Policy = ActorCritic;
+    const NAME: &'static str = SEED_MLP;
+
+    fn validate(&self) -> Result<(), String> {
+        if self.hidden.is_empty() || self.hidden.contains(&0) {
+            return Err("hidden layers must be given and non-zero".into());
+        }
+        if self.n_actions == 0 {
+            return Err("the policy needs at least one action".into());
+        }
+        let expected = crate::env::obs_dim(self.n_actions);
+        if self.obs_dim != expected {
+            return Err(format!(
+                "obs_dim {} does not match {} objects (expected {expected})",
+                self.obs_dim, self.n_actions
+            ));
+        }
+        Ok(())
+    }
+
+    fn objects(&self) -> Objects {
+        Objects::Exactly(self.n_actions)
+    }
+
+    fn init_policy(&self, seed: u64, device: &Device) -> ActorCritic {
+        PolicyConfig::init(self, seed, device)
     }
 }
 
@@ -181,7 +369,58 @@ impl DenseLayer {
     }
 }
 
-/// The separate actor and critic networks.
+/// The `seed-mlp` policy file fields: the shapes, and every weight as plain numbers
+/// (`weight[input][output]`, y = x·W + b, tanh between layers: NumPy reads it as
+/// `np.tanh(x @ W + b)`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SeedMlpWeights {
+    pub policy: PolicyConfig,
+    pub actor: Vec<DenseLayer>,
+    pub critic: Vec<DenseLayer>,
+}
+
+impl SeedMlpWeights {
+    /// The networks on `device`, checked: shapes that chain, finite weights.
+    pub fn build(&self, device: &Device) -> Result<ActorCritic, String> {
+        let p = &self.policy;
+        p.validate()?;
+        let model = ActorCritic {
+            actor: Mlp::from_dense(&self.actor, p.obs_dim, p.n_actions, device)
+                .map_err(|e| format!("actor: {e}"))?,
+            critic: Mlp::from_dense(&self.critic, p.obs_dim, 1, device)
+                .map_err(|e| format!("critic: {e}"))?,
+        };
+        let critic_hidden: Vec<usize> = model.critic.layers[..model.critic.layers.len() - 1]
+            .iter()
+            .map(|l| l.weight.val().dims()[1])
+            .collect();
+        if model.config() != *p || critic_hidden != p.hidden {
+            return Err(format!(
+                "the layers do not have the hidden widths {:?} of `policy`",
+                p.hidden
+            ));
+        }
+        Ok(model)
+    }
+
+    /// As policy-file fields. Through JSON text, so that each weight is held as the shortest
+    /// decimal of its f32 (and written so again), not as the longer one of its f64 widening.
+    pub fn to_network(&self) -> Network {
+        serde_json::to_string(self)
+            .ok()
+            .and_then(|text| serde_json::from_str(&text).ok())
+            // Numbers, strings and lists always serialise to an object.
+            .unwrap_or_default()
+    }
+
+    /// From policy-file fields.
+    pub fn from_network(network: &Network) -> Result<Self, String> {
+        Self::deserialize(serde_json::Value::Object(network.clone())).map_err(|e| e.to_string())
+    }
+}
+
+/// The `seed-mlp` architecture: separate actor and critic networks.
 #[derive(Module, Debug)]
 pub struct ActorCritic {
     pub actor: Mlp,
@@ -189,14 +428,62 @@ pub struct ActorCritic {
 }
 
 impl ActorCritic {
-    /// Unmasked logits, `[batch, n_actions]`.
-    pub fn logits(&self, obs: Tensor<2>) -> Tensor<2> {
-        self.actor.forward(obs)
+    /// Its shape, read off the layers.
+    pub fn config(&self) -> PolicyConfig {
+        let dims: Vec<[usize; 2]> = self
+            .actor
+            .layers
+            .iter()
+            .map(|l| l.weight.val().dims())
+            .collect();
+        PolicyConfig {
+            obs_dim: dims.first().map_or(0, |d| d[0]),
+            n_actions: dims.last().map_or(0, |d| d[1]),
+            hidden: dims[..dims.len().saturating_sub(1)]
+                .iter()
+                .map(|d| d[1])
+                .collect(),
+        }
     }
 
-    /// State values, `[batch]`.
-    pub fn values(&self, obs: Tensor<2>) -> Tensor<1> {
-        self.critic.forward(obs).squeeze_dim(1)
+    /// Its weights as plain numbers.
+    pub fn weights(&self) -> SeedMlpWeights {
+        SeedMlpWeights {
+            policy: self.config(),
+            actor: self.actor.to_dense(),
+            critic: self.critic.to_dense(),
+        }
+    }
+}
+
+impl Policy for ActorCritic {
+    fn arch(&self) -> &'static str {
+        SEED_MLP
+    }
+
+    fn objects(&self) -> Objects {
+        Objects::Exactly(self.config().n_actions)
+    }
+
+    fn obs_dim(&self, n_objects: usize) -> usize {
+        crate::env::obs_dim(n_objects)
+    }
+
+    /// The actor MLP over the observation (the mask is not an input of the seed's network).
+    fn logits(&self, input: &PolicyInput) -> Tensor<2> {
+        self.actor.forward(input.obs.clone())
+    }
+
+    fn values(&self, input: &PolicyInput) -> Tensor<1> {
+        self.critic.forward(input.obs.clone()).squeeze_dim(1)
+    }
+
+    fn save(&self) -> Network {
+        self.weights().to_network()
+    }
+
+    fn load(network: &Network, device: &Device) -> Result<Self, String> {
+        SeedMlpWeights::from_network(network)?.build(device)
     }
 }
 

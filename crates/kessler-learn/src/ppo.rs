@@ -5,10 +5,10 @@
 
 use burn::module::{Module, ModuleVisitor, Param};
 use burn::optim::GradientsParams;
-use burn::tensor::{Bool, Device, Int, Tensor, TensorData};
+use burn::tensor::{Device, Int, Tensor, TensorData};
 use serde::{Deserialize, Serialize};
 
-use crate::policy::{ActorCritic, masked_log_probs};
+use crate::policy::{Policy, PolicyInput, masked_log_probs};
 
 /// PPO hyper-parameters (SPEC §6; sb3 names).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -188,9 +188,8 @@ pub fn normalise_advantages(adv: &[f64]) -> Vec<f64> {
 
 /// The tensors of one minibatch.
 pub struct Minibatch {
-    pub obs: Tensor<2>,
-    /// `true` = invalid action.
-    pub invalid: Tensor<2, Bool>,
+    /// The observations and their masks.
+    pub input: PolicyInput,
     /// `[batch, 1]`.
     pub actions: Tensor<2, Int>,
     pub old_log_probs: Tensor<1>,
@@ -228,8 +227,10 @@ impl Minibatch {
             Tensor::from_data(TensorData::new(v, [b]), device)
         };
         Self {
-            obs: Tensor::from_data(TensorData::new(obs, [b, d]), device),
-            invalid: Tensor::from_data(TensorData::new(invalid, [b, a]), device),
+            input: PolicyInput {
+                obs: Tensor::from_data(TensorData::new(obs, [b, d]), device),
+                invalid: Tensor::from_data(TensorData::new(invalid, [b, a]), device),
+            },
             actions: Tensor::from_data(
                 TensorData::new(
                     indices
@@ -271,9 +272,9 @@ pub struct Loss {
 }
 
 /// The clipped surrogate, the value loss (MSE to the GAE returns, no value clipping: SB3's
-/// default) and the entropy of the masked distribution.
-pub fn ppo_loss(model: &ActorCritic, mb: &Minibatch, cfg: &PpoConfig) -> Loss {
-    let log_probs_all = masked_log_probs(model.logits(mb.obs.clone()), mb.invalid.clone());
+/// default) and the entropy of the masked distribution, for any [`Policy`].
+pub fn ppo_loss<P: Policy + ?Sized>(model: &P, mb: &Minibatch, cfg: &PpoConfig) -> Loss {
+    let log_probs_all = masked_log_probs(model.logits(&mb.input), mb.input.invalid.clone());
     let log_prob: Tensor<1> = log_probs_all
         .clone()
         .gather(1, mb.actions.clone())
@@ -286,7 +287,7 @@ pub fn ppo_loss(model: &ActorCritic, mb: &Minibatch, cfg: &PpoConfig) -> Loss {
         .sum_dim(1)
         .squeeze_dim::<1>(1)
         .neg();
-    let values = model.values(mb.obs.clone());
+    let values = model.values(&mb.input);
 
     let log_ratio = log_prob - mb.old_log_probs.clone();
     let ratio = log_ratio.clone().exp();
@@ -329,8 +330,8 @@ pub fn ppo_loss(model: &ActorCritic, mb: &Minibatch, cfg: &PpoConfig) -> Loss {
 
 /// Scales every gradient by min(1, max_norm / ‖g‖) with ‖g‖ the norm over *all* parameters
 /// together (PyTorch's `clip_grad_norm_`, which SB3 uses; burn's own clipping is per tensor).
-/// Returns the norm before clipping.
-pub fn clip_grad_norm(model: &ActorCritic, grads: &mut GradientsParams, max_norm: f64) -> f64 {
+/// Returns the norm before clipping. Any burn module: a trained [`Policy`] is one.
+pub fn clip_grad_norm<M: Module>(model: &M, grads: &mut GradientsParams, max_norm: f64) -> f64 {
     struct SquaredNorm<'a> {
         grads: &'a GradientsParams,
         sum: f64,

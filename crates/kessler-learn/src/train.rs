@@ -1,5 +1,7 @@
-//! The PPO training loop: collect a rollout from the environments (stepped in parallel), then
-//! optimise the clipped objective for `n_epochs` passes of shuffled minibatches.
+//! The PPO training loop, for a policy of any [`Architecture`] (the seed's MLP by default).
+//! Each update ([`Trainer::update`]) is two phases, CleanRL style: rollout collection (the
+//! environments stepped in parallel with the current policy, then GAE) and optimisation
+//! (`n_epochs` passes of shuffled minibatches on the clipped objective).
 //!
 //! Everything random comes from the seed: environment `k` draws its episodes from
 //! `seed + k`, and update `u` samples actions and shuffles minibatches from stream `u` of the
@@ -13,41 +15,39 @@ use std::time::Instant;
 use burn::module::Module;
 use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
 use burn::store::ModuleRecord;
-use burn::tensor::{Bytes, Device, Tensor, TensorData};
+use burn::tensor::{Bytes, Device};
+use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::env::{DebrisEnv, EnvError, EnvSnapshot};
 use crate::policy::{
-    ActorCritic, PolicyConfig, invalid_tensor, masked_log_probs, sample_masked, to_f32_vec,
+    Architecture, Policy, PolicyConfig, PolicyInput, SEED_MLP, masked_log_probs, sample_masked,
+    to_f32_vec,
 };
 use crate::ppo::{
     Minibatch, PpoConfig, Rollout, clip_grad_norm, compute_gae, explained_variance, ppo_loss,
 };
 
-/// What to train and for how long.
+/// What to train and for how long; `A` is the policy's architecture and shape (the seed's
+/// MLP by default).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct TrainConfig {
+pub struct TrainConfig<A = PolicyConfig> {
     pub ppo: PpoConfig,
     /// Environment steps in all (the run stops at the first update boundary at or past it).
     pub total_steps: u64,
     pub n_envs: usize,
     pub seed: u64,
-    pub policy: PolicyConfig,
+    pub policy: A,
 }
 
-impl TrainConfig {
+impl<A: Architecture> TrainConfig<A> {
     pub fn validate(&self) -> Result<(), TrainError> {
         self.ppo.validate().map_err(TrainError::Config)?;
         if self.n_envs == 0 {
             return Err(TrainError::Config("n_envs must be at least 1".into()));
         }
-        if self.policy.hidden.is_empty() || self.policy.hidden.contains(&0) {
-            return Err(TrainError::Config(
-                "hidden layers must be given and non-zero".into(),
-            ));
-        }
-        Ok(())
+        self.policy.validate().map_err(TrainError::Config)
     }
 }
 
@@ -65,6 +65,16 @@ pub enum TrainError {
     Checkpoint(String),
     #[error("the policy produced a non-finite {0}: training diverged")]
     NonFinite(&'static str),
+    #[error(transparent)]
+    Io(#[from] kessler_io::IoError),
+    /// The output directory already holds a run and resuming was not asked for.
+    #[error(
+        "{dir} already holds a training run: resume it (--resume) or choose another output directory"
+    )]
+    Exists { dir: String },
+    /// Resuming is impossible: the stored run differs, or its files do not read back.
+    #[error("--resume: {0}")]
+    Resume(String),
 }
 
 /// One row of `train_log.csv`: an update.
@@ -112,8 +122,12 @@ pub struct EpisodeRow {
 
 /// Counters and environment states saved with a checkpoint.
 #[derive(Debug, Clone, Serialize, Deserialize)]
-struct TrainerState {
-    config: TrainConfig,
+#[serde(bound = "A: Architecture")]
+struct TrainerState<A> {
+    /// The policy's architecture (checkpoints written before there was a choice: seed-mlp).
+    #[serde(default = "seed_mlp")]
+    arch: String,
+    config: TrainConfig<A>,
     update: u64,
     global_step: u64,
     episodes: u64,
@@ -121,14 +135,21 @@ struct TrainerState {
     envs: Vec<EnvSnapshot>,
 }
 
+fn seed_mlp() -> String {
+    SEED_MLP.into()
+}
+
 const CHECKPOINT_MAGIC: &[u8] = b"kessler-ppo-checkpoint-v1\n";
 
-pub struct Trainer {
-    config: TrainConfig,
+/// PPO on a set of environments, for a policy of architecture `A` (the seed's MLP by default).
+pub struct Trainer<A: Architecture = PolicyConfig> {
+    config: TrainConfig<A>,
     device: Device,
-    model: ActorCritic,
+    model: A::Policy,
     optim: ModuleOptimizer,
     envs: Vec<DebrisEnv>,
+    /// Objects per episode (every environment has the same).
+    n_objects: usize,
     obs: Vec<Vec<f32>>,
     episode_starts: Vec<bool>,
     episode_returns: Vec<f64>,
@@ -138,25 +159,45 @@ pub struct Trainer {
     elapsed_s: f64,
 }
 
+/// One rollout and what the optimisation needs from it.
+struct Collected {
+    rollout: Rollout,
+    advantages: Vec<f64>,
+    returns: Vec<f64>,
+    /// The episodes that ended during the rollout.
+    finished: Vec<EpisodeRow>,
+}
+
+/// Means over the minibatches of one optimisation phase.
+struct Optimised {
+    policy_loss: f64,
+    value_loss: f64,
+    entropy_loss: f64,
+    approx_kl: f64,
+    clip_fraction: f64,
+    grad_norm: f64,
+}
+
 fn optimizer(cfg: &PpoConfig) -> ModuleOptimizer {
     AdamConfig::new().with_epsilon(cfg.adam_eps as f32).init()
 }
 
-impl Trainer {
+fn env_error(env: usize) -> impl Fn(EnvError) -> TrainError {
+    move |source| TrainError::Env { env, source }
+}
+
+impl<A: Architecture> Trainer<A> {
     /// A fresh run over `envs` (one per `config.n_envs`, built by the caller with seeds
     /// `config.seed + k`).
-    pub fn new(config: TrainConfig, mut envs: Vec<DebrisEnv>) -> Result<Self, TrainError> {
+    pub fn new(config: TrainConfig<A>, mut envs: Vec<DebrisEnv>) -> Result<Self, TrainError> {
         config.validate()?;
-        check_envs(&config, &envs)?;
         let device = Device::flex().autodiff();
-        let model = config.policy.init(config.seed, &device);
+        let model = config.policy.init_policy(config.seed, &device);
+        let n_objects = check_envs(&config, &model, &envs)?;
         let obs = envs
             .par_iter_mut()
             .enumerate()
-            .map(|(k, e)| {
-                e.reset()
-                    .map_err(|source| TrainError::Env { env: k, source })
-            })
+            .map(|(k, e)| e.reset().map_err(env_error(k)))
             .collect::<Result<Vec<_>, _>>()?;
         let n = envs.len();
         Ok(Self {
@@ -165,6 +206,7 @@ impl Trainer {
             device,
             model,
             envs,
+            n_objects,
             obs,
             episode_starts: vec![true; n],
             episode_returns: vec![0.0; n],
@@ -175,7 +217,7 @@ impl Trainer {
         })
     }
 
-    pub fn config(&self) -> &TrainConfig {
+    pub fn config(&self) -> &TrainConfig<A> {
         &self.config
     }
 
@@ -185,6 +227,11 @@ impl Trainer {
 
     pub fn updates_done(&self) -> u64 {
         self.update
+    }
+
+    /// Episodes finished so far.
+    pub fn episodes_done(&self) -> u64 {
+        self.episodes
     }
 
     pub fn elapsed_s(&self) -> f64 {
@@ -202,47 +249,86 @@ impl Trainer {
     }
 
     /// The current policy, without autodiff (for planning and saving).
-    pub fn policy(&self) -> ActorCritic {
+    pub fn policy(&self) -> A::Policy {
         self.model.valid()
     }
 
-    /// Collects one rollout and optimises on it.
+    /// One PPO update: collect a rollout with the current policy, then optimise on it.
     pub fn update(&mut self) -> Result<(UpdateRow, Vec<EpisodeRow>), TrainError> {
         let started = Instant::now();
-        let cfg = self.config.ppo.clone();
-        let k_envs = self.envs.len();
-        let (obs_dim, n_actions) = (self.config.policy.obs_dim, self.config.policy.n_actions);
+        // Update `u` samples its actions, then shuffles its minibatches, from stream `u`.
         let mut rng = kessler_planners::rng::rng(self.config.seed, 0x7241_0000 + self.update);
+        let collected = self.collect_rollout(&mut rng)?;
+        let rollout_s = started.elapsed().as_secs_f64();
+        let losses = self.optimise(&collected, &mut rng)?;
+        let secs = started.elapsed().as_secs_f64();
+        self.elapsed_s += secs;
+
+        let Collected {
+            rollout,
+            returns,
+            finished,
+            ..
+        } = collected;
+        let row = UpdateRow {
+            update: self.update,
+            global_step: self.global_step,
+            episodes: self.episodes,
+            episode_reward_mean: mean_of(finished.iter().map(|e| e.reward)),
+            episode_ttr_mean_s: mean_of(finished.iter().map(|e| e.ttr_s)),
+            policy_loss: losses.policy_loss,
+            value_loss: losses.value_loss,
+            entropy_loss: losses.entropy_loss,
+            approx_kl: losses.approx_kl,
+            clip_fraction: losses.clip_fraction,
+            explained_variance: explained_variance(&rollout.values, &returns),
+            grad_norm: losses.grad_norm,
+            learning_rate: self.config.ppo.learning_rate,
+            steps_per_s: rollout.len() as f64 / secs.max(1e-9),
+            rollout_s,
+            optimise_s: secs - rollout_s,
+            elapsed_s: self.elapsed_s,
+        };
+        self.update += 1;
+        Ok((row, finished))
+    }
+
+    /// The action masks of every environment now.
+    fn masks(&self) -> Result<Vec<Vec<bool>>, TrainError> {
+        self.envs
+            .par_iter()
+            .enumerate()
+            .map(|(k, e)| e.action_mask().map_err(env_error(k)))
+            .collect()
+    }
+
+    /// Rollout collection: `n_steps` steps of every environment with the current policy (no
+    /// gradients), actions drawn from `rng`; then GAE, bootstrapped from the value of the
+    /// observations after the last step.
+    fn collect_rollout(&mut self, rng: &mut ChaCha8Rng) -> Result<Collected, TrainError> {
+        let cfg = &self.config.ppo;
+        let k_envs = self.envs.len();
+        let n_actions = self.n_objects;
+        let obs_dim = self.obs.first().map_or(0, Vec::len);
         let mut rollout = Rollout::new(k_envs, obs_dim, n_actions);
         let mut finished = Vec::new();
         let acting = self.model.valid();
         let inference = self.device.clone().inner();
 
         for _ in 0..cfg.n_steps {
-            let masks = self
-                .envs
-                .par_iter()
-                .enumerate()
-                .map(|(k, e)| {
-                    e.action_mask()
-                        .map_err(|source| TrainError::Env { env: k, source })
-                })
-                .collect::<Result<Vec<_>, _>>()?;
+            let masks = self.masks()?;
             let flat_obs: Vec<f32> = self.obs.concat();
             let flat_masks: Vec<bool> = masks.concat();
-            let obs_t = Tensor::<2>::from_data(
-                TensorData::new(flat_obs.clone(), [k_envs, obs_dim]),
-                &inference,
-            );
+            let input = PolicyInput::new(flat_obs.clone(), &flat_masks, k_envs, &inference);
             let log_probs = to_f32_vec(masked_log_probs(
-                acting.logits(obs_t.clone()),
-                invalid_tensor(&flat_masks, n_actions, &inference),
+                acting.logits(&input),
+                input.invalid.clone(),
             ));
-            let values = to_f32_vec(acting.values(obs_t));
+            let values = to_f32_vec(acting.values(&input));
             let mut actions = Vec::with_capacity(k_envs);
-            for k in 0..k_envs {
+            for (k, mask) in masks.iter().enumerate() {
                 let row = &log_probs[k * n_actions..(k + 1) * n_actions];
-                let a = sample_masked(row, &masks[k], &mut rng).ok_or(TrainError::Env {
+                let a = sample_masked(row, mask, rng).ok_or(TrainError::Env {
                     env: k,
                     source: EnvError::Done,
                 })?;
@@ -253,10 +339,7 @@ impl Trainer {
                 .par_iter_mut()
                 .zip(actions.par_iter())
                 .enumerate()
-                .map(|(k, (e, &a))| {
-                    e.step(a)
-                        .map_err(|source| TrainError::Env { env: k, source })
-                })
+                .map(|(k, (e, &a))| e.step(a).map_err(env_error(k)))
                 .collect::<Result<Vec<_>, _>>()?;
             self.global_step += k_envs as u64;
             rollout.obs.extend_from_slice(&flat_obs);
@@ -284,9 +367,7 @@ impl Trainer {
                     });
                     self.episodes += 1;
                     self.episode_returns[k] = 0.0;
-                    self.obs[k] = self.envs[k]
-                        .reset()
-                        .map_err(|source| TrainError::Env { env: k, source })?;
+                    self.obs[k] = self.envs[k].reset().map_err(env_error(k))?;
                     self.episode_starts[k] = true;
                 } else {
                     self.obs[k] = step.observation;
@@ -296,11 +377,13 @@ impl Trainer {
         }
 
         // Bootstrap from the value of the observations after the rollout.
-        let last_obs = Tensor::<2>::from_data(
-            TensorData::new(self.obs.concat(), [k_envs, obs_dim]),
+        let last = PolicyInput::new(
+            self.obs.concat(),
+            &self.masks()?.concat(),
+            k_envs,
             &inference,
         );
-        let last_values: Vec<f64> = to_f32_vec(acting.values(last_obs))
+        let last_values: Vec<f64> = to_f32_vec(acting.values(&last))
             .into_iter()
             .map(f64::from)
             .collect();
@@ -311,23 +394,33 @@ impl Trainer {
             cfg.gamma,
             cfg.gae_lambda,
         );
+        Ok(Collected {
+            rollout,
+            advantages,
+            returns,
+            finished,
+        })
+    }
 
-        let rollout_s = started.elapsed().as_secs_f64();
+    /// Optimisation: `n_epochs` passes over the rollout in minibatches shuffled from `rng`,
+    /// one clipped-gradient Adam step on the PPO loss per minibatch.
+    fn optimise(&mut self, c: &Collected, rng: &mut ChaCha8Rng) -> Result<Optimised, TrainError> {
+        let cfg = &self.config.ppo;
         let mut sums = [0.0f64; 6];
         let mut batches = 0usize;
-        let mut indices: Vec<usize> = (0..rollout.len()).collect();
+        let mut indices: Vec<usize> = (0..c.rollout.len()).collect();
         for _ in 0..cfg.n_epochs {
-            kessler_planners::rng::shuffle(&mut rng, &mut indices);
+            kessler_planners::rng::shuffle(rng, &mut indices);
             for chunk in indices.chunks(cfg.batch_size) {
                 let mb = Minibatch::gather(
-                    &rollout,
-                    &advantages,
-                    &returns,
+                    &c.rollout,
+                    &c.advantages,
+                    &c.returns,
                     chunk,
                     cfg.normalize_advantage,
                     &self.device,
                 );
-                let loss = ppo_loss(&self.model, &mb, &cfg);
+                let loss = ppo_loss(&self.model, &mb, cfg);
                 if !loss.policy.is_finite() || !loss.value.is_finite() {
                     return Err(TrainError::NonFinite("loss"));
                 }
@@ -350,34 +443,20 @@ impl Trainer {
             }
         }
         let mean = |i: usize| sums[i] / batches.max(1) as f64;
-        let secs = started.elapsed().as_secs_f64();
-        self.elapsed_s += secs;
-        let row = UpdateRow {
-            update: self.update,
-            global_step: self.global_step,
-            episodes: self.episodes,
-            episode_reward_mean: mean_of(finished.iter().map(|e| e.reward)),
-            episode_ttr_mean_s: mean_of(finished.iter().map(|e| e.ttr_s)),
+        Ok(Optimised {
             policy_loss: mean(0),
             value_loss: mean(1),
             entropy_loss: mean(2),
             approx_kl: mean(3),
             clip_fraction: mean(4),
-            explained_variance: explained_variance(&rollout.values, &returns),
             grad_norm: mean(5),
-            learning_rate: cfg.learning_rate,
-            steps_per_s: rollout.len() as f64 / secs.max(1e-9),
-            rollout_s,
-            optimise_s: secs - rollout_s,
-            elapsed_s: self.elapsed_s,
-        };
-        self.update += 1;
-        Ok((row, finished))
+        })
     }
 
     /// The whole training state as bytes (write them atomically).
     pub fn checkpoint(&self) -> Result<Vec<u8>, TrainError> {
         let state = TrainerState {
+            arch: A::NAME.into(),
             config: self.config.clone(),
             update: self.update,
             global_step: self.global_step,
@@ -405,7 +484,8 @@ impl Trainer {
     }
 
     /// Rebuilds a trainer from [`Trainer::checkpoint`] bytes over freshly built `envs` (the
-    /// same sources and seeds as the original run).
+    /// same sources and seeds as the original run). A checkpoint of another architecture is
+    /// an error naming it.
     pub fn restore(bytes: &[u8], mut envs: Vec<DebrisEnv>) -> Result<Self, TrainError> {
         let bad = |m: &str| TrainError::Checkpoint(m.to_string());
         let mut rest = bytes
@@ -425,11 +505,28 @@ impl Trainer {
             parts.push(part);
             rest = tail;
         }
-        let state: TrainerState = serde_json::from_slice(parts[0])
+        let arch: ArchOnly = serde_json::from_slice(parts[0])
+            .map_err(|e| TrainError::Checkpoint(format!("state: {e}")))?;
+        if arch.arch != A::NAME {
+            return Err(TrainError::Checkpoint(format!(
+                "the checkpoint is of a {:?} policy, not {:?}",
+                arch.arch,
+                A::NAME
+            )));
+        }
+        let state: TrainerState<A> = serde_json::from_slice(parts[0])
             .map_err(|e| TrainError::Checkpoint(format!("state: {e}")))?;
         let config = state.config.clone();
         config.validate()?;
-        check_envs(&config, &envs)?;
+        let device = Device::flex().autodiff();
+        let record = ModuleRecord::from_bytes(Bytes::from_bytes_vec(parts[1].to_vec()))
+            .map_err(|e| TrainError::Checkpoint(format!("model: {e}")))?;
+        let model = config
+            .policy
+            .init_policy(config.seed, &device)
+            .try_load_record(record)
+            .map_err(|e| TrainError::Checkpoint(format!("model: {e}")))?;
+        let n_objects = check_envs(&config, &model, &envs)?;
         if envs.len() != state.envs.len() {
             return Err(TrainError::Checkpoint(format!(
                 "the checkpoint has {} environments, {} given",
@@ -437,14 +534,6 @@ impl Trainer {
                 envs.len()
             )));
         }
-        let device = Device::flex().autodiff();
-        let record = ModuleRecord::from_bytes(Bytes::from_bytes_vec(parts[1].to_vec()))
-            .map_err(|e| TrainError::Checkpoint(format!("model: {e}")))?;
-        let model = config
-            .policy
-            .init(config.seed, &device)
-            .try_load_record(record)
-            .map_err(|e| TrainError::Checkpoint(format!("model: {e}")))?;
         let optim = optimizer(&config.ppo)
             .from_bytes(Bytes::from_bytes_vec(parts[2].to_vec()))
             .map_err(|e| TrainError::Checkpoint(format!("optimizer: {e}")))?;
@@ -452,9 +541,7 @@ impl Trainer {
         let mut returns = Vec::with_capacity(envs.len());
         let mut starts = Vec::with_capacity(envs.len());
         for (k, (env, snap)) in envs.iter_mut().zip(&state.envs).enumerate() {
-            let (o, ret) = env
-                .restore(snap)
-                .map_err(|source| TrainError::Env { env: k, source })?;
+            let (o, ret) = env.restore(snap).map_err(env_error(k))?;
             obs.push(o);
             returns.push(ret);
             starts.push(snap.actions.is_empty());
@@ -465,6 +552,7 @@ impl Trainer {
             model,
             optim,
             envs,
+            n_objects,
             obs,
             episode_starts: starts,
             episode_returns: returns,
@@ -476,7 +564,19 @@ impl Trainer {
     }
 }
 
-fn check_envs(config: &TrainConfig, envs: &[DebrisEnv]) -> Result<(), TrainError> {
+/// The architecture of a checkpoint's state, read before the rest.
+#[derive(Deserialize)]
+struct ArchOnly {
+    #[serde(default = "seed_mlp")]
+    arch: String,
+}
+
+/// Checks `envs` against the configuration and the policy; returns their object count.
+fn check_envs<A: Architecture>(
+    config: &TrainConfig<A>,
+    policy: &A::Policy,
+    envs: &[DebrisEnv],
+) -> Result<usize, TrainError> {
     if envs.len() != config.n_envs {
         return Err(TrainError::Config(format!(
             "{} environments given for n_envs = {}",
@@ -484,16 +584,22 @@ fn check_envs(config: &TrainConfig, envs: &[DebrisEnv]) -> Result<(), TrainError
             config.n_envs
         )));
     }
+    let n = envs.first().map_or(0, DebrisEnv::n_objects);
     for e in envs {
-        let n = e.n_objects();
-        if n != config.policy.n_actions || crate::env::obs_dim(n) != config.policy.obs_dim {
+        let m = e.n_objects();
+        if m != n {
             return Err(TrainError::Config(format!(
-                "an environment has {n} objects; the policy is for {}",
-                config.policy.n_actions
+                "the environments have {n} and {m} objects: they must all have the same"
+            )));
+        }
+        if !policy.objects().admits(m) || policy.obs_dim(m) != crate::env::obs_dim(m) {
+            return Err(TrainError::Config(format!(
+                "an environment has {m} objects; the policy is for {}",
+                policy.objects()
             )));
         }
     }
-    Ok(())
+    Ok(n)
 }
 
 fn mean_of(it: impl Iterator<Item = f64>) -> Option<f64> {

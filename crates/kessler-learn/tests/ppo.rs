@@ -6,13 +6,15 @@ use std::path::PathBuf;
 use burn::optim::GradientsParams;
 use burn::tensor::{Device, Tensor};
 use kessler_learn::policy::{
-    DenseLayer, PolicyConfig, argmax_masked, masked_probabilities, sample_masked,
+    DenseLayer, PolicyConfig, PolicyInput, SeedMlpWeights, argmax_masked, masked_probabilities,
+    sample_masked,
 };
 use kessler_learn::ppo::{
     Minibatch, PpoConfig, Rollout, clip_grad_norm, compute_gae, normalise_advantages, ppo_loss,
 };
 use kessler_learn::{
-    DebrisEnv, EpisodeSource, PolicyFile, PpoPlanner, TrainConfig, Trainer, TrainingInfo, UpdateRow,
+    ActorCritic, DebrisEnv, EpisodeSource, Policy, PolicyFile, PpoPlanner, TrainConfig, Trainer,
+    TrainingInfo, UpdateRow,
 };
 use kessler_orbits::{Catalog, LoadOptions};
 use kessler_planners::Planner;
@@ -118,32 +120,37 @@ fn gae_matches_a_hand_computed_trajectory() {
     assert!((adv_done[3] - (-0.3 - 0.2)).abs() < 1e-12);
 }
 
+fn test_training(objects: usize) -> TrainingInfo {
+    TrainingInfo {
+        steps: 0,
+        updates: 0,
+        episodes: 0,
+        seed: 7,
+        envs: 1,
+        catalog: "test".into(),
+        split: "train".into(),
+        objects_per_episode: objects,
+        model: ModelSpec::default(),
+        disturbance_mean_s: 0.0,
+        wall_time_s: 0.0,
+        ppo: PpoConfig::default(),
+    }
+}
+
+/// The policy file of seed-mlp weights.
+fn policy_file(weights: &SeedMlpWeights) -> PolicyFile {
+    let model = weights.build(&Device::flex()).unwrap();
+    PolicyFile::new(&model, test_training(weights.policy.n_actions))
+}
+
 /// A tiny policy with known weights.
-fn tiny_policy() -> (PolicyFile, PolicyConfig) {
+fn tiny_policy() -> (SeedMlpWeights, PolicyConfig) {
     let config = PolicyConfig {
         obs_dim: kessler_learn::obs_dim(2),
         n_actions: 2,
         hidden: vec![3],
     };
-    let model = config.init(7, &Device::flex());
-    let mut file = PolicyFile::new(
-        &model,
-        config.clone(),
-        TrainingInfo {
-            steps: 0,
-            updates: 0,
-            episodes: 0,
-            seed: 7,
-            envs: 1,
-            catalog: "test".into(),
-            split: "train".into(),
-            objects_per_episode: 2,
-            model: ModelSpec::default(),
-            disturbance_mean_s: 0.0,
-            wall_time_s: 0.0,
-            ppo: PpoConfig::default(),
-        },
-    );
+    let mut file = config.init(7, &Device::flex()).weights();
     // The orthogonal init's 0.01 output gain makes every actor gradient tiny; a trained
     // policy's output layer is larger, and so are the gradients worth checking.
     for row in &mut file.actor[1].weight {
@@ -179,7 +186,7 @@ struct TinyBatch {
 }
 
 /// The PPO loss written out directly in f64 (SB3's formulas).
-fn direct_loss(file: &PolicyFile, b: &TinyBatch, cfg: &PpoConfig) -> f64 {
+fn direct_loss(file: &SeedMlpWeights, b: &TinyBatch, cfg: &PpoConfig) -> f64 {
     let adv = normalise_advantages(&b.adv);
     let n = b.obs.len() as f64;
     let (mut pg, mut vf, mut ent) = (0.0, 0.0, 0.0);
@@ -274,7 +281,7 @@ fn ppo_loss_and_gradient_match_a_direct_computation() {
     let actor_w0 = kessler_learn::policy::to_f32_vec(actor_w0);
     let critic_w1 = kessler_learn::policy::to_f32_vec(critic_w1);
     let h = 1e-4;
-    let fd = |edit: &dyn Fn(&mut PolicyFile, f32)| -> f64 {
+    let fd = |edit: &dyn Fn(&mut SeedMlpWeights, f32)| -> f64 {
         let mut plus = file.clone();
         edit(&mut plus, h as f32);
         let mut minus = file.clone();
@@ -283,7 +290,7 @@ fn ppo_loss_and_gradient_match_a_direct_computation() {
     };
     let cols = config.hidden[0];
     for (i, j) in [(0, 0), (3, 1), (17, 2), (30, 0)] {
-        let g = fd(&|f: &mut PolicyFile, d| f.actor[0].weight[i][j] += d);
+        let g = fd(&|f: &mut SeedMlpWeights, d| f.actor[0].weight[i][j] += d);
         let b = f64::from(actor_w0[i * cols + j]);
         assert!(
             (g - b).abs() < 2e-3 * (1.0 + g.abs()),
@@ -291,7 +298,7 @@ fn ppo_loss_and_gradient_match_a_direct_computation() {
         );
     }
     for (i, &b) in critic_w1.iter().enumerate() {
-        let g = fd(&|f: &mut PolicyFile, d| f.critic[1].weight[i][0] += d);
+        let g = fd(&|f: &mut SeedMlpWeights, d| f.critic[1].weight[i][0] += d);
         let b = f64::from(b);
         assert!(
             (g - b).abs() < 2e-3 * (1.0 + g.abs()),
@@ -391,15 +398,16 @@ fn same_seed_same_log_and_resume_is_exact() {
     let mut resumed: Vec<_> = (0..2).map(|_| t.update().unwrap()).collect();
     let bytes = t.checkpoint().unwrap();
     drop(t);
-    let mut t = Trainer::restore(&bytes, sampled_envs(2, 4, 5)).unwrap();
+    let mut t: Trainer = Trainer::restore(&bytes, sampled_envs(2, 4, 5)).unwrap();
     resumed.extend((0..2).map(|_| t.update().unwrap()));
     assert_eq!(rows(&a), rows(&resumed));
     assert!(t.finished());
 
     // Corrupt checkpoints are errors, not panics.
-    assert!(Trainer::restore(&bytes[..bytes.len() / 2], sampled_envs(2, 4, 5)).is_err());
-    assert!(Trainer::restore(b"garbage", sampled_envs(2, 4, 5)).is_err());
-    assert!(Trainer::restore(&bytes, sampled_envs(3, 4, 5)).is_err());
+    let restore = |bytes: &[u8], envs| Trainer::<PolicyConfig>::restore(bytes, envs);
+    assert!(restore(&bytes[..bytes.len() / 2], sampled_envs(2, 4, 5)).is_err());
+    assert!(restore(b"garbage", sampled_envs(2, 4, 5)).is_err());
+    assert!(restore(&bytes, sampled_envs(3, 4, 5)).is_err());
 }
 
 #[test]
@@ -425,7 +433,6 @@ fn short_training_beats_the_random_planner_on_a_fixed_scenario() {
     }
     let file = PolicyFile::new(
         &trainer.policy(),
-        cfg.policy.clone(),
         TrainingInfo {
             steps: trainer.global_step(),
             updates: trainer.updates_done(),
@@ -476,26 +483,144 @@ fn permutations(v: &mut Vec<usize>, k: usize, f: &mut dyn FnMut(&[usize])) {
 
 #[test]
 fn policy_files_are_checked() {
-    let (file, _) = tiny_policy();
+    let (weights, _) = tiny_policy();
+    let file = policy_file(&weights);
     let json = file.to_json();
     assert!(PolicyFile::from_json(&json, "ok").is_ok());
     let err = PolicyFile::from_json("{", "bad.json")
         .unwrap_err()
         .to_string();
     assert!(err.contains("bad.json") && err.contains("line"), "{err}");
-    let mut wrong = file.clone();
+    let mut wrong = weights.clone();
     wrong.actor[0].weight.pop();
-    let err = PolicyFile::from_json(&wrong.to_json(), "w.json")
+    let mut wrong_file = file.clone();
+    wrong_file.network = wrong.to_network();
+    let err = PolicyFile::from_json(&wrong_file.to_json(), "w.json")
         .unwrap_err()
         .to_string();
     assert!(err.contains("actor"), "{err}");
-    let mut nan = file.clone();
+    let mut nan = weights.clone();
     nan.critic[0].bias[0] = f32::NAN;
-    assert!(PolicyFile::from_json(&nan.to_json(), "n.json").is_err());
+    let mut nan_file = file.clone();
+    nan_file.network = nan.to_network();
+    assert!(PolicyFile::from_json(&nan_file.to_json(), "n.json").is_err());
     // The planner refuses scenarios of another size.
     let scenario = fixed_scenario(3, 1);
     let oracle = scenario.oracle().unwrap();
     let p = PpoPlanner::new(&file).unwrap();
     assert!(p.plan(&oracle, 0).is_err());
     assert!(kessler_learn::shipped_policy().is_ok());
+}
+
+/// A batch of `rows` observations of `n`-object scenarios, some actions masked.
+fn random_input(n: usize, rows: usize, seed: u64) -> (Vec<f32>, Vec<bool>) {
+    let mut r = kessler_planners::rng::rng(seed, 1);
+    let obs = (0..rows * kessler_learn::obs_dim(n))
+        .map(|_| (kessler_planners::rng::unit(&mut r) * 2.0 - 1.0) as f32)
+        .collect();
+    let valid = (0..rows * n).map(|i| i % 3 != 1).collect();
+    (obs, valid)
+}
+
+#[test]
+fn a_policy_file_round_trips_through_the_policy_trait() {
+    let device = Device::flex();
+    let n = 4;
+    let model = PolicyConfig {
+        hidden: vec![16, 8],
+        ..PolicyConfig::for_objects(n)
+    }
+    .init(11, &device);
+    let policy: &dyn Policy = &model;
+    assert_eq!(policy.arch(), "seed-mlp");
+    assert_eq!(policy.objects(), kessler_learn::Objects::Exactly(n));
+    assert_eq!(policy.obs_dim(n), kessler_learn::obs_dim(n));
+
+    let file = PolicyFile::new(policy, test_training(n));
+    assert_eq!(file.arch, "seed-mlp");
+    let text = file.to_json();
+    let read = PolicyFile::from_json(&text, "round-trip.json").unwrap();
+    assert_eq!(read, file);
+    assert_eq!(read.to_json(), text);
+    let loaded = read.build(&device).unwrap();
+    assert_eq!(loaded.arch(), "seed-mlp");
+    let (obs, valid) = random_input(n, 5, 3);
+    let input = PolicyInput::new(obs, &valid, 5, &device);
+    let bits = |t: burn::tensor::Tensor<2>| -> Vec<u32> {
+        kessler_learn::policy::to_f32_vec(t)
+            .iter()
+            .map(|x| x.to_bits())
+            .collect()
+    };
+    let value_bits = |t: burn::tensor::Tensor<1>| -> Vec<u32> {
+        kessler_learn::policy::to_f32_vec(t)
+            .iter()
+            .map(|x| x.to_bits())
+            .collect()
+    };
+    assert_eq!(bits(loaded.logits(&input)), bits(policy.logits(&input)));
+    assert_eq!(
+        value_bits(loaded.values(&input)),
+        value_bits(policy.values(&input))
+    );
+    // As the concrete type too, and saved again it is the same file.
+    let typed: ActorCritic = read.build_as(&device).unwrap();
+    assert_eq!(bits(typed.logits(&input)), bits(policy.logits(&input)));
+    assert_eq!(PolicyFile::new(&typed, test_training(n)).to_json(), text);
+
+    // A file without "arch" (every file written before there was a choice) is seed-mlp.
+    let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    v.as_object_mut().unwrap().remove("arch");
+    let old = PolicyFile::from_json(&v.to_string(), "old.json").unwrap();
+    assert_eq!(old.arch, "seed-mlp");
+    assert_eq!(
+        bits(old.build(&device).unwrap().logits(&input)),
+        bits(policy.logits(&input))
+    );
+    // The shipped policy (no "arch") is seed-mlp, and its weights come back exactly.
+    let shipped = kessler_learn::shipped_policy().unwrap();
+    assert_eq!(shipped.arch, "seed-mlp");
+    let net: ActorCritic = shipped.build_as(&device).unwrap();
+    assert_eq!(
+        net.weights(),
+        SeedMlpWeights::from_network(&shipped.network).unwrap()
+    );
+    // Fields of no architecture are refused, not ignored.
+    v.as_object_mut()
+        .unwrap()
+        .insert("temperature".into(), 2.into());
+    let err = PolicyFile::from_json(&v.to_string(), "extra.json")
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("temperature"), "{err}");
+}
+
+#[test]
+fn a_policy_file_of_an_unknown_architecture_is_a_clear_error() {
+    let (weights, _) = tiny_policy();
+    let mut v: serde_json::Value = serde_json::from_str(&policy_file(&weights).to_json()).unwrap();
+    v["arch"] = "nope".into();
+    let err = PolicyFile::from_json(&v.to_string(), "nope.json")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("nope.json") && err.contains("\"nope\"") && err.contains("seed-mlp"),
+        "{err}"
+    );
+    // Through the planner registry, as `plan --model` loads it.
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("nope.json");
+    std::fs::write(&path, v.to_string()).unwrap();
+    let err = kessler_learn::registry(Some(&path))
+        .build("ppo")
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(err.contains("nope") && err.contains("seed-mlp"), "{err}");
+    // And as a concrete type.
+    let file = policy_file(&weights);
+    let mut other = file.clone();
+    other.arch = "nope".into();
+    let err = other.build_as::<ActorCritic>(&Device::flex()).unwrap_err();
+    assert!(err.contains("nope") && err.contains("seed-mlp"), "{err}");
 }
