@@ -1,7 +1,8 @@
 //! Learning for kessler: the reinforcement-learning environment of SPEC §6 ([`env`](mod@env)), the
 //! [`Policy`] trait and its architectures ([`policy`], burn on its pure-Rust CPU backend; the
 //! seed's actor-critic MLP is `seed-mlp`), masked PPO with sb3-contrib `MaskablePPO`
-//! semantics ([`ppo`]), the training loop with exact checkpoints ([`train`]), and the trained
+//! semantics ([`ppo`]), the training loop with exact checkpoints ([`train`]), a training run
+//! in a directory with its logs, checkpoint, resume and policy file ([`run`]), and the trained
 //! policy as a planner ([`planner`]).
 
 pub mod env;
@@ -9,6 +10,7 @@ pub mod planner;
 pub mod policy;
 pub mod ppo;
 pub mod registry;
+pub mod run;
 pub mod train;
 
 pub use env::{
@@ -21,4 +23,5 @@ pub use policy::{
 };
 pub use ppo::PpoConfig;
 pub use registry::{PpoOptions, registry};
+pub use run::{Opened, TrainOutcome, TrainProgress, TrainRun, TrainSpec};
 pub use train::{EpisodeRow, TrainConfig, TrainError, Trainer, UpdateRow};
