@@ -1,25 +1,24 @@
-//! `kessler train`: masked PPO on scenarios sampled from a split, with a progress bar, a
-//! per-update log, a per-episode log, atomic checkpoints after every update, `--resume`, the
-//! learning curve and the trained policy file.
+//! `kessler train`: masked PPO on scenarios sampled from a split. The run itself (its logs,
+//! atomic checkpoints after every update, `--resume`, the policy file) is
+//! [`kessler_learn::TrainRun`]; this command turns its arguments into a
+//! [`kessler_learn::TrainSpec`], shows a progress bar and draws the learning curve.
 
-use std::fs::OpenOptions;
+use std::collections::VecDeque;
 use std::path::{Path, PathBuf};
 
-use anyhow::{Context, Result, anyhow, bail};
+use anyhow::{Result, anyhow, bail};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
+use kessler_learn::run::{default_n_steps, read_episodes};
 use kessler_learn::{
-    DebrisEnv, Disturbance, EpisodeRow, EpisodeSource, PolicyConfig, PolicyFile, PpoConfig,
-    TrainConfig, Trainer, TrainingInfo, UpdateRow,
+    EpisodeRow, Opened, PolicyConfig, PpoConfig, TrainConfig, TrainRun, TrainSpec,
 };
 use kessler_planners::scenario::sampling::DEFAULT_SPLIT_SEED;
-use kessler_planners::scenario::{ModelSpec, SplitName, split_objects};
 use plotters::prelude::*;
-use serde::{Deserialize, Serialize};
 
 use crate::catalog_source::{CatalogArgs, resolve_catalog};
 use crate::model_args::ModelArgs;
-use crate::output::{produce_atomic, write_atomic, write_atomic_str};
+use crate::output::produce_atomic;
 use crate::plot::{FONT, init_fonts};
 
 #[derive(Args, Debug)]
@@ -87,23 +86,7 @@ pub struct TrainArgs {
     pub model: ModelArgs,
 }
 
-/// What a run was started with (`run.json`); `--resume` must match it.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-struct RunSpec {
-    catalog: String,
-    split: String,
-    split_seed: u64,
-    objects: usize,
-    model: ModelSpec,
-    disturb_mean_s: f64,
-    config: TrainConfig,
-}
-
-const CHECKPOINT: &str = "checkpoint.bin";
-const RUN: &str = "run.json";
-const TRAIN_LOG: &str = "train_log.csv";
-const EPISODES: &str = "episodes.csv";
-pub const POLICY: &str = "policy.json";
+pub const POLICY: &str = kessler_learn::run::POLICY;
 pub const LEARNING_CURVE: &str = "learning_curve.png";
 
 fn parse_hidden(s: &str) -> Result<Vec<usize>> {
@@ -118,21 +101,12 @@ fn parse_hidden(s: &str) -> Result<Vec<usize>> {
         .collect()
 }
 
-fn run_spec(args: &TrainArgs) -> Result<RunSpec> {
-    if args.objects < 2 {
-        bail!("--objects must be at least 2, got {}", args.objects);
-    }
-    if !(args.disturb.is_finite() && args.disturb >= 0.0) {
-        bail!("--disturb must be a mean time ≥ 0 s, got {}", args.disturb);
-    }
-    let n_steps = match args.n_steps {
-        Some(n) => n,
-        None => (2048 / args.envs.max(1)).max(1),
-    };
+/// The run the arguments ask for (checked).
+fn train_spec(args: &TrainArgs) -> Result<TrainSpec> {
     let config = TrainConfig {
         ppo: PpoConfig {
             learning_rate: args.learning_rate,
-            n_steps,
+            n_steps: args.n_steps.unwrap_or_else(|| default_n_steps(args.envs)),
             batch_size: args.batch_size,
             n_epochs: args.n_epochs,
             gamma: args.gamma,
@@ -152,260 +126,77 @@ fn run_spec(args: &TrainArgs) -> Result<RunSpec> {
             ..PolicyConfig::for_objects(args.objects)
         },
     };
-    config.validate()?;
-    Ok(RunSpec {
-        catalog: args
-            .catalog
-            .catalog
-            .as_ref()
-            .map_or_else(|| "built-in".to_string(), |p| p.display().to_string()),
+    let catalog = args
+        .catalog
+        .catalog
+        .as_ref()
+        .map_or_else(|| "built-in".to_string(), |p| p.display().to_string());
+    let spec = TrainSpec {
         split: args.split.clone(),
         split_seed: args.split_seed,
-        objects: args.objects,
         model: args.model.spec()?,
         disturb_mean_s: args.disturb,
-        config,
-    })
-}
-
-/// The environments of a run: env k samples from the split with seed `seed + k`.
-pub fn make_envs(
-    catalog: &kessler_orbits::Catalog,
-    pool: &[usize],
-    objects: usize,
-    model: ModelSpec,
-    disturb_mean_s: f64,
-    n_envs: usize,
-    seed: u64,
-) -> Vec<DebrisEnv> {
-    (0..n_envs)
-        .map(|k| {
-            DebrisEnv::new(
-                EpisodeSource::Sampled {
-                    catalog: Box::new(catalog.clone()),
-                    pool: pool.to_vec(),
-                    size: objects,
-                    model,
-                },
-                seed.wrapping_add(k as u64),
-            )
-            .with_disturbance(Disturbance {
-                mean_s: disturb_mean_s,
-            })
-        })
-        .collect()
+        ..TrainSpec::with_policy(catalog, args.objects, config)
+    };
+    spec.validate()?;
+    Ok(spec)
 }
 
 pub fn run(args: &TrainArgs) -> Result<()> {
-    let mut spec = run_spec(args)?;
+    let spec = train_spec(args)?;
+    let catalog = resolve_catalog(&args.catalog)?;
     let out = &args.out;
-    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
-    let ckpt_path = out.join(CHECKPOINT);
-    let resuming = args.resume && ckpt_path.exists();
-    if !args.resume && ckpt_path.exists() {
-        bail!(
-            "{} already holds a training run: pass --resume to continue it, or another --out",
-            out.display()
-        );
-    }
-    if resuming {
-        let text = std::fs::read_to_string(out.join(RUN))
-            .with_context(|| format!("--resume: cannot read {}", out.join(RUN).display()))?;
-        let stored: RunSpec = serde_json::from_str(&text)
-            .with_context(|| format!("--resume: {} is not a run file", out.join(RUN).display()))?;
-        let mut comparable = spec.clone();
-        comparable.config.total_steps = stored.config.total_steps;
-        if comparable != stored {
-            bail!(
-                "--resume: the run in {} was started with other settings (only --steps may change):\n  stored: {}\n  given:  {}",
-                out.display(),
-                serde_json::to_string(&stored)?,
-                serde_json::to_string(&comparable)?
-            );
-        }
-    }
-    if args.resume && !resuming {
-        eprintln!(
+    let mut run = TrainRun::open(out, spec, &catalog, args.resume)?;
+    match run.opened() {
+        Opened::New => {}
+        Opened::NothingToResume => eprintln!(
             "note: --resume: no checkpoint in {}, starting a new run",
             out.display()
-        );
-    }
-    write_atomic_str(&out.join(RUN), &serde_json::to_string_pretty(&spec)?)?;
-
-    let catalog = resolve_catalog(&args.catalog)?;
-    let split: SplitName = spec.split.parse().map_err(|e: String| anyhow!(e))?;
-    let pool = split_objects(&catalog, spec.split_seed).get(split).to_vec();
-    if pool.len() < spec.objects {
-        bail!(
-            "the {} split has {} objects, fewer than --objects {}",
-            spec.split,
-            pool.len(),
-            spec.objects
-        );
-    }
-    let envs = make_envs(
-        &catalog,
-        &pool,
-        spec.objects,
-        spec.model,
-        spec.disturb_mean_s,
-        spec.config.n_envs,
-        spec.config.seed,
-    );
-    let mut trainer = if resuming {
-        let bytes = std::fs::read(&ckpt_path)
-            .with_context(|| format!("cannot read {}", ckpt_path.display()))?;
-        let mut t = Trainer::restore(&bytes, envs)
-            .with_context(|| format!("cannot resume from {}", ckpt_path.display()))?;
-        t.set_total_steps(spec.config.total_steps);
-        truncate_logs(out, t.updates_done())?;
-        eprintln!(
-            "resuming at update {} ({} steps done)",
-            t.updates_done(),
-            t.global_step()
-        );
-        t
-    } else {
-        for f in [TRAIN_LOG, EPISODES] {
-            let _ = std::fs::remove_file(out.join(f));
+        ),
+        Opened::Resumed { updates, steps } => {
+            eprintln!("resuming at update {updates} ({steps} steps done)")
         }
-        Trainer::new(spec.config.clone(), envs)?
-    };
-    spec.config.total_steps = trainer.config().total_steps;
+    }
 
-    let bar = ProgressBar::new(spec.config.total_steps);
+    let bar = ProgressBar::new(run.total_steps());
     bar.set_style(
         ProgressStyle::with_template(
             "{spinner} [{elapsed_precise}] {bar:32} {pos}/{len} steps, {per_sec}, ETA {eta} {msg}",
         )
         .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
-    bar.set_position(trainer.global_step());
-    let mut recent: std::collections::VecDeque<f64> = std::collections::VecDeque::new();
-    while !trainer.finished() {
-        let (row, episodes) = trainer.update()?;
-        append_rows(&out.join(TRAIN_LOG), std::slice::from_ref(&row))?;
-        append_rows(&out.join(EPISODES), &episodes)?;
-        write_atomic(&ckpt_path, &trainer.checkpoint()?)?;
-        for e in &episodes {
+    bar.set_position(run.global_step());
+    let mut recent: VecDeque<f64> = VecDeque::new();
+    let outcome = run.train(&mut |p| {
+        for e in p.episodes {
             recent.push_back(e.reward);
             if recent.len() > 500 {
                 recent.pop_front();
             }
         }
         let mean = recent.iter().sum::<f64>() / recent.len().max(1) as f64;
-        bar.set_position(trainer.global_step());
+        bar.set_position(p.update.global_step);
         bar.set_message(format!(
             "update {}, mean episode reward {mean:.3} (last {} episodes)",
-            row.update + 1,
+            p.update.update + 1,
             recent.len()
         ));
-    }
+    })?;
     bar.finish();
 
-    let file = PolicyFile::new(
-        &trainer.policy(),
-        trainer.config().policy.clone(),
-        TrainingInfo {
-            steps: trainer.global_step(),
-            updates: trainer.updates_done(),
-            episodes: count_rows(&out.join(EPISODES))?,
-            seed: spec.config.seed,
-            envs: spec.config.n_envs,
-            catalog: spec.catalog.clone(),
-            split: spec.split.clone(),
-            objects_per_episode: spec.objects,
-            model: spec.model,
-            disturbance_mean_s: spec.disturb_mean_s,
-            wall_time_s: trainer.elapsed_s(),
-            ppo: spec.config.ppo.clone(),
-        },
-    );
-    write_atomic_str(&out.join(POLICY), &file.to_json())?;
-    let episodes: Vec<EpisodeRow> = read_rows(&out.join(EPISODES))?;
-    learning_curve(&out.join(LEARNING_CURVE), &episodes)?;
+    let curve = out.join(LEARNING_CURVE);
+    learning_curve(&curve, &read_episodes(out)?)?;
     eprintln!(
         "trained {} steps in {:.0} s ({:.0} steps/s); wrote {}, {}, {}, {}",
-        trainer.global_step(),
-        trainer.elapsed_s(),
-        trainer.global_step() as f64 / trainer.elapsed_s().max(1e-9),
-        out.join(POLICY).display(),
-        out.join(TRAIN_LOG).display(),
-        out.join(EPISODES).display(),
-        out.join(LEARNING_CURVE).display()
+        outcome.steps,
+        outcome.wall_time_s,
+        outcome.steps as f64 / outcome.wall_time_s.max(1e-9),
+        outcome.policy.display(),
+        outcome.train_log.display(),
+        outcome.episodes_log.display(),
+        curve.display()
     );
     Ok(())
-}
-
-/// Appends rows to a CSV file (header when the file is new), flushed before the checkpoint
-/// that covers them is written.
-fn append_rows<T: Serialize>(path: &Path, rows: &[T]) -> Result<()> {
-    let exists = path.exists()
-        && std::fs::metadata(path)
-            .map(|m| m.len() > 0)
-            .unwrap_or(false);
-    let file = OpenOptions::new()
-        .create(true)
-        .append(true)
-        .open(path)
-        .with_context(|| format!("cannot open {}", path.display()))?;
-    let mut w = csv::WriterBuilder::new()
-        .has_headers(!exists)
-        .from_writer(file);
-    for r in rows {
-        w.serialize(r)
-            .with_context(|| format!("cannot write {}", path.display()))?;
-    }
-    w.flush()
-        .with_context(|| format!("cannot write {}", path.display()))?;
-    Ok(())
-}
-
-fn read_rows<T: serde::de::DeserializeOwned>(path: &Path) -> Result<Vec<T>> {
-    if !path.exists() {
-        return Ok(Vec::new());
-    }
-    let mut r =
-        csv::Reader::from_path(path).with_context(|| format!("cannot read {}", path.display()))?;
-    r.deserialize()
-        .enumerate()
-        .map(|(i, row)| row.with_context(|| format!("{}: row {}", path.display(), i + 2)))
-        .collect()
-}
-
-fn count_rows(path: &Path) -> Result<u64> {
-    Ok(read_rows::<EpisodeRow>(path)?.len() as u64)
-}
-
-/// The rows of a log up to its first unreadable one: a kill in the middle of an append leaves
-/// a partial last line, which the resumed run rewrites.
-fn read_complete_rows<T: serde::de::DeserializeOwned>(path: &Path) -> Result<Vec<T>> {
-    if !path.exists() {
-        return Ok(Vec::new());
-    }
-    let mut r =
-        csv::Reader::from_path(path).with_context(|| format!("cannot read {}", path.display()))?;
-    Ok(r.deserialize().map_while(Result::ok).collect())
-}
-
-/// Drops log rows written after the checkpoint (an interruption between the two).
-fn truncate_logs(out: &Path, updates_done: u64) -> Result<()> {
-    let log: Vec<UpdateRow> = read_complete_rows(&out.join(TRAIN_LOG))?;
-    let keep: Vec<UpdateRow> = log
-        .into_iter()
-        .filter(|r| r.update < updates_done)
-        .collect();
-    rewrite(&out.join(TRAIN_LOG), &keep)?;
-    let eps: Vec<EpisodeRow> = read_complete_rows(&out.join(EPISODES))?;
-    let keep: Vec<EpisodeRow> = eps
-        .into_iter()
-        .filter(|r| r.update < updates_done)
-        .collect();
-    rewrite(&out.join(EPISODES), &keep)
-}
-
-fn rewrite<T: Serialize>(path: &Path, rows: &[T]) -> Result<()> {
-    write_atomic_str(path, &crate::cmd_evaluate::to_csv(rows)?)
 }
 
 /// The seed's Fig. 5: cumulative reward of every episode, with a running mean.
