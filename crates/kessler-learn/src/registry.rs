@@ -81,8 +81,15 @@ mod tests {
         );
         assert_eq!(r.get("ppo").unwrap().defaults["policy"], "default");
         assert_eq!(r.build("ppo").unwrap().name(), "ppo");
-        assert_eq!(r.build("ppo[stochastic=true]").unwrap().name(), "ppo-sampled");
-        let e = r.build("ppo[policy=/no/such/file.json]").err().unwrap().to_string();
+        assert_eq!(
+            r.build("ppo[stochastic=true]").unwrap().name(),
+            "ppo-sampled"
+        );
+        let e = r
+            .build("ppo[policy=/no/such/file.json]")
+            .err()
+            .unwrap()
+            .to_string();
         assert!(e.contains("/no/such/file.json"), "{e}");
         assert!(r.build("ppo[temperature=2]").is_err());
         let custom = registry(Some(Path::new("/tmp/p.json")));
