@@ -156,9 +156,6 @@ struct PlanOut {
     legs: Vec<LegJson>,
 }
 
-/// Runs one planner on a fresh oracle (so no planner profits from another's cached legs) and
-/// times it from start to complete sequence, legs included.
-
 fn legs_table(legs: &[LegJson]) -> String {
     let mut s = format!(
         "  {:>8} {:>8} {:>24} {:>24} {:>9} {:>9} {:>4} {:>9}\n",

@@ -18,7 +18,6 @@ mod cmd_train;
 mod model_args;
 mod output;
 mod planner_spec;
-mod plot;
 
 #[derive(Parser, Debug)]
 #[command(name = "kessler", version, about = "Plan active-debris-removal missions: which debris to visit, in which order, and when", long_about = None)]

@@ -461,6 +461,9 @@ pub fn porkchop_plot(
     })
 }
 
+/// File name of the learning curve in a training folder.
+pub const LEARNING_CURVE: &str = "learning_curve.png";
+
 /// The seed's Fig. 5: cumulative reward of every training episode, with a running mean.
 pub fn learning_curve(path: &Path, episodes: &[kessler_learn::EpisodeRow]) -> Result<()> {
     if episodes.is_empty() {

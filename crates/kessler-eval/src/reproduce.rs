@@ -14,7 +14,9 @@ use crate::evaluate::{
     EvalOptions, Evaluation, Progress, evaluate, load_scenarios, write_scenarios,
 };
 use crate::html::write_html;
+use crate::plot::{LEARNING_CURVE, learning_curve};
 use crate::summary::{ReportOptions, Table, write_report};
+use kessler_learn::{TrainRun, TrainSpec};
 
 /// The planners of the study. `exact` gets a per-scenario time limit so that the whole run
 /// stays within minutes; it reports whether it proved its tour optimal.
@@ -226,11 +228,38 @@ fn train_policy(
     steps: u64,
     progress: &(dyn Fn(StudyProgress<'_>) + Sync),
 ) -> Result<(PathBuf, PathBuf)> {
-    let dir = study.out.join("training");
-    let _ = (catalog, steps, progress, &dir);
-    Err(EvalError::Invalid(
-        "training inside reproduce is not wired yet".into(),
-    ))
+    let dir = training_dir(&study.out);
+    if study.restart {
+        match std::fs::remove_dir_all(&dir) {
+            Ok(()) => {}
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+            Err(e) => {
+                return Err(EvalError::Invalid(format!(
+                    "cannot remove {}: {e}",
+                    dir.display()
+                )));
+            }
+        }
+    }
+    let policy = dir.join(kessler_learn::run::POLICY);
+    let curve = dir.join(LEARNING_CURVE);
+    if policy.exists() {
+        // Trained by an earlier, finished run of the study.
+        return Ok((policy, curve));
+    }
+    // The seed's run (its hyper-parameters), for this study's scenario size and seed.
+    let mut spec = TrainSpec::new(study.catalog_label.clone(), study.objects);
+    spec.config.total_steps = steps;
+    spec.config.seed = study.planner_seed;
+    let mut run = TrainRun::open(&dir, spec, catalog, true)?;
+    let outcome = run.train(&mut |p| {
+        progress(StudyProgress::Training {
+            steps: p.update.global_step,
+            total: p.total_steps,
+        })
+    })?;
+    learning_curve(&curve, &kessler_learn::run::read_episodes(&dir)?)?;
+    Ok((outcome.policy, curve))
 }
 
 /// The seed's Table I/II numbers beside ours.
