@@ -142,16 +142,7 @@ pub fn reproduce(
     if sample {
         let scenarios =
             eval_scenarios(catalog, study.scenarios, study.objects, study.scenario_seed)?;
-        match std::fs::remove_dir_all(&scenario_dir) {
-            Ok(()) => {}
-            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
-            Err(e) => {
-                return Err(EvalError::Invalid(format!(
-                    "cannot remove {}: {e}",
-                    scenario_dir.display()
-                )));
-            }
-        }
+        remove_dir(&scenario_dir)?;
         write_scenarios(&scenario_dir, &scenarios)?;
     }
     let scenarios = load_scenarios(&scenario_dir)?;
@@ -230,16 +221,7 @@ fn train_policy(
 ) -> Result<(PathBuf, PathBuf)> {
     let dir = training_dir(&study.out);
     if study.restart {
-        match std::fs::remove_dir_all(&dir) {
-            Ok(()) => {}
-            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
-            Err(e) => {
-                return Err(EvalError::Invalid(format!(
-                    "cannot remove {}: {e}",
-                    dir.display()
-                )));
-            }
-        }
+        remove_dir(&dir)?;
     }
     let policy = dir.join(kessler_learn::run::POLICY);
     let curve = dir.join(LEARNING_CURVE);
@@ -260,6 +242,18 @@ fn train_policy(
     })?;
     learning_curve(&curve, &kessler_learn::run::read_episodes(&dir)?)?;
     Ok((outcome.policy, curve))
+}
+
+/// Removes a folder of an earlier run (`--restart`); a missing one is fine.
+fn remove_dir(dir: &Path) -> Result<()> {
+    match std::fs::remove_dir_all(dir) {
+        Ok(()) => Ok(()),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(()),
+        Err(e) => Err(EvalError::Invalid(format!(
+            "cannot remove {}: {e}",
+            dir.display()
+        ))),
+    }
 }
 
 /// The seed's Table I/II numbers beside ours.

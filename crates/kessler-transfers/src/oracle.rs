@@ -195,3 +195,38 @@ fn lock<K: Hash + Eq, V>(m: &Mutex<HashMap<K, V>>) -> std::sync::MutexGuard<'_, 
     // our side), so a poisoned lock is still usable.
     m.lock().unwrap_or_else(std::sync::PoisonError::into_inner)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::{MinTimeModel, PaperModel};
+
+    #[test]
+    fn models_describe_themselves_and_the_oracle_validates_them() {
+        let paper = PaperModel::default();
+        let min_time = MinTimeModel::default();
+        assert!(!paper.is_fifo() && min_time.is_fifo());
+        assert_eq!(paper.min_leg_duration_s(), paper.tau_min_s);
+        assert_eq!(min_time.min_leg_duration_s(), min_time.tau_min_s);
+        assert!(paper.validate().is_ok() && min_time.validate().is_ok());
+
+        let parking = ParkingOrbit::new(700.0, 86.4, 0.0, 0.0).unwrap();
+        let t0 = DateTime::<Utc>::UNIX_EPOCH;
+        let bad = PaperModel {
+            tau_step_s: 0.0,
+            ..PaperModel::default()
+        };
+        let e = LegOracle::new(t0, parking, &[], Arc::new(bad)).unwrap_err();
+        assert!(
+            matches!(e, OracleError::Model(ref m) if m.field == "tau_step_s"),
+            "{e}"
+        );
+        let bad = MinTimeModel {
+            refine_tolerance_s: f64::NAN,
+            ..MinTimeModel::default()
+        };
+        let e = LegOracle::new(t0, parking, &[], Arc::new(bad)).unwrap_err();
+        assert!(e.to_string().contains("refine_tolerance_s"), "{e}");
+        assert!(LegOracle::new(t0, parking, &[], Arc::new(paper)).is_ok());
+    }
+}
