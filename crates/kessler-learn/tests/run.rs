@@ -8,7 +8,7 @@ use kessler_orbits::{Catalog, LoadOptions};
 
 fn catalog() -> Catalog {
     let p = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../../shared/data/iridium-33-debris-2021-10-02.tle");
+        .join("../../testdata/data/iridium-33-debris-2021-10-02.tle");
     Catalog::load(&p, LoadOptions::default()).unwrap()
 }
 
