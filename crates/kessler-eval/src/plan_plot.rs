@@ -12,7 +12,7 @@ use kessler_transfers::Origin;
 use plotters::prelude::*;
 
 use crate::error::Result;
-use crate::plot::{Drawn, FONT, Png, draw_png, viridis};
+use crate::plot::{Drawn, FONT, Png, draw_png, legend_sized, viridis};
 
 /// (RAAN °, inclination °) of an orbit.
 type Plane = (f64, f64);
@@ -124,15 +124,7 @@ fn timeline(area: &Area<'_>, scenario: &Scenario, plan: &Plan) -> Result<(), Str
             .label(name)
             .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 14, y + 5)], c.filled()));
     }
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
-        .background_style(WHITE.mix(0.9))
-        .border_style(BLACK)
-        .label_font((FONT, 13))
-        .draw()
-        .map_err(|e| err(e.to_string()))?;
-    Ok(())
+    legend_sized(&mut chart, SeriesLabelPosition::UpperRight, 13, 0.9).map_err(err)
 }
 
 fn plane_map(area: &Area<'_>, scenario: &Scenario, plan: &Plan) -> Result<(), String> {
@@ -201,14 +193,7 @@ fn plane_map(area: &Area<'_>, scenario: &Scenario, plan: &Plan) -> Result<(), St
             .map_err(|e| err(e.to_string()))?
             .label("parking orbit (start)")
             .legend(|(x, y)| TriangleMarker::new((x + 7, y), 6, RGBColor(200, 40, 40).filled()));
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .background_style(WHITE.mix(0.9))
-            .border_style(BLACK)
-            .label_font((FONT, 13))
-            .draw()
-            .map_err(|e| err(e.to_string()))?;
+        legend_sized(&mut chart, SeriesLabelPosition::UpperRight, 13, 0.9).map_err(err)?;
     }
     Ok(())
 }

@@ -12,6 +12,8 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::{FontStyle, RGBColor};
 
+use kessler_orbits::summary::quantile_sorted;
+
 use crate::error::{EvalError, Result};
 
 /// The font family name every plot uses.
@@ -106,12 +108,26 @@ where
     DB: DrawingBackend + 'a,
     CT: plotters::coord::CoordTranslate,
 {
+    legend_sized(chart, position, 15, 0.85)
+}
+
+/// The legend box with another font size (px) and background opacity, for crowded panels.
+pub fn legend_sized<'a, DB, CT>(
+    chart: &mut ChartContext<'a, DB, CT>,
+    position: SeriesLabelPosition,
+    font_px: u32,
+    background_alpha: f64,
+) -> Result<(), String>
+where
+    DB: DrawingBackend + 'a,
+    CT: plotters::coord::CoordTranslate,
+{
     chart
         .configure_series_labels()
         .position(position)
-        .background_style(WHITE.mix(0.85))
+        .background_style(WHITE.mix(background_alpha))
         .border_style(BLACK)
-        .label_font((FONT, 15))
+        .label_font((FONT, font_px))
         .draw()
         .drawn()
 }
@@ -135,11 +151,7 @@ impl BoxStats {
             return None;
         }
         v.sort_by(f64::total_cmp);
-        let q = |p: f64| {
-            let x = p * (v.len() - 1) as f64;
-            let (i, f) = (x.floor() as usize, x.fract());
-            v[i] + (v[(i + 1).min(v.len() - 1)] - v[i]) * f
-        };
+        let q = |p: f64| quantile_sorted(&v, p);
         let (q1, median, q3) = (q(0.25), q(0.5), q(0.75));
         let reach = 1.5 * (q3 - q1);
         let inside = |x: &&f64| **x >= q1 - reach && **x <= q3 + reach;

@@ -7,6 +7,7 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use kessler_io::write_atomic;
+use kessler_orbits::summary::quantile_sorted;
 
 use crate::error::Result;
 use crate::plot::{box_plot, ecdf_plot};
@@ -281,11 +282,7 @@ impl Gaps {
             let mut v = g.clone();
             v.sort_by(f64::total_cmp);
             let n = v.len();
-            let median = if n % 2 == 1 {
-                v[n / 2]
-            } else {
-                0.5 * (v[n / 2 - 1] + v[n / 2])
-            };
+            let median = quantile_sorted(&v, 0.5);
             let _ = writeln!(
                 s,
                 "| {p} | {n} | {:.2} % | {median:.2} % | {:.2} % | {} |",
