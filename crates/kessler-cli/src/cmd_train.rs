@@ -10,7 +10,10 @@ use anyhow::{Result, anyhow};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use kessler_learn::run::{default_n_steps, read_episodes};
-use kessler_learn::{Opened, PolicyConfig, PpoConfig, TrainConfig, TrainRun, TrainSpec};
+use kessler_learn::{
+    Architecture, Opened, POINTER, PointerConfig, PolicyConfig, PpoConfig, SEED_MLP, TrainConfig,
+    TrainRun, TrainSpec, WarmProgress, WarmStart,
+};
 use kessler_planners::scenario::sampling::DEFAULT_SPLIT_SEED;
 
 use crate::catalog_source::{CatalogArgs, resolve_catalog};
@@ -26,9 +29,18 @@ pub struct TrainArgs {
     /// Seed of the 70/15/15 object split.
     #[arg(long, default_value_t = DEFAULT_SPLIT_SEED)]
     pub split_seed: u64,
-    /// Objects per scenario (the policy's action count).
-    #[arg(long, default_value_t = 10)]
-    pub objects: usize,
+    /// Policy architecture: `pointer` (a shared per-candidate scorer over leg features, any
+    /// number of objects) or `seed-mlp` (SPEC §6's 64-64 MLP over fixed slots).
+    #[arg(long, default_value = "pointer")]
+    pub arch: String,
+    /// Objects per scenario: `N`, or `MIN..MAX` for mixed sizes (each episode's size drawn
+    /// uniformly; `pointer` only).
+    #[arg(long, default_value = "10")]
+    pub objects: String,
+    /// `pointer`: initial weight β of the regret bias (−β · (τ_j − τ_min) / 500 s on each
+    /// logit), so that the untrained policy decodes greedily; 0 starts uniform.
+    #[arg(long, default_value_t = 5.0)]
+    pub greedy_bias: f64,
     /// Environment steps in all (the seed: 2,000,000 = 200,000 episodes of 10).
     #[arg(long, default_value_t = 2_000_000)]
     pub steps: u64,
@@ -77,6 +89,17 @@ pub struct TrainArgs {
     /// Hidden layer widths of each network, comma-separated.
     #[arg(long, default_value = "64,64")]
     pub hidden: String,
+    /// Warm start: behaviour cloning of this expert planner's tours before PPO (a planner
+    /// spec, e.g. `beam[width=32]` or `exact[time_limit_s=2]`; `none`: PPO from the initial
+    /// policy).
+    #[arg(long, default_value = "none")]
+    pub warm_start: String,
+    /// Warm start: scenarios the expert plans (drawn from the same split and sizes).
+    #[arg(long, default_value_t = WarmStart::default().scenarios)]
+    pub warm_start_scenarios: usize,
+    /// Warm start: passes over the demonstrations.
+    #[arg(long, default_value_t = WarmStart::default().epochs)]
+    pub warm_start_epochs: usize,
     #[command(flatten)]
     pub model: ModelArgs,
 }
@@ -95,8 +118,29 @@ fn parse_hidden(s: &str) -> Result<Vec<usize>> {
         .collect()
 }
 
-/// The run the arguments ask for (checked).
-fn train_spec(args: &TrainArgs) -> Result<TrainSpec> {
+/// `N` or `MIN..MAX` (also `MIN..=MAX`).
+pub fn parse_objects(s: &str) -> Result<(usize, usize)> {
+    let number = |t: &str| {
+        t.trim()
+            .parse::<usize>()
+            .map_err(|_| anyhow!("--objects: {t:?} is not a number of objects (N or MIN..MAX)"))
+    };
+    let (lo, hi) = match s.split_once("..") {
+        Some((a, b)) => (number(a)?, number(b.trim_start_matches('='))?),
+        None => {
+            let n = number(s)?;
+            (n, n)
+        }
+    };
+    if lo > hi {
+        return Err(anyhow!("--objects {s}: MIN is above MAX"));
+    }
+    Ok((lo, hi))
+}
+
+/// The run the arguments ask for (checked), for a policy of shape `policy`.
+fn train_spec<A: Architecture>(args: &TrainArgs, policy: A) -> Result<TrainSpec<A>> {
+    let (objects, max_objects) = parse_objects(&args.objects)?;
     let config = TrainConfig {
         ppo: PpoConfig {
             learning_rate: args.learning_rate,
@@ -115,10 +159,7 @@ fn train_spec(args: &TrainArgs) -> Result<TrainSpec> {
         total_steps: args.steps,
         n_envs: args.envs,
         seed: args.seed,
-        policy: PolicyConfig {
-            hidden: parse_hidden(&args.hidden)?,
-            ..PolicyConfig::for_objects(args.objects)
-        },
+        policy,
     };
     let catalog = args
         .catalog
@@ -130,17 +171,89 @@ fn train_spec(args: &TrainArgs) -> Result<TrainSpec> {
         split_seed: args.split_seed,
         model: args.model.spec()?,
         disturb_mean_s: args.disturb,
-        ..TrainSpec::with_policy(catalog, args.objects, config)
+        max_objects: (max_objects > objects).then_some(max_objects),
+        warm_start: match args.warm_start.as_str() {
+            "none" => None,
+            expert => Some(WarmStart {
+                expert: expert.to_string(),
+                scenarios: args.warm_start_scenarios,
+                epochs: args.warm_start_epochs,
+                ..WarmStart::default()
+            }),
+        },
+        ..TrainSpec::with_policy(catalog, objects, config)
     };
     spec.validate()?;
     Ok(spec)
 }
 
 pub fn run(args: &TrainArgs) -> Result<()> {
-    let spec = train_spec(args)?;
+    let hidden = parse_hidden(&args.hidden)?;
+    match args.arch.as_str() {
+        POINTER => run_arch(
+            args,
+            PointerConfig {
+                hidden,
+                greedy_bias: args.greedy_bias,
+                ..PointerConfig::default()
+            },
+        ),
+        SEED_MLP => {
+            let (objects, _) = parse_objects(&args.objects)?;
+            run_arch(
+                args,
+                PolicyConfig {
+                    hidden,
+                    ..PolicyConfig::for_objects(objects)
+                },
+            )
+        }
+        other => Err(anyhow!(
+            "--arch {other:?}: known architectures are {POINTER} and {SEED_MLP}"
+        )),
+    }
+}
+
+fn run_arch<A: Architecture>(args: &TrainArgs, policy: A) -> Result<()> {
+    let spec = train_spec(args, policy)?;
     let catalog = resolve_catalog(&args.catalog)?;
     let out = &args.out;
     let mut run = TrainRun::open(out, spec, &catalog, args.resume)?;
+    if let Some(w) = run
+        .spec()
+        .warm_start
+        .clone()
+        .filter(|_| run.warm_start_pending())
+    {
+        let bar = ProgressBar::new(w.scenarios as u64);
+        bar.set_style(
+            ProgressStyle::with_template(
+                "{spinner} [{elapsed_precise}] {bar:32} {pos}/{len} {msg}",
+            )
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+        );
+        bar.set_message(format!("warm start: scenarios planned by {}", w.expert));
+        let report = run.warm_start(&|p| match p {
+            WarmProgress::Expert { done, .. } => bar.set_position(done as u64),
+            WarmProgress::Epoch { done, total } => {
+                if done == 0 {
+                    bar.set_length(total as u64);
+                    bar.set_message("warm start: behaviour-cloning epochs");
+                }
+                bar.set_position(done as u64);
+            }
+        })?;
+        bar.finish_and_clear();
+        if let Some(r) = report {
+            eprintln!(
+                "warm start: {} stops imitated (expert mean TTR {:.0} s), agreement {:.1} %, {:.0} s",
+                r.demonstrations,
+                r.expert_mean_ttr_s,
+                100.0 * r.agreement,
+                r.wall_time_s
+            );
+        }
+    }
     match run.opened() {
         Opened::New => {}
         Opened::NothingToResume => eprintln!(

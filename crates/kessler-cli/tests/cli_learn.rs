@@ -211,15 +211,29 @@ fn ppo_plans_with_a_trained_policy_and_evaluate_disturbs() {
     assert_eq!(seq.len(), 4);
     assert!(std::fs::metadata(&png).unwrap().len() > 10_000);
 
-    // The shipped policy is for 10 objects: a 4-object scenario is a clear error.
+    // The shipped seed-mlp policy is for 10 objects: a 4-object scenario is a clear error.
     let out = kessler(&[
         "plan",
         "--scenario",
         scenario.to_str().unwrap(),
         "--planner",
-        "ppo",
+        "ppo[policy=seed-mlp]",
     ]);
-    assert!(String::from_utf8_lossy(&out.stderr).contains("trained for scenarios of 10"));
+    assert!(!out.status.success());
+    assert!(
+        String::from_utf8_lossy(&out.stderr)
+            .contains("seed-mlp policy plans scenarios of 10 objects"),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    // The shipped default policy plans it.
+    assert_ok(&kessler(&[
+        "plan",
+        "--scenario",
+        scenario.to_str().unwrap(),
+        "--planner",
+        "ppo",
+    ]));
     // A bad policy file names itself.
     let bad = tmp.path().join("bad.json");
     std::fs::write(&bad, "{\"format\": 3}").unwrap();
@@ -274,4 +288,52 @@ fn ppo_plans_with_a_trained_policy_and_evaluate_disturbs() {
     assert_eq!(rows, 6);
     let summary = std::fs::read_to_string(eval.join("summary.md")).unwrap();
     assert!(summary.contains("longer than planned") && summary.contains("online re-planning"));
+}
+
+#[test]
+fn train_takes_an_architecture_and_mixed_sizes() {
+    let tmp = tempfile::tempdir().unwrap();
+    let with = |extra: &[&str], out: &str| -> std::process::Output {
+        let mut a = train_args(tmp.path().join(out).to_str().unwrap(), "60");
+        a.retain(|s| s != "4");
+        let i = a.iter().position(|s| s == "--objects").unwrap();
+        a.remove(i);
+        a.extend(extra.iter().map(|s| s.to_string()));
+        run(&a)
+    };
+    // Mixed sizes with the pointer: one policy that then plans 3 and 6 objects.
+    let out = with(&["--objects", "3..6"], "mixed");
+    assert_ok(&out);
+    let policy: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(tmp.path().join("mixed/policy.json")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(policy["arch"], "pointer");
+    assert_eq!(policy["policy"]["features"], "legs-v1");
+    assert_eq!(policy["training"]["objects_per_episode"], 3);
+    assert_eq!(policy["training"]["max_objects_per_episode"], 6);
+    // The seed's MLP: fixed slots, so mixed sizes are refused before anything is written.
+    let out = with(&["--objects", "3..6", "--arch", "seed-mlp"], "seed-mixed");
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("seed-mlp") && err.contains("3..6"), "{err}");
+    assert!(!tmp.path().join("seed-mixed").exists());
+    let out = with(&["--objects", "4", "--arch", "seed-mlp"], "seed");
+    assert_ok(&out);
+    let policy = std::fs::read_to_string(tmp.path().join("seed/policy.json")).unwrap();
+    assert!(policy.contains("\"arch\":\"seed-mlp\""));
+    // Unknown architectures and malformed sizes are clear errors.
+    for (extra, needle) in [
+        (
+            &["--objects", "4", "--arch", "transformer"][..],
+            "transformer",
+        ),
+        (&["--objects", "6..3"][..], "MIN is above MAX"),
+        (&["--objects", "five"][..], "five"),
+    ] {
+        let out = with(extra, "bad");
+        assert!(!out.status.success());
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(needle), "{err}");
+    }
 }

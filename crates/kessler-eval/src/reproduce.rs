@@ -20,7 +20,8 @@ use kessler_learn::{TrainRun, TrainSpec};
 
 /// The planners of the study. `exact` gets a per-scenario time limit so that the whole run
 /// stays within minutes; it reports whether it proved its tour optimal.
-pub const DEFAULT_PLANNERS: &str = "greedy,ga,ppo,beam,exact[time_limit_s=1],local";
+pub const DEFAULT_PLANNERS: &str =
+    "greedy,ga,ppo,ppo[policy=seed-mlp],beam,exact[time_limit_s=1],local";
 
 /// The seed paper's Tables I and II (its own data, Python on an M1): planner, mean TTR [s],
 /// mean execution time [s].
@@ -152,7 +153,11 @@ pub fn reproduce(
     });
 
     let (policy_path, policy_name, curve) = match &study.policy {
-        PolicySource::Shipped => (None, "the shipped policy (docs/ppo.md)".to_string(), None),
+        PolicySource::Shipped => (
+            None,
+            "`ppo` is the shipped `pointer` policy, `ppo[policy=seed-mlp]` the shipped seed-faithful MLP (docs/ppo.md)".to_string(),
+            None,
+        ),
         PolicySource::File(p) => (Some(p.clone()), p.display().to_string(), None),
         PolicySource::Train { steps } => {
             let (policy, curve) = train_policy(study, catalog, *steps, progress)?;

@@ -22,10 +22,12 @@
 //! 1 − TTR / T_max when it visits every object.
 
 use kessler_orbits::constants::{EARTH_RADIUS_KM, MU_EARTH_KM3_S2};
-use kessler_orbits::{Catalog, KeplerElements, StateVector};
+use kessler_orbits::{Catalog, KeplerElements};
 pub use kessler_planners::disturb::Disturbance;
 use kessler_planners::scenario::{ModelSpec, Scenario, ScenarioError, sample_scenarios};
 use kessler_transfers::{Leg, LegOracle, Origin};
+
+use crate::features::Observation;
 use rayon::prelude::*;
 
 /// Features per object from its elements.
@@ -60,11 +62,12 @@ pub enum EpisodeSource {
     /// The same scenario every episode.
     Fixed(Box<Scenario>),
     /// A fresh scenario per reset, drawn from `pool` (object indices of `catalog`, e.g. the
-    /// train split) as `kessler scenario sample` does.
+    /// train split) as `kessler scenario sample` does, of a size drawn uniformly from `sizes`
+    /// (per episode, from its seed; a single size draws nothing).
     Sampled {
         catalog: Box<Catalog>,
         pool: Vec<usize>,
-        size: usize,
+        sizes: std::ops::RangeInclusive<usize>,
         model: ModelSpec,
     },
 }
@@ -102,9 +105,12 @@ pub struct DebrisEnv {
     episodes: u64,
     seed: u64,
     disturbance: Disturbance,
+    observation: Observation,
 }
 
 impl DebrisEnv {
+    /// An environment with SPEC §6's observation ([`Observation::Elements`]); see
+    /// [`DebrisEnv::with_observation`].
     pub fn new(source: EpisodeSource, seed: u64) -> Self {
         Self {
             source,
@@ -116,7 +122,48 @@ impl DebrisEnv {
             episodes: 0,
             seed,
             disturbance: Disturbance::default(),
+            observation: Observation::Elements,
         }
+    }
+
+    /// Observations laid out as `kind` (what the policy reads). With mixed sizes, every
+    /// observation and mask has [`DebrisEnv::n_objects`] slots (the largest size), the slots
+    /// beyond the episode's objects padding that is never a valid action.
+    pub fn with_observation(mut self, kind: Observation) -> Self {
+        self.observation = kind;
+        self
+    }
+
+    pub fn observation_kind(&self) -> Observation {
+        self.observation
+    }
+
+    /// Length of this environment's observations.
+    pub fn obs_dim(&self) -> usize {
+        self.observation.dim(self.n_objects())
+    }
+
+    /// Scenarios of different sizes with an observation that cannot pad them.
+    pub fn check(&self) -> Result<(), EnvError> {
+        if let EpisodeSource::Sampled { sizes, .. } = &self.source
+            && (sizes.is_empty() || *sizes.start() == 0)
+        {
+            return Err(EnvError::Sample(format!(
+                "no scenario size in {}..={}",
+                sizes.start(),
+                sizes.end()
+            )));
+        }
+        if !self.observation.pads() && self.min_objects() != self.n_objects() {
+            return Err(EnvError::Sample(format!(
+                "{:?} observations have one slot per object: scenarios of {} to {} objects need a \
+                 policy that reads leg features",
+                self.observation,
+                self.min_objects(),
+                self.n_objects()
+            )));
+        }
+        Ok(())
     }
 
     /// Adds random extra service times (see [`Disturbance`]).
@@ -152,11 +199,19 @@ impl DebrisEnv {
         Ok((obs, reward))
     }
 
-    /// Objects per episode (the action count).
+    /// Action slots per step: the objects per episode (the largest, with mixed sizes).
     pub fn n_objects(&self) -> usize {
         match &self.source {
             EpisodeSource::Fixed(s) => s.objects().len(),
-            EpisodeSource::Sampled { size, .. } => *size,
+            EpisodeSource::Sampled { sizes, .. } => *sizes.end(),
+        }
+    }
+
+    /// The fewest objects an episode has.
+    pub fn min_objects(&self) -> usize {
+        match &self.source {
+            EpisodeSource::Fixed(s) => s.objects().len(),
+            EpisodeSource::Sampled { sizes, .. } => *sizes.start(),
         }
     }
 
@@ -172,14 +227,22 @@ impl DebrisEnv {
             EpisodeSource::Sampled {
                 catalog,
                 pool,
-                size,
+                sizes,
                 model,
             } => {
                 let episode_seed = self
                     .seed
                     .wrapping_mul(0x9E37_79B9_7F4A_7C15)
                     .wrapping_add(self.episodes);
-                sample_scenarios(catalog, pool, 1, *size, model, episode_seed)
+                let (lo, hi) = (*sizes.start(), *sizes.end());
+                let size = if hi > lo {
+                    let mut rng = kessler_planners::rng::rng(episode_seed, 0x512E);
+                    let k = (kessler_planners::rng::unit(&mut rng) * (hi - lo + 1) as f64) as usize;
+                    lo + k.min(hi - lo)
+                } else {
+                    lo
+                };
+                sample_scenarios(catalog, pool, 1, size, model, episode_seed)
                     .map_err(|e| EnvError::Sample(e.to_string()))?
                     .pop()
                     .ok_or_else(|| EnvError::Sample("no scenario drawn".into()))?
@@ -198,14 +261,12 @@ impl DebrisEnv {
         self.oracle.as_ref().ok_or(EnvError::Done)
     }
 
-    /// Which actions are allowed now: not visited, and a feasible leg exists.
+    /// Which actions are allowed now: not visited, and a feasible leg exists (one per slot:
+    /// padding slots are never allowed).
     pub fn action_mask(&self) -> Result<Vec<bool>, EnvError> {
-        Ok(action_mask(
-            self.oracle_ref()?,
-            self.origin,
-            self.ready_s,
-            &self.visited,
-        ))
+        let mut mask = action_mask(self.oracle_ref()?, self.origin, self.ready_s, &self.visited);
+        mask.resize(self.n_objects().max(mask.len()), false);
+        Ok(mask)
     }
 
     /// Takes action `action` (the next object).
@@ -249,9 +310,20 @@ impl DebrisEnv {
         })
     }
 
-    /// The observation at the current time (see the module docs for the layout and scaling).
+    /// The observation at the current time, in the environment's layout
+    /// ([`DebrisEnv::with_observation`]; by default the one of the module docs).
     pub fn observation(&self) -> Result<Vec<f32>, EnvError> {
-        observe(self.oracle_ref()?, self.origin, self.ready_s, &self.visited)
+        let oracle = self.oracle_ref()?;
+        let valid = action_mask(oracle, self.origin, self.ready_s, &self.visited);
+        crate::features::observe(
+            self.observation,
+            oracle,
+            self.origin,
+            self.ready_s,
+            &self.visited,
+            &valid,
+            self.n_objects().max(self.visited.len()),
+        )
     }
 }
 
@@ -282,13 +354,7 @@ pub fn observe(
     {
         let n = oracle.len();
         let t = ready_s;
-        let state = |o: Origin| -> Result<StateVector, EnvError> {
-            oracle
-                .direct_track(o)
-                .map_err(|e| EnvError::State(e.to_string()))?
-                .state_at(t)
-                .map_err(|e| EnvError::State(e.to_string()))
-        };
+        let state = |o: Origin| crate::features::state_at(oracle, o, t);
         let mut obs = Vec::with_capacity(obs_dim(n));
         let mut positions = Vec::with_capacity(n);
         for j in 0..n {

@@ -6,7 +6,10 @@
 //! policy as a planner ([`planner`]).
 
 pub mod env;
+pub mod features;
+pub mod imitation;
 pub mod planner;
+pub mod pointer;
 pub mod policy;
 pub mod ppo;
 pub mod registry;
@@ -16,7 +19,13 @@ pub mod train;
 pub use env::{
     DebrisEnv, Disturbance, EnvError, EnvSnapshot, EpisodeSource, Step, VecEnv, obs_dim,
 };
-pub use planner::{PolicyFile, PolicyFileError, PpoPlanner, TrainingInfo, shipped_policy};
+pub use features::{LEG_FEATURES_VERSION, Observation};
+pub use imitation::{WarmProgress, WarmStart, WarmStartReport};
+pub use planner::{
+    Decode, PolicyFile, PolicyFileError, PpoPlanner, TrainingInfo, shipped_policy,
+    shipped_seed_policy,
+};
+pub use pointer::{POINTER, PointerConfig, PointerPolicy};
 pub use policy::{
     ActorCritic, Architecture, Objects, Policy, PolicyConfig, PolicyInput, SEED_MLP,
     SeedMlpWeights, architectures,

@@ -16,22 +16,35 @@ use kessler_planners::{Plan, PlanContext, PlanError, Planner, Stop};
 use kessler_transfers::LegOracle;
 use serde::{Deserialize, Serialize};
 
-use crate::env::{action_mask, observe};
+use kessler_planners::planners::{FixedOrder, LocalSearch};
+use rayon::prelude::*;
+
+use crate::env::action_mask;
+use crate::features::observe;
 use crate::policy::{
-    Network, Policy, PolicyInput, SEED_MLP, argmax_masked, load_policy, sample_masked, to_f32_vec,
-    unknown_arch,
+    Network, Policy, PolicyInput, SEED_MLP, argmax_masked, load_policy, masked_probabilities,
+    sample_masked, to_f32_vec, unknown_arch,
 };
 use crate::ppo::PpoConfig;
 
 pub const POLICY_FORMAT: &str = "kessler-ppo-policy";
 
-/// The policy shipped with kessler (trained with the seed's budget on the train split of the
-/// real Iridium 33 file, paper model; docs/ppo.md says how).
-const SHIPPED_POLICY: &str = include_str!("../policies/ppo-paper-iridium33.json");
+/// The default policy shipped with kessler: a `pointer` network trained on the train split of
+/// the real Iridium 33 file, paper model (docs/ppo.md says how).
+const SHIPPED_POLICY: &str = include_str!("../policies/ppo-pointer-iridium33.json");
 
-/// The shipped policy, parsed and checked.
+/// The seed-faithful policy shipped with kessler (`seed-mlp`, trained with the seed's budget
+/// on the same split; docs/ppo.md says how).
+const SHIPPED_SEED_POLICY: &str = include_str!("../policies/ppo-paper-iridium33.json");
+
+/// The shipped default policy (`pointer`), parsed and checked.
 pub fn shipped_policy() -> Result<PolicyFile, PolicyFileError> {
     PolicyFile::from_json(SHIPPED_POLICY, "the shipped policy")
+}
+
+/// The shipped seed-faithful policy (`seed-mlp`, 10 objects), parsed and checked.
+pub fn shipped_seed_policy() -> Result<PolicyFile, PolicyFileError> {
+    PolicyFile::from_json(SHIPPED_SEED_POLICY, "the shipped seed-mlp policy")
 }
 pub const POLICY_VERSION: u32 = 1;
 
@@ -47,6 +60,9 @@ pub struct TrainingInfo {
     pub catalog: String,
     pub split: String,
     pub objects_per_episode: usize,
+    /// With mixed sizes, the most objects per episode (`objects_per_episode` the fewest).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_objects_per_episode: Option<usize>,
     pub model: ModelSpec,
     pub disturbance_mean_s: f64,
     pub wall_time_s: f64,
@@ -137,32 +153,71 @@ impl PolicyFile {
         load_policy(&self.arch, &self.network, device)
     }
 
-    /// The network as architecture `P` (an error if the file is of another one).
+    /// The network as architecture `P` (an error naming both if the file is of another one).
     pub fn build_as<P: Policy>(&self, device: &Device) -> Result<P, String> {
-        let policy = P::load(&self.network, device)?;
-        if policy.arch() != self.arch {
+        if self.arch != P::arch_name() {
             return Err(
                 if crate::policy::architectures().contains(&self.arch.as_str()) {
                     format!(
                         "the file holds a {:?} policy, not {:?}",
                         self.arch,
-                        policy.arch()
+                        P::arch_name()
                     )
                 } else {
                     unknown_arch(&self.arch)
                 },
             );
         }
-        Ok(policy)
+        P::load(&self.network, device)
     }
 }
 
-/// Plans by following the policy (of any architecture): at each stop, the most probable
-/// unmasked object (`stochastic`: a draw from the masked distribution, seeded).
+/// How the `ppo` planner turns the policy into a tour.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Decode {
+    /// At each stop, the most probable valid object (one rollout, greedy's own cost).
+    Greedy,
+    /// `samples` rollouts drawn from the policy (the first of them the greedy one, so it is
+    /// never worse than [`Decode::Greedy`]); the shortest tour wins.
+    Sample { samples: usize },
+    /// Beam search over the policy (Kool et al.): at each depth, the `width` partial tours of
+    /// highest log-probability; the shortest complete tour wins.
+    Beam { width: usize },
+}
+
+/// A partial tour while decoding.
+#[derive(Debug, Clone)]
+struct Partial {
+    stop: Stop,
+    visited: Vec<bool>,
+    order: Vec<usize>,
+    log_prob: f64,
+}
+
+impl Partial {
+    fn start(n: usize) -> Self {
+        Self {
+            stop: Stop::START,
+            visited: vec![false; n],
+            order: Vec::with_capacity(n),
+            log_prob: 0.0,
+        }
+    }
+}
+
+/// Plans by following the policy (of any architecture), decoded as [`Decode`] says, and
+/// optionally polished by the local search (`polish`).
 pub struct PpoPlanner {
     policy: Box<dyn Policy>,
     device: Device,
+    /// One rollout drawn from the policy instead of its most probable actions (seeded).
     pub stochastic: bool,
+    pub decode: Decode,
+    /// Runs the local search (swap, 2-opt, or-opt) from the decoded tour.
+    pub polish: bool,
+    /// Divides the logits of the sampled rollouts of [`Decode::Sample`] (> 1: more diverse
+    /// samples from a sharp policy).
+    pub temperature: f64,
 }
 
 impl PpoPlanner {
@@ -181,38 +236,181 @@ impl PpoPlanner {
             policy,
             device,
             stochastic: false,
+            decode: Decode::Greedy,
+            polish: false,
+            temperature: 1.0,
+        }
+    }
+
+    /// The policy's architecture.
+    pub fn arch(&self) -> &'static str {
+        self.policy.arch()
+    }
+
+    fn error(&self, message: String) -> PlanError {
+        PlanError::Other {
+            planner: self.name(),
+            message,
         }
     }
 
     fn check(&self, oracle: &LegOracle) -> Result<(), PlanError> {
         if !self.policy.objects().admits(oracle.len()) {
-            return Err(PlanError::Other {
-                planner: self.name(),
-                message: format!(
-                    "the policy was trained for scenarios of {} objects; this one has {}",
-                    self.policy.objects(),
-                    oracle.len()
-                ),
-            });
-        }
-        let (wants, given) = (
-            self.policy.obs_dim(oracle.len()),
-            crate::env::obs_dim(oracle.len()),
-        );
-        if wants != given {
-            return Err(PlanError::Other {
-                planner: self.name(),
-                message: format!(
-                    "the policy reads observations of {wants} values; the environment gives {given}"
-                ),
-            });
+            return Err(self.error(format!(
+                "the {} policy plans scenarios of {} objects; this one has {}",
+                self.policy.arch(),
+                self.policy.objects(),
+                oracle.len()
+            )));
         }
         Ok(())
     }
 
-    /// The policy's choice at `stop` with `visited` objects done; `None` when nothing is
-    /// valid. Valid: not visited, a feasible leg under the model (its action mask) and, with a
-    /// finite Δv budget, within what is left of it.
+    /// The action mask at `p` (not visited, a feasible leg and, with a finite Δv budget,
+    /// within what is left of it) and the policy's unmasked logits, for every partial tour at
+    /// once: features in parallel, one batched forward pass.
+    #[allow(clippy::type_complexity)]
+    fn evaluate(
+        &self,
+        ctx: &PlanContext<'_>,
+        partials: &[Partial],
+    ) -> Result<Vec<(Vec<bool>, Vec<f32>)>, PlanError> {
+        let oracle = ctx.oracle;
+        let n = oracle.len();
+        let kind = self.policy.observation();
+        let rows = partials
+            .par_iter()
+            .map(|p| {
+                let mut mask = action_mask(oracle, p.stop.origin, p.stop.ready_s, &p.visited);
+                if ctx.has_budget() {
+                    for (j, valid) in mask.iter_mut().enumerate() {
+                        if *valid {
+                            *valid = ctx.step(&p.stop, j)?.is_some();
+                        }
+                    }
+                }
+                let obs = observe(
+                    kind,
+                    oracle,
+                    p.stop.origin,
+                    p.stop.ready_s,
+                    &p.visited,
+                    &mask,
+                    n,
+                )
+                .map_err(|e| self.error(e.to_string()))?;
+                Ok((mask, obs))
+            })
+            .collect::<Result<Vec<_>, PlanError>>()?;
+        let (masks, obs): (Vec<Vec<bool>>, Vec<Vec<f32>>) = rows.into_iter().unzip();
+        let input = PolicyInput::new(obs.concat(), &masks.concat(), partials.len(), &self.device);
+        let logits = to_f32_vec(self.policy.logits(&input));
+        if logits.iter().any(|x| x.is_nan()) {
+            return Err(self.error("the policy gave a non-finite logit".into()));
+        }
+        Ok(masks
+            .into_iter()
+            .zip(logits.chunks(n.max(1)))
+            .map(|(m, l)| (m, l.to_vec()))
+            .collect())
+    }
+
+    /// Takes object `j` from `p` (None if the leg turns out infeasible).
+    fn extend(
+        ctx: &PlanContext<'_>,
+        p: &Partial,
+        j: usize,
+        log_prob: f64,
+    ) -> Result<Option<Partial>, PlanError> {
+        let Some((stop, _)) = ctx.step(&p.stop, j)? else {
+            return Ok(None);
+        };
+        let mut next = p.clone();
+        next.stop = stop;
+        next.visited[j] = true;
+        next.order.push(j);
+        next.log_prob += log_prob;
+        Ok(Some(next))
+    }
+
+    /// `count` rollouts, the first greedy (unless `stochastic`), the others sampled.
+    fn rollouts(
+        &self,
+        ctx: &PlanContext<'_>,
+        count: usize,
+        rng: &mut rand_chacha::ChaCha8Rng,
+    ) -> Result<Vec<Partial>, PlanError> {
+        let n = ctx.n;
+        let mut live = vec![Partial::start(n); count.max(1)];
+        for _ in 0..n {
+            let scored = self.evaluate(ctx, &live)?;
+            let mut picks = Vec::with_capacity(live.len());
+            for (k, (mask, logits)) in scored.iter().enumerate() {
+                let pick = if k == 0 && !self.stochastic {
+                    argmax_masked(logits, mask)
+                } else if self.temperature != 1.0 {
+                    let scaled: Vec<f32> = logits
+                        .iter()
+                        .map(|&l| (f64::from(l) / self.temperature) as f32)
+                        .collect();
+                    sample_masked(&scaled, mask, rng)
+                } else {
+                    sample_masked(logits, mask, rng)
+                };
+                picks.push(pick.map(|j| (k, j, 0.0)));
+            }
+            let next = picks
+                .par_iter()
+                .flatten()
+                .map(|&(k, j, lp)| Self::extend(ctx, &live[k], j, lp))
+                .collect::<Result<Vec<_>, PlanError>>()?;
+            live = next.into_iter().flatten().collect();
+            if live.is_empty() {
+                break;
+            }
+        }
+        for _ in 0..count.max(1) {
+            ctx.count_tour();
+        }
+        Ok(live)
+    }
+
+    /// Beam search over the policy's log-probabilities.
+    fn beam(&self, ctx: &PlanContext<'_>, width: usize) -> Result<Vec<Partial>, PlanError> {
+        let n = ctx.n;
+        let mut beam = vec![Partial::start(n)];
+        for _ in 0..n {
+            let scored = self.evaluate(ctx, &beam)?;
+            let mut children: Vec<(f64, usize, usize, f64)> = Vec::new();
+            for (k, (mask, logits)) in scored.iter().enumerate() {
+                let Some(p) = masked_probabilities(logits, mask) else {
+                    continue;
+                };
+                for j in (0..n).filter(|&j| mask[j] && p[j] > 0.0) {
+                    let lp = p[j].ln();
+                    children.push((beam[k].log_prob + lp, k, j, lp));
+                }
+            }
+            // Highest log-probability first; ties in a fixed order.
+            children.sort_by(|a, b| b.0.total_cmp(&a.0).then((a.1, a.2).cmp(&(b.1, b.2))));
+            children.truncate(width.max(1));
+            let next = children
+                .par_iter()
+                .map(|&(_, k, j, lp)| Self::extend(ctx, &beam[k], j, lp))
+                .collect::<Result<Vec<_>, PlanError>>()?;
+            beam = next.into_iter().flatten().collect();
+            if beam.is_empty() {
+                break;
+            }
+        }
+        for _ in 0..beam.len() {
+            ctx.count_tour();
+        }
+        Ok(beam)
+    }
+
+    /// The policy's choice at `stop` with `visited` objects done (its most probable action,
+    /// or a draw when `stochastic`); `None` when nothing is valid.
     fn choose(
         &self,
         ctx: &PlanContext<'_>,
@@ -220,37 +418,33 @@ impl PpoPlanner {
         visited: &[bool],
         rng: &mut rand_chacha::ChaCha8Rng,
     ) -> Result<Option<usize>, PlanError> {
-        let oracle = ctx.oracle;
-        let obs =
-            observe(oracle, stop.origin, stop.ready_s, visited).map_err(|e| PlanError::Other {
-                planner: self.name(),
-                message: e.to_string(),
-            })?;
-        let mut mask = action_mask(oracle, stop.origin, stop.ready_s, visited);
-        if ctx.has_budget() {
-            for (j, valid) in mask.iter_mut().enumerate() {
-                if *valid {
-                    *valid = ctx.step(stop, j)?.is_some();
-                }
+        let p = Partial {
+            stop: *stop,
+            visited: visited.to_vec(),
+            order: Vec::new(),
+            log_prob: 0.0,
+        };
+        let scored = self.evaluate(ctx, std::slice::from_ref(&p))?;
+        Ok(scored.first().and_then(|(mask, logits)| {
+            if self.stochastic {
+                sample_masked(logits, mask, rng)
+            } else {
+                argmax_masked(logits, mask)
             }
-        }
-        let input = PolicyInput::new(obs, &mask, 1, &self.device);
-        let logits = to_f32_vec(self.policy.logits(&input));
-        Ok(if self.stochastic {
-            sample_masked(&logits, &mask, rng)
-        } else {
-            argmax_masked(&logits, &mask)
-        })
+        }))
     }
 }
 
 impl Planner for PpoPlanner {
     fn name(&self) -> String {
-        if self.stochastic {
-            "ppo-sampled".into()
-        } else {
-            "ppo".into()
-        }
+        let decode = match self.decode {
+            Decode::Greedy if self.stochastic => "-sampled".to_string(),
+            Decode::Greedy => String::new(),
+            Decode::Sample { samples } => format!("-sample{samples}"),
+            Decode::Beam { width } => format!("-beam{width}"),
+        };
+        let polish = if self.polish { "+local" } else { "" };
+        format!("ppo{decode}{polish}")
     }
 
     fn plan(&self, oracle: &LegOracle, seed: u64) -> Result<Plan, PlanError> {
@@ -258,34 +452,39 @@ impl Planner for PpoPlanner {
         let ctx = PlanContext::new(oracle, None);
         let mut rng = kessler_planners::rng::rng(seed, 0x0BB0);
         let n = oracle.len();
-        let mut visited = vec![false; n];
-        let mut order = Vec::with_capacity(n);
-        let mut stop = Stop::START;
-        ctx.count_tour();
-        while order.len() < n {
-            let infeasible = || {
+        let tours = match self.decode {
+            Decode::Greedy => self.rollouts(&ctx, 1, &mut rng)?,
+            Decode::Sample { samples } => self.rollouts(&ctx, samples, &mut rng)?,
+            Decode::Beam { width } => self.beam(&ctx, width)?,
+        };
+        let best = tours
+            .into_iter()
+            .filter(|p| p.order.len() == n)
+            .min_by(|a, b| a.stop.arrive_s.total_cmp(&b.stop.arrive_s))
+            .ok_or_else(|| {
                 ctx.infeasible(
                     &self.name(),
-                    format!("no feasible leg after {} of {n} objects", order.len()),
+                    "every decoded tour reached a stop with no feasible next leg",
                 )
-            };
-            let Some(j) = self.choose(&ctx, &stop, &visited, &mut rng)? else {
-                return Err(infeasible());
-            };
-            let Some((next, _)) = ctx.step(&stop, j)? else {
-                return Err(infeasible());
-            };
-            visited[j] = true;
-            order.push(j);
-            stop = next;
+            })?;
+        if !self.polish {
+            return ctx.finish(self.name(), best.order, None, None);
         }
-        ctx.finish(self.name(), order, None, None)
+        let local = LocalSearch::new(Box::new(FixedOrder { order: best.order }));
+        let mut plan = local.plan(oracle, seed)?;
+        plan.planner = self.name();
+        plan.stats.leg_queries += ctx.leg_queries();
+        plan.stats.tours_evaluated += ctx.tours_evaluated();
+        plan.stats.new_legs = ctx.new_legs();
+        plan.stats.elapsed_s = ctx.elapsed_s();
+        Ok(plan)
     }
 
     fn replans_online(&self) -> bool {
         true
     }
 
+    /// Online re-planning takes the policy's own next choice (its greedy decoding).
     fn next_from(
         &self,
         oracle: &LegOracle,

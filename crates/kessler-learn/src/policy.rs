@@ -23,6 +23,8 @@ use rand_chacha::ChaCha8Rng;
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
+use crate::features::Observation;
+
 /// The architecture-specific fields of a policy file (its shapes and weights), as
 /// [`Policy::save`] writes them and [`Policy::load`] reads them.
 pub type Network = serde_json::Map<String, serde_json::Value>;
@@ -86,10 +88,18 @@ impl PolicyInput {
 pub trait Policy: Send + Sync + fmt::Debug {
     /// The architecture's name, recorded in the policy file (`"seed-mlp"`).
     fn arch(&self) -> &'static str;
+    /// The same, without a network at hand.
+    fn arch_name() -> &'static str
+    where
+        Self: Sized;
     /// The scenario sizes it can plan for.
     fn objects(&self) -> Objects;
-    /// The length of the observation rows it reads for a scenario of `n_objects` objects.
-    fn obs_dim(&self, n_objects: usize) -> usize;
+    /// The observation layout it reads.
+    fn observation(&self) -> Observation;
+    /// The length of the observation rows it reads for `n_objects` action slots.
+    fn obs_dim(&self, n_objects: usize) -> usize {
+        self.observation().dim(n_objects)
+    }
     /// Unmasked logits, `[batch, n_actions]` (the caller masks them: [`masked_log_probs`]).
     fn logits(&self, input: &PolicyInput) -> Tensor<2>;
     /// State values, `[batch]`.
@@ -115,6 +125,8 @@ pub trait Architecture:
     fn validate(&self) -> Result<(), String>;
     /// The scenario sizes its networks plan for.
     fn objects(&self) -> Objects;
+    /// The observation layout its networks read.
+    fn observation(&self) -> Observation;
     /// A fresh network, initialised from `seed`.
     fn init_policy(&self, seed: u64, device: &Device) -> Self::Policy;
 }
@@ -139,10 +151,16 @@ fn load_boxed<P: Policy + 'static>(
 }
 
 /// Every architecture this kessler reads.
-const ARCHITECTURES: &[ArchEntry] = &[ArchEntry {
-    name: SEED_MLP,
-    load: load_boxed::<ActorCritic>,
-}];
+const ARCHITECTURES: &[ArchEntry] = &[
+    ArchEntry {
+        name: crate::pointer::POINTER,
+        load: load_boxed::<crate::pointer::PointerPolicy>,
+    },
+    ArchEntry {
+        name: SEED_MLP,
+        load: load_boxed::<ActorCritic>,
+    },
+];
 
 /// The names of the known architectures.
 pub fn architectures() -> Vec<&'static str> {
@@ -237,6 +255,10 @@ impl Architecture for PolicyConfig {
         Objects::Exactly(self.n_actions)
     }
 
+    fn observation(&self) -> Observation {
+        Observation::Elements
+    }
+
     fn init_policy(&self, seed: u64, device: &Device) -> ActorCritic {
         PolicyConfig::init(self, seed, device)
     }
@@ -249,7 +271,9 @@ pub struct Mlp {
 }
 
 impl Mlp {
-    fn orthogonal(
+    /// Orthogonal weights (gain √2 on hidden layers, `output_gain` on the last; 0 gives a
+    /// zero output layer), zero biases.
+    pub(crate) fn orthogonal(
         input: usize,
         hidden: &[usize],
         output: usize,
@@ -343,6 +367,15 @@ impl Mlp {
         Ok(Self { layers: out })
     }
 
+    /// The widths of the hidden layers (every layer's output but the last).
+    pub fn hidden_widths(&self) -> Vec<usize> {
+        let hidden = self.layers.len().saturating_sub(1);
+        self.layers[..hidden]
+            .iter()
+            .map(|l| l.weight.val().dims()[1])
+            .collect()
+    }
+
     pub fn forward(&self, mut x: Tensor<2>) -> Tensor<2> {
         let last = self.layers.len() - 1;
         for (k, layer) in self.layers.iter().enumerate() {
@@ -391,11 +424,7 @@ impl SeedMlpWeights {
             critic: Mlp::from_dense(&self.critic, p.obs_dim, 1, device)
                 .map_err(|e| format!("critic: {e}"))?,
         };
-        let critic_hidden: Vec<usize> = model.critic.layers[..model.critic.layers.len() - 1]
-            .iter()
-            .map(|l| l.weight.val().dims()[1])
-            .collect();
-        if model.config() != *p || critic_hidden != p.hidden {
+        if model.config() != *p || model.critic.hidden_widths() != p.hidden {
             return Err(format!(
                 "the layers do not have the hidden widths {:?} of `policy`",
                 p.hidden
@@ -407,17 +436,29 @@ impl SeedMlpWeights {
     /// As policy-file fields. Through JSON text, so that each weight is held as the shortest
     /// decimal of its f32 (and written so again), not as the longer one of its f64 widening.
     pub fn to_network(&self) -> Network {
-        serde_json::to_string(self)
-            .ok()
-            .and_then(|text| serde_json::from_str(&text).ok())
-            // Numbers, strings and lists always serialise to an object.
-            .unwrap_or_default()
+        to_network(self)
     }
 
     /// From policy-file fields.
     pub fn from_network(network: &Network) -> Result<Self, String> {
-        Self::deserialize(serde_json::Value::Object(network.clone())).map_err(|e| e.to_string())
+        from_network(network)
     }
+}
+
+/// An architecture's policy-file fields from its weights struct. Through JSON text, so that
+/// each weight is held as the shortest decimal of its f32 (and written so again), not as the
+/// longer one of its f64 widening.
+pub fn to_network<T: Serialize>(fields: &T) -> Network {
+    serde_json::to_string(fields)
+        .ok()
+        .and_then(|text| serde_json::from_str(&text).ok())
+        // A struct of numbers, strings and lists always serialises to an object.
+        .unwrap_or_default()
+}
+
+/// An architecture's weights struct from its policy-file fields.
+pub fn from_network<T: DeserializeOwned>(network: &Network) -> Result<T, String> {
+    T::deserialize(serde_json::Value::Object(network.clone())).map_err(|e| e.to_string())
 }
 
 /// The `seed-mlp` architecture: separate actor and critic networks.
@@ -461,12 +502,16 @@ impl Policy for ActorCritic {
         SEED_MLP
     }
 
+    fn arch_name() -> &'static str {
+        SEED_MLP
+    }
+
     fn objects(&self) -> Objects {
         Objects::Exactly(self.config().n_actions)
     }
 
-    fn obs_dim(&self, n_objects: usize) -> usize {
-        crate::env::obs_dim(n_objects)
+    fn observation(&self) -> Observation {
+        Observation::Elements
     }
 
     /// The actor MLP over the observation (the mask is not an input of the seed's network).

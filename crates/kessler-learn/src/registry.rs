@@ -6,22 +6,49 @@ use std::path::Path;
 use kessler_planners::registry::{PlannerEntry, PlannerRegistry, from_options};
 use serde::{Deserialize, Serialize};
 
-use crate::planner::{PolicyFile, PpoPlanner, shipped_policy};
+use crate::planner::{Decode, PolicyFile, PpoPlanner, shipped_policy, shipped_seed_policy};
 
 /// Options of the `ppo` planner.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct PpoOptions {
-    /// `default` (the shipped policy) or a policy file written by `kessler train`.
+    /// `default` (the shipped `pointer` policy), `seed-mlp` (the shipped seed-faithful
+    /// policy) or a policy file written by `kessler train`.
     pub policy: String,
-    /// Sample from the policy instead of taking its most probable action.
+    /// `greedy` (the most probable object at each stop), `sample` (`samples` rollouts, the
+    /// best kept) or `beam` (beam search of `width` over the policy).
+    pub decode: String,
+    /// Rollouts of `decode=sample`.
+    pub samples: usize,
+    /// Beam width of `decode=beam`.
+    pub width: usize,
+    /// Local search (swap, 2-opt, or-opt) from the decoded tour.
+    pub polish: bool,
+    /// `decode=sample`: the logits of the sampled rollouts are divided by it.
+    pub temperature: f64,
+    /// Greedy decoding only: one rollout drawn from the policy instead of its most probable
+    /// actions.
     pub stochastic: bool,
 }
+
+/// Default rollouts of `decode=sample`.
+pub const DEFAULT_SAMPLES: usize = 16;
+/// Default beam width of `decode=beam`.
+pub const DEFAULT_WIDTH: usize = 8;
+/// Default sampling temperature of `decode=sample`.
+pub const DEFAULT_TEMPERATURE: f64 = 1.0;
+/// Most rollouts or beam width accepted (a bigger one is a typo, not a plan).
+pub const MAX_DECODE_WIDTH: usize = 4096;
 
 impl Default for PpoOptions {
     fn default() -> Self {
         Self {
             policy: "default".into(),
+            decode: "greedy".into(),
+            samples: DEFAULT_SAMPLES,
+            width: DEFAULT_WIDTH,
+            polish: false,
+            temperature: DEFAULT_TEMPERATURE,
             stochastic: false,
         }
     }
@@ -32,9 +59,45 @@ impl PpoOptions {
     pub fn load_policy(&self) -> Result<PolicyFile, String> {
         let loaded = match self.policy.as_str() {
             "default" => shipped_policy(),
+            "seed-mlp" => shipped_seed_policy(),
             path => PolicyFile::load(Path::new(path)),
         };
         loaded.map_err(|e| e.to_string())
+    }
+
+    /// The decoding these options ask for.
+    pub fn decode(&self) -> Result<Decode, String> {
+        let count = |name: &str, k: usize| {
+            if (1..=MAX_DECODE_WIDTH).contains(&k) {
+                Ok(k)
+            } else {
+                Err(format!("{name} must be in 1..={MAX_DECODE_WIDTH}, got {k}"))
+            }
+        };
+        let decode = match self.decode.as_str() {
+            "greedy" => Decode::Greedy,
+            "sample" => Decode::Sample {
+                samples: count("samples", self.samples)?,
+            },
+            "beam" => Decode::Beam {
+                width: count("width", self.width)?,
+            },
+            other => {
+                return Err(format!(
+                    "decode must be greedy, sample or beam, got {other:?}"
+                ));
+            }
+        };
+        if !(self.temperature.is_finite() && self.temperature > 0.0 && self.temperature <= 1e3) {
+            return Err(format!(
+                "temperature must be in (0, 1000], got {}",
+                self.temperature
+            ));
+        }
+        if self.stochastic && decode != Decode::Greedy {
+            return Err("stochastic applies to decode=greedy only".into());
+        }
+        Ok(decode)
     }
 }
 
@@ -48,13 +111,18 @@ pub fn ppo_entry(default_policy: Option<&Path>) -> PlannerEntry {
     let defaults = kessler_planners::registry::options_of(&defaults);
     PlannerEntry::new(
         "ppo",
-        "the masked-PPO policy: at each stop, the object it rates most probable",
+        "the learned policy (pointer network over leg features; seed-mlp: the seed's MLP), \
+         decoded greedily, by sampling or by beam search, optionally polished by local search",
         defaults,
         |opts, _| {
             let options: PpoOptions = from_options(opts)?;
+            let decode = options.decode()?;
             let file = options.load_policy()?;
             let mut planner = PpoPlanner::new(&file).map_err(|e| e.to_string())?;
             planner.stochastic = options.stochastic;
+            planner.decode = decode;
+            planner.polish = options.polish;
+            planner.temperature = options.temperature;
             Ok(Box::new(planner))
         },
     )
@@ -91,7 +159,24 @@ mod tests {
             .unwrap()
             .to_string();
         assert!(e.contains("/no/such/file.json"), "{e}");
-        assert!(r.build("ppo[temperature=2]").is_err());
+        assert!(r.build("ppo[temprature=2]").is_err());
+        for bad in [
+            "ppo[temperature=0]",
+            "ppo[decode=sampel]",
+            "ppo[decode=beam;width=0]",
+            "ppo[decode=sample;samples=5000]",
+            "ppo[decode=sample;stochastic=true]",
+        ] {
+            assert!(r.build(bad).is_err(), "{bad}");
+        }
+        assert_eq!(
+            r.build("ppo[decode=sample;samples=4;polish=true]")
+                .unwrap()
+                .name(),
+            "ppo-sample4+local"
+        );
+        assert_eq!(r.build("ppo[decode=beam]").unwrap().name(), "ppo-beam8");
+        assert!(r.build("ppo[policy=seed-mlp]").is_ok());
         let custom = registry(Some(Path::new("/tmp/p.json")));
         assert_eq!(custom.get("ppo").unwrap().defaults["policy"], "/tmp/p.json");
     }

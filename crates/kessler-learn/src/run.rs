@@ -28,6 +28,8 @@ use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
 use crate::env::{DebrisEnv, Disturbance, EpisodeSource};
+use crate::features::Observation;
+use crate::imitation::{WarmProgress, WarmStart, WarmStartReport};
 use crate::planner::{PolicyFile, TrainingInfo};
 use crate::policy::{Architecture, Policy, PolicyConfig};
 use crate::ppo::PpoConfig;
@@ -43,6 +45,8 @@ pub const TRAIN_LOG: &str = "train_log.csv";
 pub const EPISODES: &str = "episodes.csv";
 /// The trained policy.
 pub const POLICY: &str = "policy.json";
+/// What the warm start did (runs with one).
+pub const WARM_START: &str = "warm_start.json";
 
 /// Transitions per rollout in the seed (one environment, n_steps 2048).
 pub const SEED_ROLLOUT: usize = 2048;
@@ -64,9 +68,16 @@ pub struct TrainSpec<A = PolicyConfig> {
     pub split: String,
     /// Seed of the 70/15/15 object split.
     pub split_seed: u64,
-    /// Objects per scenario.
+    /// Objects per scenario (the fewest, with mixed sizes).
     pub objects: usize,
+    /// With mixed sizes, the most objects per scenario: each episode's size is drawn
+    /// uniformly from `objects..=max_objects` (a policy that reads leg features only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_objects: Option<usize>,
     pub model: ModelSpec,
+    /// Behaviour cloning of an expert planner before PPO (none: PPO from the initial policy).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub warm_start: Option<WarmStart>,
     /// Mean extra service time at each object (exponential), s; 0 = none.
     pub disturb_mean_s: f64,
     /// PPO, the step budget, environments, seed and the policy's shape.
@@ -108,7 +119,9 @@ impl<A: Architecture> TrainSpec<A> {
             split: "train".into(),
             split_seed: DEFAULT_SPLIT_SEED,
             objects,
+            max_objects: None,
             model: ModelSpec::default(),
+            warm_start: None,
             disturb_mean_s: 0.0,
             config,
         }
@@ -127,6 +140,9 @@ impl<A: Architecture> TrainSpec<A> {
             ));
         }
         self.split_name()?;
+        if let Some(w) = &self.warm_start {
+            w.validate().map_err(TrainError::Config)?;
+        }
         if let Err(e) = self.model.validate() {
             return bad(format!("model: {e}"));
         }
@@ -135,13 +151,40 @@ impl<A: Architecture> TrainSpec<A> {
         }
         self.config.validate()?;
         let objects = self.config.policy.objects();
-        if !objects.admits(self.objects) {
+        let largest = self.largest();
+        if largest < self.objects {
             return bad(format!(
-                "the policy is for scenarios of {objects} objects, not {}",
+                "max_objects {largest} is below objects {}",
                 self.objects
             ));
         }
+        if largest > self.objects && !self.config.policy.observation().pads() {
+            return bad(format!(
+                "{} reads one slot per object: it cannot train on mixed sizes ({})",
+                A::NAME,
+                self.sizes_text()
+            ));
+        }
+        if !objects.admits(self.objects) || !objects.admits(largest) {
+            return bad(format!(
+                "the policy is for scenarios of {objects} objects, not {}",
+                self.sizes_text()
+            ));
+        }
         Ok(())
+    }
+
+    /// The most objects per scenario.
+    pub fn largest(&self) -> usize {
+        self.max_objects.unwrap_or(self.objects)
+    }
+
+    /// `10` or `5..20`.
+    pub fn sizes_text(&self) -> String {
+        match self.largest() {
+            m if m == self.objects => m.to_string(),
+            m => format!("{}..{m}", self.objects),
+        }
     }
 
     fn split_name(&self) -> Result<SplitName, TrainError> {
@@ -189,6 +232,11 @@ pub struct TrainOutcome {
 
 /// A training run opened in its directory.
 pub struct TrainRun<A: Architecture = PolicyConfig> {
+    /// A new run whose warm start has not been done yet.
+    warm_pending: bool,
+    warm_report: Option<WarmStartReport>,
+    catalog: Catalog,
+    pool: Vec<usize>,
     dir: PathBuf,
     spec: TrainSpec<A>,
     trainer: Trainer<A>,
@@ -213,12 +261,12 @@ impl<A: Architecture> TrainRun<A> {
         let pool = split_objects(catalog, spec.split_seed)
             .get(spec.split_name()?)
             .to_vec();
-        if pool.len() < spec.objects {
+        if pool.len() < spec.largest() {
             return Err(TrainError::Config(format!(
                 "the {} split has {} objects, fewer than the {} of a scenario",
                 spec.split,
                 pool.len(),
-                spec.objects
+                spec.largest()
             )));
         }
         let checkpoint = dir.join(CHECKPOINT);
@@ -231,7 +279,8 @@ impl<A: Architecture> TrainRun<A> {
         let envs = make_envs(
             catalog,
             &pool,
-            spec.objects,
+            spec.objects..=spec.largest(),
+            spec.config.policy.observation(),
             spec.model,
             spec.disturb_mean_s,
             spec.config.n_envs,
@@ -278,7 +327,12 @@ impl<A: Architecture> TrainRun<A> {
         let json = serde_json::to_string_pretty(&spec)
             .map_err(|e| TrainError::Config(format!("cannot write the run file: {e}")))?;
         write_atomic(&dir.join(RUN), json.as_bytes())?;
+        let warm_pending = spec.warm_start.is_some() && !matches!(opened, Opened::Resumed { .. });
         Ok(Self {
+            warm_pending,
+            warm_report: None,
+            catalog: catalog.clone(),
+            pool,
             dir: dir.to_path_buf(),
             spec,
             trainer,
@@ -299,6 +353,46 @@ impl<A: Architecture> TrainRun<A> {
     /// Whether the run is new or resumed.
     pub fn opened(&self) -> Opened {
         self.opened
+    }
+
+    /// Whether a warm start is still to be done (a new run with `warm_start`;
+    /// [`TrainRun::train`] does it first if [`TrainRun::warm_start`] was not called).
+    pub fn warm_start_pending(&self) -> bool {
+        self.warm_pending
+    }
+
+    /// The warm start of a new run with `warm_start` ([`crate::imitation`]), reporting to
+    /// `progress`; written to [`WARM_START`]. Nothing to do (None) for a resumed run, whose
+    /// checkpoint holds the weights, or when it is done already. An interrupted warm start
+    /// leaves no checkpoint, so resuming starts it again (it is deterministic).
+    pub fn warm_start(
+        &mut self,
+        progress: &(dyn Fn(WarmProgress) + Sync),
+    ) -> Result<Option<WarmStartReport>, TrainError> {
+        let Some(warm) = self.spec.warm_start.clone().filter(|_| self.warm_pending) else {
+            return Ok(None);
+        };
+        let r = self.trainer.warm_start(
+            &self.catalog,
+            &self.pool,
+            self.spec.objects..=self.spec.largest(),
+            &self.spec.model,
+            &warm,
+            progress,
+        )?;
+        let text = format!(
+            "{{\"demonstrations\": {}, \"expert_mean_ttr_s\": {:.3}, \"agreement\": {:.4}, \"wall_time_s\": {:.1}}}\n",
+            r.demonstrations, r.expert_mean_ttr_s, r.agreement, r.wall_time_s
+        );
+        write_atomic(&self.dir.join(WARM_START), text.as_bytes())?;
+        self.warm_pending = false;
+        self.warm_report = Some(r);
+        Ok(Some(r))
+    }
+
+    /// What the warm start did, once [`TrainRun::warm_start`] has run in this process.
+    pub fn warm_report(&self) -> Option<WarmStartReport> {
+        self.warm_report
     }
 
     pub fn trainer(&self) -> &Trainer<A> {
@@ -322,6 +416,7 @@ impl<A: Architecture> TrainRun<A> {
         &mut self,
         progress: &mut dyn FnMut(TrainProgress<'_>),
     ) -> Result<TrainOutcome, TrainError> {
+        self.warm_start(&|_| {})?;
         let checkpoint = self.dir.join(CHECKPOINT);
         while !self.trainer.finished() {
             let (row, episodes) = self.trainer.update()?;
@@ -349,6 +444,7 @@ impl<A: Architecture> TrainRun<A> {
                 catalog: spec.catalog.clone(),
                 split: spec.split.clone(),
                 objects_per_episode: spec.objects,
+                max_objects_per_episode: spec.max_objects.filter(|&m| m > spec.objects),
                 model: spec.model,
                 disturbance_mean_s: spec.disturb_mean_s,
                 wall_time_s: t.elapsed_s(),
@@ -382,10 +478,12 @@ pub fn read_train_log(dir: &Path) -> Result<Vec<UpdateRow>, TrainError> {
 
 /// The environments of a run: environment `k` samples scenarios of `objects` objects from
 /// `pool` with seed `seed + k`.
+#[allow(clippy::too_many_arguments)]
 pub fn make_envs(
     catalog: &Catalog,
     pool: &[usize],
-    objects: usize,
+    objects: std::ops::RangeInclusive<usize>,
+    observation: Observation,
     model: ModelSpec,
     disturb_mean_s: f64,
     n_envs: usize,
@@ -397,11 +495,12 @@ pub fn make_envs(
                 EpisodeSource::Sampled {
                     catalog: Box::new(catalog.clone()),
                     pool: pool.to_vec(),
-                    size: objects,
+                    sizes: objects.clone(),
                     model,
                 },
                 seed.wrapping_add(k as u64),
             )
+            .with_observation(observation)
             .with_disturbance(Disturbance {
                 mean_s: disturb_mean_s,
             })

@@ -189,11 +189,11 @@ fn env_error(env: usize) -> impl Fn(EnvError) -> TrainError {
 impl<A: Architecture> Trainer<A> {
     /// A fresh run over `envs` (one per `config.n_envs`, built by the caller with seeds
     /// `config.seed + k`).
-    pub fn new(config: TrainConfig<A>, mut envs: Vec<DebrisEnv>) -> Result<Self, TrainError> {
+    pub fn new(config: TrainConfig<A>, envs: Vec<DebrisEnv>) -> Result<Self, TrainError> {
         config.validate()?;
         let device = Device::flex().autodiff();
         let model = config.policy.init_policy(config.seed, &device);
-        let n_objects = check_envs(&config, &model, &envs)?;
+        let (mut envs, n_objects) = prepare_envs(&config, &model, envs)?;
         let obs = envs
             .par_iter_mut()
             .enumerate()
@@ -251,6 +251,61 @@ impl<A: Architecture> Trainer<A> {
     /// The current policy, without autodiff (for planning and saving).
     pub fn policy(&self) -> A::Policy {
         self.model.valid()
+    }
+
+    /// Behaviour cloning before the first update ([`crate::imitation`]): the expert of `warm`
+    /// plans scenarios of `sizes` objects drawn from `pool`, and the policy is fitted to its
+    /// choices (Adam's state starts afresh for PPO afterwards).
+    pub fn warm_start(
+        &mut self,
+        catalog: &kessler_orbits::Catalog,
+        pool: &[usize],
+        sizes: std::ops::RangeInclusive<usize>,
+        model: &kessler_planners::scenario::ModelSpec,
+        warm: &crate::imitation::WarmStart,
+        progress: &(dyn Fn(crate::imitation::WarmProgress) + Sync),
+    ) -> Result<crate::imitation::WarmStartReport, TrainError> {
+        let started = Instant::now();
+        warm.validate().map_err(TrainError::Config)?;
+        let observation = self.model.observation();
+        let (demos, returns, expert_mean_ttr_s) = crate::imitation::demonstrations(
+            catalog,
+            pool,
+            sizes,
+            model,
+            observation,
+            warm,
+            self.config.ppo.gamma,
+            self.config.seed,
+            progress,
+        )?;
+        if demos.n_actions != self.n_objects {
+            return Err(TrainError::Config(format!(
+                "warm start: {} action slots, the environments have {}",
+                demos.n_actions, self.n_objects
+            )));
+        }
+        let (fitted, agreement) = crate::imitation::clone_behaviour(
+            self.model.clone(),
+            &demos,
+            &returns,
+            warm,
+            self.config.ppo.vf_coef,
+            self.config.ppo.max_grad_norm,
+            self.config.seed,
+            &self.device,
+            progress,
+        )?;
+        self.model = fitted;
+        self.optim = optimizer(&self.config.ppo);
+        let wall_time_s = started.elapsed().as_secs_f64();
+        self.elapsed_s += wall_time_s;
+        Ok(crate::imitation::WarmStartReport {
+            demonstrations: demos.len(),
+            expert_mean_ttr_s,
+            agreement,
+            wall_time_s,
+        })
     }
 
     /// One PPO update: collect a rollout with the current policy, then optimise on it.
@@ -486,7 +541,7 @@ impl<A: Architecture> Trainer<A> {
     /// Rebuilds a trainer from [`Trainer::checkpoint`] bytes over freshly built `envs` (the
     /// same sources and seeds as the original run). A checkpoint of another architecture is
     /// an error naming it.
-    pub fn restore(bytes: &[u8], mut envs: Vec<DebrisEnv>) -> Result<Self, TrainError> {
+    pub fn restore(bytes: &[u8], envs: Vec<DebrisEnv>) -> Result<Self, TrainError> {
         let bad = |m: &str| TrainError::Checkpoint(m.to_string());
         let mut rest = bytes
             .strip_prefix(CHECKPOINT_MAGIC)
@@ -526,7 +581,7 @@ impl<A: Architecture> Trainer<A> {
             .init_policy(config.seed, &device)
             .try_load_record(record)
             .map_err(|e| TrainError::Checkpoint(format!("model: {e}")))?;
-        let n_objects = check_envs(&config, &model, &envs)?;
+        let (mut envs, n_objects) = prepare_envs(&config, &model, envs)?;
         if envs.len() != state.envs.len() {
             return Err(TrainError::Checkpoint(format!(
                 "the checkpoint has {} environments, {} given",
@@ -571,12 +626,17 @@ struct ArchOnly {
     arch: String,
 }
 
-/// Checks `envs` against the configuration and the policy; returns their object count.
-fn check_envs<A: Architecture>(
+/// Gives `envs` the policy's observation layout and checks them against the configuration
+/// and the policy; returns them and their action-slot count.
+fn prepare_envs<A: Architecture>(
     config: &TrainConfig<A>,
     policy: &A::Policy,
-    envs: &[DebrisEnv],
-) -> Result<usize, TrainError> {
+    envs: Vec<DebrisEnv>,
+) -> Result<(Vec<DebrisEnv>, usize), TrainError> {
+    let envs: Vec<DebrisEnv> = envs
+        .into_iter()
+        .map(|e| e.with_observation(policy.observation()))
+        .collect();
     if envs.len() != config.n_envs {
         return Err(TrainError::Config(format!(
             "{} environments given for n_envs = {}",
@@ -585,21 +645,25 @@ fn check_envs<A: Architecture>(
         )));
     }
     let n = envs.first().map_or(0, DebrisEnv::n_objects);
-    for e in envs {
+    for (k, e) in envs.iter().enumerate() {
         let m = e.n_objects();
         if m != n {
             return Err(TrainError::Config(format!(
                 "the environments have {n} and {m} objects: they must all have the same"
             )));
         }
-        if !policy.objects().admits(m) || policy.obs_dim(m) != crate::env::obs_dim(m) {
+        e.check().map_err(env_error(k))?;
+        if !policy.objects().admits(m)
+            || !policy.objects().admits(e.min_objects())
+            || policy.obs_dim(m) != e.obs_dim()
+        {
             return Err(TrainError::Config(format!(
                 "an environment has {m} objects; the policy is for {}",
                 policy.objects()
             )));
         }
     }
-    Ok(n)
+    Ok((envs, n))
 }
 
 fn mean_of(it: impl Iterator<Item = f64>) -> Option<f64> {

@@ -21,7 +21,7 @@ fn sampled(seed: u64) -> DebrisEnv {
         EpisodeSource::Sampled {
             catalog: Box::new(cat),
             pool,
-            size: 5,
+            sizes: 5..=5,
             model: ModelSpec::default(),
         },
         seed,

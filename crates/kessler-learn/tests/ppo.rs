@@ -130,6 +130,7 @@ fn test_training(objects: usize) -> TrainingInfo {
         catalog: "test".into(),
         split: "train".into(),
         objects_per_episode: objects,
+        max_objects_per_episode: None,
         model: ModelSpec::default(),
         disturbance_mean_s: 0.0,
         wall_time_s: 0.0,
@@ -349,7 +350,7 @@ fn sampled_envs(n_envs: usize, size: usize, seed: u64) -> Vec<DebrisEnv> {
                 EpisodeSource::Sampled {
                     catalog: Box::new(cat.clone()),
                     pool: pool.clone(),
-                    size,
+                    sizes: size..=size,
                     model: ModelSpec::default(),
                 },
                 seed + k as u64,
@@ -442,6 +443,7 @@ fn short_training_beats_the_random_planner_on_a_fixed_scenario() {
             catalog: "test".into(),
             split: "train".into(),
             objects_per_episode: n,
+            max_objects_per_episode: None,
             model: ModelSpec::default(),
             disturbance_mean_s: 0.0,
             wall_time_s: 0.0,
@@ -509,7 +511,7 @@ fn policy_files_are_checked() {
     let oracle = scenario.oracle().unwrap();
     let p = PpoPlanner::new(&file).unwrap();
     assert!(p.plan(&oracle, 0).is_err());
-    assert!(kessler_learn::shipped_policy().is_ok());
+    assert!(kessler_learn::shipped_seed_policy().is_ok());
 }
 
 /// A batch of `rows` observations of `n`-object scenarios, some actions masked.
@@ -578,7 +580,7 @@ fn a_policy_file_round_trips_through_the_policy_trait() {
         bits(policy.logits(&input))
     );
     // The shipped policy (no "arch") is seed-mlp, and its weights come back exactly.
-    let shipped = kessler_learn::shipped_policy().unwrap();
+    let shipped = kessler_learn::shipped_seed_policy().unwrap();
     assert_eq!(shipped.arch, "seed-mlp");
     let net: ActorCritic = shipped.build_as(&device).unwrap();
     assert_eq!(

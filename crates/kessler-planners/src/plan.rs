@@ -245,6 +245,21 @@ impl<'a> PlanContext<'a> {
         self.tours.fetch_add(1, Ordering::Relaxed);
     }
 
+    /// Leg queries made through [`PlanContext::step`] so far.
+    pub fn leg_queries(&self) -> u64 {
+        self.leg_queries.load(Ordering::Relaxed)
+    }
+
+    /// Tours counted so far ([`PlanContext::count_tour`]).
+    pub fn tours_evaluated(&self) -> u64 {
+        self.tours.load(Ordering::Relaxed)
+    }
+
+    /// Seconds since the context was made.
+    pub fn elapsed_s(&self) -> f64 {
+        self.started.elapsed().as_secs_f64()
+    }
+
     /// Legs the oracle computed since this context was made.
     pub fn new_legs(&self) -> u64 {
         self.oracle

@@ -1,0 +1,230 @@
+//! What a policy sees: the observation layouts ([`Observation`]).
+//!
+//! - [`Observation::Elements`] is SPEC §6's (the seed's, for `seed-mlp`): absolute elements
+//!   and positions of every object in a fixed slot order ([`crate::env::obs_dim`]).
+//! - [`Observation::Legs`] (feature version [`LEG_FEATURES_VERSION`]) is relative to the
+//!   chaser and built from the very legs greedy judges by. It is a row of
+//!   [`LEG_FEATURES`] numbers per candidate slot, then [`GLOBAL_FEATURES`] numbers for the
+//!   state, so its length is `slots × 14 + 3` for any number of slots. A slot that is not a
+//!   valid action (visited, infeasible, over budget, or padding beyond the scenario's
+//!   objects when training on mixed sizes) is all zeros.
+//!
+//! Per candidate `j`, with τ_j its leg time (wait + flight) from where the chaser is now and
+//! Δv_j its leg's Δv, τ_min and Δv_min the smallest over the valid candidates:
+//!
+//! | # | feature | scale |
+//! |---|---|---|
+//! | 0 | (τ_j − τ_min) / 500 s: the regret against greedy's choice (the pointer's bias input) | |
+//! | 1 | τ_j / T_max | |
+//! | 2 | τ_j / τ_min − 1 | clamped to [0, 10] |
+//! | 3 | Δv_j / (1 km/s) | clamped to [0, 20] |
+//! | 4 | Δv_j / Δv_min − 1 | clamped to [0, 10] |
+//! | 5, 6 | sin, cos of ΔΩ (candidate RAAN − chaser RAAN) | |
+//! | 7, 8 | sin, cos of Δu: the candidate's phase ahead of the chaser in the chaser's plane | |
+//! | 9 | Δa / 100 km | clamped to ±20 |
+//! | 10 | Δi / 1° | clamped to ±20 |
+//! | 11 | angle between the chaser's and the candidate's orbit planes, rad × 10 | |
+//! | 12, 13 | smallest and mean plane angle from the candidate to the other valid candidates, rad × 10 (a cheap look-ahead: is it near the rest?) | |
+//!
+//! Global: fraction of the scenario's objects visited, objects left / 10, τ_min / T_max.
+
+use kessler_orbits::constants::MU_EARTH_KM3_S2;
+use kessler_orbits::{KeplerElements, StateVector};
+use kessler_transfers::{LegOracle, Origin};
+use serde::{Deserialize, Serialize};
+
+use crate::env::EnvError;
+
+/// Numbers per candidate slot of [`Observation::Legs`].
+pub const LEG_FEATURES: usize = 14;
+/// Numbers for the whole state at the end of [`Observation::Legs`].
+pub const GLOBAL_FEATURES: usize = 3;
+/// The version of the [`Observation::Legs`] layout, recorded in the policy files that read it.
+pub const LEG_FEATURES_VERSION: &str = "legs-v1";
+/// Scale of the regret feature (feature 0), s.
+pub const REGRET_SCALE_S: f64 = 500.0;
+
+/// An observation layout.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Observation {
+    /// SPEC §6: absolute elements and positions per fixed slot (the seed's).
+    Elements,
+    /// Per-candidate leg and relative features ([`LEG_FEATURES_VERSION`]).
+    Legs,
+}
+
+impl Observation {
+    /// Row length for `slots` action slots.
+    pub fn dim(self, slots: usize) -> usize {
+        match self {
+            Self::Elements => crate::env::obs_dim(slots),
+            Self::Legs => slots * LEG_FEATURES + GLOBAL_FEATURES,
+        }
+    }
+
+    /// Whether a row may have more slots than the scenario has objects (mixed sizes).
+    pub fn pads(self) -> bool {
+        matches!(self, Self::Legs)
+    }
+}
+
+/// The observation of a chaser at `origin`, ready at `ready_s`, with `visited` done and
+/// `valid` the action mask (both of the scenario's length), laid out as `kind` for `slots`
+/// action slots (≥ the scenario's objects; only [`Observation::Legs`] pads).
+pub fn observe(
+    kind: Observation,
+    oracle: &LegOracle,
+    origin: Origin,
+    ready_s: f64,
+    visited: &[bool],
+    valid: &[bool],
+    slots: usize,
+) -> Result<Vec<f32>, EnvError> {
+    match kind {
+        Observation::Elements => crate::env::observe(oracle, origin, ready_s, visited),
+        Observation::Legs => observe_legs(oracle, origin, ready_s, visited, valid, slots),
+    }
+}
+
+/// The SGP4 (or parking-orbit) state of `o` at `t`, as the observations read it.
+pub(crate) fn state_at(oracle: &LegOracle, o: Origin, t: f64) -> Result<StateVector, EnvError> {
+    oracle
+        .direct_track(o)
+        .map_err(|e| EnvError::State(e.to_string()))?
+        .state_at(t)
+        .map_err(|e| EnvError::State(e.to_string()))
+}
+
+/// What the features need of one orbit at the current time.
+struct Orbit {
+    normal: glam::DVec3,
+    position: glam::DVec3,
+    raan_rad: f64,
+    a_km: f64,
+    i_rad: f64,
+}
+
+impl Orbit {
+    fn of(s: &StateVector) -> Result<Self, EnvError> {
+        let el = KeplerElements::from_state(s, MU_EARTH_KM3_S2)
+            .map_err(|e| EnvError::State(e.to_string()))?;
+        Ok(Self {
+            normal: s.angular_momentum().normalize(),
+            position: s.position_km,
+            raan_rad: el.raan_rad,
+            a_km: el.semi_major_axis_km,
+            i_rad: el.inclination_rad,
+        })
+    }
+
+    fn plane_angle(&self, other: &Orbit) -> f64 {
+        self.normal.dot(other.normal).clamp(-1.0, 1.0).acos()
+    }
+
+    /// sin and cos of `other`'s phase ahead of `self` in `self`'s plane.
+    fn phase(&self, other: &Orbit) -> (f64, f64) {
+        let r = self.position.normalize();
+        let along = self.normal.cross(r);
+        let y = along.dot(other.position);
+        let x = r.dot(other.position);
+        let norm = x.hypot(y).max(1e-9);
+        (y / norm, x / norm)
+    }
+}
+
+fn observe_legs(
+    oracle: &LegOracle,
+    origin: Origin,
+    ready_s: f64,
+    visited: &[bool],
+    valid: &[bool],
+    slots: usize,
+) -> Result<Vec<f32>, EnvError> {
+    let n = visited.len();
+    let t_max = oracle.model().max_leg_duration_s();
+    let mut legs = vec![None; n];
+    for j in (0..n).filter(|&j| valid[j]) {
+        if let Ok(Ok(leg)) = oracle.leg(origin, j, ready_s) {
+            legs[j] = Some((leg.duration_s(), leg.dv_km_s));
+        }
+    }
+    let tau_min = legs
+        .iter()
+        .flatten()
+        .map(|l| l.0)
+        .fold(f64::INFINITY, f64::min);
+    let dv_min = legs
+        .iter()
+        .flatten()
+        .map(|l| l.1)
+        .fold(f64::INFINITY, f64::min);
+    let chaser = Orbit::of(&state_at(oracle, origin, ready_s)?)?;
+    let orbits = (0..n)
+        .map(|j| match legs[j] {
+            Some(_) => Orbit::of(&state_at(oracle, Origin::Object(j), ready_s)?).map(Some),
+            None => Ok(None),
+        })
+        .collect::<Result<Vec<_>, EnvError>>()?;
+
+    let mut obs = vec![0f32; Observation::Legs.dim(slots)];
+    for j in 0..n {
+        let (Some((tau, dv)), Some(o)) = (legs[j], orbits[j].as_ref()) else {
+            continue;
+        };
+        let others: Vec<f64> = orbits
+            .iter()
+            .enumerate()
+            .filter(|&(k, _)| k != j)
+            .filter_map(|(_, p)| p.as_ref().map(|p| o.plane_angle(p)))
+            .collect();
+        let (near, mean) = if others.is_empty() {
+            (0.0, 0.0)
+        } else {
+            (
+                others.iter().copied().fold(f64::INFINITY, f64::min),
+                others.iter().sum::<f64>() / others.len() as f64,
+            )
+        };
+        let d_raan = o.raan_rad - chaser.raan_rad;
+        let (sin_u, cos_u) = chaser.phase(o);
+        let row = [
+            (tau - tau_min) / REGRET_SCALE_S,
+            tau / t_max,
+            (tau / tau_min.max(1e-9) - 1.0).clamp(0.0, 10.0),
+            dv.clamp(0.0, 20.0),
+            (dv / dv_min.max(1e-9) - 1.0).clamp(0.0, 10.0),
+            d_raan.sin(),
+            d_raan.cos(),
+            sin_u,
+            cos_u,
+            ((o.a_km - chaser.a_km) / 100.0).clamp(-20.0, 20.0),
+            (o.i_rad - chaser.i_rad).to_degrees().clamp(-20.0, 20.0),
+            10.0 * chaser.plane_angle(o),
+            10.0 * near,
+            10.0 * mean,
+        ];
+        for (slot, x) in obs[j * LEG_FEATURES..(j + 1) * LEG_FEATURES]
+            .iter_mut()
+            .zip(row)
+        {
+            // A non-finite feature (a degenerate orbit) must not poison the network.
+            *slot = if x.is_finite() { x as f32 } else { 0.0 };
+        }
+    }
+    let done = visited.iter().filter(|&&v| v).count();
+    let global = [
+        done as f64 / n.max(1) as f64,
+        (n - done) as f64 / 10.0,
+        if tau_min.is_finite() {
+            tau_min / t_max
+        } else {
+            0.0
+        },
+    ];
+    let g0 = slots * LEG_FEATURES;
+    for (k, x) in global.into_iter().enumerate() {
+        obs[g0 + k] = x as f32;
+    }
+    Ok(obs)
+}
