@@ -9,11 +9,12 @@ use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use kessler_eval::summary::{ReportOptions, write_report};
 use kessler_eval::{
-    EvalOptions, Progress, eval_scenarios, evaluate, load_scenarios, write_scenarios,
+    EvalOptions, Progress, catalog_digest, eval_scenarios, evaluate, load_scenarios,
+    place_scenarios,
 };
 use kessler_planners::disturb::Disturbance;
 
-use crate::catalog_source::resolve_catalog;
+use crate::catalog_source::{catalog_label, resolve_catalog};
 
 #[derive(Args, Debug)]
 pub struct EvaluateArgs {
@@ -98,9 +99,12 @@ pub fn show_progress(bar: &ProgressBar, p: Progress<'_>) {
 
 pub fn run(args: &EvaluateArgs) -> Result<()> {
     if let Some(d) = args.disturb
-        && !(d.is_finite() && d > 0.0)
+        && !(d.is_finite() && d > 0.0 && d <= kessler_eval::MAX_DISTURB_MEAN_S)
     {
-        bail!("--disturb must be a positive mean time in s, got {d}");
+        bail!(
+            "--disturb must be a mean time in (0, {}] s, got {d}",
+            kessler_eval::MAX_DISTURB_MEAN_S
+        );
     }
     if args.jobs == Some(0) {
         bail!("--jobs must be at least 1");
@@ -108,15 +112,16 @@ pub fn run(args: &EvaluateArgs) -> Result<()> {
     // Bad planner specs fail before any work.
     let planners = crate::planner_spec::build_list(&args.planners, args.policy.as_deref())?;
     let labels: Vec<String> = planners.iter().map(|p| p.label.clone()).collect();
+    let mut provenance = Vec::new();
     let scenario_dir = match &args.scenarios {
         Some(d) => d.clone(),
         None => {
+            // Sampled afresh every time (it is cheap and deterministic), so that a changed
+            // option is noticed instead of an earlier run's scenarios being reused.
             let dir = args.out.join("scenarios");
-            if !dir.exists() || args.restart {
-                let catalog = resolve_catalog(&args.catalog)?;
-                let scenarios =
-                    eval_scenarios(&catalog, args.count, args.objects, args.scenario_seed)?;
-                write_scenarios(&dir, &scenarios)?;
+            let catalog = resolve_catalog(&args.catalog)?;
+            let scenarios = eval_scenarios(&catalog, args.count, args.objects, args.scenario_seed)?;
+            if place_scenarios(&dir, &scenarios, args.restart)? {
                 eprintln!(
                     "sampled {} evaluation scenarios of {} objects into {}",
                     scenarios.len(),
@@ -126,6 +131,13 @@ pub fn run(args: &EvaluateArgs) -> Result<()> {
             } else {
                 eprintln!("using the scenarios sampled earlier in {}", dir.display());
             }
+            provenance.push((
+                "catalog".to_string(),
+                serde_json::json!({
+                    "label": catalog_label(&args.catalog),
+                    "sha256": catalog_digest(&catalog),
+                }),
+            ));
             dir
         }
     };
@@ -141,6 +153,7 @@ pub fn run(args: &EvaluateArgs) -> Result<()> {
                 restart: args.restart,
                 sequential: args.sequential,
                 disturb: args.disturb.map(|mean_s| Disturbance { mean_s }),
+                provenance: provenance.clone(),
             },
             &|p| show_progress(&bar, p),
         )?;

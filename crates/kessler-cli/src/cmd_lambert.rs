@@ -18,7 +18,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
 use glam::DVec3;
-use kessler_transfers::lambert::solve_lambert;
+use kessler_transfers::lambert::solve_lambert_each;
 
 /// Arguments of `kessler lambert`.
 #[derive(clap::Args, Debug)]
@@ -30,6 +30,9 @@ pub struct LambertArgs {
     /// Output CSV: one row per solution (case_id,revs,v1_*_km_s,v2_*_km_s,error).
     #[arg(long)]
     pub output: PathBuf,
+    /// Replace the output if it exists (an input is never replaced).
+    #[arg(long)]
+    pub force: bool,
 }
 
 /// Required input columns, in the order [`Case`] is filled from them.
@@ -73,6 +76,7 @@ struct Case {
 
 /// Runs the command: parse all of `args.input`, solve every case, write `args.output`.
 pub fn run(args: &LambertArgs) -> Result<()> {
+    kessler_io::check_output(&args.output, args.force, &[&args.input])?;
     let bytes = std::fs::read(&args.input)
         .with_context(|| format!("cannot read {}", args.input.display()))?;
     let cases = parse_cases(&bytes, &args.input)?;
@@ -205,7 +209,7 @@ fn solve_all(cases: &[Case]) -> Result<Vec<u8>> {
     writer.write_record(OUTPUT_COLUMNS)?;
     for case in cases {
         let direction = if case.prograde { DVec3::Z } else { -DVec3::Z };
-        match solve_lambert(
+        match solve_lambert_each(
             case.r1_km,
             case.r2_km,
             case.tof_s,
@@ -214,20 +218,32 @@ fn solve_all(cases: &[Case]) -> Result<Vec<u8>> {
             case.max_revs,
         ) {
             Ok(arcs) => {
+                // A failed branch gets its own row; the others are kept.
                 for arc in arcs {
-                    let (v1, v2) = (arc.v1_km_s, arc.v2_km_s);
-                    // `{}` prints the shortest text that parses back to the same f64.
-                    writer.write_record([
-                        case.case_id.clone(),
-                        arc.revs.to_string(),
-                        v1.x.to_string(),
-                        v1.y.to_string(),
-                        v1.z.to_string(),
-                        v2.x.to_string(),
-                        v2.y.to_string(),
-                        v2.z.to_string(),
-                        String::new(),
-                    ])?;
+                    match arc {
+                        Ok(arc) => {
+                            let (v1, v2) = (arc.v1_km_s, arc.v2_km_s);
+                            // `{}` prints the shortest text that parses back to the same f64.
+                            writer.write_record([
+                                case.case_id.clone(),
+                                arc.revs.to_string(),
+                                v1.x.to_string(),
+                                v1.y.to_string(),
+                                v1.z.to_string(),
+                                v2.x.to_string(),
+                                v2.y.to_string(),
+                                v2.z.to_string(),
+                                String::new(),
+                            ])?;
+                        }
+                        Err(e) => {
+                            let mut row = vec![String::new(); OUTPUT_COLUMNS.len()];
+                            row[0].clone_from(&case.case_id);
+                            row[1] = branch_revs(&e).map_or_else(String::new, |r| r.to_string());
+                            row[OUTPUT_COLUMNS.len() - 1] = e.to_string();
+                            writer.write_record(&row)?;
+                        }
+                    }
                 }
             }
             Err(e) => {
@@ -241,6 +257,17 @@ fn solve_all(cases: &[Case]) -> Result<Vec<u8>> {
     writer
         .into_inner()
         .map_err(|e| anyhow::anyhow!("cannot render the output CSV: {}", e.error()))
+}
+
+/// The revolution count of a failed branch.
+fn branch_revs(e: &kessler_transfers::LambertSolveError) -> Option<u32> {
+    use kessler_transfers::LambertSolveError as E;
+    match e {
+        E::NoConvergence { revs } | E::NonFiniteSolution { revs } | E::NotSolved { revs, .. } => {
+            Some(*revs)
+        }
+        _ => None,
+    }
 }
 
 #[cfg(test)]
@@ -265,6 +292,7 @@ mod tests {
         let result = run(&LambertArgs {
             input,
             output: output.clone(),
+            force: false,
         });
         if result.is_err() {
             assert!(!output.exists(), "output written despite an error");
@@ -356,6 +384,7 @@ mod tests {
         let err = run(&LambertArgs {
             input: reference_csv(),
             output: output.clone(),
+            force: false,
         })
         .unwrap_err()
         .to_string();
@@ -456,6 +485,7 @@ mod tests {
         let err = run(&LambertArgs {
             input: missing,
             output: dir.path().join("out.csv"),
+            force: false,
         })
         .unwrap_err();
         assert!(format!("{err:#}").contains("nope.csv"));

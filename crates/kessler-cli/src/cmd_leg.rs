@@ -241,6 +241,9 @@ pub struct PorkchopArgs {
     /// Output image: .png or .svg.
     #[arg(long, default_value = "porkchop.png")]
     pub out: PathBuf,
+    /// Replace the output if it exists (an input is never replaced).
+    #[arg(long)]
+    pub force: bool,
 }
 
 pub fn run_porkchop(args: &PorkchopArgs) -> Result<()> {
@@ -271,6 +274,8 @@ pub fn run_porkchop(args: &PorkchopArgs) -> Result<()> {
     if !matches!(ext.as_deref(), Some("png" | "svg")) {
         bail!("--out must end in .png or .svg, got {}", args.out.display());
     }
+    let inputs: Vec<&std::path::Path> = args.catalog.catalog.iter().map(|p| p.as_path()).collect();
+    kessler_io::check_output(&args.out, args.force, &inputs)?;
     let t0 = parse_utc(&args.t0)?;
     let catalog = resolve_catalog(&args.catalog)?;
     let chaser = find(&catalog, args.from)?;

@@ -49,6 +49,9 @@ pub struct SampleArgs {
     /// Output directory (scenario-000.json, scenario-001.json, …).
     #[arg(long)]
     pub out: PathBuf,
+    /// Write into an output directory that already holds scenario files (they are replaced).
+    #[arg(long)]
+    pub force: bool,
 }
 
 pub fn run_scenario(command: &ScenarioCommand) -> Result<()> {
@@ -59,6 +62,25 @@ pub fn run_scenario(command: &ScenarioCommand) -> Result<()> {
 
 fn sample(args: &SampleArgs) -> Result<()> {
     let model = args.model.spec()?;
+    if !args.force
+        && let Ok(files) = kessler_eval::scenario_files(&args.out)
+    {
+        bail!(
+            "{} already holds {} scenario file(s); give --force to replace them, or another --out",
+            args.out.display(),
+            files.len()
+        );
+    }
+    if args.force {
+        // Earlier scenario files beyond this run's count would otherwise stay and mix in.
+        for f in kessler_eval::scenario_files(&args.out).unwrap_or_default() {
+            let stem = f.file_stem().and_then(|s| s.to_str()).unwrap_or("");
+            if stem.starts_with("scenario-") {
+                std::fs::remove_file(&f)
+                    .map_err(|e| anyhow!("cannot remove {}: {e}", f.display()))?;
+            }
+        }
+    }
     write_samples(
         &args.catalog,
         &args.split,
@@ -120,10 +142,33 @@ pub struct PlanArgs {
     /// orbital planes with the visiting order.
     #[arg(long, value_name = "FILE.png")]
     pub plot: Option<PathBuf>,
+    /// Replace the --plot image if it exists (the scenario is never replaced).
+    #[arg(long)]
+    pub force: bool,
 }
 
+/// Days between t0 and an object's element epoch beyond which a plan warns: SGP4 errors
+/// grow to kilometres within a couple of weeks for LEO debris.
+pub const STALE_EPOCH_DAYS: f64 = 14.0;
+
+/// Loads a scenario, warning on stderr about objects whose elements are far from its t0.
 pub fn load_scenario(path: &Path) -> Result<Scenario> {
-    Ok(Scenario::load(path)?)
+    let scenario = Scenario::load(path)?;
+    let stale = scenario.stale_objects(STALE_EPOCH_DAYS);
+    if !stale.is_empty() {
+        let list: Vec<String> = stale
+            .iter()
+            .map(|(n, d)| format!("{n} ({d:+.0} d)"))
+            .collect();
+        eprintln!(
+            "warning: {}: t0 is more than {STALE_EPOCH_DAYS} days from the element epoch of {} \
+             object(s), where SGP4 is no longer accurate: {}",
+            path.display(),
+            stale.len(),
+            list.join(", ")
+        );
+    }
+    Ok(scenario)
 }
 
 pub fn legs_out(scenario: &Scenario, tour: &Tour) -> Vec<LegJson> {
@@ -171,6 +216,9 @@ fn legs_table(legs: &[LegJson]) -> String {
 }
 
 pub fn run_plan(args: &PlanArgs) -> Result<()> {
+    if let Some(plot) = &args.plot {
+        kessler_io::check_output(plot, args.force, &[&args.scenario])?;
+    }
     let scenario = load_scenario(&args.scenario)?;
     let planners = crate::planner_spec::build_list(&args.planner, args.policy.as_deref())?;
     let mut outs = Vec::new();
@@ -179,6 +227,7 @@ pub fn run_plan(args: &PlanArgs) -> Result<()> {
     for NamedPlanner {
         label: name,
         planner,
+        ..
     } in &planners
     {
         match kessler_eval::run_planner(&scenario, planner.as_ref(), args.seed) {
@@ -279,6 +328,10 @@ pub struct ScoreArgs {
     /// Print JSON instead of a table.
     #[arg(long)]
     pub json: bool,
+    /// Score a sequence that visits only some of the objects (a tour's prefix); without it,
+    /// a sequence must visit every object of the scenario.
+    #[arg(long)]
+    pub partial: bool,
 }
 
 pub fn run_score(args: &ScoreArgs) -> Result<()> {
@@ -294,6 +347,25 @@ pub fn run_score(args: &ScoreArgs) -> Result<()> {
         .collect::<Result<_>>()?;
     if ids.is_empty() {
         bail!("--sequence is empty");
+    }
+    let mut seen = std::collections::HashSet::new();
+    if let Some(twice) = ids.iter().find(|n| !seen.insert(**n)) {
+        bail!("--sequence visits object {twice} twice");
+    }
+    let n = scenario.objects().len();
+    if ids.len() < n && !args.partial {
+        let missing: Vec<String> = scenario
+            .objects()
+            .iter()
+            .filter(|o| !ids.contains(&o.norad))
+            .map(|o| o.norad.to_string())
+            .collect();
+        bail!(
+            "--sequence visits {} of the scenario's {n} objects (missing: {}); give --partial to \
+             score an incomplete tour",
+            ids.len(),
+            missing.join(" ")
+        );
     }
     let order = scenario.indices_of(&ids).ok_or_else(|| {
         let known: Vec<String> = scenario
@@ -315,11 +387,20 @@ pub fn run_score(args: &ScoreArgs) -> Result<()> {
         struct Out<'a> {
             ttr_s: f64,
             total_dv_km_s: f64,
+            /// Whether every object of the scenario is visited.
+            complete: bool,
+            visited: usize,
+            objects: usize,
+            sequence: &'a [NoradId],
             legs: &'a [LegJson],
         }
         return emit_json(&Out {
             ttr_s: tour.ttr_s,
             total_dv_km_s: tour.total_dv_km_s,
+            complete: order.len() == n,
+            visited: order.len(),
+            objects: n,
+            sequence: &ids,
             legs: &legs,
         });
     }

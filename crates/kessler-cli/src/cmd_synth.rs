@@ -53,6 +53,9 @@ pub struct SynthArgs {
     /// Output TLE file (3-line format).
     #[arg(long, value_name = "FILE.tle")]
     pub out: PathBuf,
+    /// Replace the output if it exists (an input is never replaced).
+    #[arg(long)]
+    pub force: bool,
 
     /// Smallest fragment characteristic length, m.
     #[arg(long, value_name = "M", default_value_t = kessler_synth::DEFAULT_MIN_SIZE_M)]
@@ -132,6 +135,9 @@ pub fn run(args: &SynthArgs) -> Result<()> {
             args.min_size_m
         );
     }
+    // Arguments checked: now, before the work, the output.
+    let inputs: Vec<&std::path::Path> = args.event_file.iter().map(|p| p.as_path()).collect();
+    kessler_io::check_output(&args.out, args.force, &inputs)?;
     let mut options = SynthOptions::new(epoch);
     options.seed = args.seed;
     options.min_characteristic_length_m = args.min_size_m;

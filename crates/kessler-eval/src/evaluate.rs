@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use std::time::Instant;
 
-use kessler_io::{CsvJournal, to_csv, write_atomic};
+use kessler_io::{CsvJournal, Fingerprint, digest_hex, to_csv, write_atomic};
 use kessler_planners::disturb::{Disturbance, DisturbedRun, fly_disturbed};
 use kessler_planners::scenario::Scenario;
 use kessler_planners::{NamedPlanner, Plan, PlanError, Planner};
@@ -31,8 +31,19 @@ pub struct NamedScenario {
     pub scenario: Scenario,
 }
 
+/// Appended to a planner's label in failures.csv when its plan could not be flown under the
+/// disturbance (the plan itself is in results.csv, without `disturbed_ttr_s`).
+pub const DISTURBED_SUFFIX: &str = " (disturbed)";
+
+/// Longest mean extra service time of `--disturb`, s (one day: beyond it the tour outlasts
+/// the elements' validity).
+pub const MAX_DISTURB_MEAN_S: f64 = 86_400.0;
+
+/// The fingerprint of the run whose results the journals hold.
+pub const FINGERPRINT: &str = "fingerprint.json";
+
 /// How an evaluation runs.
-#[derive(Debug, Clone, Copy, Default)]
+#[derive(Debug, Clone, Default)]
 pub struct EvalOptions {
     /// Seed of the randomised planners (the same for every scenario).
     pub seed: u64,
@@ -42,6 +53,9 @@ pub struct EvalOptions {
     pub sequential: bool,
     /// Also fly every scenario with random extra service times.
     pub disturb: Option<Disturbance>,
+    /// Other inputs the results depend on, for the run's fingerprint (e.g. the catalogue the
+    /// scenarios were sampled from, and how).
+    pub provenance: Vec<(String, serde_json::Value)>,
 }
 
 /// What the progress callback hears.
@@ -105,6 +119,44 @@ pub fn write_scenarios(dir: &Path, scenarios: &[Scenario]) -> Result<()> {
         )?;
     }
     Ok(())
+}
+
+/// Puts freshly sampled `scenarios` in `dir` for a run to read. An existing `dir` is kept
+/// when it holds exactly these scenarios; when it holds others (sampled with other options),
+/// it is an error unless `restart`, which replaces it. Returns whether files were written.
+pub fn place_scenarios(dir: &Path, scenarios: &[Scenario], restart: bool) -> Result<bool> {
+    if dir.exists() {
+        let same = load_scenarios(dir).is_ok_and(|old| {
+            old.len() == scenarios.len()
+                && old
+                    .iter()
+                    .zip(scenarios)
+                    .all(|(a, b)| a.scenario.to_json() == b.to_json())
+        });
+        if same {
+            return Ok(false);
+        }
+        if !restart {
+            return Err(EvalError::Invalid(format!(
+                "{} holds other scenarios than these options sample (another catalogue, count,                  size or seed); give --restart to replace them, or another output folder",
+                dir.display()
+            )));
+        }
+        std::fs::remove_dir_all(dir)
+            .map_err(|e| EvalError::Invalid(format!("cannot remove {}: {e}", dir.display())))?;
+    }
+    write_scenarios(dir, scenarios)?;
+    Ok(true)
+}
+
+/// A digest of a catalogue's objects (NORAD ids and elements), for run fingerprints.
+pub fn catalog_digest(catalog: &kessler_orbits::Catalog) -> String {
+    let records: Vec<serde_json::Value> = catalog
+        .objects
+        .iter()
+        .map(|o| serde_json::json!([o.norad, o.elements]))
+        .collect();
+    digest_hex(&serde_json::to_vec(&records).unwrap_or_default())
 }
 
 /// Runs one planner on a fresh oracle (so no planner profits from another's cached legs) and
@@ -176,9 +228,16 @@ struct Journals {
 }
 
 impl Journals {
-    fn open(out: &Path, restart: bool) -> Result<Self> {
+    fn open(out: &Path, restart: bool, fingerprint: &Fingerprint) -> Result<Self> {
         let (results, failures) = (out.join(JOURNAL), out.join(FAILURE_JOURNAL));
+        let has_results = [&results, &failures, &out.join(RESULTS), &out.join(FAILURES)]
+            .iter()
+            .any(|p| p.exists());
+        fingerprint.check_or_store(&out.join(FINGERPRINT), has_results, restart)?;
         if restart {
+            for old in [RESULTS, FAILURES] {
+                remove_file(&out.join(old))?;
+            }
             return Ok(Self {
                 results: CsvJournal::create(&results)?,
                 failures: CsvJournal::create(&failures)?,
@@ -194,6 +253,52 @@ impl Journals {
             rows,
             failed,
         })
+    }
+
+    /// Every journaled row must belong to this run and hold a complete, finite result: an
+    /// edited or foreign journal is an error, never copied into the results.
+    fn validate(&self, scenarios: &[NamedScenario], planners: &[NamedPlanner]) -> Result<()> {
+        let bad = |path: &Path, i: usize, message: String| {
+            EvalError::Io(kessler_io::IoError::BadRow {
+                path: path.display().to_string(),
+                // Row i is on line i + 2, after the header.
+                line: i as u64 + 2,
+                message,
+            })
+        };
+        let scenario = |name: &str| scenarios.iter().find(|s| s.name == name);
+        let known_planner = |label: &str| {
+            let label = label.strip_suffix(DISTURBED_SUFFIX).unwrap_or(label);
+            planners.iter().any(|p| p.label == label)
+        };
+        let mut seen = HashSet::new();
+        for (i, r) in self.rows.iter().enumerate() {
+            let path = self.results.path();
+            let Some(s) = scenario(&r.scenario) else {
+                return Err(bad(path, i, format!("unknown scenario {:?}", r.scenario)));
+            };
+            if !known_planner(&r.planner) {
+                return Err(bad(path, i, format!("unknown planner {:?}", r.planner)));
+            }
+            if !seen.insert((&r.scenario, &r.planner)) {
+                return Err(bad(
+                    path,
+                    i,
+                    format!("{} / {} appears twice", r.scenario, r.planner),
+                ));
+            }
+            r.check(&s.scenario).map_err(|m| bad(path, i, m))?;
+        }
+        for (i, r) in self.failed.iter().enumerate() {
+            let path = self.failures.path();
+            if scenario(&r.scenario).is_none() {
+                return Err(bad(path, i, format!("unknown scenario {:?}", r.scenario)));
+            }
+            if !known_planner(&r.planner) {
+                return Err(bad(path, i, format!("unknown planner {:?}", r.planner)));
+            }
+        }
+        Ok(())
     }
 
     fn done(&self) -> HashSet<(String, String)> {
@@ -222,7 +327,12 @@ pub fn evaluate(
     }
     std::fs::create_dir_all(out)
         .map_err(|e| EvalError::Invalid(format!("cannot create {}: {e}", out.display())))?;
-    let journals = Journals::open(out, options.restart)?;
+    let journals = Journals::open(
+        out,
+        options.restart,
+        &fingerprint(scenarios, planners, options),
+    )?;
+    journals.validate(scenarios, planners)?;
     let done = journals.done();
     // Per scenario, the planners still to run. Scenarios run in parallel; one scenario's
     // planners one after another, so that each timing sees the same machine load.
@@ -246,9 +356,26 @@ pub fn evaluate(
         for p in todo {
             match run_planner(scenario, p.planner.as_ref(), options.seed) {
                 Ok((plan, exec_s)) => {
-                    let disturbed = options.disturb.and_then(|d| {
-                        run_disturbed(scenario, p.planner.as_ref(), options.seed, d, i).ok()
-                    });
+                    let disturbed = match options.disturb {
+                        None => None,
+                        Some(d) => {
+                            match run_disturbed(scenario, p.planner.as_ref(), options.seed, d, i) {
+                                Ok(r) => Some(r),
+                                Err(e) => {
+                                    // The plan stands; why its disturbed flight is missing
+                                    // goes to failures.csv.
+                                    let row = FailureRow {
+                                        scenario: name.clone(),
+                                        planner: format!("{}{DISTURBED_SUFFIX}", p.label),
+                                        error: e.to_string(),
+                                    };
+                                    journals.failures.append(std::slice::from_ref(&row))?;
+                                    lock(&new_failures).push(row);
+                                    None
+                                }
+                            }
+                        }
+                    };
                     let row = result_row(name, &p.label, &plan, exec_s, disturbed.as_ref());
                     journals.results.append(std::slice::from_ref(&row))?;
                     lock(&new_rows).push(row);
@@ -290,8 +417,15 @@ pub fn evaluate(
     };
     rows.retain(|r| rank(&r.scenario, &r.planner).is_some());
     rows.sort_by_key(|r| rank(&r.scenario, &r.planner));
-    failed.retain(|r| rank(&r.scenario, &r.planner).is_some());
-    failed.sort_by_key(|r| rank(&r.scenario, &r.planner));
+    let failure_rank = |r: &FailureRow| {
+        let label = r
+            .planner
+            .strip_suffix(DISTURBED_SUFFIX)
+            .unwrap_or(&r.planner);
+        rank(&r.scenario, label)
+    };
+    failed.retain(|r| failure_rank(r).is_some());
+    failed.sort_by_key(failure_rank);
     let csv_err = |e: csv::Error| EvalError::Invalid(format!("cannot write CSV: {e}"));
     write_atomic(
         &out.join(RESULTS),
@@ -307,6 +441,58 @@ pub fn evaluate(
         rows,
         failures: failed,
     })
+}
+
+/// What an evaluation's results depend on: the program, each scenario's contents, each
+/// planner's complete options and anything else that decides its plans (a policy's weights),
+/// the seed, the disturbance, and the caller's provenance.
+pub fn fingerprint(
+    scenarios: &[NamedScenario],
+    planners: &[NamedPlanner],
+    options: &EvalOptions,
+) -> Fingerprint {
+    let scenarios: Vec<String> = scenarios
+        .iter()
+        .map(|s| {
+            format!(
+                "{} sha256={}",
+                s.name,
+                digest_hex(s.scenario.to_json().as_bytes())
+            )
+        })
+        .collect();
+    let planners: Vec<String> = planners
+        .iter()
+        .map(|p| {
+            format!(
+                "{} = {} ({})",
+                p.label,
+                p.resolved,
+                digest_hex(p.planner.fingerprint().as_bytes())
+            )
+        })
+        .collect();
+    let mut f = Fingerprint::new()
+        .with("kessler_version", env!("CARGO_PKG_VERSION"))
+        .with("scenarios", scenarios)
+        .with("planners", planners)
+        .with("planner_seed", options.seed)
+        .with("disturb_mean_s", options.disturb.map(|d| d.mean_s));
+    for (name, value) in &options.provenance {
+        f = f.with(name, value);
+    }
+    f
+}
+
+fn remove_file(path: &Path) -> Result<()> {
+    match std::fs::remove_file(path) {
+        Ok(()) => Ok(()),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(()),
+        Err(e) => Err(EvalError::Invalid(format!(
+            "cannot remove {}: {e}",
+            path.display()
+        ))),
+    }
 }
 
 fn lock<T>(m: &Mutex<T>) -> std::sync::MutexGuard<'_, T> {

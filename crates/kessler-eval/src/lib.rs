@@ -34,8 +34,9 @@ pub mod summary;
 
 pub use error::{EvalError, Result};
 pub use evaluate::{
-    EvalOptions, Evaluation, FAILURE_JOURNAL, FAILURES, JOURNAL, NamedScenario, Progress, RESULTS,
-    evaluate, load_scenarios, run_disturbed, run_planner, scenario_files, write_scenarios,
+    DISTURBED_SUFFIX, EvalOptions, Evaluation, FAILURE_JOURNAL, FAILURES, FINGERPRINT, JOURNAL,
+    MAX_DISTURB_MEAN_S, NamedScenario, Progress, RESULTS, catalog_digest, evaluate, fingerprint,
+    load_scenarios, place_scenarios, run_disturbed, run_planner, scenario_files, write_scenarios,
 };
 pub use reproduce::{
     DEFAULT_PLANNERS, PolicySource, SEED_NUMBERS, Study, StudyOutcome, StudyProgress,

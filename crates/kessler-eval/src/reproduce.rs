@@ -11,7 +11,7 @@ use kessler_planners::scenario::{ModelSpec, SplitName, sample_scenarios, split_o
 
 use crate::error::{EvalError, Result};
 use crate::evaluate::{
-    EvalOptions, Evaluation, Progress, evaluate, load_scenarios, write_scenarios,
+    EvalOptions, Evaluation, Progress, catalog_digest, evaluate, load_scenarios, place_scenarios,
 };
 use crate::html::write_html;
 use crate::plot::{LEARNING_CURVE, learning_curve};
@@ -139,13 +139,8 @@ pub fn reproduce(
     }
     let out = &study.out;
     let scenario_dir = out.join("scenarios");
-    let sample = study.restart || !scenario_dir.exists();
-    if sample {
-        let scenarios =
-            eval_scenarios(catalog, study.scenarios, study.objects, study.scenario_seed)?;
-        remove_dir(&scenario_dir)?;
-        write_scenarios(&scenario_dir, &scenarios)?;
-    }
+    let sampled = eval_scenarios(catalog, study.scenarios, study.objects, study.scenario_seed)?;
+    let sample = place_scenarios(&scenario_dir, &sampled, study.restart)?;
     let scenarios = load_scenarios(&scenario_dir)?;
     progress(StudyProgress::Scenarios {
         count: scenarios.len(),
@@ -180,6 +175,16 @@ pub fn reproduce(
             restart: study.restart,
             sequential: false,
             disturb: None,
+            provenance: vec![
+                (
+                    "catalog".into(),
+                    serde_json::json!({
+                        "label": study.catalog_label,
+                        "sha256": catalog_digest(catalog),
+                    }),
+                ),
+                ("policy".into(), serde_json::json!(policy_name)),
+            ],
         },
         &|p| progress(StudyProgress::Evaluation(p)),
     )?;

@@ -38,3 +38,53 @@ impl std::fmt::Display for FailureRow {
         write!(f, "{} / {}: {}", self.scenario, self.planner, self.error)
     }
 }
+
+impl ResultRow {
+    /// Whether the row is a complete, possible result on `scenario`: finite, non-negative
+    /// numbers and a sequence that visits each of its objects once. The message says what is
+    /// wrong.
+    pub fn check(&self, scenario: &kessler_planners::scenario::Scenario) -> Result<(), String> {
+        let finite = |name: &str, x: f64| {
+            if x.is_finite() && x >= 0.0 {
+                Ok(())
+            } else {
+                Err(format!("{name} = {x} is not a finite, non-negative number"))
+            }
+        };
+        finite("ttr_s", self.ttr_s)?;
+        finite("total_dv_km_s", self.total_dv_km_s)?;
+        finite("exec_s", self.exec_s)?;
+        if let Some(d) = self.disturbed_ttr_s {
+            finite("disturbed_ttr_s", d)?;
+        }
+        let norads: Vec<kessler_orbits::NoradId> = self
+            .sequence
+            .split_whitespace()
+            .map(|t| {
+                t.parse()
+                    .map_err(|_| format!("sequence: {t:?} is not a NORAD id"))
+            })
+            .collect::<Result<_, _>>()?;
+        let objects = scenario.objects();
+        let mut seen = std::collections::HashSet::new();
+        for n in &norads {
+            if !objects.iter().any(|o| o.norad == *n) {
+                return Err(format!(
+                    "sequence: object {n} is not in scenario {}",
+                    self.scenario
+                ));
+            }
+            if !seen.insert(*n) {
+                return Err(format!("sequence: object {n} is visited twice"));
+            }
+        }
+        if norads.len() != objects.len() {
+            return Err(format!(
+                "sequence visits {} of the scenario's {} objects",
+                norads.len(),
+                objects.len()
+            ));
+        }
+        Ok(())
+    }
+}

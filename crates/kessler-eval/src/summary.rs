@@ -82,10 +82,20 @@ fn moments_table(
     let _ = writeln!(out, "|---|---:|---:|---:|---:|");
     for p in planners {
         let m = Moments::of(&data[p]);
+        let variance = if m.count < 2 {
+            "— (one sample: no n − 1 variance)".to_string()
+        } else {
+            format!("{:.4e}", m.variance)
+        };
+        let mean = if m.count == 0 {
+            "— (no sample)".to_string()
+        } else {
+            format!("{:.4}", m.mean)
+        };
         let _ = writeln!(
             out,
-            "| {p} | {} | {:.4} | {:.4} | {:.4e} |",
-            m.count, m.sum, m.mean, m.variance
+            "| {p} | {} | {:.4} | {mean} | {variance} |",
+            m.count, m.sum
         );
     }
     out.push('\n');
@@ -156,19 +166,30 @@ pub fn summary_markdown(table: &Table, title: &str, seed_reference: Option<&str>
     for (i, x) in table.planners.iter().enumerate() {
         for y in &table.planners[i + 1..] {
             let (a, b) = if mean(y) < mean(x) { (y, x) } else { (x, y) };
-            if let Some(c) = paired(&table.ttr[a], &table.ttr[b]) {
-                let _ = writeln!(
-                    out,
-                    "| {a} | {b} | {:+.2} % | {:.1} | [{:.1}, {:.1}] | {:.3} | {:.3e} | {}/{} |",
-                    c.mean_reduction_pct,
-                    c.mean_diff,
-                    c.ci95_low,
-                    c.ci95_high,
-                    c.t,
-                    c.p,
-                    c.wins,
-                    c.losses
-                );
+            match paired(&table.ttr[a], &table.ttr[b]) {
+                Some(c) => {
+                    let (t, p) = if c.t.is_finite() && c.p.is_finite() {
+                        (format!("{:.3}", c.t), format!("{:.3e}", c.p))
+                    } else {
+                        ("—".into(), "— (every difference equal: no t-test)".into())
+                    };
+                    let reduction = if c.mean_reduction_pct.is_finite() {
+                        format!("{:+.2} %", c.mean_reduction_pct)
+                    } else {
+                        "— (mean TTR of B is 0)".into()
+                    };
+                    let _ = writeln!(
+                        out,
+                        "| {a} | {b} | {reduction} | {:.1} | [{:.1}, {:.1}] | {t} | {p} | {}/{} |",
+                        c.mean_diff, c.ci95_low, c.ci95_high, c.wins, c.losses
+                    );
+                }
+                None => {
+                    let _ = writeln!(
+                        out,
+                        "| {a} | {b} | — | — | — (fewer than two paired scenarios) | — | — | — |"
+                    );
+                }
             }
         }
     }

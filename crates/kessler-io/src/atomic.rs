@@ -35,6 +35,7 @@ pub fn produce_atomic<E: From<IoError>>(
     produce: impl FnOnce(&Path) -> Result<(), E>,
 ) -> Result<(), E> {
     let (dir, name) = dir_and_name(path)?;
+    remove_stale_temporaries(&dir, &name);
     let tmp = dir.join(format!(".tmp-{}-{name}", std::process::id()));
     let result = produce(&tmp).and_then(|()| {
         std::fs::rename(&tmp, path).map_err(|e| {
@@ -48,6 +49,64 @@ pub fn produce_atomic<E: From<IoError>>(
         let _ = std::fs::remove_file(&tmp);
     }
     result
+}
+
+/// Removes the temporary files that killed runs left beside `name` in `dir`: those named
+/// `.tmp-PID-name` whose process is gone. Where the system cannot tell (no `/proc`), none are
+/// touched: another live run's temporary is never removed.
+fn remove_stale_temporaries(dir: &Path, name: &str) {
+    let proc = Path::new("/proc");
+    if !proc.join("self").exists() {
+        return;
+    }
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return;
+    };
+    for entry in entries.flatten() {
+        let file = entry.file_name();
+        let Some(rest) = file.to_str().and_then(|f| f.strip_prefix(".tmp-")) else {
+            continue;
+        };
+        let Some((pid, target)) = rest.split_once('-') else {
+            continue;
+        };
+        if target == name
+            && pid.parse::<u32>().is_ok()
+            && pid != std::process::id().to_string()
+            && !proc.join(pid).exists()
+        {
+            let _ = std::fs::remove_file(entry.path());
+        }
+    }
+}
+
+/// Checks, before any work, that a command may write `output`: it must not be one of its
+/// `inputs` (an input is never overwritten, even with `force`), and an existing file is
+/// replaced only with `force`.
+pub fn check_output(output: &Path, force: bool, inputs: &[&Path]) -> Result<(), IoError> {
+    let refuse = |message: String| {
+        Err(IoError::Other {
+            path: output.display().to_string(),
+            message,
+        })
+    };
+    if let Ok(out) = std::fs::canonicalize(output) {
+        for input in inputs {
+            if std::fs::canonicalize(input).is_ok_and(|i| i == out) {
+                return refuse(format!(
+                    "is also an input ({}); an input is never overwritten: write elsewhere",
+                    input.display()
+                ));
+            }
+        }
+        if !force {
+            return refuse("exists; give --force to replace it".into());
+        }
+        if out.is_dir() {
+            return refuse("is a directory".into());
+        }
+    }
+    Ok(())
 }
 
 #[cfg(test)]
@@ -71,5 +130,47 @@ mod tests {
         assert!(failed.is_err());
         let left: Vec<_> = std::fs::read_dir(dir.path()).unwrap().collect();
         assert_eq!(left.len(), 1, "only sub/ remains: {left:?}");
+    }
+
+    #[test]
+    fn temporaries_of_dead_runs_are_removed_and_live_ones_kept() {
+        if !Path::new("/proc/self").exists() {
+            return;
+        }
+        let dir = tempfile::tempdir().unwrap();
+        // PID 4194304 is above Linux's largest (2^22): no such process.
+        let dead = dir.path().join(".tmp-4194304-out.csv");
+        let live = dir.path().join(".tmp-1-out.csv");
+        let other = dir.path().join(".tmp-4194304-other.csv");
+        for p in [&dead, &live, &other] {
+            std::fs::write(p, b"partial").unwrap();
+        }
+        write_atomic(&dir.path().join("out.csv"), b"done").unwrap();
+        assert!(!dead.exists(), "a dead run's temporary is removed");
+        assert!(live.exists(), "PID 1 is alive: its temporary stays");
+        assert!(other.exists(), "another output's temporary stays");
+    }
+
+    #[test]
+    fn outputs_never_replace_inputs_and_existing_ones_need_force() {
+        let dir = tempfile::tempdir().unwrap();
+        let input = dir.path().join("in.csv");
+        std::fs::write(&input, b"x").unwrap();
+        let e = check_output(&input, true, &[&input])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("is also an input"), "{e}");
+        // The same file by another path.
+        let other = dir.path().join("sub/../in.csv");
+        std::fs::create_dir(dir.path().join("sub")).unwrap();
+        assert!(check_output(&other, true, &[&input]).is_err());
+        let out = dir.path().join("out.csv");
+        check_output(&out, false, &[&input]).unwrap();
+        std::fs::write(&out, b"y").unwrap();
+        let e = check_output(&out, false, &[&input])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("--force"), "{e}");
+        check_output(&out, true, &[&input]).unwrap();
     }
 }

@@ -1,12 +1,15 @@
 //! Files for kessler: outputs written atomically ([`write_atomic`], [`produce_atomic`]: a
 //! temporary file beside the target, renamed into place, so a failure or a kill never leaves a
 //! partial output), and append-only CSV journals ([`CsvJournal`]) that long runs write as they
-//! go, so an interrupted run resumes without losing finished work.
+//! go, so an interrupted run resumes without losing finished work, and run fingerprints
+//! ([`Fingerprint`]) that let a run resume only with the inputs that made its journal.
 
 mod atomic;
+mod fingerprint;
 mod journal;
 
-pub use atomic::{produce_atomic, write_atomic};
+pub use atomic::{check_output, produce_atomic, write_atomic};
+pub use fingerprint::{Fingerprint, digest_hex};
 pub use journal::{CsvJournal, to_csv};
 
 /// What went wrong with a file.
@@ -26,6 +29,11 @@ pub enum IoError {
         line: u64,
         message: String,
     },
+    /// A folder holds the results of a run with other inputs than this one's.
+    #[error(
+        "{path} holds results of a run with other inputs ({changes}); give --restart to discard them, or another output folder"
+    )]
+    Mismatch { path: String, changes: String },
     #[error("{path}: {message}")]
     Other { path: String, message: String },
 }

@@ -210,6 +210,8 @@ impl Partial {
 pub struct PpoPlanner {
     policy: Box<dyn Policy>,
     device: Device,
+    /// SHA-256 of the policy file's contents (empty for a policy built in memory).
+    policy_digest: String,
     /// One rollout drawn from the policy instead of its most probable actions (seeded).
     pub stochastic: bool,
     pub decode: Decode,
@@ -227,7 +229,11 @@ impl PpoPlanner {
             planner: "ppo".into(),
             message,
         })?;
-        Ok(Self::from_policy(policy, device))
+        let mut planner = Self::from_policy(policy, device);
+        planner.policy_digest = serde_json::to_vec(file)
+            .map(|bytes| kessler_io::digest_hex(&bytes))
+            .unwrap_or_default();
+        Ok(planner)
     }
 
     /// A planner for a policy already built on `device`.
@@ -235,6 +241,7 @@ impl PpoPlanner {
         Self {
             policy,
             device,
+            policy_digest: String::new(),
             stochastic: false,
             decode: Decode::Greedy,
             polish: false,
@@ -445,6 +452,15 @@ impl Planner for PpoPlanner {
         };
         let polish = if self.polish { "+local" } else { "" };
         format!("ppo{decode}{polish}")
+    }
+
+    fn fingerprint(&self) -> String {
+        format!(
+            "{} temperature={} policy sha256={}",
+            self.name(),
+            self.temperature,
+            self.policy_digest
+        )
     }
 
     fn plan(&self, oracle: &LegOracle, seed: u64) -> Result<Plan, PlanError> {

@@ -119,6 +119,8 @@ pub enum RecordProblem {
     Elements(String),
     #[error("OMM field {field}: {message}")]
     Omm { field: String, message: String },
+    #[error("catalog number {norad} appears again (first at line {first_line})")]
+    Duplicate { norad: NoradId, first_line: usize },
 }
 
 /// A catalog that could not be loaded at all.
@@ -169,12 +171,13 @@ pub struct Catalog {
 
 impl Catalog {
     /// Loads a catalog file.
+    /// The file is read in chunks and refused as soon as it cannot be a catalogue (a NUL
+    /// byte, a line longer than [`MAX_LINE_BYTES`] outside JSON, more than
+    /// [`MAX_CATALOG_BYTES`] in all), so that a device or a huge garbage file costs neither
+    /// time nor memory.
     pub fn load(path: &Path, options: LoadOptions) -> Result<Self, CatalogError> {
         let source_name = path.display().to_string();
-        let bytes = std::fs::read(path).map_err(|error| CatalogError::Io {
-            source_name: source_name.clone(),
-            error,
-        })?;
+        let bytes = read_bounded(path, &source_name, options.format)?;
         Self::from_bytes(&bytes, &source_name, options)
     }
 
@@ -209,13 +212,32 @@ impl Catalog {
     ) -> Result<Self, CatalogError> {
         let format = options.format.unwrap_or_else(|| detect_format(text));
         let results = match format {
-            CatalogFormat::Tle => parse_tle_text(text, source_name),
+            CatalogFormat::Tle => parse_tle_text(text, source_name, !options.skip_bad),
             CatalogFormat::OmmJson => omm::parse_json(text, source_name)?,
             CatalogFormat::OmmCsv => omm::parse_csv(text, source_name)?,
         };
         let mut objects = Vec::with_capacity(results.len());
         let mut skipped = Vec::new();
+        let mut first_line: std::collections::HashMap<NoradId, usize> =
+            std::collections::HashMap::new();
         for r in results {
+            // A catalogue holds each object once: a repeated number is a bad record (which
+            // of two element sets to use is the user's call, not ours).
+            let r = r.and_then(|o| match first_line.get(&o.norad) {
+                Some(&first) => Err(RecordError {
+                    source: source_name.to_string(),
+                    line: o.line,
+                    object: Some(o.label()),
+                    problem: RecordProblem::Duplicate {
+                        norad: o.norad,
+                        first_line: first,
+                    },
+                }),
+                None => {
+                    first_line.insert(o.norad, o.line);
+                    Ok(o)
+                }
+            });
             match r {
                 Ok(o) => objects.push(o),
                 Err(e) if options.skip_bad => skipped.push(e),
@@ -246,6 +268,82 @@ impl Catalog {
     pub fn find(&self, norad: NoradId) -> Option<&CatalogObject> {
         self.objects.iter().find(|o| o.norad == norad)
     }
+}
+
+/// Largest catalogue file read, bytes (the whole public catalogue as OMM JSON is ~30 MB).
+pub const MAX_CATALOG_BYTES: u64 = 1 << 30;
+/// Longest line of a TLE or OMM CSV file, bytes (TLE lines have 69 characters; an OMM CSV row
+/// a few hundred).
+pub const MAX_LINE_BYTES: usize = 4096;
+
+fn read_bounded(
+    path: &Path,
+    source_name: &str,
+    format: Option<CatalogFormat>,
+) -> Result<Vec<u8>, CatalogError> {
+    use std::io::Read;
+    let io = |error| CatalogError::Io {
+        source_name: source_name.to_string(),
+        error,
+    };
+    let not_text = |detail: String| CatalogError::NotText {
+        source_name: source_name.to_string(),
+        detail,
+    };
+    let file = std::fs::File::open(path).map_err(io)?;
+    let mut reader = std::io::BufReader::with_capacity(1 << 16, file);
+    let mut bytes = Vec::new();
+    let mut chunk = vec![0u8; 1 << 16];
+    // Line lengths are capped unless the content is JSON (which may be one long line).
+    let mut json = format.map(|f| f == CatalogFormat::OmmJson);
+    let mut line_len = 0usize;
+    let mut line_no = 1usize;
+    loop {
+        let n = match reader.read(&mut chunk) {
+            Ok(0) => break,
+            Ok(n) => n,
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
+            Err(e) => return Err(io(e)),
+        };
+        let got = &chunk[..n];
+        if let Some(pos) = got.iter().position(|&b| b == 0) {
+            return Err(not_text(format!(
+                "NUL byte at offset {} (binary file?)",
+                bytes.len() + pos
+            )));
+        }
+        if json.is_none()
+            && let Some(&first) = bytes
+                .iter()
+                .chain(got)
+                .find(|b| !b.is_ascii_whitespace() && **b != 0xEF && **b != 0xBB && **b != 0xBF)
+        {
+            json = Some(first == b'[' || first == b'{');
+        }
+        if json != Some(true) {
+            for &b in got {
+                if b == b'\n' {
+                    line_len = 0;
+                    line_no += 1;
+                } else {
+                    line_len += 1;
+                    if line_len > MAX_LINE_BYTES {
+                        return Err(not_text(format!(
+                            "line {line_no} is longer than {MAX_LINE_BYTES} bytes (not a TLE or OMM CSV file)"
+                        )));
+                    }
+                }
+            }
+        }
+        if bytes.len() as u64 + n as u64 > MAX_CATALOG_BYTES {
+            return Err(not_text(format!(
+                "larger than {} MiB (not a catalogue?)",
+                MAX_CATALOG_BYTES >> 20
+            )));
+        }
+        bytes.extend_from_slice(got);
+    }
+    Ok(bytes)
 }
 
 /// Guesses the format from the content: JSON starts with `[` or `{`; OMM CSV has a header line
@@ -281,7 +379,13 @@ fn numbered_lines(text: &str) -> impl Iterator<Item = (usize, &str)> {
 }
 
 /// Parses every record of a TLE/3LE text; each record is Ok or the reason it is bad.
-pub(crate) fn parse_tle_text(text: &str, source: &str) -> Vec<Result<CatalogObject, RecordError>> {
+/// The records of TLE text in order; with `stop_at_error`, nothing after the first bad record
+/// (a garbage file fails at its first line instead of after parsing all of it).
+pub(crate) fn parse_tle_text(
+    text: &str,
+    source: &str,
+    stop_at_error: bool,
+) -> Vec<Result<CatalogObject, RecordError>> {
     let lines: Vec<(usize, &str)> = numbered_lines(text).collect();
     let mut out = Vec::with_capacity(lines.len() / 3 + 1);
     let mut pending_name: Option<(usize, &str)> = None;
@@ -293,6 +397,9 @@ pub(crate) fn parse_tle_text(text: &str, source: &str) -> Vec<Result<CatalogObje
         problem,
     };
     while i < lines.len() {
+        if stop_at_error && out.last().is_some_and(Result::is_err) {
+            return out;
+        }
         let (n, l) = lines[i];
         if is_line1(l) {
             let name = pending_name.take();
@@ -375,6 +482,31 @@ fn check_line(which: u8, l: &str) -> Result<NoradId, RecordProblem> {
             found: found as char,
         });
     }
+    if which == 1 {
+        // Columns 21–32: the epoch's day of the year with its fraction (checked here because
+        // the parser reports a bad day as a bad year).
+        let day_text = l[20..32].trim();
+        match day_text.parse::<f64>() {
+            Ok(day) if (1.0..367.0).contains(&day) => {}
+            Ok(day) => {
+                return Err(RecordProblem::Field {
+                    which,
+                    detail: format!(
+                        "epoch day of year {} (columns 21–32) outside 1–366",
+                        short_number(day)
+                    ),
+                });
+            }
+            Err(_) => {
+                return Err(RecordProblem::Field {
+                    which,
+                    detail: format!(
+                        "epoch day of year {day_text:?} (columns 21–32) is not a number"
+                    ),
+                });
+            }
+        }
+    }
     Ok(norad)
 }
 
@@ -427,6 +559,82 @@ fn parse_tle_record(
         .map_err(|p| fail(n1, p))
 }
 
+/// A number for a message: plain when short, in scientific notation when huge or tiny (an
+/// absurd input is reported as `1e300`, not as a 301-digit number).
+pub(crate) fn short_number(x: f64) -> String {
+    let a = x.abs();
+    if a != 0.0 && !(1e-4..1e9).contains(&a) {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
+    }
+}
+
+/// Earliest element epoch accepted: the first satellite's launch (Sputnik 1, 1957-10-04).
+pub const MIN_EPOCH_YEAR: i32 = 1957;
+/// Latest element epoch accepted.
+pub const MAX_EPOCH_YEAR: i32 = 2100;
+
+/// The ranges SGP4's elements must be in, field by field.
+fn check_elements(el: &sgp4::Elements) -> Result<(), RecordProblem> {
+    let bad = |field: &str, x: f64, range: &str| {
+        Err(RecordProblem::Elements(format!(
+            "{field} {} outside {range}",
+            short_number(x)
+        )))
+    };
+    if !(0.0..=180.0).contains(&el.inclination) {
+        return bad("inclination", el.inclination, "[0, 180]°");
+    }
+    for (field, x) in [
+        ("right ascension of the ascending node", el.right_ascension),
+        ("argument of perigee", el.argument_of_perigee),
+        ("mean anomaly", el.mean_anomaly),
+    ] {
+        if !(0.0..=360.0).contains(&x) {
+            return bad(field, x, "[0, 360]°");
+        }
+    }
+    if !(0.0..1.0).contains(&el.eccentricity) {
+        return bad("eccentricity", el.eccentricity, "[0, 1)");
+    }
+    if !(el.mean_motion.is_finite() && el.mean_motion > 0.0) {
+        return bad("mean motion", el.mean_motion, "(0, ∞) rev/day");
+    }
+    // Kepler's third law. Real element sets with the perigee below the surface exist (the
+    // public catalogue has one; SGP4 propagates it), but an orbit whose apogee is inside the
+    // Earth is no orbit at all.
+    let n_rad_s = el.mean_motion * std::f64::consts::TAU / crate::constants::SECONDS_PER_DAY;
+    let a_km = (crate::constants::MU_EARTH_KM3_S2 / (n_rad_s * n_rad_s)).cbrt();
+    let apogee_km = a_km * (1.0 + el.eccentricity) - crate::constants::EARTH_RADIUS_KM;
+    if apogee_km < 0.0 {
+        return Err(RecordProblem::Elements(format!(
+            "mean motion {} rev/day and eccentricity {} put the whole orbit inside the Earth (apogee {} km below the surface)",
+            short_number(el.mean_motion),
+            el.eccentricity,
+            short_number(-apogee_km)
+        )));
+    }
+    if a_km > crate::MAX_STATE_RADIUS_KM {
+        return Err(RecordProblem::Elements(format!(
+            "mean motion {} rev/day puts the semi-major axis at {} km, beyond any Earth orbit",
+            short_number(el.mean_motion),
+            short_number(a_km)
+        )));
+    }
+    if !el.drag_term.is_finite() {
+        return bad("B* drag term", el.drag_term, "finite numbers");
+    }
+    let year = chrono::Datelike::year(&el.datetime);
+    if !(MIN_EPOCH_YEAR..=MAX_EPOCH_YEAR).contains(&year) {
+        return Err(RecordProblem::Elements(format!(
+            "epoch {} outside the years {MIN_EPOCH_YEAR}–{MAX_EPOCH_YEAR}",
+            el.datetime
+        )));
+    }
+    Ok(())
+}
+
 /// Validates elements and builds the propagator.
 pub(crate) fn finish_object(
     elements: sgp4::Elements,
@@ -436,12 +644,7 @@ pub(crate) fn finish_object(
     let norad = NoradId::try_from(elements.norad_id).map_err(|_| {
         RecordProblem::Elements(format!("catalog number {} too large", elements.norad_id))
     })?;
-    if !(0.0..1.0).contains(&elements.eccentricity) {
-        return Err(RecordProblem::Elements(format!(
-            "eccentricity {} outside [0, 1)",
-            elements.eccentricity
-        )));
-    }
+    check_elements(&elements)?;
     let ephemeris =
         Ephemeris::from_elements(&elements).map_err(|e| RecordProblem::Elements(e.to_string()))?;
     Ok(CatalogObject {
@@ -578,10 +781,12 @@ mod tests {
             },
         )
         .unwrap();
-        assert_eq!(c.objects.len(), 2);
-        assert_eq!(c.skipped.len(), 1);
+        // C repeats A's catalog number: skipped as a duplicate.
+        assert_eq!(c.objects.len(), 1);
+        assert_eq!(c.skipped.len(), 2);
         assert_eq!(c.skipped[0].line, 5);
         assert_eq!(c.skipped[0].object.as_deref(), Some("B"));
+        assert!(c.skipped[1].to_string().contains("appears again"), "{}", c.skipped[1]);
     }
 
     #[test]

@@ -4,8 +4,13 @@
 
 use chrono::{DateTime, NaiveDateTime, Utc};
 
-use crate::constants::EARTH_RADIUS_KM;
+use crate::constants::{EARTH_RADIUS_KM, MU_EARTH_KM3_S2};
 use crate::state::StateVector;
+
+/// Largest radius and osculating semi-major axis of a plausible SGP4 state, km: beyond the
+/// Moon's distance no catalogued Earth orbiter is (the most eccentric deep-space TLEs reach
+/// about 400,000 km at apogee).
+pub const MAX_STATE_RADIUS_KM: f64 = 500_000.0;
 
 /// An object's SGP4 propagator, ready to give states at any time. Cheap to share across
 /// threads (`Sync`, no interior mutability).
@@ -32,6 +37,17 @@ pub enum PropagationError {
     )]
     Decayed {
         radius_km: f64,
+        minutes_since_epoch: f64,
+    },
+    /// A state SGP4 returns without an error code but that no Earth orbiter can be in: the
+    /// elements are past their decay, or the time is far outside where they are valid.
+    #[error(
+        "decayed or invalid: SGP4 gives an impossible state (radius {radius_km:.0} km, semi-major axis {semi_major_axis_km:.0} km) at {minutes_since_epoch:.1} min from epoch"
+    )]
+    Implausible {
+        radius_km: f64,
+        /// Osculating; infinite for an unbound (escape) state.
+        semi_major_axis_km: f64,
         minutes_since_epoch: f64,
     },
     #[error("SGP4 produced a non-finite state at {minutes_since_epoch:.1} min from epoch")]
@@ -140,6 +156,21 @@ impl Ephemeris {
         if radius_km < EARTH_RADIUS_KM {
             return Err(PropagationError::Decayed {
                 radius_km,
+                minutes_since_epoch: minutes,
+            });
+        }
+        // Vis-viva: a bound orbit has negative energy; SGP4 past an object's decay returns
+        // states of 1e8 km and more with no error code.
+        let energy = state.velocity_km_s.length_squared() / 2.0 - MU_EARTH_KM3_S2 / radius_km;
+        let semi_major_axis_km = if energy < 0.0 {
+            -MU_EARTH_KM3_S2 / (2.0 * energy)
+        } else {
+            f64::INFINITY
+        };
+        if radius_km > MAX_STATE_RADIUS_KM || semi_major_axis_km > MAX_STATE_RADIUS_KM {
+            return Err(PropagationError::Implausible {
+                radius_km,
+                semi_major_axis_km,
                 minutes_since_epoch: minutes,
             });
         }

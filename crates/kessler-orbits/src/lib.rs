@@ -24,10 +24,13 @@ pub mod time;
 pub mod tle;
 pub mod tle_writer;
 
-pub use catalog::{Catalog, CatalogError, CatalogObject, LoadOptions, RecordError, SkippedRecord};
+pub use catalog::{
+    Catalog, CatalogError, CatalogObject, LoadOptions, MAX_CATALOG_BYTES, MAX_LINE_BYTES,
+    RecordError, SkippedRecord,
+};
 pub use elements::KeplerElements;
-pub use ephemeris::{Ephemeris, PropagationError};
-pub use parking::ParkingOrbit;
+pub use ephemeris::{Ephemeris, MAX_STATE_RADIUS_KM, PropagationError};
+pub use parking::{MAX_PARKING_ALTITUDE_KM, ParkingOrbit};
 pub use state::StateVector;
 
 /// NORAD catalog number (alpha-5 numbers such as `A0001` decode to 100001).

@@ -13,6 +13,8 @@ use crate::time::parse_utc;
 enum Field<'a> {
     Number(f64),
     Text(&'a str),
+    /// A JSON value of another type (named: "a boolean", "an array", "an object").
+    Wrong(&'static str),
 }
 
 fn number(field: &str, v: Option<Field<'_>>) -> Result<Option<f64>, RecordProblem> {
@@ -29,9 +31,10 @@ fn number(field: &str, v: Option<Field<'_>>) -> Result<Option<f64>, RecordProble
             .parse::<f64>()
             .map(Some)
             .map_err(|_| bad(format!("expected a number, found {s:?}"))),
+        Some(Field::Wrong(kind)) => Err(bad(format!("expected a number, found {kind}"))),
     }
     .and_then(|x| match x {
-        Some(x) if !x.is_finite() => Err(bad(format!("{x} is not a finite number"))),
+        Some(x) if !x.is_finite() => Err(bad(format!("{x:e} is not a finite number"))),
         other => Ok(other),
     })
 }
@@ -49,7 +52,10 @@ fn integer(field: &str, v: Option<Field<'_>>, default: u64) -> Result<u64, Recor
         Some(x) if x >= 0.0 && x.fract() == 0.0 && x < 1e15 => Ok(x as u64),
         Some(x) => Err(RecordProblem::Omm {
             field: field.to_string(),
-            message: format!("expected a non-negative integer, found {x}"),
+            message: format!(
+                "expected a non-negative integer, found {}",
+                crate::catalog::short_number(x)
+            ),
         }),
     }
 }
@@ -66,6 +72,19 @@ fn field_text(v: Option<Field<'_>>) -> Option<String> {
 fn elements_from_fields<'a>(
     get: impl Fn(&str) -> Option<Field<'a>>,
 ) -> Result<sgp4::Elements, RecordProblem> {
+    let wrong_epoch = match get("EPOCH") {
+        Some(Field::Wrong(kind)) => Some(kind),
+        Some(Field::Number(_)) => Some("a number"),
+        _ => None,
+    };
+    if let Some(kind) = wrong_epoch {
+        return Err(RecordProblem::Omm {
+            field: "EPOCH".into(),
+            message: format!(
+                "expected a date-time string (e.g. \"2021-10-02T04:00:00\"), found {kind}"
+            ),
+        });
+    }
     let epoch_text = field_text(get("EPOCH")).ok_or_else(|| RecordProblem::Omm {
         field: "EPOCH".into(),
         message: "missing".into(),
@@ -164,7 +183,10 @@ pub(crate) fn parse_json(
                     let get = |k: &str| match map.get(k) {
                         Some(serde_json::Value::Number(n)) => n.as_f64().map(Field::Number),
                         Some(serde_json::Value::String(s)) => Some(Field::Text(s.as_str())),
-                        _ => None,
+                        Some(serde_json::Value::Bool(_)) => Some(Field::Wrong("a boolean")),
+                        Some(serde_json::Value::Array(_)) => Some(Field::Wrong("an array")),
+                        Some(serde_json::Value::Object(_)) => Some(Field::Wrong("an object")),
+                        Some(serde_json::Value::Null) | None => None,
                     };
                     let label = record_label(
                         field_text(get("OBJECT_NAME")),

@@ -31,8 +31,12 @@ pub enum ParkingError {
     NoObjects,
 }
 
+/// Highest parking altitude accepted, km (above the geostationary belt and its graveyard).
+pub const MAX_PARKING_ALTITUDE_KM: f64 = 50_000.0;
+
 impl ParkingOrbit {
-    /// Validated constructor: altitude > −R⊕ + 100 km, all values finite.
+    /// Validated constructor: altitude in [100, [`MAX_PARKING_ALTITUDE_KM`]] km, inclination in
+    /// [0, 180]°, RAAN and u within ±360°.
     pub fn new(alt_km: f64, inc_deg: f64, raan_deg: f64, u_deg: f64) -> Result<Self, ParkingError> {
         for (name, v) in [
             ("altitude", alt_km),
@@ -50,6 +54,21 @@ impl ParkingOrbit {
             return Err(ParkingError::Value(format!(
                 "altitude {alt_km} km is below 100 km"
             )));
+        }
+        if alt_km > MAX_PARKING_ALTITUDE_KM {
+            return Err(ParkingError::Value(format!(
+                "altitude {} km is above {MAX_PARKING_ALTITUDE_KM} km (beyond any orbit a \
+                 debris-removal chaser would park in)",
+                crate::catalog::short_number(alt_km)
+            )));
+        }
+        for (name, v) in [("RAAN", raan_deg), ("u", u_deg)] {
+            if v.abs() > 360.0 {
+                return Err(ParkingError::Value(format!(
+                    "{name} {}° outside [−360, 360]",
+                    crate::catalog::short_number(v)
+                )));
+            }
         }
         if !(0.0..=180.0).contains(&inc_deg) {
             return Err(ParkingError::Value(format!(

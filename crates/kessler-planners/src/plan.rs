@@ -21,6 +21,12 @@ pub trait Planner: Send + Sync {
     /// model's Δv budget: [`PlanError::Infeasible`] when no feasible tour was found.
     fn plan(&self, oracle: &LegOracle, seed: u64) -> Result<Plan, PlanError>;
 
+    /// What, beyond its spec's options, decides this planner's plans (a learned planner: its
+    /// weights), for the fingerprint of a resumable run. Most planners are their options.
+    fn fingerprint(&self) -> String {
+        self.name()
+    }
+
     /// Whether [`Planner::next_from`] re-plans from a mid-tour state (online planners).
     fn replans_online(&self) -> bool {
         false
@@ -358,11 +364,25 @@ impl<'a> PlanContext<'a> {
     }
 
     /// The error of a planner that found no feasible tour.
+    /// The error of a planner that found no feasible tour; objects without a valid state at
+    /// `t0` (decayed or invalid elements) are named as the likely cause.
     pub fn infeasible(&self, planner: &str, reason: impl Into<String>) -> PlanError {
+        let mut reason = reason.into();
+        for (norad, e) in self.oracle.unavailable_at(0.0) {
+            reason += &format!("; object {norad} is unreachable: {e} (at t0)");
+        }
         PlanError::Infeasible {
             planner: planner.into(),
-            reason: reason.into(),
+            reason,
         }
+    }
+
+    /// NORAD ids of object indices, for messages.
+    pub fn norads(&self, indices: &[usize]) -> Vec<NoradId> {
+        indices
+            .iter()
+            .filter_map(|&i| self.oracle.objects().get(i).map(|o| o.norad))
+            .collect()
     }
 }
 

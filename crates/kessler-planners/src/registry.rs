@@ -347,9 +347,11 @@ impl PlannerRegistry {
             .iter()
             .map(|text| {
                 let spec = PlannerSpec::parse(text)?;
+                let (entry, options) = self.resolve(&spec)?;
                 Ok(NamedPlanner {
                     label: spec.text.clone(),
                     planner: Arc::from(self.build_spec(&spec)?),
+                    resolved: format!("{}{}", entry.name, Value::Object(options)),
                 })
             })
             .collect()
@@ -386,6 +388,9 @@ pub fn split_list(list: &str) -> Vec<String> {
 pub struct NamedPlanner {
     pub label: String,
     pub planner: Arc<dyn Planner>,
+    /// The planner's name and complete options (defaults included) as JSON: what the label
+    /// means in this version, for run fingerprints.
+    pub resolved: String,
 }
 
 impl std::fmt::Debug for NamedPlanner {

@@ -83,6 +83,11 @@ pub enum LambertSolveError {
     NonPositiveTimeOfFlight { tof_s: f64 },
     #[error("gravitational parameter must be positive, got {mu_km3_s2} km^3/s^2")]
     NonPositiveMu { mu_km3_s2: f64 },
+    /// A position so far out that the solver's arithmetic would overflow.
+    #[error(
+        "position {which} is out of range: |{which}| = {norm_km:e} km exceeds {MAX_POSITION_KM:e} km"
+    )]
+    PositionOutOfRange { which: Endpoint, norm_km: f64 },
     #[error("position {which} is at the centre of attraction")]
     ZeroPosition { which: Endpoint },
     /// r1 and r2 are (nearly) parallel or anti-parallel: the transfer plane is undefined.
@@ -100,6 +105,12 @@ pub enum LambertSolveError {
     /// The solver's iteration failed on the branch with `revs` revolutions.
     #[error("Lambert solver did not converge on the {revs}-revolution branch")]
     NoConvergence { revs: u32 },
+    /// The `revs`-revolution branch could not be solved because the solver, which solves every
+    /// count up to a budget together, failed on the lower `failed_revs` branch.
+    #[error(
+        "{revs}-revolution branch not solved: the solver failed on the {failed_revs}-revolution branch, which it must solve first"
+    )]
+    NotSolved { revs: u32, failed_revs: u32 },
     /// The solver returned a NaN or infinite velocity (never passed on to the caller).
     #[error("Lambert solver returned a non-finite velocity on the {revs}-revolution branch")]
     NonFiniteSolution { revs: u32 },
@@ -117,6 +128,10 @@ impl From<LambertError> for LambertSolveError {
         }
     }
 }
+
+/// Largest position norm accepted, km (100 AU: any heliocentric problem fits; beyond it the
+/// solver's squares of positions lose all precision).
+pub const MAX_POSITION_KM: f64 = 1.5e10;
 
 /// Validates the inputs and decides the way; shared by both entry points.
 fn prepare(
@@ -145,6 +160,11 @@ fn prepare(
     }
     let r1n = r1_km.length();
     let r2n = r2_km.length();
+    for (which, norm_km) in [(Endpoint::R1, r1n), (Endpoint::R2, r2n)] {
+        if norm_km.is_nan() || norm_km > MAX_POSITION_KM {
+            return Err(LambertSolveError::PositionOutOfRange { which, norm_km });
+        }
+    }
     if r1n == 0.0 {
         return Err(LambertSolveError::ZeroPosition {
             which: Endpoint::R1,
@@ -245,6 +265,53 @@ pub fn solve_lambert(
         });
     }
     Ok(arcs)
+}
+
+/// Every arc of [`solve_lambert`], with a solver failure kept to its own branch: the result
+/// has the single-revolution arc (or its error) first, then for each revolution count up to
+/// `max_revs` its two arcs, or one error for that count. The solver solves all counts up to
+/// a budget together, so after a count fails the higher ones are tried on their own budget
+/// and are reported as errors only if they fail too. Counts whose minimum time of flight
+/// exceeds `tof_s` are absent.
+///
+/// # Errors
+/// [`LambertSolveError`] for invalid or degenerate input or `max_revs > MAX_REVS` (nothing
+/// to solve); a failure of one branch is an entry of the result instead.
+pub fn solve_lambert_each(
+    r1_km: DVec3,
+    r2_km: DVec3,
+    tof_s: f64,
+    mu_km3_s2: f64,
+    direction: DVec3,
+    max_revs: u32,
+) -> Result<Vec<Result<LambertArc, LambertSolveError>>, LambertSolveError> {
+    match solve_lambert(r1_km, r2_km, tof_s, mu_km3_s2, direction, max_revs) {
+        Ok(arcs) => return Ok(arcs.into_iter().map(Ok).collect()),
+        Err(
+            LambertSolveError::NoConvergence { .. } | LambertSolveError::NonFiniteSolution { .. },
+        ) => {}
+        Err(e) => return Err(e),
+    }
+    let mut out = vec![solve_lambert_single(
+        r1_km, r2_km, tof_s, mu_km3_s2, direction,
+    )];
+    for m in 1..=max_revs {
+        match solve_lambert(r1_km, r2_km, tof_s, mu_km3_s2, direction, m) {
+            // Only this count's pair: the lower ones are already in `out`.
+            Ok(arcs) => out.extend(arcs.into_iter().filter(|a| a.revs == m).map(Ok)),
+            Err(
+                LambertSolveError::NoConvergence { revs }
+                | LambertSolveError::NonFiniteSolution { revs },
+            ) if revs != m => {
+                out.push(Err(LambertSolveError::NotSolved {
+                    revs: m,
+                    failed_revs: revs,
+                }));
+            }
+            Err(e) => out.push(Err(e)),
+        }
+    }
+    Ok(out)
 }
 
 /// The single-revolution arc only (the `paper` model's hot path: no allocation, no

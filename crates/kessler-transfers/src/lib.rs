@@ -15,7 +15,8 @@ pub mod tour;
 pub mod track;
 
 pub use lambert::{
-    Branch, LambertArc, LambertSolveError, solve_lambert, solve_lambert_single, two_impulse_dv,
+    Branch, LambertArc, LambertSolveError, solve_lambert, solve_lambert_each, solve_lambert_single,
+    two_impulse_dv,
 };
 pub use model::{
     Leg, LegError, MAX_GRID_POINTS, MinTimeModel, ModelParamError, PaperModel, PorkchopGrid,

@@ -293,6 +293,13 @@ impl TransferModel for PaperModel {
         )?;
         check(
             model,
+            "refine_half_width_s",
+            m.refine_half_width_s,
+            m.refine_half_width_s <= m.tau_max_s - m.tau_min_s,
+            "must not exceed the τ window (tau_max_s − tau_min_s)",
+        )?;
+        check(
+            model,
             "refine_tolerance_s",
             m.refine_tolerance_s,
             finite_pos(m.refine_tolerance_s),

@@ -126,6 +126,15 @@ impl LegOracle {
         self.objects.is_empty()
     }
 
+    /// The objects without a valid SGP4 state `t_s` after `t0` (decayed, or their elements
+    /// invalid there), with why: no leg can reach them then.
+    pub fn unavailable_at(&self, t_s: f64) -> Vec<(NoradId, PropagationError)> {
+        self.objects
+            .iter()
+            .filter_map(|o| o.track.direct().state_at(t_s).err().map(|e| (o.norad, e)))
+            .collect()
+    }
+
     /// Index of the object with this NORAD id.
     pub fn index_of(&self, norad: NoradId) -> Option<usize> {
         self.objects.iter().position(|o| o.norad == norad)

@@ -216,24 +216,31 @@ fn evaluate(
             fresh.push(c);
         }
     }
+    // Past the time limit, the chromosomes not yet scored are left out (the limit bounds the
+    // whole planner, not only the start of each generation).
     let scores = fresh
         .par_iter()
         .map(|c| {
+            if ctx.out_of_time() {
+                return Ok(None);
+            }
             let w = ctx.walk(Stop::START, c, 0, f64::INFINITY)?;
-            Ok(Fitness {
+            Ok(Some(Fitness {
                 missing: c.len() - w.done,
                 time_s: w.stop.arrive_s,
-            })
+            }))
         })
         .collect::<Result<Vec<_>, PlanError>>()?;
     for (c, f) in fresh.into_iter().zip(scores) {
-        memo.insert(c.clone(), f);
+        if let Some(f) = f {
+            memo.insert(c.clone(), f);
+        }
     }
     Ok(chromosomes
         .into_iter()
-        .map(|c| {
-            let f = memo[&c];
-            (c, f)
+        .filter_map(|c| {
+            let f = *memo.get(&c)?;
+            Some((c, f))
         })
         .collect())
 }
@@ -271,6 +278,12 @@ impl Planner for GaPlanner {
             initial.push(rng::permutation(&mut r, n));
         }
         let mut pop = evaluate(&ctx, &mut memo, initial)?;
+        if pop.is_empty() {
+            return Err(ctx.infeasible(
+                "ga",
+                "the time limit was reached before any tour was scored",
+            ));
+        }
         let best_of = |pop: &[Individual]| -> Individual {
             let mut b = 0;
             for i in 1..pop.len() {
@@ -295,7 +308,7 @@ impl Planner for GaPlanner {
             // Elites: the best individuals, ties by position (a stable sort).
             let mut ranked: Vec<usize> = (0..pop.len()).collect();
             ranked.sort_by(|&a, &b| pop[a].1.cmp(&pop[b].1));
-            let elites: Vec<Individual> = ranked[..self.elite]
+            let elites: Vec<Individual> = ranked[..self.elite.min(ranked.len())]
                 .iter()
                 .map(|&i| pop[i].clone())
                 .collect();
@@ -329,10 +342,17 @@ impl Planner for GaPlanner {
             }
             let mut next = elites;
             next.extend(evaluate(&ctx, &mut memo, offspring)?);
+            if next.len() < self.population {
+                // Part of the generation was left out at the time limit.
+                stopped_by = Some(Limit::TimeLimit);
+            }
             pop = next;
             let gen_best = best_of(&pop);
             if gen_best.1.cmp(&best.1) == Ordering::Less {
                 best = gen_best;
+            }
+            if stopped_by.is_some() {
+                break;
             }
         }
         if best.1.missing > 0 {

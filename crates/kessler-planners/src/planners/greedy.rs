@@ -87,10 +87,11 @@ impl Planner for GreedyPlanner {
             Err(ctx.infeasible(
                 "greedy",
                 format!(
-                    "dead end after {} of {} objects: no feasible leg to any of {:?}",
+                    "dead end after {} of {} objects: no feasible leg to any of the objects \
+                     left (NORAD {:?})",
                     order.len(),
                     ctx.n,
-                    unvisited
+                    ctx.norads(&unvisited)
                 ),
             ))
         }

@@ -379,6 +379,18 @@ impl Scenario {
         &self.objects
     }
 
+    /// The objects whose element epoch is more than `max_days` from `t0`, with the distance
+    /// in days: SGP4's accuracy degrades over weeks, so their legs are less trustworthy.
+    pub fn stale_objects(&self, max_days: f64) -> Vec<(NoradId, f64)> {
+        self.objects
+            .iter()
+            .filter_map(|o| {
+                let days = (self.t0 - o.ephemeris.epoch()).num_seconds() as f64 / 86_400.0;
+                (days.abs() > max_days).then_some((o.norad, days))
+            })
+            .collect()
+    }
+
     /// Indices of these NORAD ids, for a visiting order given by id.
     pub fn indices_of(&self, norads: &[NoradId]) -> Option<Vec<usize>> {
         norads
