@@ -14,11 +14,12 @@
 //! error naming the file and line, and nothing is written: the whole input is parsed before
 //! anything is solved, and the output is written atomically.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Context, Result};
 use glam::DVec3;
 use kessler_transfers::lambert::solve_lambert_each;
+use kessler_transfers::lambert_csv::{LambertCase, OUTPUT_COLUMNS, parse_cases};
 
 /// Arguments of `kessler lambert`.
 #[derive(clap::Args, Debug)]
@@ -35,45 +36,6 @@ pub struct LambertArgs {
     pub force: bool,
 }
 
-/// Required input columns, in the order [`Case`] is filled from them.
-const INPUT_COLUMNS: [&str; 11] = [
-    "case_id",
-    "mu_km3_s2",
-    "r1_x_km",
-    "r1_y_km",
-    "r1_z_km",
-    "r2_x_km",
-    "r2_y_km",
-    "r2_z_km",
-    "tof_s",
-    "prograde",
-    "max_revs",
-];
-
-const OUTPUT_COLUMNS: [&str; 9] = [
-    "case_id",
-    "revs",
-    "v1_x_km_s",
-    "v1_y_km_s",
-    "v1_z_km_s",
-    "v2_x_km_s",
-    "v2_y_km_s",
-    "v2_z_km_s",
-    "error",
-];
-
-/// One parsed input row.
-#[derive(Debug, Clone, PartialEq)]
-struct Case {
-    case_id: String,
-    mu_km3_s2: f64,
-    r1_km: DVec3,
-    r2_km: DVec3,
-    tof_s: f64,
-    prograde: bool,
-    max_revs: u32,
-}
-
 /// Runs the command: parse all of `args.input`, solve every case, write `args.output`.
 pub fn run(args: &LambertArgs) -> Result<()> {
     kessler_io::check_output(&args.output, args.force, &[&args.input])?;
@@ -84,127 +46,8 @@ pub fn run(args: &LambertArgs) -> Result<()> {
     crate::output::write_atomic(&args.output, &out)
 }
 
-/// `file:line: ` prefix for messages about one input line.
-fn at(file: &Path, line: u64) -> String {
-    format!("{}:{line}", file.display())
-}
-
-/// Parses the whole input; `file` is used in messages only.
-fn parse_cases(bytes: &[u8], file: &Path) -> Result<Vec<Case>> {
-    let mut reader = csv::ReaderBuilder::new()
-        .trim(csv::Trim::All)
-        .flexible(false)
-        .from_reader(bytes);
-    let headers = match reader.headers() {
-        Ok(h) => h.clone(),
-        Err(e) => bail!("{}: cannot read the header line: {e}", file.display()),
-    };
-    if headers.iter().all(str::is_empty) {
-        bail!(
-            "{}: empty input: expected a header line with columns {}",
-            file.display(),
-            INPUT_COLUMNS.join(",")
-        );
-    }
-    let mut index = [0usize; INPUT_COLUMNS.len()];
-    let mut missing = Vec::new();
-    for (slot, name) in index.iter_mut().zip(INPUT_COLUMNS) {
-        let mut found = headers.iter().enumerate().filter(|(_, h)| *h == name);
-        match (found.next(), found.next()) {
-            (Some((i, _)), None) => *slot = i,
-            (Some(_), Some(_)) => bail!("{}: column {name} appears more than once", file.display()),
-            (None, _) => missing.push(name),
-        }
-    }
-    if !missing.is_empty() {
-        let mut msg = format!(
-            "{}: missing column{} {} (required: {})",
-            file.display(),
-            if missing.len() == 1 { "" } else { "s" },
-            missing.join(", "),
-            INPUT_COLUMNS.join(",")
-        );
-        if missing.contains(&"max_revs") && headers.iter().any(|h| h == "revs") {
-            msg.push_str(
-                "; this file has `revs` (the revolutions of one solution, as in the pykep \
-                 reference): this command needs `max_revs`, the most revolutions to search",
-            );
-        }
-        bail!(msg);
-    }
-
-    let mut cases = Vec::new();
-    for result in reader.records() {
-        let record = match result {
-            Ok(r) => r,
-            Err(e) => {
-                let line = e.position().map_or(0, csv::Position::line);
-                match e.kind() {
-                    csv::ErrorKind::UnequalLengths {
-                        expected_len, len, ..
-                    } => bail!(
-                        "{}: expected {expected_len} fields (as in the header), found {len}",
-                        at(file, line)
-                    ),
-                    _ => bail!("{}: invalid CSV: {e}", at(file, line)),
-                }
-            }
-        };
-        let line = record.position().map_or(0, csv::Position::line);
-        let field = |k: usize| record.get(index[k]).unwrap_or("");
-        let number = |k: usize| -> Result<f64> {
-            let text = field(k);
-            match text.parse::<f64>() {
-                Ok(v) if v.is_finite() => Ok(v),
-                Ok(_) => bail!(
-                    "{}: column {}: {text:?} is not a finite number",
-                    at(file, line),
-                    INPUT_COLUMNS[k]
-                ),
-                Err(_) => bail!(
-                    "{}: column {}: cannot parse {text:?} as a number",
-                    at(file, line),
-                    INPUT_COLUMNS[k]
-                ),
-            }
-        };
-        let vector = |k: usize| -> Result<DVec3> {
-            Ok(DVec3::new(number(k)?, number(k + 1)?, number(k + 2)?))
-        };
-        let case_id = field(0).to_string();
-        if case_id.is_empty() {
-            bail!("{}: column case_id is empty", at(file, line));
-        }
-        let prograde = match field(9) {
-            "1" | "true" => true,
-            "0" | "false" => false,
-            other => bail!(
-                "{}: column prograde: {other:?} is not 0 or 1",
-                at(file, line)
-            ),
-        };
-        let max_revs = field(10).parse::<u32>().map_err(|_| {
-            anyhow::anyhow!(
-                "{}: column max_revs: {:?} is not a non-negative integer",
-                at(file, line),
-                field(10)
-            )
-        })?;
-        cases.push(Case {
-            case_id,
-            mu_km3_s2: number(1)?,
-            r1_km: vector(2)?,
-            r2_km: vector(5)?,
-            tof_s: number(8)?,
-            prograde,
-            max_revs,
-        });
-    }
-    Ok(cases)
-}
-
 /// Solves every case and renders the output CSV.
-fn solve_all(cases: &[Case]) -> Result<Vec<u8>> {
+fn solve_all(cases: &[LambertCase]) -> Result<Vec<u8>> {
     let mut writer = csv::Writer::from_writer(Vec::new());
     writer.write_record(OUTPUT_COLUMNS)?;
     for case in cases {
@@ -273,6 +116,8 @@ fn branch_revs(e: &kessler_transfers::LambertSolveError) -> Option<u32> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use kessler_transfers::lambert_csv::INPUT_COLUMNS;
+    use std::path::Path;
 
     const HEADER: &str =
         "case_id,mu_km3_s2,r1_x_km,r1_y_km,r1_z_km,r2_x_km,r2_y_km,r2_z_km,tof_s,prograde,max_revs";

@@ -509,11 +509,7 @@ fn impossible_elements_and_values_are_rejected() {
             r#","INCLINATION":1e300"#,
             "inclination 1e300 outside",
         ),
-        (
-            "mm.json",
-            r#","MEAN_MOTION":1e308"#,
-            "inside the Earth",
-        ),
+        ("mm.json", r#","MEAN_MOTION":1e308"#, "inside the Earth"),
         (
             "epoch.json",
             r#","EPOCH":"1800-01-01T00:00:00""#,
@@ -668,4 +664,16 @@ proptest::proptest! {
             assert_finite_csv(&eval.join("results.csv"));
         }
     }
+}
+
+// 5. A refused run leaves no files behind.
+#[test]
+fn a_refused_training_creates_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    fails_with(
+        &kessler(&["train", "--steps", "0", "--out", p(&out)]),
+        &["total_steps must be at least 1"],
+    );
+    assert!(!out.exists(), "nothing written for a refused run");
 }

@@ -151,12 +151,7 @@ pub fn place_scenarios(dir: &Path, scenarios: &[Scenario], restart: bool) -> Res
 
 /// A digest of a catalogue's objects (NORAD ids and elements), for run fingerprints.
 pub fn catalog_digest(catalog: &kessler_orbits::Catalog) -> String {
-    let records: Vec<serde_json::Value> = catalog
-        .objects
-        .iter()
-        .map(|o| serde_json::json!([o.norad, o.elements]))
-        .collect();
-    digest_hex(&serde_json::to_vec(&records).unwrap_or_default())
+    catalog.content_digest()
 }
 
 /// Runs one planner on a fresh oracle (so no planner profits from another's cached legs) and

@@ -64,6 +64,10 @@ pub struct TrainSpec<A = PolicyConfig> {
     /// The catalogue's name as recorded (its file, or `built-in`); the catalogue itself is
     /// given to [`TrainRun::open`].
     pub catalog: String,
+    /// SHA-256 of the catalogue's objects ([`Catalog::content_digest`]), set by
+    /// [`TrainRun::open`]: a run resumes only on the very catalogue it started on.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub catalog_sha256: Option<String>,
     /// The split scenarios are drawn from: `train`, `test` or `eval`.
     pub split: String,
     /// Seed of the 70/15/15 object split.
@@ -116,6 +120,7 @@ impl<A: Architecture> TrainSpec<A> {
     pub fn with_policy(catalog: impl Into<String>, objects: usize, config: TrainConfig<A>) -> Self {
         Self {
             catalog: catalog.into(),
+            catalog_sha256: None,
             split: "train".into(),
             split_seed: DEFAULT_SPLIT_SEED,
             objects,
@@ -258,6 +263,8 @@ impl<A: Architecture> TrainRun<A> {
         resume: bool,
     ) -> Result<Self, TrainError> {
         spec.validate()?;
+        let mut spec = spec;
+        spec.catalog_sha256 = Some(catalog.content_digest());
         let pool = split_objects(catalog, spec.split_seed)
             .get(spec.split_name()?)
             .to_vec();

@@ -264,6 +264,19 @@ impl Catalog {
         })
     }
 
+    /// SHA-256 (hex) of the objects' catalogue numbers and elements: two catalogues with the
+    /// same digest give the same states, whatever their files are called. For the
+    /// fingerprints of resumable runs.
+    pub fn content_digest(&self) -> String {
+        use sha2::{Digest, Sha256};
+        let mut h = Sha256::new();
+        for o in &self.objects {
+            h.update(o.norad.to_le_bytes());
+            h.update(serde_json::to_vec(&o.elements).unwrap_or_default());
+        }
+        h.finalize().iter().map(|b| format!("{b:02x}")).collect()
+    }
+
     /// The object with this catalog number (the first one if the file repeats it).
     pub fn find(&self, norad: NoradId) -> Option<&CatalogObject> {
         self.objects.iter().find(|o| o.norad == norad)
@@ -786,7 +799,11 @@ mod tests {
         assert_eq!(c.skipped.len(), 2);
         assert_eq!(c.skipped[0].line, 5);
         assert_eq!(c.skipped[0].object.as_deref(), Some("B"));
-        assert!(c.skipped[1].to_string().contains("appears again"), "{}", c.skipped[1]);
+        assert!(
+            c.skipped[1].to_string().contains("appears again"),
+            "{}",
+            c.skipped[1]
+        );
     }
 
     #[test]

@@ -1,6 +1,7 @@
 //! What every planner shares: the [`Planner`] trait, the [`Plan`] it returns, its errors, and
 //! the leg-by-leg walk that scores partial tours exactly as [`kessler_transfers::fly`] does.
 
+use std::cell::Cell;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::{Duration, Instant};
 
@@ -138,6 +139,16 @@ pub enum PlanError {
     UnknownPlanner { name: String, known: String },
     #[error("planner {spec:?}: {message}")]
     BadSpec { spec: String, message: String },
+    /// The planner's time limit (its own, or that of the planner that runs it) passed before
+    /// it had a complete tour.
+    #[error(
+        "{planner}: the time limit of {limit_s:.2} s was reached before any complete tour was found ({objects} objects)"
+    )]
+    TimeLimit {
+        planner: String,
+        limit_s: f64,
+        objects: usize,
+    },
     #[error("{planner}: {message}")]
     Other { planner: String, message: String },
     #[error(transparent)]
@@ -192,6 +203,26 @@ pub fn check_time_limit(planner: &str, time_limit_s: Option<f64>) -> Result<(), 
     }
 }
 
+thread_local! {
+    /// The deadline of the planner that runs the current one (see [`with_deadline`]).
+    static AMBIENT_DEADLINE: Cell<Option<Instant>> = const { Cell::new(None) };
+}
+
+/// Runs `f` (typically another planner's `plan`) so that every [`PlanContext`] made inside it
+/// on this thread keeps `deadline` too: a planner's time limit then bounds the planners it
+/// starts from.
+pub fn with_deadline<R>(deadline: Option<Instant>, f: impl FnOnce() -> R) -> R {
+    let outer = AMBIENT_DEADLINE.with(|d| d.replace(deadline));
+    let merged = match (outer, deadline) {
+        (Some(a), Some(b)) => Some(a.min(b)),
+        (a, b) => a.or(b),
+    };
+    AMBIENT_DEADLINE.with(|d| d.set(merged));
+    let result = f();
+    AMBIENT_DEADLINE.with(|d| d.set(outer));
+    result
+}
+
 /// What a planner works with: the oracle's legs as feasible-or-not, the model's service time
 /// and Δv budget applied exactly as [`fly`] applies them, the time limit, and the counters that
 /// become the plan's [`PlanStats`]. A new planner that takes its legs through
@@ -212,10 +243,19 @@ pub struct PlanContext<'a> {
 
 impl<'a> PlanContext<'a> {
     /// A context whose clock starts now; `time_limit_s` (None: no limit) sets the deadline of
-    /// [`PlanContext::out_of_time`]. A limit too large for the clock is no limit.
+    /// [`PlanContext::out_of_time`]. A limit too large for the clock is no limit. Inside
+    /// [`with_deadline`] (a planner running another, such as `local`'s start planner) the
+    /// earlier of the two deadlines holds.
     pub fn new(oracle: &'a LegOracle, time_limit_s: Option<f64>) -> Self {
         let started = Instant::now();
         let model = oracle.model();
+        let own = time_limit_s
+            .and_then(|t| Duration::try_from_secs_f64(t.max(0.0)).ok())
+            .and_then(|d| started.checked_add(d));
+        let deadline = match (own, AMBIENT_DEADLINE.with(Cell::get)) {
+            (Some(a), Some(b)) => Some(a.min(b)),
+            (a, b) => a.or(b),
+        };
         Self {
             oracle,
             n: oracle.len(),
@@ -225,9 +265,23 @@ impl<'a> PlanContext<'a> {
             tours: AtomicU64::new(0),
             cached_at_start: oracle.cached_legs(),
             started,
-            deadline: time_limit_s
-                .and_then(|t| Duration::try_from_secs_f64(t.max(0.0)).ok())
-                .and_then(|d| started.checked_add(d)),
+            deadline,
+        }
+    }
+
+    /// When [`PlanContext::out_of_time`] turns true (None: never).
+    pub fn deadline(&self) -> Option<Instant> {
+        self.deadline
+    }
+
+    /// The error of a planner stopped by the time limit before it had a complete tour.
+    pub fn time_limit_error(&self, planner: &str) -> PlanError {
+        PlanError::TimeLimit {
+            planner: planner.into(),
+            limit_s: self.deadline.map_or(0.0, |d| {
+                (d.saturating_duration_since(self.started)).as_secs_f64()
+            }),
+            objects: self.n,
         }
     }
 

@@ -390,10 +390,27 @@ fn no_feasible_tour_is_a_clear_error() {
 #[test]
 fn exact_time_limit_returns_the_incumbent_unproven() {
     let model = ModelSpec::default();
+    // The limit is kept: with no time even for the incumbent there is no tour, and the error
+    // says why.
     let s = &scenarios(model, 9, 1, 95)[0];
     let oracle = s.oracle().unwrap();
-    let p = ExactPlanner {
+    match (ExactPlanner {
         time_limit_s: Some(0.0),
+        ..ExactPlanner::default()
+    })
+    .plan(&oracle, 0)
+    {
+        Err(e @ PlanError::TimeLimit { .. }) => {
+            assert!(e.to_string().contains("time limit of 0.00 s"), "{e}");
+        }
+        other => panic!("expected a time-limit error, got {other:?}"),
+    }
+    // Time for the incumbent (a few hundred legs) but not for the proof (12 objects of the
+    // non-FIFO paper model): the incumbent or better comes back, unproven.
+    let s = &scenarios(model, 12, 1, 95)[0];
+    let oracle = s.oracle().unwrap();
+    let p = ExactPlanner {
+        time_limit_s: Some(2.0),
         ..ExactPlanner::default()
     }
     .plan(&oracle, 0)
@@ -402,7 +419,7 @@ fn exact_time_limit_returns_the_incumbent_unproven() {
     assert_eq!(p.proven_optimal, Some(false));
     assert_eq!(p.stats.stopped_by, Some(kessler_planners::Limit::TimeLimit));
     let beam = BeamPlanner::default().plan(&oracle, 0).unwrap();
-    assert_eq!(p.order, beam.order);
+    assert!(p.tour.ttr_s <= beam.tour.ttr_s + 1e-9);
     // DP forced on the non-FIFO paper model does not claim optimality.
     let s6 = &scenarios(model, 5, 1, 96)[0];
     let o6 = s6.oracle().unwrap();

@@ -2,6 +2,7 @@
 //!
 //! - [`lambert`]: Lambert arcs (Izzo 2015 via `lambert_izzo`) that turn in a requested sense,
 //!   with typed errors and finite outputs, and the two-impulse Δv of an arc (SPEC §4).
+//! - [`lambert_csv`]: the batch Lambert CSV format (`kessler lambert`, the pykep reference).
 //! - [`track`]: where the chaser and the objects are at any scenario time (parking orbit,
 //!   SGP4, SGP4 tabulated and interpolated).
 //! - [`model`]: the `paper` and `min-time` transfer models behind one trait (SPEC §4).
@@ -9,6 +10,7 @@
 //! - [`tour`]: flying a visiting order: TTR and Δv.
 
 pub mod lambert;
+pub mod lambert_csv;
 pub mod model;
 pub mod oracle;
 pub mod tour;

@@ -74,10 +74,10 @@ fn beam_search_from(
     let steps = n.saturating_sub(done.len());
     let mut beam = vec![Prefix { order: done, stop }];
     for _ in 0..steps {
-        // Past the time limit the beam narrows to its best prefix and completes it greedily:
-        // a tour still comes back, at the cost of about one greedy completion.
-        let width = if ctx.out_of_time() { 1 } else { width };
-        beam.truncate(width);
+        // The time limit is kept: past it there is no complete tour to return.
+        if ctx.out_of_time() {
+            return Err(ctx.time_limit_error("beam"));
+        }
         let children: Vec<(usize, usize)> = beam
             .iter()
             .enumerate()

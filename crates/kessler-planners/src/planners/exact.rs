@@ -142,7 +142,12 @@ impl Planner for ExactPlanner {
             });
         }
         let incumbent = if self.incumbent_width > 0 {
-            beam_search(&ctx, self.incumbent_width, true)?
+            match beam_search(&ctx, self.incumbent_width, true) {
+                Ok(found) => found,
+                // Out of time already: the search below stops at once and says so.
+                Err(PlanError::TimeLimit { .. }) => None,
+                Err(e) => return Err(e),
+            }
         } else {
             None
         };
@@ -183,12 +188,7 @@ impl Planner for ExactPlanner {
             (None, None) if outcome.finished => {
                 return Err(ctx.infeasible("exact", "the search found no order that flies"));
             }
-            (None, None) => {
-                return Err(ctx.infeasible(
-                    "exact",
-                    "none found before the time limit (not proven infeasible)",
-                ));
-            }
+            (None, None) => return Err(ctx.time_limit_error("exact")),
         };
         ctx.finish(self.name(), order, Some(proven), stopped_by)
     }

@@ -270,8 +270,11 @@ impl Planner for GaPlanner {
         if self.seed_with_greedy {
             let mut order = Vec::with_capacity(n);
             let mut unvisited: Vec<usize> = (0..n).collect();
-            if complete_greedily(&ctx, Stop::START, &mut order, &mut unvisited)? {
-                initial.push(order);
+            match complete_greedily(&ctx, Stop::START, &mut order, &mut unvisited) {
+                Ok(true) => initial.push(order),
+                // No time for the greedy seed: the population starts random.
+                Ok(false) | Err(PlanError::TimeLimit { .. }) => {}
+                Err(e) => return Err(e),
             }
         }
         while initial.len() < self.population {

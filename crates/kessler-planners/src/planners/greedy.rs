@@ -46,6 +46,10 @@ pub(crate) fn complete_greedily(
     unvisited: &mut Vec<usize>,
 ) -> Result<bool, PlanError> {
     while !unvisited.is_empty() {
+        // Under a time limit (greedy run by a planner that has one) the limit is kept.
+        if ctx.out_of_time() {
+            return Err(ctx.time_limit_error("greedy"));
+        }
         let Some((j, next)) = best_next(ctx, &stop, unvisited)? else {
             return Ok(false);
         };

@@ -170,7 +170,8 @@ impl Planner for LocalSearch {
         let o = &self.options;
         o.validate()?;
         let ctx = PlanContext::new(oracle, o.time_limit_s);
-        let start = self.start.plan(oracle, seed)?;
+        // The start planner runs under this search's time limit.
+        let start = crate::plan::with_deadline(ctx.deadline(), || self.start.plan(oracle, seed))?;
         let n = ctx.n;
         let mut order = start.order.clone();
         let mut stops = prefix_stops(&ctx, &order)?
