@@ -139,20 +139,16 @@ pub fn parse_cases(bytes: &[u8], file: &Path) -> Result<Vec<LambertCase>, Lamber
             let text = field(k);
             match text.parse::<f64>() {
                 Ok(v) if v.is_finite() => Ok(v),
-                Ok(_) => {
-                    return Err(LambertCsvError(format!(
-                        "{}: column {}: {text:?} is not a finite number",
-                        at(file, line),
-                        INPUT_COLUMNS[k]
-                    )));
-                }
-                Err(_) => {
-                    return Err(LambertCsvError(format!(
-                        "{}: column {}: cannot parse {text:?} as a number",
-                        at(file, line),
-                        INPUT_COLUMNS[k]
-                    )));
-                }
+                Ok(_) => Err(LambertCsvError(format!(
+                    "{}: column {}: {text:?} is not a finite number",
+                    at(file, line),
+                    INPUT_COLUMNS[k]
+                ))),
+                Err(_) => Err(LambertCsvError(format!(
+                    "{}: column {}: cannot parse {text:?} as a number",
+                    at(file, line),
+                    INPUT_COLUMNS[k]
+                ))),
             }
         };
         let vector = |k: usize| -> Result<DVec3, LambertCsvError> {
