@@ -196,6 +196,8 @@ struct PlanOut {
     ttr_s: f64,
     total_dv_km_s: f64,
     exec_s: f64,
+    /// Of `exec_s`, building the leg oracle.
+    oracle_s: f64,
     #[serde(skip_serializing_if = "Option::is_none")]
     proven: Option<bool>,
     legs: Vec<LegJson>,
@@ -231,14 +233,15 @@ pub fn run_plan(args: &PlanArgs) -> Result<()> {
     } in &planners
     {
         match kessler_eval::run_planner(&scenario, planner.as_ref(), args.seed) {
-            Ok((mut plan, exec_s)) => {
+            Ok((mut plan, timing)) => {
                 outs.push(PlanOut {
                     // The name as given: `ga` and `ga[population=50]` stay apart.
                     planner: name.clone(),
                     sequence: plan.norad.clone(),
                     ttr_s: plan.tour.ttr_s,
                     total_dv_km_s: plan.tour.total_dv_km_s,
-                    exec_s,
+                    exec_s: timing.exec_s,
+                    oracle_s: timing.oracle_s,
                     proven: plan.proven_optimal,
                     legs: legs_out(&scenario, &plan.tour),
                 });

@@ -191,7 +191,8 @@ fn evaluate_writes_consistent_outputs_and_resumes() {
             "sequence",
             "disturbed_ttr_s",
             "replanned",
-            "proven"
+            "proven",
+            "oracle_s"
         ]
     );
     let rows: Vec<csv::StringRecord> = r.records().map(|x| x.unwrap()).collect();

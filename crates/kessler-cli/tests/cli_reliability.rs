@@ -134,10 +134,10 @@ fn resume_refuses_other_inputs_and_bad_journal_rows() {
     let good = std::fs::read_to_string(&journal).unwrap();
     let header = good.lines().next().unwrap().to_string();
     for (row, needle) in [
-        ("scenario-001,greedy,NaN,inf,0,1 2 3,,,", "ttr_s = NaN"),
-        ("scenario-001,greedy,100,1,0,1 2 3 4,,,", "not in scenario"),
+        ("scenario-001,greedy,NaN,inf,0,1 2 3,,,,", "ttr_s = NaN"),
+        ("scenario-001,greedy,100,1,0,1 2 3 4,,,,", "not in scenario"),
         ("scenario-001,greedy,100", "results.partial.csv:"),
-        ("scenario-009,greedy,100,1,0,1,,,", "unknown scenario"),
+        ("scenario-009,greedy,100,1,0,1,,,,", "unknown scenario"),
     ] {
         // scenario-001's good row replaced by the bad one.
         let lines: Vec<&str> = good

@@ -154,20 +154,36 @@ pub fn catalog_digest(catalog: &kessler_orbits::Catalog) -> String {
     catalog.content_digest()
 }
 
+/// How long a run took: `exec_s` from start to complete sequence, legs included (the seed's
+/// execution time), of which `oracle_s` building the leg oracle (its SGP4 tables are filled
+/// lazily, so the legs themselves are in the planner's share).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Timing {
+    pub exec_s: f64,
+    pub oracle_s: f64,
+}
+
 /// Runs one planner on a fresh oracle (so no planner profits from another's cached legs) and
-/// times it from start to complete sequence, legs included — the seed's execution time.
+/// times it.
 pub fn run_planner(
     scenario: &Scenario,
     planner: &dyn Planner,
     seed: u64,
-) -> Result<(Plan, f64), PlanError> {
+) -> Result<(Plan, Timing), PlanError> {
     let start = Instant::now();
     let oracle = scenario.oracle().map_err(|e| PlanError::Other {
         planner: planner.name(),
         message: e.to_string(),
     })?;
+    let oracle_s = start.elapsed().as_secs_f64();
     let plan = planner.plan(&oracle, seed)?;
-    Ok((plan, start.elapsed().as_secs_f64()))
+    Ok((
+        plan,
+        Timing {
+            exec_s: start.elapsed().as_secs_f64(),
+            oracle_s,
+        },
+    ))
 }
 
 /// One planner on one scenario under disturbances (scenario index `i` keys the draws, so
@@ -193,7 +209,7 @@ fn result_row(
     scenario: &str,
     label: &str,
     plan: &Plan,
-    exec_s: f64,
+    timing: Timing,
     disturbed: Option<&DisturbedRun>,
 ) -> ResultRow {
     ResultRow {
@@ -201,7 +217,7 @@ fn result_row(
         planner: label.to_string(),
         ttr_s: plan.tour.ttr_s,
         total_dv_km_s: plan.tour.total_dv_km_s,
-        exec_s,
+        exec_s: timing.exec_s,
         sequence: plan
             .norad
             .iter()
@@ -211,6 +227,7 @@ fn result_row(
         disturbed_ttr_s: disturbed.map(|r| r.ttr_s),
         replanned: disturbed.map(|r| r.online),
         proven: plan.proven_optimal,
+        oracle_s: Some(timing.oracle_s),
     }
 }
 
@@ -350,7 +367,7 @@ pub fn evaluate(
         let NamedScenario { name, scenario } = &scenarios[i];
         for p in todo {
             match run_planner(scenario, p.planner.as_ref(), options.seed) {
-                Ok((plan, exec_s)) => {
+                Ok((plan, timing)) => {
                     let disturbed = match options.disturb {
                         None => None,
                         Some(d) => {
@@ -371,7 +388,7 @@ pub fn evaluate(
                             }
                         }
                     };
-                    let row = result_row(name, &p.label, &plan, exec_s, disturbed.as_ref());
+                    let row = result_row(name, &p.label, &plan, timing, disturbed.as_ref());
                     journals.results.append(std::slice::from_ref(&row))?;
                     lock(&new_rows).push(row);
                 }

@@ -23,6 +23,9 @@ pub struct ResultRow {
     /// Whether the planner proved its tour optimal (exact planners; empty otherwise).
     #[serde(default)]
     pub proven: Option<bool>,
+    /// Of `exec_s`, the time to build the leg oracle, s (empty in results of older versions).
+    #[serde(default)]
+    pub oracle_s: Option<f64>,
 }
 
 /// A planner that returned no plan for a scenario (a row of `failures.csv`).
@@ -54,6 +57,9 @@ impl ResultRow {
         finite("ttr_s", self.ttr_s)?;
         finite("total_dv_km_s", self.total_dv_km_s)?;
         finite("exec_s", self.exec_s)?;
+        if let Some(o) = self.oracle_s {
+            finite("oracle_s", o)?;
+        }
         if let Some(d) = self.disturbed_ttr_s {
             finite("disturbed_ttr_s", d)?;
         }

@@ -404,6 +404,7 @@ mod tests {
             disturbed_ttr_s: None,
             replanned: None,
             proven: None,
+            oracle_s: None,
             scenario: s.into(),
             planner: p.into(),
             ttr_s: ttr,
