@@ -138,7 +138,8 @@ pub fn place_scenarios(dir: &Path, scenarios: &[Scenario], restart: bool) -> Res
         }
         if !restart {
             return Err(EvalError::Invalid(format!(
-                "{} holds other scenarios than these options sample (another catalogue, count,                  size or seed); give --restart to replace them, or another output folder",
+                "{} holds other scenarios than these options sample (another catalogue, count, size \
+                 or seed); give --restart to replace them, or another output folder",
                 dir.display()
             )));
         }
