@@ -9,8 +9,7 @@ use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use kessler_eval::summary::{ReportOptions, write_report};
 use kessler_eval::{
-    EvalOptions, Progress, catalog_digest, eval_scenarios, evaluate, load_scenarios,
-    place_scenarios,
+    EvalOptions, Progress, eval_scenarios, evaluate, load_scenarios, place_scenarios,
 };
 use kessler_planners::disturb::Disturbance;
 
@@ -135,7 +134,7 @@ pub fn run(args: &EvaluateArgs) -> Result<()> {
                 "catalog".to_string(),
                 serde_json::json!({
                     "label": catalog_label(&args.catalog),
-                    "sha256": catalog_digest(&catalog),
+                    "sha256": catalog.content_digest(),
                 }),
             ));
             dir

@@ -52,48 +52,41 @@ fn solve_all(cases: &[LambertCase]) -> Result<Vec<u8>> {
     writer.write_record(OUTPUT_COLUMNS)?;
     for case in cases {
         let direction = if case.prograde { DVec3::Z } else { -DVec3::Z };
-        match solve_lambert_each(
+        // A case that cannot be solved at all is one error row; a failed branch gets its own
+        // row and the case's other solutions are kept.
+        let arcs = solve_lambert_each(
             case.r1_km,
             case.r2_km,
             case.tof_s,
             case.mu_km3_s2,
             direction,
             case.max_revs,
-        ) {
-            Ok(arcs) => {
-                // A failed branch gets its own row; the others are kept.
-                for arc in arcs {
-                    match arc {
-                        Ok(arc) => {
-                            let (v1, v2) = (arc.v1_km_s, arc.v2_km_s);
-                            // `{}` prints the shortest text that parses back to the same f64.
-                            writer.write_record([
-                                case.case_id.clone(),
-                                arc.revs.to_string(),
-                                v1.x.to_string(),
-                                v1.y.to_string(),
-                                v1.z.to_string(),
-                                v2.x.to_string(),
-                                v2.y.to_string(),
-                                v2.z.to_string(),
-                                String::new(),
-                            ])?;
-                        }
-                        Err(e) => {
-                            let mut row = vec![String::new(); OUTPUT_COLUMNS.len()];
-                            row[0].clone_from(&case.case_id);
-                            row[1] = branch_revs(&e).map_or_else(String::new, |r| r.to_string());
-                            row[OUTPUT_COLUMNS.len() - 1] = e.to_string();
-                            writer.write_record(&row)?;
-                        }
-                    }
+        )
+        .unwrap_or_else(|e| vec![Err(e)]);
+        for arc in arcs {
+            match arc {
+                Ok(arc) => {
+                    let (v1, v2) = (arc.v1_km_s, arc.v2_km_s);
+                    // `{}` prints the shortest text that parses back to the same f64.
+                    writer.write_record([
+                        case.case_id.clone(),
+                        arc.revs.to_string(),
+                        v1.x.to_string(),
+                        v1.y.to_string(),
+                        v1.z.to_string(),
+                        v2.x.to_string(),
+                        v2.y.to_string(),
+                        v2.z.to_string(),
+                        String::new(),
+                    ])?;
                 }
-            }
-            Err(e) => {
-                let mut row = vec![String::new(); OUTPUT_COLUMNS.len()];
-                row[0].clone_from(&case.case_id);
-                row[OUTPUT_COLUMNS.len() - 1] = e.to_string();
-                writer.write_record(&row)?;
+                Err(e) => {
+                    let mut row = vec![String::new(); OUTPUT_COLUMNS.len()];
+                    row[0].clone_from(&case.case_id);
+                    row[1] = branch_revs(&e).map_or_else(String::new, |r| r.to_string());
+                    row[OUTPUT_COLUMNS.len() - 1] = e.to_string();
+                    writer.write_record(&row)?;
+                }
             }
         }
     }

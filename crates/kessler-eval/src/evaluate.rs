@@ -39,6 +39,11 @@ pub const DISTURBED_SUFFIX: &str = " (disturbed)";
 /// the elements' validity).
 pub const MAX_DISTURB_MEAN_S: f64 = 86_400.0;
 
+/// The planner label of a failures.csv row, without [`DISTURBED_SUFFIX`].
+fn undisturbed(label: &str) -> &str {
+    label.strip_suffix(DISTURBED_SUFFIX).unwrap_or(label)
+}
+
 /// The fingerprint of the run whose results the journals hold.
 pub const FINGERPRINT: &str = "fingerprint.json";
 
@@ -143,16 +148,10 @@ pub fn place_scenarios(dir: &Path, scenarios: &[Scenario], restart: bool) -> Res
                 dir.display()
             )));
         }
-        std::fs::remove_dir_all(dir)
-            .map_err(|e| EvalError::Invalid(format!("cannot remove {}: {e}", dir.display())))?;
+        remove_dir(dir)?;
     }
     write_scenarios(dir, scenarios)?;
     Ok(true)
-}
-
-/// A digest of a catalogue's objects (NORAD ids and elements), for run fingerprints.
-pub fn catalog_digest(catalog: &kessler_orbits::Catalog) -> String {
-    catalog.content_digest()
 }
 
 /// How long a run took: `exec_s` from start to complete sequence, legs included (the seed's
@@ -281,7 +280,7 @@ impl Journals {
         };
         let scenario = |name: &str| scenarios.iter().find(|s| s.name == name);
         let known_planner = |label: &str| {
-            let label = label.strip_suffix(DISTURBED_SUFFIX).unwrap_or(label);
+            let label = undisturbed(label);
             planners.iter().any(|p| p.label == label)
         };
         let mut seen = HashSet::new();
@@ -430,13 +429,7 @@ pub fn evaluate(
     };
     rows.retain(|r| rank(&r.scenario, &r.planner).is_some());
     rows.sort_by_key(|r| rank(&r.scenario, &r.planner));
-    let failure_rank = |r: &FailureRow| {
-        let label = r
-            .planner
-            .strip_suffix(DISTURBED_SUFFIX)
-            .unwrap_or(&r.planner);
-        rank(&r.scenario, label)
-    };
+    let failure_rank = |r: &FailureRow| rank(&r.scenario, undisturbed(&r.planner));
     failed.retain(|r| failure_rank(r).is_some());
     failed.sort_by_key(failure_rank);
     let csv_err = |e: csv::Error| EvalError::Invalid(format!("cannot write CSV: {e}"));
@@ -504,6 +497,18 @@ fn remove_file(path: &Path) -> Result<()> {
         Err(e) => Err(EvalError::Invalid(format!(
             "cannot remove {}: {e}",
             path.display()
+        ))),
+    }
+}
+
+/// Removes a folder of an earlier run (`--restart`); a missing one is fine.
+pub(crate) fn remove_dir(dir: &Path) -> Result<()> {
+    match std::fs::remove_dir_all(dir) {
+        Ok(()) => Ok(()),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(()),
+        Err(e) => Err(EvalError::Invalid(format!(
+            "cannot remove {}: {e}",
+            dir.display()
         ))),
     }
 }

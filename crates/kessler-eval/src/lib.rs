@@ -35,9 +35,8 @@ pub mod summary;
 pub use error::{EvalError, Result};
 pub use evaluate::{
     DISTURBED_SUFFIX, EvalOptions, Evaluation, FAILURE_JOURNAL, FAILURES, FINGERPRINT, JOURNAL,
-    MAX_DISTURB_MEAN_S, NamedScenario, Progress, RESULTS, Timing, catalog_digest, evaluate,
-    fingerprint, load_scenarios, place_scenarios, run_disturbed, run_planner, scenario_files,
-    write_scenarios,
+    MAX_DISTURB_MEAN_S, NamedScenario, Progress, RESULTS, Timing, evaluate, fingerprint,
+    load_scenarios, place_scenarios, run_disturbed, run_planner, scenario_files, write_scenarios,
 };
 pub use reproduce::{
     DEFAULT_PLANNERS, PolicySource, SEED_NUMBERS, Study, StudyOutcome, StudyProgress,

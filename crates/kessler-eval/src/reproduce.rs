@@ -11,7 +11,7 @@ use kessler_planners::scenario::{ModelSpec, SplitName, sample_scenarios, split_o
 
 use crate::error::{EvalError, Result};
 use crate::evaluate::{
-    EvalOptions, Evaluation, Progress, catalog_digest, evaluate, load_scenarios, place_scenarios,
+    EvalOptions, Evaluation, Progress, evaluate, load_scenarios, place_scenarios, remove_dir,
 };
 use crate::html::write_html;
 use crate::plot::{LEARNING_CURVE, learning_curve};
@@ -180,7 +180,7 @@ pub fn reproduce(
                     "catalog".into(),
                     serde_json::json!({
                         "label": study.catalog_label,
-                        "sha256": catalog_digest(catalog),
+                        "sha256": catalog.content_digest(),
                     }),
                 ),
                 ("policy".into(), serde_json::json!(policy_name)),
@@ -252,18 +252,6 @@ fn train_policy(
     })?;
     learning_curve(&curve, &kessler_learn::run::read_episodes(&dir)?)?;
     Ok((outcome.policy, curve))
-}
-
-/// Removes a folder of an earlier run (`--restart`); a missing one is fine.
-fn remove_dir(dir: &Path) -> Result<()> {
-    match std::fs::remove_dir_all(dir) {
-        Ok(()) => Ok(()),
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(()),
-        Err(e) => Err(EvalError::Invalid(format!(
-            "cannot remove {}: {e}",
-            dir.display()
-        ))),
-    }
 }
 
 /// The seed's Table I/II numbers beside ours.

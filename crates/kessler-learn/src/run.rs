@@ -258,12 +258,11 @@ impl<A: Architecture> TrainRun<A> {
     /// Everything is checked before the first file is written.
     pub fn open(
         dir: &Path,
-        spec: TrainSpec<A>,
+        mut spec: TrainSpec<A>,
         catalog: &Catalog,
         resume: bool,
     ) -> Result<Self, TrainError> {
         spec.validate()?;
-        let mut spec = spec;
         spec.catalog_sha256 = Some(catalog.content_digest());
         let pool = split_objects(catalog, spec.split_seed)
             .get(spec.split_name()?)

@@ -268,13 +268,12 @@ impl Catalog {
     /// same digest give the same states, whatever their files are called. For the
     /// fingerprints of resumable runs.
     pub fn content_digest(&self) -> String {
-        use sha2::{Digest, Sha256};
-        let mut h = Sha256::new();
+        let mut bytes = Vec::new();
         for o in &self.objects {
-            h.update(o.norad.to_le_bytes());
-            h.update(serde_json::to_vec(&o.elements).unwrap_or_default());
+            bytes.extend_from_slice(&o.norad.to_le_bytes());
+            bytes.extend(serde_json::to_vec(&o.elements).unwrap_or_default());
         }
-        h.finalize().iter().map(|b| format!("{b:02x}")).collect()
+        kessler_io::digest_hex(&bytes)
     }
 
     /// The object with this catalog number (the first one if the file repeats it).
@@ -617,8 +616,7 @@ fn check_elements(el: &sgp4::Elements) -> Result<(), RecordProblem> {
     // Kepler's third law. Real element sets with the perigee below the surface exist (the
     // public catalogue has one; SGP4 propagates it), but an orbit whose apogee is inside the
     // Earth is no orbit at all.
-    let n_rad_s = el.mean_motion * std::f64::consts::TAU / crate::constants::SECONDS_PER_DAY;
-    let a_km = (crate::constants::MU_EARTH_KM3_S2 / (n_rad_s * n_rad_s)).cbrt();
+    let a_km = crate::summary::mean_altitude_km(el) + crate::constants::EARTH_RADIUS_KM;
     let apogee_km = a_km * (1.0 + el.eccentricity) - crate::constants::EARTH_RADIUS_KM;
     if apogee_km < 0.0 {
         return Err(RecordProblem::Elements(format!(

@@ -212,15 +212,19 @@ thread_local! {
 /// on this thread keeps `deadline` too: a planner's time limit then bounds the planners it
 /// starts from.
 pub fn with_deadline<R>(deadline: Option<Instant>, f: impl FnOnce() -> R) -> R {
-    let outer = AMBIENT_DEADLINE.with(|d| d.replace(deadline));
-    let merged = match (outer, deadline) {
-        (Some(a), Some(b)) => Some(a.min(b)),
-        (a, b) => a.or(b),
-    };
-    AMBIENT_DEADLINE.with(|d| d.set(merged));
+    let outer = AMBIENT_DEADLINE.with(Cell::get);
+    AMBIENT_DEADLINE.with(|d| d.set(earlier(outer, deadline)));
     let result = f();
     AMBIENT_DEADLINE.with(|d| d.set(outer));
     result
+}
+
+/// The earlier of two optional deadlines (None: no deadline).
+fn earlier(a: Option<Instant>, b: Option<Instant>) -> Option<Instant> {
+    match (a, b) {
+        (Some(a), Some(b)) => Some(a.min(b)),
+        (a, b) => a.or(b),
+    }
 }
 
 /// What a planner works with: the oracle's legs as feasible-or-not, the model's service time
@@ -252,10 +256,7 @@ impl<'a> PlanContext<'a> {
         let own = time_limit_s
             .and_then(|t| Duration::try_from_secs_f64(t.max(0.0)).ok())
             .and_then(|d| started.checked_add(d));
-        let deadline = match (own, AMBIENT_DEADLINE.with(Cell::get)) {
-            (Some(a), Some(b)) => Some(a.min(b)),
-            (a, b) => a.or(b),
-        };
+        let deadline = earlier(own, AMBIENT_DEADLINE.with(Cell::get));
         Self {
             oracle,
             n: oracle.len(),
@@ -417,7 +418,6 @@ impl<'a> PlanContext<'a> {
         })
     }
 
-    /// The error of a planner that found no feasible tour.
     /// The error of a planner that found no feasible tour; objects without a valid state at
     /// `t0` (decayed or invalid elements) are named as the likely cause.
     pub fn infeasible(&self, planner: &str, reason: impl Into<String>) -> PlanError {

@@ -318,7 +318,17 @@ impl PlannerRegistry {
     /// Builds the planner of a parsed spec.
     pub fn build_spec(&self, spec: &PlannerSpec) -> Result<Box<dyn Planner>, PlanError> {
         let (entry, options) = self.resolve(spec)?;
-        (entry.build)(&options, self).map_err(|message| PlanError::BadSpec {
+        self.build_resolved(spec, entry, &options)
+    }
+
+    /// Builds `spec`'s planner from its entry and complete options ([`Self::resolve`]).
+    fn build_resolved(
+        &self,
+        spec: &PlannerSpec,
+        entry: &PlannerEntry,
+        options: &Map<String, Value>,
+    ) -> Result<Box<dyn Planner>, PlanError> {
+        (entry.build)(options, self).map_err(|message| PlanError::BadSpec {
             spec: spec.text.clone(),
             message,
         })
@@ -350,7 +360,7 @@ impl PlannerRegistry {
                 let (entry, options) = self.resolve(&spec)?;
                 Ok(NamedPlanner {
                     label: spec.text.clone(),
-                    planner: Arc::from(self.build_spec(&spec)?),
+                    planner: Arc::from(self.build_resolved(&spec, entry, &options)?),
                     resolved: format!("{}{}", entry.name, Value::Object(options)),
                 })
             })

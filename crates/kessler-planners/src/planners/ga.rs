@@ -282,10 +282,8 @@ impl Planner for GaPlanner {
         }
         let mut pop = evaluate(&ctx, &mut memo, initial)?;
         if pop.is_empty() {
-            return Err(ctx.infeasible(
-                "ga",
-                "the time limit was reached before any tour was scored",
-            ));
+            // The time limit struck before any tour was scored.
+            return Err(ctx.time_limit_error("ga"));
         }
         let best_of = |pop: &[Individual]| -> Individual {
             let mut b = 0;
