@@ -1,15 +1,17 @@
 //! `kessler evaluate`: every planner on every scenario of a directory (kessler-eval's
 //! journaled, resumable, parallel evaluation), with a progress bar, then `summary.md` and its
-//! figures.
+//! figures. With `--shard K/N` (or a Slurm array's / Kubernetes Indexed Job's environment) only
+//! a deterministic 1/N of the scenario × planner grid, and no report: `kessler merge` writes it.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use kessler_eval::summary::{ReportOptions, write_report};
 use kessler_eval::{
-    EvalOptions, Progress, eval_scenarios, evaluate, load_scenarios, place_scenarios,
+    EvalOptions, Evaluation, Progress, eval_scenarios, evaluate, load_scenarios, place_scenarios,
+    resolve_shard,
 };
 use kessler_planners::disturb::Disturbance;
 
@@ -60,6 +62,36 @@ pub struct EvaluateArgs {
     /// it for one planner.
     #[arg(long, value_name = "FILE")]
     pub policy: Option<PathBuf>,
+    /// Run only shard K of N (K from 0) of the scenario × planner grid into --out, to be joined
+    /// by `kessler merge`. Default: from SLURM_ARRAY_TASK_ID − SLURM_ARRAY_TASK_MIN and
+    /// SLURM_ARRAY_TASK_COUNT, or JOB_COMPLETION_INDEX and JOB_COMPLETION_COUNT, when set
+    /// (docs/cluster.md).
+    #[arg(long, value_name = "K/N")]
+    pub shard: Option<String>,
+    /// Evaluate the whole grid even where the environment names a shard.
+    #[arg(long, conflicts_with = "shard")]
+    pub no_shard: bool,
+}
+
+/// `summary.md` and its figures for a finished evaluation: the one report of `evaluate` and
+/// `merge`, so that a merge of shards writes what one unsharded run does.
+pub fn write_evaluation_report(
+    done: &Evaluation,
+    labels: &[String],
+    out: &Path,
+    disturb_mean_s: Option<f64>,
+) -> kessler_eval::Result<String> {
+    write_report(
+        &done.rows,
+        &done.failures,
+        labels,
+        out,
+        &ReportOptions {
+            title: "kessler evaluation",
+            disturb_mean_s,
+            ..ReportOptions::default()
+        },
+    )
 }
 
 /// A progress bar fed by an evaluation's progress callback.
@@ -108,7 +140,14 @@ pub fn run(args: &EvaluateArgs) -> Result<()> {
     if args.jobs == Some(0) {
         bail!("--jobs must be at least 1");
     }
-    // Bad planner specs fail before any work.
+    // A bad shard or bad planner specs fail before any work.
+    let shard = if args.no_shard {
+        None
+    } else {
+        resolve_shard(args.shard.as_deref(), |name| {
+            std::env::var_os(name).map(|v| v.to_string_lossy().into_owned())
+        })?
+    };
     let planners = crate::planner_spec::build_list(&args.planners, args.policy.as_deref())?;
     let labels: Vec<String> = planners.iter().map(|p| p.label.clone()).collect();
     let mut provenance = Vec::new();
@@ -141,6 +180,17 @@ pub fn run(args: &EvaluateArgs) -> Result<()> {
         }
     };
     let scenarios = load_scenarios(&scenario_dir)?;
+    if let Some(c) = &shard {
+        let cells = scenarios.len() * planners.len();
+        eprintln!(
+            "shard {} (from {}): {} of the {cells} runs ({} scenarios × {} planners)",
+            c.shard,
+            c.source,
+            c.shard.size(cells),
+            scenarios.len(),
+            planners.len()
+        );
+    }
     let work = || -> Result<()> {
         let bar = evaluation_bar();
         let done = evaluate(
@@ -153,21 +203,22 @@ pub fn run(args: &EvaluateArgs) -> Result<()> {
                 sequential: args.sequential,
                 disturb: args.disturb.map(|mean_s| Disturbance { mean_s }),
                 provenance: provenance.clone(),
+                shard: shard.as_ref().map(|c| c.shard),
             },
             &|p| show_progress(&bar, p),
         )?;
         bar.finish_with_message("done");
-        write_report(
-            &done.rows,
-            &done.failures,
-            &labels,
-            &args.out,
-            &ReportOptions {
-                title: "kessler evaluation",
-                disturb_mean_s: args.disturb,
-                ..ReportOptions::default()
-            },
-        )?;
+        match &shard {
+            // A shard's part of the grid has few complete scenarios: its tables would mislead.
+            Some(c) => eprintln!(
+                "shard {}: no summary.md for a part of the grid; `kessler merge` of all {} \
+                 shard folders writes the run's",
+                c.shard, c.shard.count
+            ),
+            None => {
+                write_evaluation_report(&done, &labels, &args.out, args.disturb)?;
+            }
+        }
         eprintln!(
             "wrote {} results ({} runs without a plan) to {}",
             done.rows.len(),

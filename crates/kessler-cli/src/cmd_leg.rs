@@ -5,9 +5,10 @@ use std::sync::Arc;
 
 use anyhow::{Context, Result, anyhow, bail};
 use clap::Args;
-use kessler_orbits::time::{add_seconds, format_utc, parse_utc};
+use kessler_eval::{LegFrom, LegJson};
+use kessler_orbits::time::{format_utc, parse_utc};
 use kessler_orbits::{Catalog, CatalogObject, NoradId, ParkingOrbit};
-use kessler_transfers::{Leg, LegOracle, Origin, PaperModel, PorkchopGrid};
+use kessler_transfers::{LegOracle, Origin, PaperModel, PorkchopGrid};
 use serde::Serialize;
 
 use crate::catalog_source::{CatalogArgs, resolve_catalog};
@@ -68,70 +69,6 @@ fn parse_from(s: &str) -> Result<From> {
     s.trim().parse::<NoradId>().map(From::Object).map_err(|_| {
         anyhow!("--from {s:?}: expected a NORAD id or parking:ALT_KM:INC_DEG:RAAN_DEG:U_DEG")
     })
-}
-
-/// Where a leg starts: an object's NORAD id (a JSON number, like `to`), or the parking orbit
-/// (the string `parking`, or the parking-orbit spec `leg --from` was given).
-#[derive(Debug, Clone, PartialEq, Serialize)]
-#[serde(untagged)]
-pub enum LegFrom {
-    Object(NoradId),
-    Parking(String),
-}
-
-impl std::fmt::Display for LegFrom {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            Self::Object(n) => write!(f, "{n}"),
-            Self::Parking(s) => f.write_str(s),
-        }
-    }
-}
-
-/// One leg as the CLI prints it (`leg --json`, and every leg of `plan --json` / `score --json`).
-#[derive(Serialize)]
-pub struct LegJson {
-    /// The object the chaser leaves (a NORAD number), or the parking orbit (a string).
-    pub from: LegFrom,
-    pub to: NoradId,
-    pub ready_s: f64,
-    pub depart_s: f64,
-    pub arrive_s: f64,
-    pub depart_utc: String,
-    pub arrive_utc: String,
-    pub wait_s: f64,
-    pub tof_s: f64,
-    pub revs: u32,
-    pub branch: kessler_transfers::Branch,
-    pub dv_km_s: f64,
-    pub dv_depart_km_s: [f64; 3],
-    pub dv_arrive_km_s: [f64; 3],
-}
-
-impl LegJson {
-    pub fn new(from: LegFrom, to: NoradId, t0: &chrono::DateTime<chrono::Utc>, leg: &Leg) -> Self {
-        let utc = |s: f64| {
-            add_seconds(t0, s)
-                .map(|t| format_utc(&t))
-                .unwrap_or_default()
-        };
-        Self {
-            from,
-            to,
-            ready_s: leg.ready_s,
-            depart_s: leg.depart_s,
-            arrive_s: leg.arrive_s,
-            depart_utc: utc(leg.depart_s),
-            arrive_utc: utc(leg.arrive_s),
-            wait_s: leg.wait_s,
-            tof_s: leg.tof_s,
-            revs: leg.revs,
-            branch: leg.branch,
-            dv_km_s: leg.dv_km_s,
-            dv_depart_km_s: leg.dv_depart_km_s.to_array(),
-            dv_arrive_km_s: leg.dv_arrive_km_s.to_array(),
-        }
-    }
 }
 
 /// `leg --json`: the leg plus its model and epoch.

@@ -4,17 +4,17 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Result, anyhow, bail};
 use clap::{Args, Subcommand};
+use kessler_eval::{LegJson, PlanJson, ScoreJson};
 use kessler_orbits::NoradId;
 use kessler_orbits::time::format_utc;
 use kessler_planners::NamedPlanner;
 use kessler_planners::scenario::{
     ModelSpec, Scenario, SplitName, sample_scenarios, sampling::DEFAULT_SPLIT_SEED, split_objects,
 };
-use kessler_transfers::{Tour, fly};
+use kessler_transfers::fly;
 use serde::Serialize;
 
 use crate::catalog_source::{CatalogArgs, resolve_catalog};
-use crate::cmd_leg::{LegFrom, LegJson};
 use crate::model_args::ModelArgs;
 use crate::output::{emit, emit_json};
 
@@ -171,38 +171,6 @@ pub fn load_scenario(path: &Path) -> Result<Scenario> {
     Ok(scenario)
 }
 
-pub fn legs_out(scenario: &Scenario, tour: &Tour) -> Vec<LegJson> {
-    let t0 = scenario.t0();
-    let norad = |i: usize| scenario.objects()[i].norad;
-    tour.legs
-        .iter()
-        .zip(&tour.order)
-        .enumerate()
-        .map(|(k, (leg, &to))| {
-            let from = if k == 0 {
-                LegFrom::Parking("parking".into())
-            } else {
-                LegFrom::Object(norad(tour.order[k - 1]))
-            };
-            LegJson::new(from, norad(to), &t0, leg)
-        })
-        .collect()
-}
-
-#[derive(Serialize)]
-struct PlanOut {
-    planner: String,
-    sequence: Vec<NoradId>,
-    ttr_s: f64,
-    total_dv_km_s: f64,
-    exec_s: f64,
-    /// Of `exec_s`, building the leg oracle.
-    oracle_s: f64,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    proven: Option<bool>,
-    legs: Vec<LegJson>,
-}
-
 fn legs_table(legs: &[LegJson]) -> String {
     let mut s = format!(
         "  {:>8} {:>8} {:>24} {:>24} {:>9} {:>9} {:>4} {:>9}\n",
@@ -234,17 +202,7 @@ pub fn run_plan(args: &PlanArgs) -> Result<()> {
     {
         match kessler_eval::run_planner(&scenario, planner.as_ref(), args.seed) {
             Ok((mut plan, timing)) => {
-                outs.push(PlanOut {
-                    // The name as given: `ga` and `ga[population=50]` stay apart.
-                    planner: name.clone(),
-                    sequence: plan.norad.clone(),
-                    ttr_s: plan.tour.ttr_s,
-                    total_dv_km_s: plan.tour.total_dv_km_s,
-                    exec_s: timing.exec_s,
-                    oracle_s: timing.oracle_s,
-                    proven: plan.proven_optimal,
-                    legs: legs_out(&scenario, &plan.tour),
-                });
+                outs.push(PlanJson::new(name, &scenario, &plan, timing));
                 if first_plan.is_none() {
                     plan.planner = name.clone();
                     first_plan = Some(plan);
@@ -265,7 +223,7 @@ pub fn run_plan(args: &PlanArgs) -> Result<()> {
     if args.json {
         #[derive(Serialize)]
         struct Out<'a> {
-            plans: &'a [PlanOut],
+            plans: &'a [PlanJson],
             #[serde(skip_serializing_if = "<[String]>::is_empty")]
             errors: &'a [String],
         }
@@ -384,28 +342,9 @@ pub fn run_score(args: &ScoreArgs) -> Result<()> {
     })?;
     let oracle = scenario.oracle()?;
     let tour = fly(&oracle, &order)?;
-    let legs = legs_out(&scenario, &tour);
+    let out = ScoreJson::new(&scenario, &tour);
     if args.json {
-        #[derive(Serialize)]
-        struct Out<'a> {
-            ttr_s: f64,
-            total_dv_km_s: f64,
-            /// Whether every object of the scenario is visited.
-            complete: bool,
-            visited: usize,
-            objects: usize,
-            sequence: &'a [NoradId],
-            legs: &'a [LegJson],
-        }
-        return emit_json(&Out {
-            ttr_s: tour.ttr_s,
-            total_dv_km_s: tour.total_dv_km_s,
-            complete: order.len() == n,
-            visited: order.len(),
-            objects: n,
-            sequence: &ids,
-            legs: &legs,
-        });
+        return emit_json(&out);
     }
     let mut text = format!(
         "TTR {:.3} s, total Δv {:.4} km/s, {} of {} objects visited\n",
@@ -414,6 +353,6 @@ pub fn run_score(args: &ScoreArgs) -> Result<()> {
         order.len(),
         scenario.objects().len()
     );
-    text += &legs_table(&legs);
+    text += &legs_table(&out.legs);
     emit(&text)
 }

@@ -10,6 +10,7 @@ mod cmd_catalog;
 mod cmd_evaluate;
 mod cmd_lambert;
 mod cmd_leg;
+mod cmd_merge;
 mod cmd_plan;
 mod cmd_planners;
 mod cmd_reproduce;
@@ -48,6 +49,9 @@ enum Command {
     Score(cmd_plan::ScoreArgs),
     /// Run planners on every scenario of a directory: results.csv, summary.md, figures.
     Evaluate(cmd_evaluate::EvaluateArgs),
+    /// Merge the shard folders of one `evaluate --shard K/N` run into what one unsharded run
+    /// writes: results.csv, summary.md, figures.
+    Merge(cmd_merge::MergeArgs),
     /// Train the masked-PPO policy on scenarios sampled from a split.
     Train(cmd_train::TrainArgs),
     /// Re-run the seed paper's whole study (split, scenarios, every planner, PPO) and write
@@ -67,6 +71,7 @@ fn main() -> ExitCode {
         Command::Planners(a) => cmd_planners::run(a),
         Command::Score(a) => cmd_plan::run_score(a),
         Command::Evaluate(a) => cmd_evaluate::run(a),
+        Command::Merge(a) => cmd_merge::run(a),
         Command::Train(a) => cmd_train::run(a),
         Command::Reproduce(a) => cmd_reproduce::run(a),
     };

@@ -15,6 +15,7 @@ use rayon::prelude::*;
 
 use crate::error::{EvalError, Result};
 use crate::rows::{FailureRow, ResultRow};
+use crate::shard::Shard;
 
 /// The journal of finished results in an evaluation folder.
 pub const JOURNAL: &str = "results.partial.csv";
@@ -40,12 +41,16 @@ pub const DISTURBED_SUFFIX: &str = " (disturbed)";
 pub const MAX_DISTURB_MEAN_S: f64 = 86_400.0;
 
 /// The planner label of a failures.csv row, without [`DISTURBED_SUFFIX`].
-fn undisturbed(label: &str) -> &str {
+pub(crate) fn undisturbed(label: &str) -> &str {
     label.strip_suffix(DISTURBED_SUFFIX).unwrap_or(label)
 }
 
 /// The fingerprint of the run whose results the journals hold.
 pub const FINGERPRINT: &str = "fingerprint.json";
+/// The fingerprint entry of a shard's run: `"K/N"` ([`Shard`]'s display).
+pub const SHARD: &str = "shard";
+/// The fingerprint entry of the planners' labels, in the run's order.
+pub(crate) const PLANNER_LABELS: &str = "planner_labels";
 
 /// How an evaluation runs.
 #[derive(Debug, Clone, Default)]
@@ -61,6 +66,9 @@ pub struct EvalOptions {
     /// Other inputs the results depend on, for the run's fingerprint (e.g. the catalogue the
     /// scenarios were sampled from, and how).
     pub provenance: Vec<(String, serde_json::Value)>,
+    /// Run only this shard's part of the scenario × planner grid ([`Shard::cell`]); its
+    /// fingerprint records the shard, and [`crate::merge_shards`] joins the parts.
+    pub shard: Option<Shard>,
 }
 
 /// What the progress callback hears.
@@ -269,7 +277,12 @@ impl Journals {
 
     /// Every journaled row must belong to this run and hold a complete, finite result: an
     /// edited or foreign journal is an error, never copied into the results.
-    fn validate(&self, scenarios: &[NamedScenario], planners: &[NamedPlanner]) -> Result<()> {
+    fn validate(
+        &self,
+        scenarios: &[NamedScenario],
+        planners: &[NamedPlanner],
+        shard: Option<Shard>,
+    ) -> Result<()> {
         let bad = |path: &Path, i: usize, message: String| {
             EvalError::Io(kessler_io::IoError::BadRow {
                 path: path.display().to_string(),
@@ -278,19 +291,29 @@ impl Journals {
                 message,
             })
         };
-        let scenario = |name: &str| scenarios.iter().find(|s| s.name == name);
-        let known_planner = |label: &str| {
+        let scenario = |name: &str| scenarios.iter().position(|s| s.name == name);
+        let planner = |label: &str| {
             let label = undisturbed(label);
-            planners.iter().any(|p| p.label == label)
+            planners.iter().position(|p| p.label == label)
+        };
+        // A row of another shard's cell (the fingerprint names the shard, so only an edited
+        // journal has one).
+        let foreign = |i: usize, j: usize| {
+            shard
+                .filter(|k| !k.contains(Shard::cell(i, j, scenarios.len())))
+                .map(|k| format!("this cell is not in shard {k}"))
         };
         let mut seen = HashSet::new();
         for (i, r) in self.rows.iter().enumerate() {
             let path = self.results.path();
-            let Some(s) = scenario(&r.scenario) else {
+            let Some(si) = scenario(&r.scenario) else {
                 return Err(bad(path, i, format!("unknown scenario {:?}", r.scenario)));
             };
-            if !known_planner(&r.planner) {
+            let Some(pj) = planner(&r.planner) else {
                 return Err(bad(path, i, format!("unknown planner {:?}", r.planner)));
+            };
+            if let Some(m) = foreign(si, pj) {
+                return Err(bad(path, i, m));
             }
             if !seen.insert((&r.scenario, &r.planner)) {
                 return Err(bad(
@@ -299,15 +322,19 @@ impl Journals {
                     format!("{} / {} appears twice", r.scenario, r.planner),
                 ));
             }
-            r.check(&s.scenario).map_err(|m| bad(path, i, m))?;
+            r.check(&scenarios[si].scenario)
+                .map_err(|m| bad(path, i, m))?;
         }
         for (i, r) in self.failed.iter().enumerate() {
             let path = self.failures.path();
-            if scenario(&r.scenario).is_none() {
+            let Some(si) = scenario(&r.scenario) else {
                 return Err(bad(path, i, format!("unknown scenario {:?}", r.scenario)));
-            }
-            if !known_planner(&r.planner) {
+            };
+            let Some(pj) = planner(&r.planner) else {
                 return Err(bad(path, i, format!("unknown planner {:?}", r.planner)));
+            };
+            if let Some(m) = foreign(si, pj) {
+                return Err(bad(path, i, m));
             }
         }
         Ok(())
@@ -344,16 +371,26 @@ pub fn evaluate(
         options.restart,
         &fingerprint(scenarios, planners, options),
     )?;
-    journals.validate(scenarios, planners)?;
+    journals.validate(scenarios, planners, options.shard)?;
     let done = journals.done();
-    // Per scenario, the planners still to run. Scenarios run in parallel; one scenario's
-    // planners one after another, so that each timing sees the same machine load.
+    let in_shard = |i: usize, j: usize| {
+        options
+            .shard
+            .is_none_or(|k| k.contains(Shard::cell(i, j, scenarios.len())))
+    };
+    // Per scenario, the planners (of this shard) still to run. Scenarios run in parallel; one
+    // scenario's planners one after another, so that each timing sees the same machine load.
     let to_run: Vec<Vec<&NamedPlanner>> = scenarios
         .iter()
-        .map(|s| {
+        .enumerate()
+        .map(|(i, s)| {
             planners
                 .iter()
-                .filter(|p| !done.contains(&(s.name.clone(), p.label.clone())))
+                .enumerate()
+                .filter(|&(j, p)| {
+                    in_shard(i, j) && !done.contains(&(s.name.clone(), p.label.clone()))
+                })
+                .map(|(_, p)| p)
                 .collect()
         })
         .collect();
@@ -421,11 +458,11 @@ pub fn evaluate(
     } = journals;
     rows.extend(into_inner(new_rows));
     failed.extend(into_inner(new_failures));
-    // Keep only what this run asked for, in a stable order.
+    // Keep only what this run (this shard) asked for, in a stable order.
     let rank = |s: &str, p: &str| {
         let si = scenarios.iter().position(|x| x.name == s)?;
         let pi = planners.iter().position(|x| x.label == p)?;
-        Some((si, pi))
+        in_shard(si, pi).then_some((si, pi))
     };
     rows.retain(|r| rank(&r.scenario, &r.planner).is_some());
     rows.sort_by_key(|r| rank(&r.scenario, &r.planner));
@@ -449,15 +486,9 @@ pub fn evaluate(
     })
 }
 
-/// What an evaluation's results depend on: the program, each scenario's contents, each
-/// planner's complete options and anything else that decides its plans (a policy's weights),
-/// the seed, the disturbance, and the caller's provenance.
-pub fn fingerprint(
-    scenarios: &[NamedScenario],
-    planners: &[NamedPlanner],
-    options: &EvalOptions,
-) -> Fingerprint {
-    let scenarios: Vec<String> = scenarios
+/// The fingerprint's `scenarios` entries: `NAME sha256=DIGEST` of each scenario's contents.
+pub(crate) fn scenario_entries(scenarios: &[NamedScenario]) -> Vec<String> {
+    scenarios
         .iter()
         .map(|s| {
             format!(
@@ -466,7 +497,20 @@ pub fn fingerprint(
                 digest_hex(s.scenario.to_json().as_bytes())
             )
         })
-        .collect();
+        .collect()
+}
+
+/// What an evaluation's results depend on: the program, each scenario's contents, each
+/// planner's complete options and anything else that decides its plans (a policy's weights),
+/// the seed, the disturbance, and the caller's provenance; the planners' labels in order (what
+/// a merge of shards reports them as); a shard's run also its `shard` ("K/N").
+pub fn fingerprint(
+    scenarios: &[NamedScenario],
+    planners: &[NamedPlanner],
+    options: &EvalOptions,
+) -> Fingerprint {
+    let scenarios = scenario_entries(scenarios);
+    let labels: Vec<&str> = planners.iter().map(|p| p.label.as_str()).collect();
     let planners: Vec<String> = planners
         .iter()
         .map(|p| {
@@ -482,10 +526,14 @@ pub fn fingerprint(
         .with("kessler_version", env!("CARGO_PKG_VERSION"))
         .with("scenarios", scenarios)
         .with("planners", planners)
+        .with(PLANNER_LABELS, labels)
         .with("planner_seed", options.seed)
         .with("disturb_mean_s", options.disturb.map(|d| d.mean_s));
     for (name, value) in &options.provenance {
         f = f.with(name, value);
+    }
+    if let Some(k) = options.shard {
+        f = f.with(SHARD, k.to_string());
     }
     f
 }

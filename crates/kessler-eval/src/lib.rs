@@ -9,6 +9,9 @@
 //! - [`plot`]: the figure frame and charts (box plots, distribution functions, the learning
 //!   curve, one plan as a picture).
 //! - [`reproduce()`]: the seed paper's whole study as one function.
+//! - [`Shard`], [`merge_shards`]: one evaluation split over a cluster (`EvalOptions::shard`,
+//!   from `--shard K/N` or a Slurm array / Kubernetes Indexed Job's environment,
+//!   [`resolve_shard`]) and its parts merged into what one unsharded run writes.
 //!
 //! ```no_run
 //! # fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -25,21 +28,27 @@
 mod error;
 mod evaluate;
 pub mod html;
+pub mod plan_json;
 pub mod plan_plot;
 pub mod plot;
 mod reproduce;
 mod rows;
+mod shard;
 pub mod stats;
 pub mod summary;
 
 pub use error::{EvalError, Result};
 pub use evaluate::{
     DISTURBED_SUFFIX, EvalOptions, Evaluation, FAILURE_JOURNAL, FAILURES, FINGERPRINT, JOURNAL,
-    MAX_DISTURB_MEAN_S, NamedScenario, Progress, RESULTS, Timing, evaluate, fingerprint,
+    MAX_DISTURB_MEAN_S, NamedScenario, Progress, RESULTS, SHARD, Timing, evaluate, fingerprint,
     load_scenarios, place_scenarios, run_disturbed, run_planner, scenario_files, write_scenarios,
 };
+pub use plan_json::{LegFrom, LegJson, PlanJson, ScoreJson, legs_json};
 pub use reproduce::{
     DEFAULT_PLANNERS, PolicySource, SEED_NUMBERS, Study, StudyOutcome, StudyProgress,
     eval_scenarios, reproduce, seed_comparison, training_dir,
 };
 pub use rows::{FailureRow, ResultRow};
+pub use shard::{
+    MergeOptions, Merged, Shard, ShardChoice, merge_shards, resolve_shard, shard_from_env,
+};

@@ -185,6 +185,7 @@ pub fn reproduce(
                 ),
                 ("policy".into(), serde_json::json!(policy_name)),
             ],
+            shard: None,
         },
         &|p| progress(StudyProgress::Evaluation(p)),
     )?;

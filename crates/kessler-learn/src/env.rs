@@ -172,6 +172,13 @@ impl DebrisEnv {
         self
     }
 
+    /// Counts episodes afresh from `seed`: the next reset starts the episodes that a new
+    /// environment of this seed would (Gymnasium's `reset(seed=…)`).
+    pub fn reseed(&mut self, seed: u64) {
+        self.seed = seed;
+        self.episodes = 0;
+    }
+
     /// The current episode and its actions (see [`DebrisEnv::restore`]).
     pub fn snapshot(&self) -> EnvSnapshot {
         EnvSnapshot {

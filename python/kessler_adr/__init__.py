@@ -1,0 +1,251 @@
+"""kessler_adr: active-debris-removal mission planning, from Python.
+
+The Python face of kessler (a Rust toolkit): real TLE/OMM catalogues propagated with SGP4,
+Izzo's Lambert solver, the planners of the ``kessler`` command (greedy, GA, beam, exact, local
+search, masked PPO), evaluations, and a Gymnasium environment. Everything is computed by the
+Rust library; this package gives it numpy arrays, dataclasses and Python errors. Units are in
+the names: ``_km``, ``_km_s``, ``_s``, ``_utc``.
+
+>>> import kessler_adr as k
+>>> catalog = k.Catalog.builtin()
+>>> [scenario] = k.Scenario.sample(catalog, split="eval", count=1, objects=10, seed=1)
+>>> plan = k.plan(scenario, "beam[width=8]")
+>>> plan.ttr_s > 0
+True
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+import warnings
+from dataclasses import dataclass, field
+from typing import Any, Callable, Iterable, Sequence
+
+import numpy as np
+
+from . import _rust
+
+__all__ = [
+    "Catalog",
+    "Scenario",
+    "LambertSolution",
+    "Plan",
+    "Score",
+    "Rows",
+    "lambert",
+    "plan",
+    "planners",
+    "score",
+    "evaluate",
+    "train",
+    "MU_EARTH_KM3_S2",
+    "__version__",
+]
+
+__version__: str = _rust.__version__
+MU_EARTH_KM3_S2 = 398600.4418
+"""Earth's gravitational parameter, km³/s² (the value of SPEC §2 and ``kessler lambert``)."""
+
+
+Catalog = _rust.Catalog
+Scenario = _rust.Scenario
+LambertSolution = _rust.LambertSolution
+
+
+def _vec3(name: str, value: Any) -> list[float]:
+    a = np.asarray(value, dtype=np.float64)
+    if a.shape != (3,):
+        raise ValueError(f"{name} must have 3 components (km), got shape {a.shape}")
+    return [float(x) for x in a]
+
+
+def lambert(
+    r1: Sequence[float] | np.ndarray,
+    r2: Sequence[float] | np.ndarray,
+    tof_s: float,
+    mu_km3_s2: float = MU_EARTH_KM3_S2,
+    prograde: bool = True,
+    max_revs: int = 0,
+) -> list[_rust.LambertSolution]:
+    """Izzo's Lambert solver, as ``kessler lambert`` runs it: every arc from ``r1`` to ``r2``
+    (km) in ``tof_s`` seconds with 0..``max_revs`` complete revolutions: the 0-revolution
+    arc, then per count its two branches (``.branch``), as pykep's ``lambert_problem`` finds
+    them (pykep may list a count's two branches the other way round). A branch that does not converge is left out with a ``RuntimeWarning``; input
+    with no solution at all raises ``ValueError``."""
+    if max_revs < 0:
+        raise ValueError(f"max_revs must be ≥ 0, got {max_revs}")
+    solutions, failed = _rust._lambert(
+        _vec3("r1", r1), _vec3("r2", r2), float(tof_s), float(mu_km3_s2), bool(prograde), int(max_revs)
+    )
+    for message in failed:
+        warnings.warn(message, RuntimeWarning, stacklevel=2)
+    return solutions
+
+
+@dataclass(frozen=True)
+class Plan:
+    """A planned tour, as ``kessler plan --json`` lists it."""
+
+    planner: str
+    sequence: list[int]
+    ttr_s: float
+    total_dv_km_s: float
+    exec_s: float
+    oracle_s: float
+    legs: list[dict[str, Any]]
+    proven: bool | None = None
+
+    @classmethod
+    def _from_json(cls, text: str) -> "Plan":
+        d = json.loads(text)
+        return cls(
+            planner=d["planner"],
+            sequence=d["sequence"],
+            ttr_s=d["ttr_s"],
+            total_dv_km_s=d["total_dv_km_s"],
+            exec_s=d["exec_s"],
+            oracle_s=d["oracle_s"],
+            legs=d["legs"],
+            proven=d.get("proven"),
+        )
+
+
+@dataclass(frozen=True)
+class Score:
+    """A flown sequence, as ``kessler score --json`` reports it."""
+
+    ttr_s: float
+    total_dv_km_s: float
+    complete: bool
+    visited: int
+    objects: int
+    sequence: list[int]
+    legs: list[dict[str, Any]]
+
+
+def planners() -> list[dict[str, Any]]:
+    """Every planner of the registry: ``{"name", "options": {key: default}, "about"}``, as
+    ``kessler planners --json`` prints them. A planner string is ``NAME`` or
+    ``NAME[key=value;…]`` (``beam[width=32]``), or ``local:NAME``."""
+    return json.loads(_rust._planners())
+
+
+def _policy_arg(policy: str | os.PathLike[str] | None) -> str | None:
+    return None if policy is None else os.fspath(policy)
+
+
+def plan(
+    scenario: _rust.Scenario,
+    planner: str = "greedy",
+    seed: int = 0,
+    policy: str | os.PathLike[str] | None = None,
+) -> Plan:
+    """Plans ``scenario`` with one planner (a CLI planner string). ``policy`` is the policy
+    file of ``ppo`` (default: the shipped one). The GIL is released while it plans."""
+    return Plan._from_json(_rust._plan(scenario, planner, seed, _policy_arg(policy)))
+
+
+def score(scenario: _rust.Scenario, sequence: Iterable[int], partial: bool = False) -> Score:
+    """Flies ``sequence`` (NORAD ids) on ``scenario`` with its transfer model. Every object
+    must be visited unless ``partial=True``."""
+    ids = [int(x) for x in np.asarray(list(sequence)).ravel()]
+    d = json.loads(_rust._score(scenario, ids, partial))
+    return Score(**d)
+
+
+class Rows(list):
+    """The results of an evaluation: one dict per (scenario, planner) run, with the columns of
+    results.csv. ``.failures`` lists the runs without a plan; ``.to_pandas()`` gives a
+    DataFrame (pandas must be installed)."""
+
+    failures: list[dict[str, Any]]
+    out: str | None
+
+    def __init__(self, rows: Iterable[dict[str, Any]], failures: list[dict[str, Any]], out: str | None):
+        super().__init__(rows)
+        self.failures = failures
+        self.out = out
+
+    def to_pandas(self) -> Any:
+        try:
+            import pandas as pd
+        except ImportError as e:  # pragma: no cover - depends on the environment
+            raise ImportError("Rows.to_pandas() needs pandas: pip install pandas") from e
+        return pd.DataFrame(list(self))
+
+
+def evaluate(
+    scenarios: Sequence[_rust.Scenario] | str | os.PathLike[str],
+    planners: str | Sequence[str] = "greedy,ga",
+    out: str | os.PathLike[str] | None = None,
+    seed: int = 0,
+    restart: bool = False,
+    disturb_mean_s: float | None = None,
+    policy: str | os.PathLike[str] | None = None,
+    progress: Callable[[int, int], None] | None = None,
+) -> Rows:
+    """Every planner on every scenario, as ``kessler evaluate`` (in parallel across scenarios,
+    the GIL released). ``scenarios`` is a list of ``Scenario`` (named ``scenario-000``, …) or a
+    folder of scenario files. With ``out``, the run is journaled there (results.csv,
+    summary.md, figures) and an interrupted run resumes; without it, it runs in a temporary
+    folder that is removed."""
+    if isinstance(scenarios, (str, os.PathLike)):
+        folder = os.fspath(scenarios)
+        if not os.path.isdir(folder):
+            raise FileNotFoundError(f"{folder}: no such scenario folder")
+        files = sorted(f for f in os.listdir(folder) if f.endswith(".json"))
+        if not files:
+            raise ValueError(f"{folder} holds no scenario files (*.json)")
+        names = [f[: -len(".json")] for f in files]
+        loaded = [Scenario.load(os.path.join(folder, f)) for f in files]
+    else:
+        loaded = list(scenarios)
+        names = [f"scenario-{i:03}" for i in range(len(loaded))]
+    spec = planners if isinstance(planners, str) else ",".join(planners)
+    if out is None:
+        with tempfile.TemporaryDirectory(prefix="kessler-eval-") as tmp:
+            rows, failures = _rust._evaluate(
+                loaded, names, spec, tmp, seed, restart, disturb_mean_s, _policy_arg(policy), progress
+            )
+        return Rows(json.loads(rows), json.loads(failures), None)
+    out = os.fspath(out)
+    rows, failures = _rust._evaluate(
+        loaded, names, spec, out, seed, restart, disturb_mean_s, _policy_arg(policy), progress
+    )
+    return Rows(json.loads(rows), json.loads(failures), out)
+
+
+def train(
+    out: str | os.PathLike[str],
+    catalog: _rust.Catalog | None = None,
+    objects: int | tuple[int, int] = 10,
+    steps: int = 2_000_000,
+    envs: int = 16,
+    seed: int = 0,
+    model: str = "paper",
+    split: str = "train",
+    warm_start: str | None = None,
+    resume: bool = False,
+) -> dict[str, Any]:
+    """Trains kessler's pointer policy with masked PPO, as ``kessler train --arch pointer``
+    (logs, checkpoints after every update, ``resume=True`` continues a run whose inputs are the
+    same). ``objects`` may be ``(min, max)`` for mixed sizes; ``warm_start`` an expert planner
+    string for behaviour cloning first (``"beam[width=32]"``). Returns where the policy and
+    logs are, the steps done and the wall time; the policy plans with
+    ``plan(scenario, "ppo", policy=result["policy"])``."""
+    lo, hi = (objects, None) if isinstance(objects, int) else (objects[0], objects[1])
+    return json.loads(
+        _rust._train(os.fspath(out), catalog, lo, hi, steps, envs, seed, model, split, warm_start, resume)
+    )
+
+
+def _register_gym() -> None:
+    try:
+        from . import gym as _gym  # noqa: F401  (registers kessler_adr/DebrisTour-v0)
+    except ImportError:  # gymnasium is optional
+        pass
+
+
+_register_gym()
