@@ -14,8 +14,8 @@ use glam::DVec3;
 use kessler_eval::summary::{ReportOptions, write_report};
 use kessler_eval::{EvalOptions, LegJson, NamedScenario, PlanJson, Progress, ScoreJson};
 use kessler_learn::{
-    DebrisEnv, Disturbance, EpisodeSource, Opened, PointerConfig, TrainConfig, TrainRun,
-    TrainSpec, WarmStart,
+    DebrisEnv, Disturbance, EpisodeSource, Opened, PointerConfig, TrainConfig, TrainRun, TrainSpec,
+    WarmStart,
 };
 use kessler_orbits::time::{format_utc, parse_utc};
 use kessler_orbits::{Catalog, LoadOptions, MAX_CATALOG_BYTES, NoradId};
@@ -73,9 +73,9 @@ fn utc_text(at: &Bound<'_, PyAny>) -> PyResult<String> {
             let utc = py.import("datetime")?.getattr("timezone")?.getattr("utc")?;
             let kwargs = pyo3::types::PyDict::new(py);
             kwargs.set_item("tzinfo", py.None())?;
-            at = at
-                .call_method1("astimezone", (utc,))?
-                .call_method("replace", (), Some(&kwargs))?;
+            at =
+                at.call_method1("astimezone", (utc,))?
+                    .call_method("replace", (), Some(&kwargs))?;
         }
         let text: String = at.call_method0("isoformat")?.extract()?;
         return Ok(format!("{text}Z"));
@@ -250,7 +250,11 @@ impl PyCatalog {
     /// SGP4 states of every object at ``at_utc`` (ISO 8601 text or a ``datetime``, naive =
     /// UTC): an ``(n, 6)`` array of TEME position (km) and velocity (km/s). An object whose
     /// state is impossible (decayed) raises ``ValueError`` naming it.
-    fn states<'py>(&self, py: Python<'py>, at_utc: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+    fn states<'py>(
+        &self,
+        py: Python<'py>,
+        at_utc: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyAny>> {
         let t = parse_utc(&utc_text(at_utc)?).map_err(value_error)?;
         let catalog = self.catalog.clone();
         let n = catalog.objects.len();
@@ -532,9 +536,8 @@ fn _plan(
     })?;
     let scenario = scenario.scenario.clone();
     py.detach(move || {
-        let (plan, timing) =
-            kessler_eval::run_planner(&scenario, named.planner.as_ref(), seed)
-                .map_err(value_error)?;
+        let (plan, timing) = kessler_eval::run_planner(&scenario, named.planner.as_ref(), seed)
+            .map_err(value_error)?;
         to_json(&PlanJson::new(&named.label, &scenario, &plan, timing))
     })
 }
@@ -555,7 +558,9 @@ fn _score(
     }
     let mut seen = std::collections::HashSet::new();
     if let Some(twice) = ids.iter().find(|n| !seen.insert(**n)) {
-        return Err(value_error(format!("the sequence visits object {twice} twice")));
+        return Err(value_error(format!(
+            "the sequence visits object {twice} twice"
+        )));
     }
     let n = scenario.objects().len();
     if ids.len() < n && !partial {
