@@ -310,6 +310,7 @@ impl PyScenario {
     /// epoch), exactly as ``kessler scenario sample`` does with the same seeds.
     #[staticmethod]
     #[pyo3(signature = (catalog, split = "eval", count = 1, objects = 10, seed = 1, model = "paper", split_seed = DEFAULT_SPLIT_SEED))]
+    #[allow(clippy::too_many_arguments)] // Python keyword arguments
     fn sample(
         py: Python<'_>,
         catalog: &PyCatalog,
@@ -454,7 +455,7 @@ fn branch_name(b: Branch) -> &'static str {
 /// ``tof_s`` with up to ``max_revs`` revolutions. Returns the solutions and, per branch that
 /// did not converge, its message.
 #[pyfunction]
-#[pyo3(signature = (r1, r2, tof_s, mu_km3_s2 = 398_600.4418, prograde = true, max_revs = 0))]
+#[pyo3(signature = (r1, r2, tof_s, mu_km3_s2 = 398_600.441_8, prograde = true, max_revs = 0))]
 fn _lambert(
     r1: [f64; 3],
     r2: [f64; 3],
