@@ -9,12 +9,14 @@ use kessler_orbits::NoradId;
 use kessler_orbits::time::format_utc;
 use kessler_planners::NamedPlanner;
 use kessler_planners::scenario::{
-    ModelSpec, Scenario, SplitName, sample_scenarios, sampling::DEFAULT_SPLIT_SEED, split_objects,
+    Mission, ModelSpec, Scenario, SplitName, sample_scenarios, sampling::DEFAULT_SPLIT_SEED,
+    split_objects,
 };
 use kessler_transfers::fly;
 use serde::Serialize;
 
 use crate::catalog_source::{CatalogArgs, resolve_catalog};
+use crate::mission_args::MissionArgs;
 use crate::model_args::ModelArgs;
 use crate::output::{emit, emit_json};
 
@@ -46,6 +48,8 @@ pub struct SampleArgs {
     pub split_seed: u64,
     #[command(flatten)]
     pub model: ModelArgs,
+    #[command(flatten)]
+    pub mission: MissionArgs,
     /// Output directory (scenario-000.json, scenario-001.json, …).
     #[arg(long)]
     pub out: PathBuf,
@@ -62,6 +66,7 @@ pub fn run_scenario(command: &ScenarioCommand) -> Result<()> {
 
 fn sample(args: &SampleArgs) -> Result<()> {
     let model = args.model.spec()?;
+    let mission = args.mission.mission()?;
     if !args.force
         && let Ok(files) = kessler_eval::scenario_files(&args.out)
     {
@@ -87,6 +92,7 @@ fn sample(args: &SampleArgs) -> Result<()> {
         (args.count, args.objects),
         (args.scenario_seed, args.split_seed),
         &model,
+        mission,
         &args.out,
     )
 }
@@ -97,13 +103,20 @@ fn write_samples(
     (count, size): (usize, usize),
     (seed, split_seed): (u64, u64),
     model: &ModelSpec,
+    mission: Option<Mission>,
     out: &Path,
 ) -> Result<()> {
     let split_name: SplitName = split.parse().map_err(|e: String| anyhow!(e))?;
     let catalog = resolve_catalog(catalog_args)?;
     let split_sets = split_objects(&catalog, split_seed);
     let pool = split_sets.get(split_name);
-    let scenarios = sample_scenarios(&catalog, pool, count, size, model, seed)?;
+    let mut scenarios = sample_scenarios(&catalog, pool, count, size, model, seed)?;
+    if let Some(m) = mission {
+        scenarios = scenarios
+            .into_iter()
+            .map(|s| s.with_mission(m, &[]))
+            .collect::<Result<_, _>>()?;
+    }
     kessler_eval::write_scenarios(out, &scenarios)?;
     eprintln!(
         "wrote {} scenarios of {size} objects from the {split} split ({} of {} objects: train {}, test {}, eval {}) to {}",

@@ -16,6 +16,7 @@ mod cmd_planners;
 mod cmd_reproduce;
 mod cmd_synth;
 mod cmd_train;
+mod mission_args;
 mod model_args;
 mod output;
 mod planner_spec;

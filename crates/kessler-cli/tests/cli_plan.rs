@@ -228,3 +228,105 @@ fn evaluate_writes_consistent_outputs_and_resumes() {
     let again = std::fs::read_to_string(out.join("results.csv")).unwrap();
     assert_eq!(again.lines().count(), 7);
 }
+
+// SPEC §10: `scenario sample --mission …` writes campaign scenarios, bad limits are errors that
+// name the flag, and a campaign is not planned as the tour of every object.
+#[test]
+fn sample_writes_campaign_scenarios() {
+    let dir = tempfile::tempdir().unwrap();
+    let catalog = testdata("data/iridium-33-debris-2021-10-02.tle");
+    let base = |out: &str| {
+        vec![
+            "scenario".to_string(),
+            "sample".into(),
+            "--catalog".into(),
+            catalog.clone(),
+            "--count".into(),
+            "2".into(),
+            "--objects".into(),
+            "12".into(),
+            "--seed".into(),
+            "3".into(),
+            "--out".into(),
+            dir.path().join(out).to_str().unwrap().into(),
+        ]
+    };
+    let run = |out: &str, extra: &[&str]| {
+        let mut args = base(out);
+        args.extend(extra.iter().map(|s| s.to_string()));
+        let refs: Vec<&str> = args.iter().map(String::as_str).collect();
+        kessler(&refs)
+    };
+    ok(&run(
+        "c",
+        &[
+            "--mission",
+            "max-visits",
+            "--dv-budget-km-s",
+            "2",
+            "--horizon-days",
+            "5",
+            "--refuel-depot",
+            "780:86.4:120:0",
+        ],
+    ));
+    let sc = dir.path().join("c/scenario-001.json");
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&sc).unwrap()).unwrap();
+    let m = &v["mission"];
+    assert_eq!(m["objective"], "max-visits");
+    assert_eq!(m["dv_budget_km_s"], 2.0);
+    assert_eq!(m["horizon_s"], 432_000.0);
+    assert_eq!(m["service_s"], 0.0);
+    assert_eq!(m["refuel"]["refuel_s"], 3_600.0);
+    assert_eq!(m["refuel"]["depot"]["inc_deg"], 86.4);
+    assert_eq!(v["objects"].as_array().unwrap().len(), 12);
+    // The same draws as without the block: only the mission is added.
+    ok(&run("plain", &[]));
+    let plain: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.path().join("plain/scenario-001.json")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(plain["objects"], v["objects"]);
+    assert!(plain.get("mission").is_none());
+    // Planning it as a tour would ignore the budget: refused with the reason.
+    let out = kessler(&["plan", "--scenario", sc.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(1));
+    let e = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        e.contains("is a campaign") && !e.contains("panicked"),
+        "{e}"
+    );
+    for (extra, needle) in [
+        (
+            &["--dv-budget-km-s", "2"][..],
+            "--dv-budget-km-s applies to campaigns only",
+        ),
+        (
+            &["--mission", "most"][..],
+            "--mission: unknown objective \"most\"",
+        ),
+        (
+            &["--mission", "max-visits", "--dv-budget-km-s", "3000"][..],
+            "--dv-budget-km-s: must be above 0 and at most 50 km/s, got 3000",
+        ),
+        (
+            &["--mission", "max-visits", "--horizon-days", "0"][..],
+            "--horizon-days: must be above 0 and at most 365 days, got 0",
+        ),
+        (
+            &["--mission", "max-visits", "--refuel-depot", "780:86.4"][..],
+            "--refuel-depot: invalid parking orbit",
+        ),
+        (
+            &["--mission", "max-visits", "--refuel-s", "60"][..],
+            "--refuel-s needs --refuel-depot",
+        ),
+    ] {
+        let out = run("bad", extra);
+        assert_eq!(out.status.code(), Some(1), "{extra:?}");
+        let e = String::from_utf8_lossy(&out.stderr);
+        assert!(e.contains(needle), "{extra:?}: {e}");
+        assert!(!dir.path().join("bad").exists());
+    }
+}

@@ -310,3 +310,104 @@ fn reference_sequences_score_to_their_ttr() {
     }
     assert_eq!(rows, 5);
 }
+
+// SPEC §10: the `mission` block and per-object weights, written and read back exactly, checked
+// field by field; a campaign is never planned as the tour of every object.
+#[test]
+fn campaign_scenarios_round_trip_and_are_checked() {
+    use kessler_planners::scenario::{Mission, Objective, Refuel};
+    let depot = ParkingOrbit::new(780.0, 86.4, 120.0, 0.0).unwrap();
+    let mission = Mission {
+        objective: Objective::MaxWeight,
+        dv_budget_km_s: 2.5,
+        horizon_s: 3.0 * 86_400.0,
+        service_s: 600.0,
+        refuel: Some(Refuel {
+            depot,
+            refuel_s: 1_800.0,
+        }),
+    };
+    let s = two_objects()
+        .with_mission(mission, &[Some(2.0), None])
+        .unwrap();
+    assert_eq!(s.weights(), &[2.0, 1.0]);
+    let text = s.to_json();
+    let back = Scenario::from_json(&text, "c.json").unwrap();
+    assert_eq!(back.mission(), Some(&mission));
+    assert_eq!(back.weights(), &[2.0, 1.0]);
+    assert_eq!(back.to_json(), text);
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    assert_eq!(v["mission"]["objective"], "max-weight");
+    assert_eq!(v["mission"]["refuel"]["depot"]["alt_km"], 780.0);
+    assert_eq!(v["objects"][0]["weight"], 2.0);
+    // Without a block: no mission, no weights, the file unchanged.
+    let plain = two_objects();
+    assert!(plain.mission().is_none() && plain.weights() == [1.0, 1.0]);
+    assert!(!plain.to_json().contains("mission") && !plain.to_json().contains("weight"));
+    // A campaign's legs are not handed to the tour planners.
+    assert!(matches!(back.oracle(), Err(ScenarioError::Campaign)));
+    assert!(
+        back.oracle()
+            .unwrap_err()
+            .to_string()
+            .contains("budget and horizon")
+    );
+    assert!(plain.oracle().is_ok());
+
+    let good: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let with = |f: &dyn Fn(&mut serde_json::Value)| {
+        let mut v = good.clone();
+        f(&mut v);
+        v.to_string()
+    };
+    let e = load_err(&with(&|v| v["mission"]["dv_budget_km_s"] = (-1.0).into()));
+    assert!(
+        e.starts_with("bad.json: mission: dv_budget_km_s: must be above 0"),
+        "{e}"
+    );
+    let e = load_err(&with(&|v| v["mission"]["fuel"] = 1.into()));
+    assert!(e.contains("mission: unknown field `fuel`"), "{e}");
+    let e = load_err(&with(&|v| v["mission"]["objective"] = "max-visits".into()));
+    assert!(
+        e.contains("objects[0]") && e.contains("weight: 2, but the objective max-visits"),
+        "{e}"
+    );
+    let e = load_err(&with(&|v| v["objects"][1]["weight"] = (-3.0).into()));
+    assert!(
+        e.contains("objects[1]") && e.contains("weight: must be a finite number ≥ 0"),
+        "{e}"
+    );
+    let e = load_err(&with(&|v| {
+        v.as_object_mut().unwrap().remove("mission");
+    }));
+    assert!(
+        e.contains("objects[0]") && e.contains("only a campaign has weights"),
+        "{e}"
+    );
+    let e = load_err(&with(&|v| {
+        v["mission"]["refuel"]["depot"]["inc_deg"] = 200.0.into()
+    }));
+    assert!(
+        e.contains("mission: refuel.depot: invalid parking orbit"),
+        "{e}"
+    );
+    // `"refuel": null` is no depot; an empty block is SPEC §10's defaults.
+    let s = Scenario::from_json(
+        &with(&|v| {
+            v["mission"] = serde_json::json!({"refuel": null});
+            for o in v["objects"].as_array_mut().unwrap() {
+                o.as_object_mut().unwrap().remove("weight");
+            }
+        }),
+        "d.json",
+    )
+    .unwrap();
+    assert_eq!(s.mission(), Some(&Mission::default()));
+    assert_eq!(
+        two_objects()
+            .with_mission(Mission::default(), &[Some(1.0)])
+            .unwrap_err()
+            .to_string(),
+        "<scenario>: objects: 1 weights for 2 objects"
+    );
+}

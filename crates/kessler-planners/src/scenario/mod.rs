@@ -17,6 +17,7 @@
 //!
 //! [`sampling`] draws scenarios from a catalog as SPEC §5 prescribes.
 
+pub mod mission;
 pub mod model_spec;
 pub mod sampling;
 
@@ -32,6 +33,7 @@ use kessler_transfers::oracle::OracleError;
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
+pub use mission::{Mission, Objective, Refuel};
 pub use model_spec::{ModelParamError, ModelSpec};
 pub use sampling::{SampleError, Split, SplitName, median_epoch, sample_scenarios, split_objects};
 
@@ -92,6 +94,12 @@ pub enum ScenarioError {
     },
     #[error("cannot build the legs: {0}")]
     Oracle(#[from] OracleError),
+    #[error(
+        "this scenario is a campaign (its \"mission\" block, SPEC §10): this build has no \
+         campaign planner yet, and planning it as the tour of every object would ignore its \
+         budget and horizon; remove the block to plan that tour"
+    )]
+    Campaign,
 }
 
 /// One mission: epoch, parking orbit, transfer model and objects. Construct with
@@ -105,6 +113,10 @@ pub struct Scenario {
     explicit_parking: bool,
     model: ModelSpec,
     objects: Vec<CatalogObject>,
+    /// SPEC §10's campaign; `None`: the tour of every object (SPEC §1).
+    mission: Option<Mission>,
+    /// Per object (file order), its weight in a campaign: 1 unless the file says otherwise.
+    weights: Vec<f64>,
 }
 
 /// The on-disk form (checked field by field after the version).
@@ -116,6 +128,8 @@ struct ScenarioFile {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     parking: Option<ParkingFile>,
     model: Value,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    mission: Option<Value>,
     objects: Vec<ObjectFile>,
 }
 
@@ -137,6 +151,9 @@ struct ObjectFile {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     name: Option<String>,
     tle: [String; 2],
+    /// The object's weight in a campaign (SPEC §10; default 1).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    weight: Option<f64>,
 }
 
 impl Scenario {
@@ -196,12 +213,15 @@ impl Scenario {
                 })?
             }
         };
+        let weights = vec![1.0; objects.len()];
         Ok(Self {
             t0,
             parking: resolved,
             explicit_parking: parking.is_some(),
             model,
             objects,
+            mission: None,
+            weights,
         })
     }
 
@@ -290,7 +310,81 @@ impl Scenario {
             .enumerate()
             .map(|(i, o)| parse_object(source_name, i, o.norad, o.name.as_deref(), &o.tle))
             .collect::<Result<Vec<_>, _>>()?;
-        Self::assemble(source_name, t0, parking, model, objects)
+        let mission = file
+            .mission
+            .as_ref()
+            .map(Mission::from_json_value)
+            .transpose()
+            .map_err(|m| field("mission", m))?;
+        let weights: Vec<Option<f64>> = file.objects.iter().map(|o| o.weight).collect();
+        let scenario = Self::assemble(source_name, t0, parking, model, objects)?;
+        scenario.campaign(source_name, mission, &weights)
+    }
+
+    /// The same scenario as a campaign (SPEC §10) with these per-object weights (`None`: 1).
+    /// Weights must be finite and ≥ 0, and other than 1 only for the `max-weight` objective.
+    pub fn with_mission(
+        self,
+        mission: Mission,
+        weights: &[Option<f64>],
+    ) -> Result<Self, ScenarioError> {
+        if !weights.is_empty() && weights.len() != self.objects.len() {
+            return Err(ScenarioError::Field {
+                source_name: IN_MEMORY.into(),
+                field: "objects",
+                message: format!(
+                    "{} weights for {} objects",
+                    weights.len(),
+                    self.objects.len()
+                ),
+            });
+        }
+        self.campaign(IN_MEMORY, Some(mission), weights)
+    }
+
+    fn campaign(
+        mut self,
+        source_name: &str,
+        mission: Option<Mission>,
+        weights: &[Option<f64>],
+    ) -> Result<Self, ScenarioError> {
+        self.weights = vec![1.0; self.objects.len()];
+        if let Some(m) = &mission {
+            m.validate().map_err(|message| ScenarioError::Field {
+                source_name: source_name.into(),
+                field: "mission",
+                message,
+            })?;
+        }
+        for (index, w) in weights.iter().enumerate() {
+            let Some(w) = *w else { continue };
+            let fail = |message: String| ScenarioError::Object {
+                source_name: source_name.into(),
+                index,
+                label: self.objects[index].label(),
+                message,
+            };
+            let Some(m) = &mission else {
+                return Err(fail(
+                    "weight: only a campaign has weights (add a \"mission\" block, SPEC §10)"
+                        .into(),
+                ));
+            };
+            if !w.is_finite() || w < 0.0 {
+                return Err(fail(format!(
+                    "weight: must be a finite number ≥ 0, got {w}"
+                )));
+            }
+            if m.objective == Objective::MaxVisits && w != 1.0 {
+                return Err(fail(format!(
+                    "weight: {w}, but the objective max-visits counts every object as 1 (use \
+                     \"objective\": \"max-weight\")"
+                )));
+            }
+            self.weights[index] = w;
+        }
+        self.mission = mission;
+        Ok(self)
     }
 
     /// Pretty-printed JSON (the file's content, ending in a newline).
@@ -308,14 +402,20 @@ impl Scenario {
                     u_deg: p.u_deg,
                 }),
             model: self.model.to_json_value(),
+            mission: self.mission.as_ref().map(Mission::to_json_value),
             objects: self
                 .objects
                 .iter()
-                .map(|o| ObjectFile {
+                .zip(&self.weights)
+                .map(|(o, &w)| ObjectFile {
                     norad: o.norad,
                     name: o.name.clone(),
                     // Always present: `new` and the loader guarantee it.
                     tle: o.tle_lines.clone().unwrap_or_default(),
+                    weight: (self
+                        .mission
+                        .is_some_and(|m| m.objective == Objective::MaxWeight))
+                    .then_some(w),
                 })
                 .collect(),
         };
@@ -374,6 +474,16 @@ impl Scenario {
         Ok(self)
     }
 
+    /// The campaign (SPEC §10), if the scenario is one.
+    pub fn mission(&self) -> Option<&Mission> {
+        self.mission.as_ref()
+    }
+
+    /// Each object's weight (file order): 1 unless a `max-weight` campaign says otherwise.
+    pub fn weights(&self) -> &[f64] {
+        &self.weights
+    }
+
     /// The objects, in file order (planner indices refer to this order).
     pub fn objects(&self) -> &[CatalogObject] {
         &self.objects
@@ -399,8 +509,13 @@ impl Scenario {
             .collect()
     }
 
-    /// The leg oracle of this scenario (a fresh cache).
+    /// The leg oracle of this scenario (a fresh cache). A campaign is refused
+    /// ([`ScenarioError::Campaign`]): the planners that take an oracle plan the tour of every
+    /// object and would ignore its budget and horizon.
     pub fn oracle(&self) -> Result<LegOracle, ScenarioError> {
+        if self.mission.is_some() {
+            return Err(ScenarioError::Campaign);
+        }
         let objects: Vec<&CatalogObject> = self.objects.iter().collect();
         Ok(LegOracle::new(
             self.t0,
