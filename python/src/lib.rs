@@ -20,7 +20,9 @@ use kessler_learn::{
 use kessler_orbits::time::{format_utc, parse_utc};
 use kessler_orbits::{Catalog, LoadOptions, MAX_CATALOG_BYTES, NoradId};
 use kessler_planners::scenario::sampling::DEFAULT_SPLIT_SEED;
-use kessler_planners::scenario::{ModelSpec, Scenario, SplitName, sample_scenarios, split_objects};
+use kessler_planners::scenario::{
+    ModelSpec, Scenario, SequenceError, SplitName, sample_scenarios, split_objects,
+};
 use kessler_transfers::lambert::solve_lambert_each;
 use kessler_transfers::{Branch, fly};
 use pyo3::exceptions::{PyFileNotFoundError, PyValueError};
@@ -554,40 +556,11 @@ fn _score(
 ) -> PyResult<String> {
     let scenario = scenario.scenario.clone();
     let ids = norad_ids(sequence)?;
-    if ids.is_empty() {
-        return Err(value_error("the sequence is empty"));
-    }
-    let mut seen = std::collections::HashSet::new();
-    if let Some(twice) = ids.iter().find(|n| !seen.insert(**n)) {
-        return Err(value_error(format!(
-            "the sequence visits object {twice} twice"
-        )));
-    }
-    let n = scenario.objects().len();
-    if ids.len() < n && !partial {
-        let missing: Vec<String> = scenario
-            .objects()
-            .iter()
-            .filter(|o| !ids.contains(&o.norad))
-            .map(|o| o.norad.to_string())
-            .collect();
-        return Err(value_error(format!(
-            "the sequence visits {} of the scenario's {n} objects (missing: {}); pass \
-             partial=True to score an incomplete tour",
-            ids.len(),
-            missing.join(" ")
-        )));
-    }
-    let order = scenario.indices_of(&ids).ok_or_else(|| {
-        let unknown: Vec<String> = ids
-            .iter()
-            .filter(|id| scenario.objects().iter().all(|o| o.norad != **id))
-            .map(ToString::to_string)
-            .collect();
-        value_error(format!(
-            "the sequence names objects that are not in the scenario: {}",
-            unknown.join(" ")
-        ))
+    let order = scenario.order_of(&ids, partial).map_err(|e| match e {
+        SequenceError::Missing { .. } => value_error(format!(
+            "the sequence {e}; pass partial=True to score an incomplete tour"
+        )),
+        e => value_error(format!("the sequence {e}")),
     })?;
     py.detach(move || {
         let oracle = scenario.oracle().map_err(value_error)?;

@@ -9,8 +9,8 @@ use kessler_orbits::NoradId;
 use kessler_orbits::time::format_utc;
 use kessler_planners::NamedPlanner;
 use kessler_planners::scenario::{
-    Mission, ModelSpec, Scenario, SplitName, sample_scenarios, sampling::DEFAULT_SPLIT_SEED,
-    split_objects,
+    Mission, ModelSpec, Scenario, SequenceError, SplitName, sample_scenarios,
+    sampling::DEFAULT_SPLIT_SEED, split_objects,
 };
 use kessler_transfers::fly;
 use serde::Serialize;
@@ -319,39 +319,11 @@ pub fn run_score(args: &ScoreArgs) -> Result<()> {
                 .map_err(|_| anyhow!("--sequence: {s:?} is not a NORAD id"))
         })
         .collect::<Result<_>>()?;
-    if ids.is_empty() {
-        bail!("--sequence is empty");
-    }
-    let mut seen = std::collections::HashSet::new();
-    if let Some(twice) = ids.iter().find(|n| !seen.insert(**n)) {
-        bail!("--sequence visits object {twice} twice");
-    }
-    let n = scenario.objects().len();
-    if ids.len() < n && !args.partial {
-        let missing: Vec<String> = scenario
-            .objects()
-            .iter()
-            .filter(|o| !ids.contains(&o.norad))
-            .map(|o| o.norad.to_string())
-            .collect();
-        bail!(
-            "--sequence visits {} of the scenario's {n} objects (missing: {}); give --partial to \
-             score an incomplete tour",
-            ids.len(),
-            missing.join(" ")
-        );
-    }
-    let order = scenario.indices_of(&ids).ok_or_else(|| {
-        let known: Vec<String> = scenario
-            .objects()
-            .iter()
-            .map(|o| o.norad.to_string())
-            .collect();
-        anyhow!(
-            "--sequence names an object that is not in {} (it has {})",
-            args.scenario.display(),
-            known.join(" ")
-        )
+    let order = scenario.order_of(&ids, args.partial).map_err(|e| match e {
+        SequenceError::Missing { .. } => {
+            anyhow!("--sequence {e}; give --partial to score an incomplete tour")
+        }
+        e => anyhow!("--sequence {e} ({})", args.scenario.display()),
     })?;
     let oracle = scenario.oracle()?;
     let tour = fly(&oracle, &order)?;

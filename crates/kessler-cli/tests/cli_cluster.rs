@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 mod common;
-use common::testdata;
+use common::{fails_with, p, stderr, succeeds, testdata};
 
 const IRIDIUM: &str = "data/iridium-33-debris-2021-10-02.tle";
 const PLANNERS: &str = "greedy,beam[width=2],random";
@@ -38,29 +38,6 @@ fn kessler_env(args: &[&str], env: &[(&str, &str)]) -> Output {
 
 fn kessler(args: &[&str]) -> Output {
     kessler_env(args, &[])
-}
-
-fn stderr(out: &Output) -> String {
-    String::from_utf8_lossy(&out.stderr).into_owned()
-}
-
-fn succeeds(out: &Output) -> String {
-    assert!(out.status.success(), "{}", stderr(out));
-    stderr(out)
-}
-
-/// Fails with exit code 1, no panic, and a message containing every one of `needles`.
-fn fails_with(out: &Output, needles: &[&str]) {
-    let e = stderr(out);
-    assert_eq!(out.status.code(), Some(1), "exit code; stderr: {e}");
-    assert!(!e.contains("panicked"), "a panic: {e}");
-    for n in needles {
-        assert!(e.contains(n), "expected {n:?} in: {e}");
-    }
-}
-
-fn p(path: &Path) -> &str {
-    path.to_str().unwrap()
 }
 
 /// Four scenarios of four objects in `dir`.

@@ -6,31 +6,9 @@ use std::path::Path;
 use std::process::Output;
 
 mod common;
-use common::{kessler, testdata};
+use common::{fails_with, kessler, p, stderr, succeeds, testdata};
 
 const IRIDIUM: &str = "data/iridium-33-debris-2021-10-02.tle";
-
-fn stderr(out: &Output) -> String {
-    String::from_utf8_lossy(&out.stderr).into_owned()
-}
-
-fn succeeds(out: &Output) {
-    assert!(out.status.success(), "{}", stderr(out));
-}
-
-/// Fails with exit code 1, no panic, and a message containing every one of `needles`.
-fn fails_with(out: &Output, needles: &[&str]) {
-    let e = stderr(out);
-    assert_eq!(out.status.code(), Some(1), "exit code; stderr: {e}");
-    assert!(!e.contains("panicked"), "a panic: {e}");
-    for n in needles {
-        assert!(e.contains(n), "expected {n:?} in: {e}");
-    }
-}
-
-fn p(path: &Path) -> &str {
-    path.to_str().unwrap()
-}
 
 fn sample(dir: &Path, count: &str, objects: &str, seed: &str) {
     succeeds(&kessler(&[

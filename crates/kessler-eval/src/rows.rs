@@ -1,3 +1,4 @@
+use kessler_planners::scenario::SequenceError;
 use serde::{Deserialize, Serialize};
 
 /// One planner on one scenario (a row of `results.csv`). The first six columns are a
@@ -71,26 +72,17 @@ impl ResultRow {
                     .map_err(|_| format!("sequence: {t:?} is not a NORAD id"))
             })
             .collect::<Result<_, _>>()?;
-        let objects = scenario.objects();
-        let mut seen = std::collections::HashSet::new();
-        for n in &norads {
-            if !objects.iter().any(|o| o.norad == *n) {
-                return Err(format!(
-                    "sequence: object {n} is not in scenario {}",
-                    self.scenario
-                ));
-            }
-            if !seen.insert(*n) {
-                return Err(format!("sequence: object {n} is visited twice"));
-            }
-        }
-        if norads.len() != objects.len() {
-            return Err(format!(
-                "sequence visits {} of the scenario's {} objects",
-                norads.len(),
-                objects.len()
-            ));
-        }
+        scenario.order_of(&norads, false).map_err(|e| match e {
+            SequenceError::Unknown(ids) => format!(
+                "sequence names objects that are not in scenario {}: {}",
+                self.scenario,
+                ids.iter()
+                    .map(ToString::to_string)
+                    .collect::<Vec<_>>()
+                    .join(" ")
+            ),
+            e => format!("sequence {e}"),
+        })?;
         Ok(())
     }
 }

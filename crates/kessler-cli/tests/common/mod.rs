@@ -1,7 +1,7 @@
 //! Helpers shared by the CLI tests: run the binary, find testdata/.
 #![allow(dead_code)]
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 pub fn kessler(args: &[&str]) -> Output {
@@ -18,4 +18,28 @@ pub fn testdata(rel: &str) -> String {
         .join(rel)
         .display()
         .to_string()
+}
+
+pub fn stderr(out: &Output) -> String {
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
+/// Succeeds; returns stderr (the command's messages).
+pub fn succeeds(out: &Output) -> String {
+    assert!(out.status.success(), "{}", stderr(out));
+    stderr(out)
+}
+
+/// Fails with exit code 1, no panic, and a message containing every one of `needles`.
+pub fn fails_with(out: &Output, needles: &[&str]) {
+    let e = stderr(out);
+    assert_eq!(out.status.code(), Some(1), "exit code; stderr: {e}");
+    assert!(!e.contains("panicked"), "a panic: {e}");
+    for n in needles {
+        assert!(e.contains(n), "expected {n:?} in: {e}");
+    }
+}
+
+pub fn p(path: &Path) -> &str {
+    path.to_str().unwrap()
 }

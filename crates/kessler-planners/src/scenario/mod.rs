@@ -102,6 +102,31 @@ pub enum ScenarioError {
     Campaign,
 }
 
+/// Why a visiting order (NORAD ids) is not one of a scenario's ([`Scenario::order_of`]); the
+/// message reads after "the sequence".
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum SequenceError {
+    #[error("is empty")]
+    Empty,
+    #[error("names objects that are not in the scenario: {}", join(.0))]
+    Unknown(Vec<NoradId>),
+    #[error("visits object {0} twice")]
+    Twice(NoradId),
+    #[error("visits {visited} of the scenario's {objects} objects (missing: {})", join(.missing))]
+    Missing {
+        visited: usize,
+        objects: usize,
+        missing: Vec<NoradId>,
+    },
+}
+
+fn join(ids: &[NoradId]) -> String {
+    ids.iter()
+        .map(ToString::to_string)
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
 /// One mission: epoch, parking orbit, transfer model and objects. Construct with
 /// [`Scenario::new`] or load a file; the objects always carry TLE lines.
 #[derive(Debug, Clone)]
@@ -499,6 +524,39 @@ impl Scenario {
                 (days.abs() > max_days).then_some((o.norad, days))
             })
             .collect()
+    }
+
+    /// The object indices of a visiting order given by NORAD id, checked: not empty, every id
+    /// one of the scenario's and visited once, and (unless `partial`) every object visited.
+    pub fn order_of(&self, ids: &[NoradId], partial: bool) -> Result<Vec<usize>, SequenceError> {
+        if ids.is_empty() {
+            return Err(SequenceError::Empty);
+        }
+        let unknown: Vec<NoradId> = ids
+            .iter()
+            .copied()
+            .filter(|id| self.objects.iter().all(|o| o.norad != *id))
+            .collect();
+        if !unknown.is_empty() {
+            return Err(SequenceError::Unknown(unknown));
+        }
+        let mut seen = std::collections::HashSet::new();
+        if let Some(&twice) = ids.iter().find(|n| !seen.insert(**n)) {
+            return Err(SequenceError::Twice(twice));
+        }
+        if !partial && ids.len() < self.objects.len() {
+            return Err(SequenceError::Missing {
+                visited: ids.len(),
+                objects: self.objects.len(),
+                missing: self
+                    .objects
+                    .iter()
+                    .map(|o| o.norad)
+                    .filter(|n| !ids.contains(n))
+                    .collect(),
+            });
+        }
+        Ok(self.indices_of(ids).unwrap_or_default())
     }
 
     /// Indices of these NORAD ids, for a visiting order given by id.
