@@ -437,6 +437,30 @@ impl PyLambertSolution {
         ndarray(py, self.v2_km_s, "float64", &[3])
     }
 
+    /// Rebuilds a pickled solution.
+    #[staticmethod]
+    fn _from_pickle(revs: u32, branch: &str, v1: [f64; 3], v2: [f64; 3]) -> PyResult<Self> {
+        let branch = [Branch::Single, Branch::LongPeriod, Branch::ShortPeriod]
+            .into_iter()
+            .map(branch_name)
+            .find(|b| *b == branch)
+            .ok_or_else(|| value_error(format!("unknown Lambert branch {branch:?}")))?;
+        Ok(Self {
+            revs,
+            branch,
+            v1_km_s: v1,
+            v2_km_s: v2,
+        })
+    }
+
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        let py = slf.py();
+        let this = slf.get();
+        let ctor = py.get_type::<Self>().getattr("_from_pickle")?;
+        let args = (this.revs, this.branch, this.v1_km_s, this.v2_km_s).into_pyobject(py)?;
+        PyTuple::new(py, [ctor, args.into_any()])
+    }
+
     fn __repr__(&self) -> String {
         format!(
             "LambertSolution(revs={}, branch={:?}, v1={:?}, v2={:?})",

@@ -130,3 +130,21 @@ def test_decayed_states_are_an_error_not_a_number(iridium):
         iridium.states("not a time")
     with pytest.raises(TypeError):
         iridium.states(12345)
+
+
+def test_campaign_scenarios_are_refused_not_planned_as_tours(scenarios):
+    # SPEC §10: a scenario with a "mission" block has a Δv budget and a horizon; the tour
+    # planners would ignore both, so they refuse it until campaign planners exist.
+    import json
+
+    d = json.loads(scenarios[0].to_json())
+    d["mission"] = {"objective": "max-visits", "dv_budget_km_s": 3.0}
+    campaign = k.Scenario.from_json(json.dumps(d))
+    for call in (lambda: k.plan(campaign, "greedy"), lambda: k.score(campaign, campaign.norad.tolist())):
+        with pytest.raises(ValueError, match="is a campaign"):
+            call()
+    with pytest.raises(ValueError, match="is a campaign"):
+        DebrisTourEnv(scenario=campaign)
+    d["mission"]["dv_budget_km_s"] = -1
+    with pytest.raises(ValueError, match="mission: dv_budget_km_s: must be above 0"):
+        k.Scenario.from_json(json.dumps(d))

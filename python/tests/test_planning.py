@@ -139,6 +139,10 @@ def test_objects_pickle(iridium, builtin, scenarios):
     assert s2.to_json() == scenarios[0].to_json()
     p = k.plan(scenarios[0])
     assert pickle.loads(pickle.dumps(p)) == p
+    for sol in k.lambert([7000.0, 0.0, 0.0], [0.0, 7100.0, 100.0], 9000.0, max_revs=1):
+        back = pickle.loads(pickle.dumps(sol))
+        assert (back.revs, back.branch) == (sol.revs, sol.branch)
+        assert back.v1.tolist() == sol.v1.tolist() and back.v2.tolist() == sol.v2.tolist()
 
 
 def test_planning_releases_the_gil(iridium):

@@ -143,8 +143,15 @@ impl DebrisEnv {
         self.observation.dim(self.n_objects())
     }
 
-    /// Scenarios of different sizes with an observation that cannot pad them.
+    /// Scenarios of different sizes with an observation that cannot pad them, or a fixed
+    /// scenario that is a campaign.
     pub fn check(&self) -> Result<(), EnvError> {
+        // A campaign (SPEC §10) is refused here, before any episode, not at the first reset.
+        if let EpisodeSource::Fixed(s) = &self.source
+            && s.mission().is_some()
+        {
+            return Err(EnvError::Scenario(ScenarioError::Campaign));
+        }
         if let EpisodeSource::Sampled { sizes, .. } = &self.source
             && (sizes.is_empty() || *sizes.start() == 0)
         {
