@@ -149,6 +149,56 @@ impl ParkingOrbit {
         self.state_at_arg_latitude(u)
     }
 
+    /// The secular rates of this orbit under SGP4's zonal field, rad/s: (RAAN, argument of
+    /// latitude). These are SGP4's own secular rates (Hoots & Roehrich 1980, as in Vallado's
+    /// `sgp4init`: J2 to second order and J4, WGS-72) for a circular orbit whose Brouwer mean
+    /// semi-major axis is this orbit's radius, so a chaser in this orbit drifts as a debris
+    /// object in the same mean orbit does. To first order, with `k = 1.5 J2 (Rₑ/a)²`,
+    /// `Ω̇ = −k n cos i` and `u̇ = n (1 + k (4 cos² i − 1))`; near 86° the RAAN drifts by about
+    /// −0.42°/day and u runs 6.5°/day behind two-body motion.
+    pub fn j2_secular_rates_rad_s(&self) -> (f64, f64) {
+        let g = sgp4::WGS72;
+        // Brouwer mean motion of a mean semi-major axis `a`, rad/s (SGP4 works in Earth radii
+        // and minutes: n = ke / a^1.5).
+        let a_er = self.radius_km() / g.ae;
+        let n = g.ke / a_er.powf(1.5) / 60.0;
+        let pinvsq = 1.0 / (a_er * a_er);
+        let c = self.inc_deg.to_radians().cos();
+        let (c2, c4) = (c * c, c * c * c * c);
+        let temp1 = 1.5 * g.j2 * pinvsq * n;
+        let temp2 = 0.5 * temp1 * g.j2 * pinvsq;
+        let temp3 = -0.46875 * g.j4 * pinvsq * pinvsq * n;
+        let mdot =
+            n + 0.5 * temp1 * (3.0 * c2 - 1.0) + 0.0625 * temp2 * (13.0 - 78.0 * c2 + 137.0 * c4);
+        let argpdot = -0.5 * temp1 * (1.0 - 5.0 * c2)
+            + 0.0625 * temp2 * (7.0 - 114.0 * c2 + 395.0 * c4)
+            + temp3 * (3.0 - 36.0 * c2 + 49.0 * c4);
+        let nodedot =
+            -temp1 * c + (0.5 * temp2 * (4.0 - 19.0 * c2) + 2.0 * temp3 * (3.0 - 7.0 * c2)) * c;
+        (nodedot, argpdot + mdot)
+    }
+
+    /// State `seconds` after `t0` drifting with the secular rates of J2 and J4
+    /// ([`ParkingOrbit::j2_secular_rates_rad_s`]): SPEC §3's circle with `Ω(t) = Ω₀ + Ω̇ t` and
+    /// `u(t) = u₀ + u̇ t`, as a debris object's mean orbit drifts under SGP4 (SPEC §10). The
+    /// velocity is the time derivative of that position, so that the chaser's path and its
+    /// velocity agree (an impulse computed from it is the one the path needs).
+    pub fn drifting_state_at(&self, seconds: f64) -> StateVector {
+        let (raan_dot, u_dot) = self.j2_secular_rates_rad_s();
+        let r = self.radius_km();
+        let (si, ci) = self.inc_deg.to_radians().sin_cos();
+        let (so, co) = (self.raan_deg.to_radians() + raan_dot * seconds).sin_cos();
+        let (su, cu) = (self.u_deg.to_radians() + u_dot * seconds).sin_cos();
+        let position = r * DVec3::new(co * cu - so * su * ci, so * cu + co * su * ci, su * si);
+        let along_u = r * DVec3::new(-co * su - so * cu * ci, -so * su + co * cu * ci, cu * si);
+        // ∂position/∂Ω is the rotation about z: ẑ × position.
+        let along_raan = DVec3::new(-position.y, position.x, 0.0);
+        StateVector {
+            position_km: position,
+            velocity_km_s: u_dot * along_u + raan_dot * along_raan,
+        }
+    }
+
     /// SPEC §3's formula at argument of latitude `u_rad`.
     pub fn state_at_arg_latitude(&self, u_rad: f64) -> StateVector {
         let r = self.radius_km();
