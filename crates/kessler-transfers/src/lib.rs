@@ -1,5 +1,6 @@
 //! Lambert arcs, transfer models and the leg oracle.
 //!
+//! - [`bound`]: a Δv lower bound of any leg between two states, without a Lambert solve.
 //! - [`lambert`]: Lambert arcs (Izzo 2015 via `lambert_izzo`) that turn in a requested sense,
 //!   with typed errors and finite outputs, and the two-impulse Δv of an arc (SPEC §4).
 //! - [`lambert_csv`]: the batch Lambert CSV format (`kessler lambert`, the pykep reference).
@@ -9,6 +10,7 @@
 //! - [`oracle`]: one scenario's legs, cached and thread-safe.
 //! - [`tour`]: flying a visiting order: TTR and Δv.
 
+pub mod bound;
 pub mod lambert;
 pub mod lambert_csv;
 pub mod model;
@@ -16,6 +18,7 @@ pub mod oracle;
 pub mod tour;
 pub mod track;
 
+pub use bound::dv_lower_bound_km_s;
 pub use lambert::{
     Branch, LambertArc, LambertSolveError, solve_lambert, solve_lambert_each, solve_lambert_single,
     two_impulse_dv,
