@@ -2,7 +2,7 @@
 
 import datetime
 import os
-from typing import Callable
+from typing import Any, Callable
 
 import numpy as np
 import numpy.typing as npt
@@ -71,6 +71,12 @@ class Scenario:
     def t0_utc(self) -> str: ...
     @property
     def model(self) -> str: ...
+    @property
+    def mission(self) -> dict[str, Any] | None:
+        """The campaign block (SPEC §10), or None for the tour of every object."""
+    @property
+    def weights(self) -> npt.NDArray[np.float64]:
+        """Each object's campaign weight (1 unless a max-weight campaign says otherwise)."""
 
 class LambertSolution:
     """One Lambert arc."""

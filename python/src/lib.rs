@@ -408,6 +408,26 @@ impl PyScenario {
     fn model(&self) -> &'static str {
         self.scenario.model().name()
     }
+
+    /// The campaign block (SPEC §10) as a dict — ``objective``, ``dv_budget_km_s``,
+    /// ``horizon_s``, ``service_s``, ``refuel`` — or ``None`` for the tour of every object.
+    #[getter]
+    fn mission<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
+        let Some(m) = self.scenario.mission() else {
+            return Ok(None);
+        };
+        let text = m.to_json_value().to_string();
+        Ok(Some(py.import("json")?.call_method1("loads", (text,))?))
+    }
+
+    /// Each object's weight in a campaign, in the scenario's order (float64 array; 1 unless a
+    /// ``max-weight`` campaign says otherwise).
+    #[getter]
+    fn weights<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let w = self.scenario.weights().to_vec();
+        let n = w.len();
+        ndarray(py, w, "float64", &[n])
+    }
 }
 
 /// One Lambert arc (``lambert_problem``-like): revolutions, branch, and the velocities at

@@ -140,6 +140,10 @@ def test_campaign_scenarios_are_refused_not_planned_as_tours(scenarios):
     d = json.loads(scenarios[0].to_json())
     d["mission"] = {"objective": "max-visits", "dv_budget_km_s": 3.0}
     campaign = k.Scenario.from_json(json.dumps(d))
+    assert campaign.mission == {
+        "objective": "max-visits", "dv_budget_km_s": 3.0, "horizon_s": 604800.0, "service_s": 0.0, "refuel": None,
+    }
+    assert campaign.weights.tolist() == [1.0] * len(campaign) and scenarios[0].mission is None
     for call in (lambda: k.plan(campaign, "greedy"), lambda: k.score(campaign, campaign.norad.tolist())):
         with pytest.raises(ValueError, match="is a campaign"):
             call()
