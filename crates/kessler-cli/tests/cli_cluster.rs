@@ -7,9 +7,8 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 mod common;
-use common::{fails_with, p, stderr, succeeds, testdata};
+use common::{IRIDIUM, fails_with, p, stderr, succeeds, testdata};
 
-const IRIDIUM: &str = "data/iridium-33-debris-2021-10-02.tle";
 const PLANNERS: &str = "greedy,beam[width=2],random";
 
 /// The variables that pick a shard: removed from every child, so that a test run inside a
@@ -42,20 +41,7 @@ fn kessler(args: &[&str]) -> Output {
 
 /// Four scenarios of four objects in `dir`.
 fn sample(dir: &Path) {
-    succeeds(&kessler(&[
-        "scenario",
-        "sample",
-        "--catalog",
-        &testdata(IRIDIUM),
-        "--count",
-        "4",
-        "--objects",
-        "4",
-        "--seed",
-        "7",
-        "--out",
-        p(dir),
-    ]));
+    common::sample(dir, "4", "4", "7");
 }
 
 /// `kessler evaluate` of PLANNERS on the scenarios of `sc` into `out`.

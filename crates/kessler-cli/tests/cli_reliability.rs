@@ -6,26 +6,7 @@ use std::path::Path;
 use std::process::Output;
 
 mod common;
-use common::{fails_with, kessler, p, stderr, succeeds, testdata};
-
-const IRIDIUM: &str = "data/iridium-33-debris-2021-10-02.tle";
-
-fn sample(dir: &Path, count: &str, objects: &str, seed: &str) {
-    succeeds(&kessler(&[
-        "scenario",
-        "sample",
-        "--catalog",
-        &testdata(IRIDIUM),
-        "--count",
-        count,
-        "--objects",
-        objects,
-        "--seed",
-        seed,
-        "--out",
-        p(dir),
-    ]));
-}
+use common::{IRIDIUM, fails_with, kessler, p, sample, stderr, succeeds, testdata};
 
 fn evaluate(sc: &Path, out: &Path, extra: &[&str]) -> Output {
     let mut args = vec!["evaluate", "--scenarios", p(sc), "--out", p(out)];

@@ -2,25 +2,16 @@
 //! Iridium 33 debris at random times, any revolution count up to 16 and both branches, costs at
 //! least the bound; so do arcs between random orbits in either sense.
 
-use std::path::PathBuf;
-use std::sync::OnceLock;
+mod common;
 
+use common::catalog;
 use glam::DVec3;
+use kessler_orbits::StateVector;
 use kessler_orbits::constants::MU_EARTH_KM3_S2;
 use kessler_orbits::time::parse_utc;
-use kessler_orbits::{Catalog, LoadOptions, StateVector};
 use kessler_transfers::track::{Sgp4Track, Track};
 use kessler_transfers::{dv_lower_bound_km_s, solve_lambert, two_impulse_dv};
 use proptest::prelude::*;
-
-fn catalog() -> &'static Catalog {
-    static C: OnceLock<Catalog> = OnceLock::new();
-    C.get_or_init(|| {
-        let p = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-            .join("../../testdata/data/iridium-33-debris-2021-10-02.tle");
-        Catalog::load(&p, LoadOptions::default()).unwrap()
-    })
-}
 
 fn state(i: usize, t_s: f64) -> StateVector {
     let t0 = parse_utc("2021-10-02T00:00:00Z").unwrap();

@@ -1,23 +1,14 @@
 //! The `min-time` model: Δv cap respected, FIFO (arrival monotone in ready time), never slower
 //! than `paper` when uncapped; and the tabulated tracks agree with SGP4.
 
-use std::path::PathBuf;
-use std::sync::OnceLock;
+mod common;
 
+use common::catalog;
+use kessler_orbits::ParkingOrbit;
 use kessler_orbits::time::parse_utc;
-use kessler_orbits::{Catalog, LoadOptions, ParkingOrbit};
 use kessler_transfers::track::{Sgp4Track, TabulatedTrack, Track};
 use kessler_transfers::{LegError, MinTimeModel, PaperModel, TransferModel};
 use proptest::prelude::*;
-
-fn catalog() -> &'static Catalog {
-    static C: OnceLock<Catalog> = OnceLock::new();
-    C.get_or_init(|| {
-        let p = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-            .join("../../testdata/data/iridium-33-debris-2021-10-02.tle");
-        Catalog::load(&p, LoadOptions::default()).unwrap()
-    })
-}
 
 fn track(i: usize) -> TabulatedTrack {
     let t0 = parse_utc("2021-10-02T00:00:00Z").unwrap();

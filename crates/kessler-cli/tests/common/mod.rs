@@ -43,3 +43,24 @@ pub fn fails_with(out: &Output, needles: &[&str]) {
 pub fn p(path: &Path) -> &str {
     path.to_str().unwrap()
 }
+
+/// The real Iridium 33 debris file of 2021-10-02 (under testdata/).
+pub const IRIDIUM: &str = "data/iridium-33-debris-2021-10-02.tle";
+
+/// `count` scenarios of `objects` objects from the Iridium 33 file's eval split into `dir`.
+pub fn sample(dir: &Path, count: &str, objects: &str, seed: &str) {
+    succeeds(&kessler(&[
+        "scenario",
+        "sample",
+        "--catalog",
+        &testdata(IRIDIUM),
+        "--count",
+        count,
+        "--objects",
+        objects,
+        "--seed",
+        seed,
+        "--out",
+        p(dir),
+    ]));
+}
