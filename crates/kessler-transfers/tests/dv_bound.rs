@@ -114,3 +114,30 @@ fn the_bound_is_tight_for_real_pairs() {
         "the bound rejects something: {largest_bound}"
     );
 }
+
+/// What the window bound of SPEC §10 will rest on: SGP4's angular momentum changes no faster
+/// than J2's torque allows, `|dh/dt| ≤ r |a_J2| ≤ 3 J2 μ Rₑ² / r³`, within a factor 2 left for
+/// J3, J4 and drag. Measured over Iridium 33 debris for a day (printed with --nocapture).
+#[test]
+fn sgp4_angular_momentum_changes_no_faster_than_j2_allows() {
+    // WGS-72, as SGP4.
+    let (j2, ae) = (0.001_082_616, 6_378.135);
+    let n = catalog().objects.len();
+    let mut worst: f64 = 0.0;
+    let step = 10.0;
+    for i in (0..n).step_by(n.div_ceil(40)) {
+        let mut prev = state(i, 0.0);
+        for k in 1..=(86_400.0 / step) as usize {
+            let s = state(i, k as f64 * step);
+            let h = |s: &StateVector| s.position_km.cross(s.velocity_km_s);
+            let rate = (h(&s) - h(&prev)).length() / step;
+            let r = s.position_km.length().min(prev.position_km.length());
+            let allowed = 3.0 * j2 * MU_EARTH_KM3_S2 * ae * ae / r.powi(3);
+            worst = worst.max(rate / allowed);
+            prev = s;
+        }
+    }
+    eprintln!("largest |dh/dt| of SGP4 over 3 J2 μ Rₑ² / r³: {worst:.3}");
+    assert!(worst > 0.05, "h does change: {worst}");
+    assert!(worst <= 2.0, "{worst}");
+}
