@@ -195,11 +195,9 @@ def evaluate(
         folder = os.fspath(scenarios)
         if not os.path.isdir(folder):
             raise FileNotFoundError(f"{folder}: no such scenario folder")
-        files = sorted(f for f in os.listdir(folder) if f.endswith(".json"))
-        if not files:
-            raise ValueError(f"{folder} holds no scenario files (*.json)")
-        names = [f[: -len(".json")] for f in files]
-        loaded = [Scenario.load(os.path.join(folder, f)) for f in files]
+        pairs = _rust._load_scenarios(folder)
+        names = [name for name, _ in pairs]
+        loaded = [scenario for _, scenario in pairs]
     else:
         loaded = list(scenarios)
         names = [f"scenario-{i:03}" for i in range(len(loaded))]

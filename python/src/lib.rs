@@ -11,14 +11,13 @@ use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex, MutexGuard, PoisonError};
 
 use glam::DVec3;
-use kessler_eval::summary::{ReportOptions, write_report};
+use kessler_eval::summary::write_evaluation_report;
 use kessler_eval::{EvalOptions, LegJson, NamedScenario, PlanJson, Progress, ScoreJson};
 use kessler_learn::{
-    DebrisEnv, Disturbance, EpisodeSource, Opened, PointerConfig, TrainConfig, TrainRun, TrainSpec,
-    WarmStart,
+    DebrisEnv, EpisodeSource, Opened, PointerConfig, TrainConfig, TrainRun, TrainSpec, WarmStart,
 };
 use kessler_orbits::time::{format_utc, parse_utc};
-use kessler_orbits::{Catalog, LoadOptions, MAX_CATALOG_BYTES, NoradId};
+use kessler_orbits::{Catalog, LoadOptions, NoradId, read_catalog_bytes};
 use kessler_planners::scenario::sampling::DEFAULT_SPLIT_SEED;
 use kessler_planners::scenario::{
     ModelSpec, Scenario, SequenceError, SplitName, sample_scenarios, split_objects,
@@ -153,14 +152,8 @@ impl PyCatalog {
         require_file(&path)?;
         let source = path.display().to_string();
         py.detach(|| {
-            let size = std::fs::metadata(&path).map_err(value_error)?.len();
-            if size > MAX_CATALOG_BYTES {
-                return Err(value_error(format!(
-                    "{source}: {size} bytes, more than a catalog can be ({MAX_CATALOG_BYTES})"
-                )));
-            }
-            let bytes = std::fs::read(&path)
-                .map_err(|e| value_error(format!("cannot read {source}: {e}")))?;
+            // Read as `Catalog::load` reads (bounded, refused early), and kept for pickling.
+            let bytes = read_catalog_bytes(&path, &source, None).map_err(value_error)?;
             Self::from_origin(CatalogOrigin::Bytes {
                 bytes: Arc::new(bytes),
                 source,
@@ -613,6 +606,17 @@ fn _score(
     })
 }
 
+/// Every scenario file (``*.json``) of ``folder`` with its name (the file stem), in name order,
+/// as ``kessler evaluate --scenarios`` reads them.
+#[pyfunction]
+fn _load_scenarios(folder: PathBuf) -> PyResult<Vec<(String, PyScenario)>> {
+    let loaded = kessler_eval::load_scenarios(&folder).map_err(value_error)?;
+    Ok(loaded
+        .into_iter()
+        .map(|s| (s.name, PyScenario::new(s.scenario)))
+        .collect())
+}
+
 /// Runs (or resumes) an evaluation into ``out`` — journals, results.csv, failures.csv,
 /// summary.md and its figures, as ``kessler evaluate`` — and returns ``(rows, failures)`` as
 /// JSON. ``progress(done, total)`` is called after every run.
@@ -634,14 +638,11 @@ fn _evaluate(
     if names.len() != scenarios.len() {
         return Err(value_error("one name per scenario is needed"));
     }
-    if let Some(d) = disturb_mean_s
-        && !(d.is_finite() && d > 0.0 && d <= kessler_eval::MAX_DISTURB_MEAN_S)
-    {
-        return Err(value_error(format!(
-            "disturb_mean_s must be in (0, {}] s, got {d}",
-            kessler_eval::MAX_DISTURB_MEAN_S
-        )));
-    }
+    let disturb = disturb_mean_s
+        .map(|d| {
+            kessler_eval::disturbance(d).map_err(|e| value_error(format!("disturb_mean_s {e}")))
+        })
+        .transpose()?;
     let planners = registry(policy.as_deref())?
         .build_list(planners)
         .map_err(value_error)?;
@@ -681,24 +682,13 @@ fn _evaluate(
             &EvalOptions {
                 seed,
                 restart,
-                disturb: disturb_mean_s.map(|mean_s| Disturbance { mean_s }),
+                disturb,
                 ..EvalOptions::default()
             },
             &report,
         )
         .map_err(value_error)?;
-        write_report(
-            &done.rows,
-            &done.failures,
-            &labels,
-            &out,
-            &ReportOptions {
-                title: "kessler evaluation",
-                disturb_mean_s,
-                ..ReportOptions::default()
-            },
-        )
-        .map_err(value_error)?;
+        write_evaluation_report(&done, &labels, &out, disturb_mean_s).map_err(value_error)?;
         Ok((to_json(&done.rows)?, to_json(&done.failures)?))
     })
 }
@@ -791,43 +781,45 @@ struct PyEnv {
     env: Mutex<DebrisEnv>,
 }
 
-fn build_env(
+/// Where a Python environment's episodes come from: ``scenario`` every episode, or draws of
+/// ``objects`` objects from the ``split`` of ``catalog`` (default: the built-in cloud).
+fn episode_source(
     catalog: Option<&PyCatalog>,
     split: &str,
     objects: usize,
     model: &str,
-    seed: u64,
     scenario: Option<&PyScenario>,
-) -> PyResult<DebrisEnv> {
-    let source = match scenario {
-        Some(s) => EpisodeSource::Fixed(Box::new((*s.scenario).clone())),
-        None => {
-            if objects == 0 {
-                return Err(value_error("objects must be at least 1"));
-            }
-            let split_name: SplitName = split.parse().map_err(value_error)?;
-            let catalog = match catalog {
-                Some(c) => c.catalog.clone(),
-                None => PyCatalog::from_origin(CatalogOrigin::Builtin)?.catalog,
-            };
-            let pool = split_objects(&catalog, DEFAULT_SPLIT_SEED)
-                .get(split_name)
-                .to_vec();
-            if pool.len() < objects {
-                return Err(value_error(format!(
-                    "the {split} split of {} has {} objects, fewer than objects={objects}",
-                    catalog.source,
-                    pool.len()
-                )));
-            }
-            EpisodeSource::Sampled {
-                catalog: Box::new((*catalog).clone()),
-                pool,
-                sizes: objects..=objects,
-                model: model_spec(model)?,
-            }
-        }
+) -> PyResult<EpisodeSource> {
+    if let Some(s) = scenario {
+        return Ok(EpisodeSource::Fixed(Box::new((*s.scenario).clone())));
+    }
+    if objects == 0 {
+        return Err(value_error("objects must be at least 1"));
+    }
+    let split_name: SplitName = split.parse().map_err(value_error)?;
+    let catalog = match catalog {
+        Some(c) => c.catalog.clone(),
+        None => PyCatalog::from_origin(CatalogOrigin::Builtin)?.catalog,
     };
+    let pool = split_objects(&catalog, DEFAULT_SPLIT_SEED)
+        .get(split_name)
+        .to_vec();
+    if pool.len() < objects {
+        return Err(value_error(format!(
+            "the {split} split of {} has {} objects, fewer than objects={objects}",
+            catalog.source,
+            pool.len()
+        )));
+    }
+    Ok(EpisodeSource::Sampled {
+        catalog: Box::new((*catalog).clone()),
+        pool,
+        sizes: objects..=objects,
+        model: model_spec(model)?,
+    })
+}
+
+fn build_env(source: EpisodeSource, seed: u64) -> PyResult<DebrisEnv> {
     let env = DebrisEnv::new(source, seed);
     env.check().map_err(value_error)?;
     Ok(env)
@@ -845,14 +837,14 @@ impl PyEnv {
         seed: u64,
         scenario: Option<PyRef<'_, PyScenario>>,
     ) -> PyResult<Self> {
-        let env = build_env(
+        let source = episode_source(
             catalog.as_deref(),
             split,
             objects,
             model,
-            seed,
             scenario.as_deref(),
         )?;
+        let env = build_env(source, seed)?;
         Ok(Self {
             env: Mutex::new(env),
         })
@@ -946,17 +938,10 @@ impl PyVecEnv {
         if num_envs == 0 {
             return Err(value_error("num_envs must be at least 1"));
         }
+        // One source for all: the catalogue is read and split once, not per environment.
+        let source = episode_source(catalog.as_deref(), split, objects, model, None)?;
         let envs = (0..num_envs as u64)
-            .map(|k| {
-                build_env(
-                    catalog.as_deref(),
-                    split,
-                    objects,
-                    model,
-                    seed.wrapping_add(k),
-                    None,
-                )
-            })
+            .map(|k| build_env(source.clone(), seed.wrapping_add(k)))
             .collect::<PyResult<Vec<_>>>()?;
         let (n_objects, obs_dim) = (envs[0].n_objects(), envs[0].obs_dim());
         Ok(Self {
@@ -1083,6 +1068,7 @@ fn _rust(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(_planners, m)?)?;
     m.add_function(wrap_pyfunction!(_plan, m)?)?;
     m.add_function(wrap_pyfunction!(_score, m)?)?;
+    m.add_function(wrap_pyfunction!(_load_scenarios, m)?)?;
     m.add_function(wrap_pyfunction!(_evaluate, m)?)?;
     m.add_function(wrap_pyfunction!(_train, m)?)?;
     Ok(())

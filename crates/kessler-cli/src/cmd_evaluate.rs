@@ -3,17 +3,15 @@
 //! figures. With `--shard K/N` (or a Slurm array's / Kubernetes Indexed Job's environment) only
 //! a deterministic 1/N of the scenario × planner grid, and no report: `kessler merge` writes it.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Context, Result, anyhow, bail};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
-use kessler_eval::summary::{ReportOptions, write_report};
+use kessler_eval::summary::write_evaluation_report;
 use kessler_eval::{
-    EvalOptions, Evaluation, Progress, eval_scenarios, evaluate, load_scenarios, place_scenarios,
-    resolve_shard,
+    EvalOptions, Progress, eval_scenarios, evaluate, load_scenarios, place_scenarios, resolve_shard,
 };
-use kessler_planners::disturb::Disturbance;
 
 use crate::catalog_source::{catalog_label, resolve_catalog};
 
@@ -73,27 +71,6 @@ pub struct EvaluateArgs {
     pub no_shard: bool,
 }
 
-/// `summary.md` and its figures for a finished evaluation: the one report of `evaluate` and
-/// `merge`, so that a merge of shards writes what one unsharded run does.
-pub fn write_evaluation_report(
-    done: &Evaluation,
-    labels: &[String],
-    out: &Path,
-    disturb_mean_s: Option<f64>,
-) -> kessler_eval::Result<String> {
-    write_report(
-        &done.rows,
-        &done.failures,
-        labels,
-        out,
-        &ReportOptions {
-            title: "kessler evaluation",
-            disturb_mean_s,
-            ..ReportOptions::default()
-        },
-    )
-}
-
 /// A progress bar fed by an evaluation's progress callback.
 pub fn evaluation_bar() -> ProgressBar {
     let bar = ProgressBar::new(0);
@@ -129,14 +106,10 @@ pub fn show_progress(bar: &ProgressBar, p: Progress<'_>) {
 }
 
 pub fn run(args: &EvaluateArgs) -> Result<()> {
-    if let Some(d) = args.disturb
-        && !(d.is_finite() && d > 0.0 && d <= kessler_eval::MAX_DISTURB_MEAN_S)
-    {
-        bail!(
-            "--disturb must be a mean time in (0, {}] s, got {d}",
-            kessler_eval::MAX_DISTURB_MEAN_S
-        );
-    }
+    let disturb = args
+        .disturb
+        .map(|d| kessler_eval::disturbance(d).map_err(|e| anyhow!("--disturb {e}")))
+        .transpose()?;
     if args.jobs == Some(0) {
         bail!("--jobs must be at least 1");
     }
@@ -201,7 +174,7 @@ pub fn run(args: &EvaluateArgs) -> Result<()> {
                 seed: args.planner_seed,
                 restart: args.restart,
                 sequential: args.sequential,
-                disturb: args.disturb.map(|mean_s| Disturbance { mean_s }),
+                disturb,
                 provenance: provenance.clone(),
                 shard: shard.as_ref().map(|c| c.shard),
             },

@@ -6,9 +6,8 @@ use std::path::PathBuf;
 
 use anyhow::Result;
 use clap::Args;
+use kessler_eval::summary::write_evaluation_report;
 use kessler_eval::{MergeOptions, merge_shards};
-
-use crate::cmd_evaluate::write_evaluation_report;
 
 #[derive(Args, Debug)]
 pub struct MergeArgs {

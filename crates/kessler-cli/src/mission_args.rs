@@ -78,13 +78,17 @@ impl MissionArgs {
             });
         }
         m.validate().map_err(|e| {
-            // Name the flag, not the file field.
-            let e = e
-                .replace("dv_budget_km_s:", "--dv-budget-km-s:")
-                .replace("service_s:", "--service-s:")
-                .replace("refuel.refuel_s:", "--refuel-s:")
-                .replace("refuel.depot:", "--refuel-depot:");
-            anyhow!(e)
+            // Name the flag, not the file field the message starts with.
+            let (field, rest) = e.split_once(": ").unwrap_or(("", &e));
+            let flag = match field {
+                "dv_budget_km_s" => "--dv-budget-km-s",
+                "horizon_s" => "--horizon-days",
+                "service_s" => "--service-s",
+                "refuel.refuel_s" => "--refuel-s",
+                "refuel.depot" => "--refuel-depot",
+                _ => return anyhow!(e),
+            };
+            anyhow!("{flag}: {rest}")
         })?;
         Ok(Some(m))
     }

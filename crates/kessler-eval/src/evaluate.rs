@@ -40,6 +40,18 @@ pub const DISTURBED_SUFFIX: &str = " (disturbed)";
 /// the elements' validity).
 pub const MAX_DISTURB_MEAN_S: f64 = 86_400.0;
 
+/// `mean_s` as the disturbance of an evaluation: a mean time in (0, [`MAX_DISTURB_MEAN_S`]]
+/// s; the message reads after the option's name.
+pub fn disturbance(mean_s: f64) -> Result<Disturbance, String> {
+    if mean_s.is_finite() && mean_s > 0.0 && mean_s <= MAX_DISTURB_MEAN_S {
+        Ok(Disturbance { mean_s })
+    } else {
+        Err(format!(
+            "must be a mean time in (0, {MAX_DISTURB_MEAN_S}] s, got {mean_s}"
+        ))
+    }
+}
+
 /// The planner label of a failures.csv row, without [`DISTURBED_SUFFIX`].
 pub(crate) fn undisturbed(label: &str) -> &str {
     label.strip_suffix(DISTURBED_SUFFIX).unwrap_or(label)

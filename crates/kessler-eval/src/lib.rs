@@ -40,8 +40,9 @@ pub mod summary;
 pub use error::{EvalError, Result};
 pub use evaluate::{
     DISTURBED_SUFFIX, EvalOptions, Evaluation, FAILURE_JOURNAL, FAILURES, FINGERPRINT, JOURNAL,
-    MAX_DISTURB_MEAN_S, NamedScenario, Progress, RESULTS, SHARD, Timing, evaluate, fingerprint,
-    load_scenarios, place_scenarios, run_disturbed, run_planner, scenario_files, write_scenarios,
+    MAX_DISTURB_MEAN_S, NamedScenario, Progress, RESULTS, SHARD, Timing, disturbance, evaluate,
+    fingerprint, load_scenarios, place_scenarios, run_disturbed, run_planner, scenario_files,
+    write_scenarios,
 };
 pub use plan_json::{LegFrom, LegJson, PlanJson, ScoreJson, legs_json};
 pub use reproduce::{

@@ -13,8 +13,7 @@ use std::collections::{BTreeMap, HashMap, HashSet};
 use std::fmt;
 use std::path::{Path, PathBuf};
 
-use kessler_io::{Fingerprint, IoError, to_csv, write_atomic};
-use serde::de::DeserializeOwned;
+use kessler_io::{Fingerprint, IoError, read_csv_rows, to_csv, write_atomic};
 use serde_json::Value;
 
 use crate::error::{EvalError, Result};
@@ -342,44 +341,6 @@ fn verified_scenarios(dir: &Path, fingerprint: &Fingerprint) -> Result<Vec<Named
     Ok(scenarios)
 }
 
-/// The rows of a CSV file with the line each starts on; the file is only read.
-fn read_rows<T: DeserializeOwned>(path: &Path) -> Result<Vec<(u64, T)>> {
-    let p = path.display().to_string();
-    let bytes = std::fs::read(path).map_err(|source| IoError::Io {
-        path: p.clone(),
-        source,
-    })?;
-    let bad = |e: csv::Error| {
-        EvalError::Io(IoError::BadRow {
-            path: p.clone(),
-            line: e.position().map_or(0, |pos| pos.line()),
-            message: match e.kind() {
-                csv::ErrorKind::Deserialize { err, .. } => err.to_string(),
-                _ => e.to_string(),
-            },
-        })
-    };
-    let mut reader = csv::ReaderBuilder::new()
-        .has_headers(true)
-        .from_reader(bytes.as_slice());
-    let headers = reader.headers().map_err(bad)?.clone();
-    reader
-        .records()
-        .map(|record| {
-            let record = record.map_err(bad)?;
-            let line = record.position().map_or(0, |pos| pos.line());
-            let row = record.deserialize(Some(&headers)).map_err(|e| {
-                EvalError::Io(IoError::BadRow {
-                    path: p.clone(),
-                    line,
-                    message: e.to_string(),
-                })
-            })?;
-            Ok((line, row))
-        })
-        .collect()
-}
-
 fn bad_row(path: &Path, line: u64, message: String) -> EvalError {
     EvalError::Io(IoError::BadRow {
         path: path.display().to_string(),
@@ -616,13 +577,15 @@ pub fn merge_shards(
         .iter()
         .map(|p| p.dir.join(SAMPLED))
         .find(|d| d.is_dir());
-    if let Some(d) = &sampled {
-        verified_scenarios(d, fingerprint)?;
-    }
+    // Sampled scenarios are always checked (they are copied); read once either way.
+    let sampled_scenarios = sampled
+        .as_ref()
+        .map(|d| verified_scenarios(d, fingerprint))
+        .transpose()?;
     let checked_against = options.scenarios.clone().or_else(|| sampled.clone());
-    let scenarios = match &checked_against {
+    let scenarios = match &options.scenarios {
         Some(d) => Some(verified_scenarios(d, fingerprint)?),
-        None => None,
+        None => sampled_scenarios,
     };
 
     // Every row: its shard's cell, once, and a possible tour.
@@ -649,7 +612,7 @@ pub fn merge_shards(
             Ok((i, j, c))
         };
         let path = part.dir.join(RESULTS);
-        for (line, r) in read_rows::<ResultRow>(&path)? {
+        for (line, r) in read_csv_rows::<ResultRow>(&path)? {
             let (i, j, c) = locate(&path, line, &r.scenario, &r.planner)?;
             let bad = |message: String| bad_row(&path, line, message);
             if undisturbed(&r.planner) != r.planner {
@@ -667,7 +630,7 @@ pub fn merge_shards(
         let path = part.dir.join(FAILURES);
         if path.exists() {
             let mut disturbed = HashSet::new();
-            for (line, f) in read_rows::<FailureRow>(&path)? {
+            for (line, f) in read_csv_rows::<FailureRow>(&path)? {
                 let (i, j, c) = locate(&path, line, &f.scenario, &f.planner)?;
                 let bad = |message: String| bad_row(&path, line, message);
                 if undisturbed(&f.planner) != f.planner {

@@ -395,6 +395,27 @@ pub fn write_report(
     Ok(md)
 }
 
+/// `summary.md` and its figures for a finished evaluation: the one report of `kessler
+/// evaluate`, `kessler merge` and Python's `evaluate`, so that each writes what the others do.
+pub fn write_evaluation_report(
+    done: &crate::Evaluation,
+    planners: &[String],
+    out: &Path,
+    disturb_mean_s: Option<f64>,
+) -> Result<String> {
+    write_report(
+        &done.rows,
+        &done.failures,
+        planners,
+        out,
+        &ReportOptions {
+            title: "kessler evaluation",
+            disturb_mean_s,
+            ..ReportOptions::default()
+        },
+    )
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

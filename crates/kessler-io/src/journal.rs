@@ -113,19 +113,45 @@ fn other(path: &Path, e: impl std::fmt::Display) -> IoError {
 }
 
 fn parse_rows<T: DeserializeOwned>(path: &Path, bytes: &[u8]) -> Result<Vec<T>, IoError> {
+    Ok(parse_numbered_rows(path, bytes)?
+        .into_iter()
+        .map(|(_, row)| row)
+        .collect())
+}
+
+/// Every row of a whole CSV file (with a header) and the line it starts on; a row that does not
+/// read as `T` is an error with the file and line. Unlike [`CsvJournal::open`], nothing is cut:
+/// for files written whole (results.csv), which the caller only reads.
+pub fn read_csv_rows<T: DeserializeOwned>(path: &Path) -> Result<Vec<(u64, T)>, IoError> {
+    let bytes = std::fs::read(path).map_err(|e| IoError::io(path, e))?;
+    parse_numbered_rows(path, &bytes)
+}
+
+fn parse_numbered_rows<T: DeserializeOwned>(
+    path: &Path,
+    bytes: &[u8],
+) -> Result<Vec<(u64, T)>, IoError> {
+    let bad = |line: u64, e: csv::Error| IoError::BadRow {
+        path: path.display().to_string(),
+        line,
+        message: match e.kind() {
+            csv::ErrorKind::Deserialize { err, .. } => err.to_string(),
+            _ => e.to_string(),
+        },
+    };
+    let line_of = |e: &csv::Error| e.position().map_or(0, |p| p.line());
     let mut r = csv::ReaderBuilder::new()
         .has_headers(true)
         .from_reader(bytes);
-    r.deserialize()
-        .map(|row| {
-            row.map_err(|e| IoError::BadRow {
-                path: path.display().to_string(),
-                line: e.position().map_or(0, |p| p.line()),
-                message: match e.kind() {
-                    csv::ErrorKind::Deserialize { err, .. } => err.to_string(),
-                    _ => e.to_string(),
-                },
-            })
+    let headers = r.headers().map_err(|e| bad(line_of(&e), e))?.clone();
+    r.records()
+        .map(|record| {
+            let record = record.map_err(|e| bad(line_of(&e), e))?;
+            let line = record.position().map_or(0, |p| p.line());
+            let row = record
+                .deserialize(Some(&headers))
+                .map_err(|e| bad(line, e))?;
+            Ok((line, row))
         })
         .collect()
 }

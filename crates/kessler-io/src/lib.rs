@@ -10,7 +10,7 @@ mod journal;
 
 pub use atomic::{check_output, produce_atomic, write_atomic};
 pub use fingerprint::{Fingerprint, digest_hex};
-pub use journal::{CsvJournal, to_csv};
+pub use journal::{CsvJournal, read_csv_rows, to_csv};
 
 /// What went wrong with a file.
 #[derive(Debug, thiserror::Error)]

@@ -58,6 +58,7 @@ pub enum EnvError {
 }
 
 /// Where episodes come from.
+#[derive(Clone)]
 pub enum EpisodeSource {
     /// The same scenario every episode.
     Fixed(Box<Scenario>),

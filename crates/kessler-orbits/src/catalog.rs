@@ -177,7 +177,7 @@ impl Catalog {
     /// time nor memory.
     pub fn load(path: &Path, options: LoadOptions) -> Result<Self, CatalogError> {
         let source_name = path.display().to_string();
-        let bytes = read_bounded(path, &source_name, options.format)?;
+        let bytes = read_catalog_bytes(path, &source_name, options.format)?;
         Self::from_bytes(&bytes, &source_name, options)
     }
 
@@ -288,7 +288,10 @@ pub const MAX_CATALOG_BYTES: u64 = 1 << 30;
 /// a few hundred).
 pub const MAX_LINE_BYTES: usize = 4096;
 
-fn read_bounded(
+/// The bytes of a catalog file, read in chunks and refused as soon as they cannot be a
+/// catalogue (see [`Catalog::load`]); for callers that keep the bytes (to rebuild the catalog
+/// in another process) and parse them with [`Catalog::from_bytes`].
+pub fn read_catalog_bytes(
     path: &Path,
     source_name: &str,
     format: Option<CatalogFormat>,

@@ -26,7 +26,7 @@ pub mod tle_writer;
 
 pub use catalog::{
     Catalog, CatalogError, CatalogObject, LoadOptions, MAX_CATALOG_BYTES, MAX_LINE_BYTES,
-    RecordError, SkippedRecord,
+    RecordError, SkippedRecord, read_catalog_bytes,
 };
 pub use elements::KeplerElements;
 pub use ephemeris::{Ephemeris, MAX_STATE_RADIUS_KM, PropagationError};

@@ -150,19 +150,16 @@ impl Mission {
     /// The mission of a scenario file's `mission` block, checked; the message names the field.
     pub fn from_json_value(value: &Value) -> Result<Self, String> {
         let file = MissionFile::deserialize(value).map_err(|e| e.to_string())?;
-        let refuel = match file.refuel {
-            None => None,
-            Some(r) => Some(Refuel {
-                depot: ParkingOrbit::new(
-                    r.depot.alt_km,
-                    r.depot.inc_deg,
-                    r.depot.raan_deg,
-                    r.depot.u_deg,
-                )
-                .map_err(|e| format!("refuel.depot: {e}"))?,
-                refuel_s: r.refuel_s,
-            }),
-        };
+        // The depot is checked with the rest, by `validate`.
+        let refuel = file.refuel.map(|r| Refuel {
+            depot: ParkingOrbit {
+                alt_km: r.depot.alt_km,
+                inc_deg: r.depot.inc_deg,
+                raan_deg: r.depot.raan_deg,
+                u_deg: r.depot.u_deg,
+            },
+            refuel_s: r.refuel_s,
+        });
         let mission = Self {
             objective: file.objective,
             dv_budget_km_s: file.dv_budget_km_s,

@@ -364,9 +364,15 @@ impl Scenario {
                 ),
             });
         }
+        mission.validate().map_err(|message| ScenarioError::Field {
+            source_name: IN_MEMORY.into(),
+            field: "mission",
+            message,
+        })?;
         self.campaign(IN_MEMORY, Some(mission), weights)
     }
 
+    /// Sets the (already checked) mission and checks and sets the weights.
     fn campaign(
         mut self,
         source_name: &str,
@@ -374,13 +380,6 @@ impl Scenario {
         weights: &[Option<f64>],
     ) -> Result<Self, ScenarioError> {
         self.weights = vec![1.0; self.objects.len()];
-        if let Some(m) = &mission {
-            m.validate().map_err(|message| ScenarioError::Field {
-                source_name: source_name.into(),
-                field: "mission",
-                message,
-            })?;
-        }
         for (index, w) in weights.iter().enumerate() {
             let Some(w) = *w else { continue };
             let fail = |message: String| ScenarioError::Object {
