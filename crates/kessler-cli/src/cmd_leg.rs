@@ -8,7 +8,7 @@ use clap::Args;
 use kessler_eval::{LegFrom, LegJson};
 use kessler_orbits::time::{format_utc, parse_utc};
 use kessler_orbits::{Catalog, CatalogObject, NoradId, ParkingOrbit};
-use kessler_transfers::{LegOracle, Origin, PaperModel, PorkchopGrid};
+use kessler_transfers::{LegOracle, Origin, PaperModel, PhasingModel, PorkchopGrid};
 use serde::Serialize;
 
 use crate::catalog_source::{CatalogArgs, resolve_catalog};
@@ -160,21 +160,29 @@ pub struct PorkchopArgs {
     /// Target object, NORAD id.
     #[arg(long)]
     pub to: NoradId,
-    /// Departure window after t0, s.
-    #[arg(long, default_value_t = 12_000.0)]
-    pub depart_span_s: f64,
-    /// Departure step, s.
-    #[arg(long, default_value_t = 60.0)]
-    pub depart_step_s: f64,
-    /// Shortest time of flight, s.
-    #[arg(long, default_value_t = 300.0)]
-    pub tof_min_s: f64,
-    /// Longest time of flight, s.
-    #[arg(long, default_value_t = 12_000.0)]
-    pub tof_max_s: f64,
-    /// Time-of-flight step, s.
-    #[arg(long, default_value_t = 60.0)]
-    pub tof_step_s: f64,
+    /// Transfer model whose legs the plot shows: `paper` (single-revolution arcs) or
+    /// `phasing` (each cell the cheapest arc of up to --max-revs revolutions; the model's own
+    /// leg is printed beside the grid minimum). Sets the defaults below.
+    #[arg(long, value_enum, default_value = "paper")]
+    pub model: PorkchopModel,
+    /// phasing: most complete revolutions of an arc [default 16].
+    #[arg(long)]
+    pub max_revs: Option<u32>,
+    /// Departure window after t0, s [default 12000; phasing 86400].
+    #[arg(long)]
+    pub depart_span_s: Option<f64>,
+    /// Departure step, s [default 60; phasing 600].
+    #[arg(long)]
+    pub depart_step_s: Option<f64>,
+    /// Shortest time of flight, s [default 300; phasing 600].
+    #[arg(long)]
+    pub tof_min_s: Option<f64>,
+    /// Longest time of flight, s [default 12000; phasing 86400].
+    #[arg(long)]
+    pub tof_max_s: Option<f64>,
+    /// Time-of-flight step, s [default 60; phasing 600].
+    #[arg(long)]
+    pub tof_step_s: Option<f64>,
     /// Output image: .png or .svg.
     #[arg(long, default_value = "porkchop.png")]
     pub out: PathBuf,
@@ -183,23 +191,67 @@ pub struct PorkchopArgs {
     pub force: bool,
 }
 
-pub fn run_porkchop(args: &PorkchopArgs) -> Result<()> {
-    for (name, v) in [
-        ("depart-span-s", args.depart_span_s),
-        ("depart-step-s", args.depart_step_s),
-        ("tof-min-s", args.tof_min_s),
-        ("tof-max-s", args.tof_max_s),
-        ("tof-step-s", args.tof_step_s),
-    ] {
-        if !v.is_finite() || v <= 0.0 {
-            bail!("--{name} must be a positive number, got {v}");
+#[derive(clap::ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PorkchopModel {
+    Paper,
+    Phasing,
+}
+
+/// The grid a porkchop plot samples, with the model's defaults filled in.
+struct PorkchopSpan {
+    depart_span_s: f64,
+    depart_step_s: f64,
+    tof_min_s: f64,
+    tof_max_s: f64,
+    tof_step_s: f64,
+    max_revs: u32,
+}
+
+impl PorkchopArgs {
+    fn span(&self) -> Result<PorkchopSpan> {
+        let phasing = self.model == PorkchopModel::Phasing;
+        let pick = |v: Option<f64>, paper: f64, phasing_default: f64| {
+            v.unwrap_or(if phasing { phasing_default } else { paper })
+        };
+        let span = PorkchopSpan {
+            depart_span_s: pick(self.depart_span_s, 12_000.0, 86_400.0),
+            depart_step_s: pick(self.depart_step_s, 60.0, 600.0),
+            tof_min_s: pick(self.tof_min_s, 300.0, 600.0),
+            tof_max_s: pick(self.tof_max_s, 12_000.0, 86_400.0),
+            tof_step_s: pick(self.tof_step_s, 60.0, 600.0),
+            max_revs: match (self.max_revs, phasing) {
+                (Some(_), false) => bail!("--max-revs applies to --model phasing only"),
+                (Some(r), true) if r > kessler_transfers::lambert::MAX_REVS => bail!(
+                    "--max-revs must be at most {}",
+                    kessler_transfers::lambert::MAX_REVS
+                ),
+                (Some(r), true) => r,
+                (None, true) => 16,
+                (None, false) => 0,
+            },
+        };
+        for (name, v) in [
+            ("depart-span-s", span.depart_span_s),
+            ("depart-step-s", span.depart_step_s),
+            ("tof-min-s", span.tof_min_s),
+            ("tof-max-s", span.tof_max_s),
+            ("tof-step-s", span.tof_step_s),
+        ] {
+            if !v.is_finite() || v <= 0.0 {
+                bail!("--{name} must be a positive number, got {v}");
+            }
         }
+        if span.tof_max_s <= span.tof_min_s {
+            bail!("--tof-max-s must exceed --tof-min-s");
+        }
+        Ok(span)
     }
-    if args.tof_max_s <= args.tof_min_s {
-        bail!("--tof-max-s must exceed --tof-min-s");
-    }
-    let nd = (args.depart_span_s / args.depart_step_s).floor() as usize + 1;
-    let nt = ((args.tof_max_s - args.tof_min_s) / args.tof_step_s).floor() as usize + 1;
+}
+
+pub fn run_porkchop(args: &PorkchopArgs) -> Result<()> {
+    let span = args.span()?;
+    let nd = (span.depart_span_s / span.depart_step_s).floor() as usize + 1;
+    let nt = ((span.tof_max_s - span.tof_min_s) / span.tof_step_s).floor() as usize + 1;
     if nd * nt > 4_000_000 {
         bail!("grid of {nd} × {nt} points is too large (at most 4,000,000)");
     }
@@ -218,21 +270,28 @@ pub fn run_porkchop(args: &PorkchopArgs) -> Result<()> {
     let chaser = find(&catalog, args.from)?;
     let target = find(&catalog, args.to)?;
     let parking = ParkingOrbit::default_for([chaser, target])?;
-    let oracle = LegOracle::new(
-        t0,
-        parking,
-        &[chaser, target],
-        Arc::new(PaperModel::default()),
-    )?;
-    let departures: Vec<f64> = (0..nd).map(|i| i as f64 * args.depart_step_s).collect();
+    let model: Arc<dyn kessler_transfers::TransferModel> = match args.model {
+        PorkchopModel::Paper => Arc::new(PaperModel::default()),
+        PorkchopModel::Phasing => Arc::new(PhasingModel {
+            window_s: span.depart_span_s,
+            tau_min_s: span.tof_min_s,
+            tau_max_s: span.tof_max_s,
+            max_revs: span.max_revs,
+            ..PhasingModel::default()
+        }),
+    };
+    model.validate()?;
+    let oracle = LegOracle::new(t0, parking, &[chaser, target], model)?;
+    let departures: Vec<f64> = (0..nd).map(|i| i as f64 * span.depart_step_s).collect();
     let tofs: Vec<f64> = (0..nt)
-        .map(|i| args.tof_min_s + i as f64 * args.tof_step_s)
+        .map(|i| span.tof_min_s + i as f64 * span.tof_step_s)
         .collect();
-    let grid = PorkchopGrid::compute(
+    let grid = PorkchopGrid::compute_multi_rev(
         oracle.track(Origin::Object(0))?,
         oracle.track(Origin::Object(1))?,
         departures,
         tofs,
+        span.max_revs,
     );
     let (best_d, best_tau, dvmin) = grid
         .minimum()
@@ -246,12 +305,20 @@ pub fn run_porkchop(args: &PorkchopArgs) -> Result<()> {
     kessler_eval::plot::porkchop_plot(
         &args.out,
         &grid,
-        (args.depart_step_s, args.tof_step_s),
+        (span.depart_step_s, span.tof_step_s),
         &title,
     )?;
     eprintln!(
         "wrote {} ({nd} departures × {nt} flight times); minimum Δv {dvmin:.4} km/s at departure +{best_d:.0} s, τ {best_tau:.0} s",
         args.out.display()
     );
+    if args.model == PorkchopModel::Phasing
+        && let Ok(leg) = oracle.leg(Origin::Object(0), 1, 0.0)?
+    {
+        eprintln!(
+            "phasing model's leg: Δv {:.4} km/s at departure +{:.0} s, τ {:.0} s, {} rev(s)",
+            leg.dv_km_s, leg.depart_s, leg.tof_s, leg.revs
+        );
+    }
     Ok(())
 }

@@ -5,7 +5,7 @@ use std::sync::Arc;
 use anyhow::{Result, bail};
 use clap::{Args, ValueEnum};
 use kessler_planners::scenario::ModelSpec;
-use kessler_transfers::{MinTimeModel, PaperModel, TransferModel};
+use kessler_transfers::{MinTimeModel, PaperModel, PhasingModel, TransferModel};
 
 #[derive(ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ModelName {
@@ -13,6 +13,8 @@ pub enum ModelName {
     Paper,
     /// Earliest arrival with waiting, multi-revolution arcs and a Δv cap per leg.
     MinTime,
+    /// Least Δv in a one-day departure window over arcs of up to 16 revolutions (campaigns).
+    Phasing,
 }
 
 /// Transfer model options (SPEC §4). Unset values take the model's documented defaults.
@@ -24,13 +26,13 @@ pub struct ModelArgs {
     /// min-time: Δv cap of one leg, km/s [default 5; `inf` removes it].
     #[arg(long)]
     pub dv_cap_km_s: Option<f64>,
-    /// min-time: longest wait before a departure, s [default 12000].
+    /// min-time, phasing: longest wait before a departure, s [default 12000; phasing 86400].
     #[arg(long)]
     pub wait_max_s: Option<f64>,
-    /// min-time: most complete revolutions of an arc [default 2].
+    /// min-time, phasing: most complete revolutions of an arc [default 2; phasing 16].
     #[arg(long)]
     pub max_revs: Option<u32>,
-    /// Longest time of flight, s [default 12000].
+    /// Longest time of flight, s [default 12000; phasing 86400].
     #[arg(long)]
     pub tof_max_s: Option<f64>,
 }
@@ -62,7 +64,7 @@ impl ModelArgs {
                     || self.max_revs.is_some()
                 {
                     bail!(
-                        "--dv-cap-km-s, --wait-max-s and --max-revs apply to --model min-time only"
+                        "--dv-cap-km-s, --wait-max-s and --max-revs apply to --model min-time or phasing only"
                     );
                 }
                 let mut m = PaperModel::default();
@@ -70,6 +72,28 @@ impl ModelArgs {
                     m.tau_max_s = t;
                 }
                 Ok(ModelSpec::Paper(m))
+            }
+            ModelName::Phasing => {
+                if self.dv_cap_km_s.is_some() {
+                    bail!(
+                        "--dv-cap-km-s applies to --model min-time only (a campaign's budget is its --dv-budget-km-s)"
+                    );
+                }
+                let mut m = PhasingModel::default();
+                if let Some(t) = tof_max {
+                    m.tau_max_s = t;
+                }
+                if let Some(w) = self.wait_max_s {
+                    if !w.is_finite() || w < 0.0 {
+                        bail!("--wait-max-s must be a finite number ≥ 0, got {w}");
+                    }
+                    m.window_s = w;
+                }
+                if let Some(r) = self.max_revs {
+                    m.max_revs = r;
+                }
+                m.validate().map_err(|e| anyhow::anyhow!("{e}"))?;
+                Ok(ModelSpec::Phasing(m))
             }
             ModelName::MinTime => {
                 let mut m = MinTimeModel::default();

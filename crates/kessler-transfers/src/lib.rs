@@ -7,6 +7,8 @@
 //! - [`track`]: where the chaser and the objects are at any scenario time (parking orbit,
 //!   SGP4, SGP4 tabulated and interpolated).
 //! - [`model`]: the `paper` and `min-time` transfer models behind one trait (SPEC §4).
+//! - [`phasing`]: the `phasing` model of budgeted campaigns (SPEC §10): the least-Δv leg in a
+//!   departure window, and its window lower bound; the chaser's J2-drifting parking orbit.
 //! - [`oracle`]: one scenario's legs, cached and thread-safe.
 //! - [`tour`]: flying a visiting order: TTR and Δv.
 
@@ -15,6 +17,7 @@ pub mod lambert;
 pub mod lambert_csv;
 pub mod model;
 pub mod oracle;
+pub mod phasing;
 pub mod tour;
 pub mod track;
 
@@ -28,4 +31,5 @@ pub use model::{
     TransferModel,
 };
 pub use oracle::{LegOracle, Origin};
+pub use phasing::{DriftingOrbit, PhasingModel};
 pub use tour::{Tour, fly};

@@ -1,5 +1,5 @@
 //! Transfer models (SPEC §4): how a leg from the chaser's state at its ready time to a target
-//! is chosen. One trait, two models:
+//! is chosen. One trait; two models here and [`crate::phasing::PhasingModel`] (SPEC §10):
 //! - [`PaperModel`]: immediate departure, single revolution, the Δv-optimal time of flight on a
 //!   scan grid refined by golden-section search (the seed paper's setting).
 //! - [`MinTimeModel`]: earliest arrival over a departure wait, time of flight and revolutions,
@@ -54,6 +54,10 @@ pub enum LegError {
     Infeasible { dv_cap_km_s: f64 },
     #[error("no Lambert arc exists anywhere on the time-of-flight grid")]
     NoArc,
+    #[error(
+        "a chaser ready at {ready_s} s cannot arrive by the deadline of {deadline_s} s (the shortest time of flight does not fit)"
+    )]
+    PastDeadline { ready_s: f64, deadline_s: f64 },
     #[error("state unavailable: {0}")]
     Propagation(#[from] PropagationError),
 }
@@ -87,6 +91,17 @@ pub trait TransferModel: Send + Sync + std::fmt::Debug {
     /// A lower bound on the duration (arrive − ready) of every leg the model can return (its
     /// shortest time of flight; waits are ≥ 0). Exact planners use it as an admissible bound.
     fn min_leg_duration_s(&self) -> f64 {
+        0.0
+    }
+    /// Whether the chaser drifts with J2 in a parking or depot orbit (SPEC §10's `phasing`);
+    /// otherwise that orbit is a two-body circle (SPEC §3).
+    fn chaser_drifts(&self) -> bool {
+        false
+    }
+    /// A rigorous lower bound on the Δv of the leg [`TransferModel::leg`] would return for
+    /// these tracks and ready time, cheaper than the leg itself (0 when the model has none).
+    /// Planners with a budget skip a leg whose bound exceeds what is left.
+    fn dv_lower_bound_km_s(&self, _chaser: &dyn Track, _target: &dyn Track, _ready_s: f64) -> f64 {
         0.0
     }
     /// Checks every parameter: finite where it must be, positive steps and tolerances, ordered
@@ -680,14 +695,50 @@ impl PorkchopGrid {
         departures_s: Vec<f64>,
         tofs_s: Vec<f64>,
     ) -> Self {
+        Self::compute_multi_rev(chaser, target, departures_s, tofs_s, 0)
+    }
+
+    /// As [`PorkchopGrid::compute`], each cell the least Δv over every arc of up to
+    /// `max_revs` complete revolutions (both branches), as the `phasing` model scores them.
+    pub fn compute_multi_rev(
+        chaser: &dyn Track,
+        target: &dyn Track,
+        departures_s: Vec<f64>,
+        tofs_s: Vec<f64>,
+        max_revs: u32,
+    ) -> Self {
         use rayon::prelude::*;
         let nt = tofs_s.len();
+        let cell = |depart_s: f64, tof_s: f64| -> f64 {
+            if max_revs == 0 {
+                return fixed_single_rev_leg(chaser, target, depart_s, tof_s)
+                    .map_or(f64::NAN, |l| l.dv_km_s);
+            }
+            let (Ok(c), Ok(t)) = (chaser.state_at(depart_s), target.state_at(depart_s + tof_s))
+            else {
+                return f64::NAN;
+            };
+            solve_lambert(
+                c.position_km,
+                t.position_km,
+                tof_s,
+                MU_EARTH_KM3_S2,
+                c.angular_momentum(),
+                max_revs,
+            )
+            .ok()
+            .and_then(|arcs| {
+                arcs.iter()
+                    .filter(|a| a.revs == 0 || arc_reaches(c.position_km, a, tof_s, t.position_km))
+                    .map(|a| two_impulse_dv(c.velocity_km_s, a, t.velocity_km_s))
+                    .filter(|dv| dv.is_finite())
+                    .min_by(f64::total_cmp)
+            })
+            .unwrap_or(f64::NAN)
+        };
         let dv_km_s = (0..departures_s.len() * nt)
             .into_par_iter()
-            .map(|k| {
-                fixed_single_rev_leg(chaser, target, departures_s[k / nt], tofs_s[k % nt])
-                    .map_or(f64::NAN, |l| l.dv_km_s)
-            })
+            .map(|k| cell(departures_s[k / nt], tofs_s[k % nt]))
             .collect();
         Self {
             departures_s,

@@ -10,15 +10,44 @@ use chrono::{DateTime, Utc};
 use kessler_orbits::{CatalogObject, NoradId, ParkingOrbit, PropagationError};
 
 use crate::model::{Leg, LegError, ModelParamError, TransferModel};
+use crate::phasing::DriftingOrbit;
 use crate::track::{Sgp4Track, TabulatedTrack, Track};
 
-/// Where the chaser is when it is ready to leave.
+/// Where the chaser is when it is ready to leave (and, for [`LegOracle::leg_between`], where a
+/// leg goes).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Origin {
     /// In the parking orbit (only before the first leg).
     Parking,
     /// Co-orbiting object `i` of the oracle (index, not NORAD id).
     Object(usize),
+    /// In the refuelling depot's orbit (campaigns with a depot, SPEC §10).
+    Depot,
+}
+
+/// A circular orbit the chaser can wait in: two-body (SPEC §3) or drifting with J2 (SPEC §10),
+/// as the transfer model says.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum CircleTrack {
+    TwoBody(ParkingOrbit),
+    Drifting(DriftingOrbit),
+}
+
+impl CircleTrack {
+    fn new(orbit: ParkingOrbit, drifting: bool) -> Self {
+        if drifting {
+            Self::Drifting(DriftingOrbit(orbit))
+        } else {
+            Self::TwoBody(orbit)
+        }
+    }
+
+    fn as_track(&self) -> &dyn Track {
+        match self {
+            Self::TwoBody(o) => o,
+            Self::Drifting(o) => o,
+        }
+    }
 }
 
 /// An object of the scenario as the oracle sees it.
@@ -38,21 +67,29 @@ pub enum OracleError {
     },
     #[error("object index {index} out of range (the scenario has {len} objects)")]
     BadIndex { index: usize, len: usize },
+    #[error("the scenario has no refuelling depot")]
+    NoDepot,
+    #[error("a leg cannot go to the parking orbit")]
+    ToParking,
     #[error(transparent)]
     Model(#[from] ModelParamError),
 }
 
 const SHARDS: usize = 16;
-type CacheKey = (Origin, usize, u64);
+type CacheKey = (Origin, Origin, u64);
 type Shard = Mutex<HashMap<CacheKey, Result<Leg, LegError>>>;
+type BoundShard = Mutex<HashMap<CacheKey, f64>>;
 
 /// Legs of one scenario. `Sync`: share it by reference across rayon tasks.
 pub struct LegOracle {
     t0: DateTime<Utc>,
     parking: ParkingOrbit,
+    parking_track: CircleTrack,
+    depot: Option<(ParkingOrbit, CircleTrack)>,
     objects: Vec<OracleObject>,
     model: Arc<dyn TransferModel>,
     cache: Box<[Shard]>,
+    bounds: Box<[BoundShard]>,
     hasher: std::hash::RandomState,
 }
 
@@ -95,11 +132,29 @@ impl LegOracle {
         Ok(Self {
             t0,
             parking,
+            parking_track: CircleTrack::new(parking, model.chaser_drifts()),
+            depot: None,
             objects,
             model,
             cache: (0..SHARDS).map(|_| Mutex::new(HashMap::new())).collect(),
+            bounds: (0..SHARDS).map(|_| Mutex::new(HashMap::new())).collect(),
             hasher: std::hash::RandomState::new(),
         })
+    }
+
+    /// The oracle with a refuelling depot in `orbit` ([`Origin::Depot`]); it drifts as the
+    /// parking orbit does.
+    pub fn with_depot(mut self, orbit: ParkingOrbit) -> Self {
+        self.depot = Some((orbit, CircleTrack::new(orbit, self.model.chaser_drifts())));
+        for shard in self.cache.iter() {
+            lock(shard).clear();
+        }
+        self
+    }
+
+    /// The depot's orbit, if the scenario has one.
+    pub fn depot(&self) -> Option<&ParkingOrbit> {
+        self.depot.as_ref().map(|d| &d.0)
     }
 
     pub fn t0(&self) -> DateTime<Utc> {
@@ -144,7 +199,8 @@ impl LegOracle {
     /// times, such as observations, where building table chunks would cost more.
     pub fn direct_track(&self, origin: Origin) -> Result<&dyn Track, OracleError> {
         match origin {
-            Origin::Parking => Ok(&self.parking),
+            Origin::Parking => Ok(self.parking_track.as_track()),
+            Origin::Depot => self.depot_track(),
             Origin::Object(i) => self
                 .objects
                 .get(i)
@@ -159,7 +215,8 @@ impl LegOracle {
     /// The chaser's track at an origin.
     pub fn track(&self, origin: Origin) -> Result<&dyn Track, OracleError> {
         match origin {
-            Origin::Parking => Ok(&self.parking),
+            Origin::Parking => Ok(self.parking_track.as_track()),
+            Origin::Depot => self.depot_track(),
             Origin::Object(i) => {
                 self.objects
                     .get(i)
@@ -172,6 +229,13 @@ impl LegOracle {
         }
     }
 
+    fn depot_track(&self) -> Result<&dyn Track, OracleError> {
+        self.depot
+            .as_ref()
+            .map(|d| d.1.as_track())
+            .ok_or(OracleError::NoDepot)
+    }
+
     /// The model's leg from `origin` to object `to` for a chaser ready at `ready_s` (cached).
     pub fn leg(
         &self,
@@ -179,7 +243,44 @@ impl LegOracle {
         to: usize,
         ready_s: f64,
     ) -> Result<Result<Leg, LegError>, OracleError> {
-        let target = self.track(Origin::Object(to))?;
+        self.leg_between(origin, Origin::Object(to), ready_s)
+    }
+
+    /// The model's lower bound on the Δv of the leg from `origin` to `to` (an object or the
+    /// depot) for a chaser ready at `ready_s`: [`TransferModel::dv_lower_bound_km_s`], cached.
+    pub fn dv_lower_bound_km_s(
+        &self,
+        origin: Origin,
+        to: Origin,
+        ready_s: f64,
+    ) -> Result<f64, OracleError> {
+        if to == Origin::Parking {
+            return Err(OracleError::ToParking);
+        }
+        let target = self.track(to)?;
+        let chaser = self.track(origin)?;
+        let key = (origin, to, ready_s.to_bits());
+        let shard = &self.bounds[(self.hasher.hash_one(key) as usize) % SHARDS];
+        if let Some(hit) = lock(shard).get(&key) {
+            return Ok(*hit);
+        }
+        let bound = self.model.dv_lower_bound_km_s(chaser, target, ready_s);
+        lock(shard).insert(key, bound);
+        Ok(bound)
+    }
+
+    /// The model's leg from `origin` to `to` (an object or the depot) for a chaser ready at
+    /// `ready_s` (cached).
+    pub fn leg_between(
+        &self,
+        origin: Origin,
+        to: Origin,
+        ready_s: f64,
+    ) -> Result<Result<Leg, LegError>, OracleError> {
+        if to == Origin::Parking {
+            return Err(OracleError::ToParking);
+        }
+        let target = self.track(to)?;
         let chaser = self.track(origin)?;
         let key = (origin, to, ready_s.to_bits());
         let shard = &self.cache[(self.hasher.hash_one(key) as usize) % SHARDS];

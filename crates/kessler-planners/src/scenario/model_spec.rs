@@ -1,14 +1,14 @@
 //! The transfer model a scenario is scored with, as it is written in a scenario file.
 //!
-//! `{"name": "paper", ...}` or `{"name": "min-time", ...}`; the other keys are the fields of
-//! [`PaperModel`] / [`MinTimeModel`] (missing ones take the model's documented defaults,
+//! `{"name": "paper", ...}`, `{"name": "min-time", ...}` or `{"name": "phasing", ...}`; the
+//! other keys are the fields of [`PaperModel`] / [`MinTimeModel`] / [`PhasingModel`] (missing ones take the model's documented defaults,
 //! unknown ones are an error). JSON has no infinity, so an infinite value (a Δv cap or budget
 //! that is off) is written as the string `"inf"`; `"infinity"` and `"+inf"` are read too.
 
 use std::sync::Arc;
 
 pub use kessler_transfers::{MAX_GRID_POINTS, ModelParamError};
-use kessler_transfers::{MinTimeModel, PaperModel, TransferModel};
+use kessler_transfers::{MinTimeModel, PaperModel, PhasingModel, TransferModel};
 use serde::de::{self, IntoDeserializer, Visitor};
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 use serde_json::{Map, Value};
@@ -18,6 +18,8 @@ use serde_json::{Map, Value};
 pub enum ModelSpec {
     Paper(PaperModel),
     MinTime(MinTimeModel),
+    /// SPEC §10's model of budgeted campaigns.
+    Phasing(PhasingModel),
 }
 
 impl Default for ModelSpec {
@@ -33,6 +35,7 @@ impl ModelSpec {
         match self {
             Self::Paper(_) => "paper",
             Self::MinTime(_) => "min-time",
+            Self::Phasing(_) => "phasing",
         }
     }
 
@@ -41,6 +44,7 @@ impl ModelSpec {
         match name {
             "paper" => Some(Self::Paper(PaperModel::default())),
             "min-time" => Some(Self::MinTime(MinTimeModel::default())),
+            "phasing" => Some(Self::Phasing(PhasingModel::default())),
             _ => None,
         }
     }
@@ -50,6 +54,7 @@ impl ModelSpec {
         match self {
             Self::Paper(m) => Arc::new(*m),
             Self::MinTime(m) => Arc::new(*m),
+            Self::Phasing(m) => Arc::new(*m),
         }
     }
 
@@ -58,6 +63,7 @@ impl ModelSpec {
         match self {
             Self::Paper(m) => m.validate(),
             Self::MinTime(m) => m.validate(),
+            Self::Phasing(m) => m.validate(),
         }
     }
 
@@ -66,6 +72,7 @@ impl ModelSpec {
         let fields = match self {
             Self::Paper(m) => serde_json::to_value(m),
             Self::MinTime(m) => serde_json::to_value(m),
+            Self::Phasing(m) => serde_json::to_value(m),
         };
         let mut out = Map::new();
         out.insert("name".into(), Value::String(self.name().into()));
@@ -94,7 +101,9 @@ impl ModelSpec {
         let name = match map.remove("name") {
             Some(Value::String(s)) => s,
             Some(other) => return Err(format!("\"name\" must be a string, got {other}")),
-            None => return Err("missing \"name\" (\"paper\" or \"min-time\")".into()),
+            None => {
+                return Err("missing \"name\" (\"paper\", \"min-time\" or \"phasing\")".into());
+            }
         };
         let fields = || {
             de::value::MapDeserializer::<_, serde_json::Error>::new(
@@ -106,9 +115,12 @@ impl ModelSpec {
             "min-time" => {
                 Self::MinTime(MinTimeModel::deserialize(fields()).map_err(|e| e.to_string())?)
             }
+            "phasing" => {
+                Self::Phasing(PhasingModel::deserialize(fields()).map_err(|e| e.to_string())?)
+            }
             other => {
                 return Err(format!(
-                    "unknown model {other:?} (expected \"paper\" or \"min-time\")"
+                    "unknown model {other:?} (expected \"paper\", \"min-time\" or \"phasing\")"
                 ));
             }
         };

@@ -1,0 +1,573 @@
+//! The `phasing` transfer model (SPEC §10): the least-Δv two-impulse leg within a departure
+//! window, over long multi-revolution arcs, and a rigorous Δv lower bound over that window.
+//!
+//! Budgeted campaigns count Δv, not time, and what makes a leg between two debris of one cloud
+//! cheap is patience: a wait for the right departure and an arc of many revolutions that
+//! spreads the phasing over a day. The search is deterministic and documented step by step in
+//! [`PhasingModel`]; it finds a good leg, not a proven minimum (`cargo bench -p
+//! kessler-transfers --bench phasing` measures how close it comes to a finer grid).
+
+use glam::DVec3;
+use kessler_orbits::constants::MU_EARTH_KM3_S2;
+use kessler_orbits::propagate::propagate_two_body;
+use kessler_orbits::{ParkingOrbit, PropagationError, StateVector};
+use serde::{Deserialize, Serialize};
+
+use crate::lambert::{Branch, LambertArc, MAX_REVS, solve_lambert, two_impulse_dv};
+use crate::model::{Leg, LegError, ModelParamError, TransferModel};
+use crate::track::Track;
+
+/// Largest rate of change of an Earth satellite's specific angular momentum that the window
+/// bound allows, km²/s². `|dh/dt| = |r × a_pert|`, and J2's acceleration is at most
+/// `3 J2 μ Rₑ² / r⁴` (at the poles), so `|dh/dt| ≤ 3 J2 μ Rₑ² / r³ ≤ 3 J2 μ / Rₑ = 0.203`
+/// for any orbit above the surface. Twice that covers J3, J4 and drag with a wide margin;
+/// SGP4's own output stays below 0.52 of the J2 term (tested in `tests/dv_bound.rs`).
+pub const ANGULAR_MOMENTUM_RATE_BOUND_KM2_S2: f64 = 0.41;
+
+/// Added to the largest osculating apoapsis radius seen on the window's samples, km: the
+/// osculating apoapsis of a LEO orbit oscillates by some 10–20 km under J2's short-period
+/// terms between samples, so this bounds every radius the chaser or target reaches.
+pub const APOAPSIS_MARGIN_KM: f64 = 50.0;
+
+/// The `phasing` model. Defaults are SPEC §10's window and the search settings benchmarked in
+/// docs/campaigns.md.
+///
+/// The search, for a chaser ready at `t` and a deadline `D` (the campaign's horizon):
+/// 1. **Coarse grid.** Departures `t_d = t + k·depart_step_s` up to `t + window_s`, times of
+///    flight `τ = tau_min_s + k·tau_step_s` up to `tau_max_s`, plus the longest τ that still
+///    arrives by `D`; arrivals after `D` are not considered. Every cell solves Lambert for all
+///    revolution counts up to `min(max_revs, ⌊τ / P⌋ + 1)` (P: the circular period at the
+///    lower of the two radii; an arc with more revolutions would dip below both orbits) and
+///    both branches, and scores each arc by its Δv (SPEC §4).
+/// 2. **Refinement.** The `refine_cells` cheapest arcs of the grid (multi-revolution arcs
+///    checked by propagation to land on the target) are refined with their revolution count
+///    and branch fixed: `refine_passes` rounds of a golden-section search in τ over
+///    ±`tau_step_s`, then in `t_d` over ±`depart_step_s` (inside the window), to
+///    `refine_tolerance_s`. A step is kept only if it lowers the Δv.
+/// 3. **Choice.** The least Δv; ties go to the earliest arrival.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PhasingModel {
+    /// Longest wait before the first burn, W, s.
+    pub window_s: f64,
+    /// Shortest time of flight, s.
+    pub tau_min_s: f64,
+    /// Longest time of flight, s.
+    pub tau_max_s: f64,
+    /// Most complete revolutions of an arc (both branches of each count are tried).
+    pub max_revs: u32,
+    /// Spacing of the coarse departure grid, s.
+    pub depart_step_s: f64,
+    /// Spacing of the coarse time-of-flight grid, s.
+    pub tau_step_s: f64,
+    /// Grid arcs refined.
+    pub refine_cells: u32,
+    /// Rounds of (τ, then departure) refinement per arc.
+    pub refine_passes: u32,
+    /// Golden-section searches stop at this bracket width, s.
+    pub refine_tolerance_s: f64,
+    /// Sample spacing of the window lower bound, s (its Lipschitz margin grows with it).
+    pub bound_step_s: f64,
+    /// No arrival after this time (s after t0): the campaign's horizon. Not a file field; a
+    /// campaign sets it from its `mission` block.
+    #[serde(skip)]
+    pub deadline_s: f64,
+}
+
+impl Default for PhasingModel {
+    fn default() -> Self {
+        Self {
+            window_s: 86_400.0,
+            tau_min_s: 600.0,
+            tau_max_s: 86_400.0,
+            max_revs: 16,
+            depart_step_s: 3_600.0,
+            tau_step_s: 3_600.0,
+            refine_cells: 4,
+            refine_passes: 2,
+            refine_tolerance_s: 1.0,
+            bound_step_s: 900.0,
+            deadline_s: f64::INFINITY,
+        }
+    }
+}
+
+/// One arc of the search: enough to rebuild its leg.
+#[derive(Debug, Clone, Copy)]
+struct Candidate {
+    dv_km_s: f64,
+    depart_s: f64,
+    tof_s: f64,
+    revs: u32,
+    branch: Branch,
+}
+
+impl PhasingModel {
+    /// The model with arrivals limited to `deadline_s` (s after t0).
+    pub fn with_deadline(self, deadline_s: f64) -> Self {
+        Self { deadline_s, ..self }
+    }
+
+    /// The last departure of the window for a chaser ready at `ready_s`.
+    fn last_departure(&self, ready_s: f64) -> f64 {
+        (ready_s + self.window_s).min(self.deadline_s - self.tau_min_s)
+    }
+
+    /// Revolution counts worth solving for a time of flight: an arc of more revolutions than
+    /// ⌊τ/P⌋ + 1 has a period shorter than a circle at the lower endpoint, so it dips below
+    /// both orbits and costs more than the arcs kept.
+    fn revs_cap(&self, r_low_km: f64, tof_s: f64) -> u32 {
+        let period = std::f64::consts::TAU * (r_low_km.powi(3) / MU_EARTH_KM3_S2).sqrt();
+        let fit = (tof_s / period).floor() as u32 + 1;
+        fit.min(self.max_revs)
+    }
+
+    /// Δv of the arc with `revs` revolutions on `branch` departing at `depart_s` after
+    /// `tof_s` (∞ where there is none, it misses the target, or it arrives after the deadline).
+    fn arc_dv(
+        &self,
+        chaser: &dyn Track,
+        target: &dyn Track,
+        depart_s: f64,
+        tof_s: f64,
+        revs: u32,
+        branch: Branch,
+    ) -> f64 {
+        self.arc_leg(chaser, target, depart_s, tof_s, revs, branch)
+            .map_or(f64::INFINITY, |(dv, ..)| dv)
+    }
+
+    fn arc_leg(
+        &self,
+        chaser: &dyn Track,
+        target: &dyn Track,
+        depart_s: f64,
+        tof_s: f64,
+        revs: u32,
+        branch: Branch,
+    ) -> Option<(f64, StateVector, LambertArc, StateVector)> {
+        if depart_s + tof_s > self.deadline_s || tof_s < self.tau_min_s || tof_s > self.tau_max_s {
+            return None;
+        }
+        let c = chaser.state_at(depart_s).ok()?;
+        let t = target.state_at(depart_s + tof_s).ok()?;
+        let arcs = solve_lambert(
+            c.position_km,
+            t.position_km,
+            tof_s,
+            MU_EARTH_KM3_S2,
+            c.angular_momentum(),
+            revs,
+        )
+        .ok()?;
+        let arc = arcs
+            .into_iter()
+            .find(|a| a.revs == revs && a.branch == branch)?;
+        if revs > 0 && !arc_reaches(c.position_km, &arc, tof_s, t.position_km) {
+            return None;
+        }
+        let dv = two_impulse_dv(c.velocity_km_s, &arc, t.velocity_km_s);
+        dv.is_finite().then_some((dv, c, arc, t))
+    }
+
+    /// Step 1: every arc of the coarse grid, cheapest first.
+    fn coarse_grid(&self, chaser: &dyn Track, target: &dyn Track, ready_s: f64) -> Vec<Candidate> {
+        let last_departure = self.last_departure(ready_s);
+        let mut out = Vec::new();
+        let mut k = 0u32;
+        loop {
+            let depart_s = ready_s + f64::from(k) * self.depart_step_s;
+            k += 1;
+            if depart_s > last_departure {
+                break;
+            }
+            let Ok(c) = chaser.state_at(depart_s) else {
+                continue;
+            };
+            let tau_last = self.tau_max_s.min(self.deadline_s - depart_s);
+            let mut taus: Vec<f64> = (0..)
+                .map(|j| self.tau_min_s + f64::from(j) * self.tau_step_s)
+                .take_while(|&tau| tau <= tau_last)
+                .collect();
+            if taus.last().is_some_and(|&t| t < tau_last) {
+                taus.push(tau_last);
+            }
+            let h = c.angular_momentum();
+            for tof_s in taus {
+                let Ok(t) = target.state_at(depart_s + tof_s) else {
+                    continue;
+                };
+                let r_low = c.position_km.length().min(t.position_km.length());
+                let revs = self.revs_cap(r_low, tof_s);
+                let Ok(arcs) = solve_lambert(
+                    c.position_km,
+                    t.position_km,
+                    tof_s,
+                    MU_EARTH_KM3_S2,
+                    h,
+                    revs,
+                ) else {
+                    continue;
+                };
+                for arc in &arcs {
+                    let dv_km_s = two_impulse_dv(c.velocity_km_s, arc, t.velocity_km_s);
+                    if dv_km_s.is_finite() {
+                        out.push(Candidate {
+                            dv_km_s,
+                            depart_s,
+                            tof_s,
+                            revs: arc.revs,
+                            branch: arc.branch,
+                        });
+                    }
+                }
+            }
+        }
+        out.sort_by(|a, b| {
+            a.dv_km_s
+                .total_cmp(&b.dv_km_s)
+                .then((a.depart_s + a.tof_s).total_cmp(&(b.depart_s + b.tof_s)))
+        });
+        out
+    }
+
+    /// Step 2 for one grid arc.
+    fn refine(
+        &self,
+        chaser: &dyn Track,
+        target: &dyn Track,
+        ready_s: f64,
+        mut c: Candidate,
+    ) -> Candidate {
+        let last_departure = self.last_departure(ready_s);
+        for _ in 0..self.refine_passes {
+            let lo = (c.tof_s - self.tau_step_s).max(self.tau_min_s);
+            let hi = (c.tof_s + self.tau_step_s)
+                .min(self.tau_max_s)
+                .min(self.deadline_s - c.depart_s);
+            if lo < hi {
+                let (tof_s, dv) = golden_section(
+                    |tau| self.arc_dv(chaser, target, c.depart_s, tau, c.revs, c.branch),
+                    lo,
+                    hi,
+                    self.refine_tolerance_s,
+                );
+                if dv < c.dv_km_s {
+                    c.tof_s = tof_s;
+                    c.dv_km_s = dv;
+                }
+            }
+            let lo = (c.depart_s - self.depart_step_s).max(ready_s);
+            let hi = (c.depart_s + self.depart_step_s)
+                .min(last_departure)
+                .min(self.deadline_s - c.tof_s);
+            if lo < hi {
+                let (depart_s, dv) = golden_section(
+                    |td| self.arc_dv(chaser, target, td, c.tof_s, c.revs, c.branch),
+                    lo,
+                    hi,
+                    self.refine_tolerance_s,
+                );
+                if dv < c.dv_km_s {
+                    c.depart_s = depart_s;
+                    c.dv_km_s = dv;
+                }
+            }
+        }
+        c
+    }
+
+    /// A rigorous lower bound on the Δv of every leg this model can return for a chaser ready
+    /// at `ready_s` (departures in the window, arrivals by the deadline), without a Lambert
+    /// solve; `f64::INFINITY` when the window is empty.
+    ///
+    /// Any two-impulse arc satisfies Δv ≥ |h₂(t_a) − h₁(t_d)| / max(r₁, r₂)
+    /// ([`crate::dv_lower_bound_km_s`]). Both angular momenta are sampled every
+    /// `bound_step_s` over the departure and arrival ranges; between samples each changes by
+    /// at most [`ANGULAR_MOMENTUM_RATE_BOUND_KM2_S2`] × half a step, so the least sampled
+    /// difference less one step's worth of that rate bounds every pair. The radius is bounded
+    /// by the largest osculating apoapsis on the samples plus [`APOAPSIS_MARGIN_KM`].
+    pub fn window_lower_bound_km_s(
+        &self,
+        chaser: &dyn Track,
+        target: &dyn Track,
+        ready_s: f64,
+    ) -> f64 {
+        let last_departure = self.last_departure(ready_s);
+        if !ready_s.is_finite() || last_departure < ready_s {
+            return f64::INFINITY;
+        }
+        let arrive_first = ready_s + self.tau_min_s;
+        let arrive_last = (last_departure + self.tau_max_s).min(self.deadline_s);
+        let samples = |track: &dyn Track, from: f64, to: f64| -> Option<Vec<(DVec3, f64)>> {
+            let n = ((to - from) / self.bound_step_s).ceil().max(0.0) as usize;
+            (0..=n)
+                .map(|k| {
+                    let t = (from + k as f64 * self.bound_step_s).min(to);
+                    track
+                        .state_at(t)
+                        .ok()
+                        .map(|s| (s.angular_momentum(), apoapsis_km(&s)))
+                })
+                .collect()
+        };
+        // A failing state (decay) makes the bound unknown there: claim nothing.
+        let (Some(h1), Some(h2)) = (
+            samples(chaser, ready_s, last_departure),
+            samples(target, arrive_first, arrive_last),
+        ) else {
+            return 0.0;
+        };
+        let r_max = h1.iter().chain(&h2).map(|s| s.1).fold(0.0_f64, f64::max) + APOAPSIS_MARGIN_KM;
+        let mut least = f64::INFINITY;
+        for (a, _) in &h1 {
+            for (b, _) in &h2 {
+                least = least.min((*b - *a).length_squared());
+            }
+        }
+        let margin = ANGULAR_MOMENTUM_RATE_BOUND_KM2_S2 * self.bound_step_s;
+        let bound = (least.sqrt() - margin).max(0.0) / r_max;
+        if bound.is_finite() { bound } else { 0.0 }
+    }
+}
+
+/// Osculating apoapsis radius of a state (∞ for an escape orbit: no bound on the radius).
+fn apoapsis_km(s: &StateVector) -> f64 {
+    let r = s.position_km.length();
+    let v2 = s.velocity_km_s.length_squared();
+    let energy = v2 / 2.0 - MU_EARTH_KM3_S2 / r;
+    if energy >= 0.0 {
+        return f64::INFINITY;
+    }
+    let a = -MU_EARTH_KM3_S2 / (2.0 * energy);
+    let h2 = s.angular_momentum().length_squared();
+    let e = (1.0 - h2 / (MU_EARTH_KM3_S2 * a)).max(0.0).sqrt();
+    (a * (1.0 + e)).max(r)
+}
+
+/// Golden-section minimum of `f` on [a, b] to width `tol`: (argument, value).
+fn golden_section(f: impl Fn(f64) -> f64, mut a: f64, mut b: f64, tol: f64) -> (f64, f64) {
+    let inv_phi = (5f64.sqrt() - 1.0) / 2.0;
+    let mut x1 = b - inv_phi * (b - a);
+    let mut x2 = a + inv_phi * (b - a);
+    let mut f1 = f(x1);
+    let mut f2 = f(x2);
+    while b - a > tol {
+        if f1 <= f2 {
+            b = x2;
+            x2 = x1;
+            f2 = f1;
+            x1 = b - inv_phi * (b - a);
+            f1 = f(x1);
+        } else {
+            a = x1;
+            x1 = x2;
+            f1 = f2;
+            x2 = a + inv_phi * (b - a);
+            f2 = f(x2);
+        }
+    }
+    if f1 <= f2 { (x1, f1) } else { (x2, f2) }
+}
+
+/// Whether `arc` flown from `r1` for `tof_s` lands on `r2` (relative 1e-6): lambert_izzo can
+/// return a multi-revolution branch that does not solve the problem near 180° transfers.
+fn arc_reaches(r1_km: DVec3, arc: &LambertArc, tof_s: f64, r2_km: DVec3) -> bool {
+    let start = StateVector {
+        position_km: r1_km,
+        velocity_km_s: arc.v1_km_s,
+    };
+    propagate_two_body(&start, tof_s, MU_EARTH_KM3_S2)
+        .is_ok_and(|end| (end.position_km - r2_km).length() <= 1e-6 * r2_km.length())
+}
+
+fn check(
+    field: &'static str,
+    value: f64,
+    ok: bool,
+    rule: &'static str,
+) -> Result<(), ModelParamError> {
+    if ok {
+        Ok(())
+    } else {
+        Err(ModelParamError {
+            model: "phasing",
+            field,
+            value,
+            rule,
+        })
+    }
+}
+
+impl TransferModel for PhasingModel {
+    fn name(&self) -> &'static str {
+        "phasing"
+    }
+
+    fn leg(&self, chaser: &dyn Track, target: &dyn Track, ready_s: f64) -> Result<Leg, LegError> {
+        if !ready_s.is_finite() {
+            return Err(LegError::BadReadyTime { ready_s });
+        }
+        if self.last_departure(ready_s) < ready_s {
+            return Err(LegError::PastDeadline {
+                ready_s,
+                deadline_s: self.deadline_s,
+            });
+        }
+        // The chaser's state at the ready time must exist (a decayed origin is an error, not
+        // an empty search).
+        chaser.state_at(ready_s)?;
+        let grid = self.coarse_grid(chaser, target, ready_s);
+        let mut best: Option<Candidate> = None;
+        let mut refined = 0;
+        for cell in grid {
+            if refined == self.refine_cells {
+                break;
+            }
+            // Multi-revolution grid arcs are checked before they are refined.
+            if !self
+                .arc_dv(
+                    chaser,
+                    target,
+                    cell.depart_s,
+                    cell.tof_s,
+                    cell.revs,
+                    cell.branch,
+                )
+                .is_finite()
+            {
+                continue;
+            }
+            refined += 1;
+            let c = self.refine(chaser, target, ready_s, cell);
+            let better = best.is_none_or(|b| {
+                c.dv_km_s < b.dv_km_s
+                    || (c.dv_km_s == b.dv_km_s && c.depart_s + c.tof_s < b.depart_s + b.tof_s)
+            });
+            if better {
+                best = Some(c);
+            }
+        }
+        let best = best.ok_or(LegError::NoArc)?;
+        let (_, c, arc, t) = self
+            .arc_leg(
+                chaser,
+                target,
+                best.depart_s,
+                best.tof_s,
+                best.revs,
+                best.branch,
+            )
+            .ok_or(LegError::NoArc)?;
+        let dv_depart = arc.v1_km_s - c.velocity_km_s;
+        let dv_arrive = t.velocity_km_s - arc.v2_km_s;
+        Ok(Leg {
+            ready_s,
+            depart_s: best.depart_s,
+            arrive_s: best.depart_s + best.tof_s,
+            tof_s: best.tof_s,
+            wait_s: best.depart_s - ready_s,
+            revs: arc.revs,
+            branch: arc.branch,
+            dv_depart_km_s: dv_depart,
+            dv_arrive_km_s: dv_arrive,
+            dv_km_s: dv_depart.length() + dv_arrive.length(),
+        })
+    }
+
+    fn max_leg_duration_s(&self) -> f64 {
+        self.window_s + self.tau_max_s
+    }
+
+    fn min_leg_duration_s(&self) -> f64 {
+        self.tau_min_s
+    }
+
+    fn chaser_drifts(&self) -> bool {
+        true
+    }
+
+    fn dv_lower_bound_km_s(&self, chaser: &dyn Track, target: &dyn Track, ready_s: f64) -> f64 {
+        self.window_lower_bound_km_s(chaser, target, ready_s)
+    }
+
+    fn validate(&self) -> Result<(), ModelParamError> {
+        let m = self;
+        let pos = |x: f64| x.is_finite() && x > 0.0;
+        check(
+            "window_s",
+            m.window_s,
+            m.window_s.is_finite() && m.window_s >= 0.0,
+            "must be finite and ≥ 0",
+        )?;
+        check("tau_min_s", m.tau_min_s, pos(m.tau_min_s), "must be > 0")?;
+        check(
+            "tau_max_s",
+            m.tau_max_s,
+            m.tau_max_s.is_finite() && m.tau_max_s >= m.tau_min_s,
+            "must be finite and ≥ tau_min_s",
+        )?;
+        check(
+            "max_revs",
+            f64::from(m.max_revs),
+            m.max_revs <= MAX_REVS,
+            "must be at most the Lambert solver's limit (32)",
+        )?;
+        for (field, v) in [
+            ("depart_step_s", m.depart_step_s),
+            ("tau_step_s", m.tau_step_s),
+            ("refine_tolerance_s", m.refine_tolerance_s),
+            ("bound_step_s", m.bound_step_s),
+        ] {
+            check(field, v, pos(v), "must be > 0")?;
+        }
+        let cells = (m.window_s / m.depart_step_s + 1.0)
+            * ((m.tau_max_s - m.tau_min_s) / m.tau_step_s + 2.0);
+        check(
+            "tau_step_s",
+            m.tau_step_s,
+            cells <= 1e6,
+            "gives more than 1e6 (departure, flight) grid cells per leg",
+        )?;
+        let pairs = (m.window_s / m.bound_step_s + 1.0)
+            * ((m.window_s + m.tau_max_s) / m.bound_step_s + 1.0);
+        check(
+            "bound_step_s",
+            m.bound_step_s,
+            pairs <= 1e7,
+            "gives more than 1e7 sample pairs for the window bound",
+        )?;
+        check(
+            "refine_cells",
+            f64::from(m.refine_cells),
+            m.refine_cells >= 1 && m.refine_cells <= 1000,
+            "must be in 1..=1000",
+        )?;
+        check(
+            "refine_passes",
+            f64::from(m.refine_passes),
+            m.refine_passes <= 100,
+            "must be at most 100",
+        )?;
+        check(
+            "deadline_s",
+            m.deadline_s,
+            !m.deadline_s.is_nan(),
+            "must be a number",
+        )
+    }
+}
+
+/// The chaser in a parking or depot orbit when the model makes it drift: SPEC §10's circle
+/// whose RAAN and argument of latitude advance at SGP4's J2 secular rates.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DriftingOrbit(pub ParkingOrbit);
+
+impl Track for DriftingOrbit {
+    fn state_at(&self, t_s: f64) -> Result<StateVector, PropagationError> {
+        if !t_s.is_finite() {
+            return Err(PropagationError::TimeOutOfRange);
+        }
+        Ok(self.0.drifting_state_at(t_s))
+    }
+}
