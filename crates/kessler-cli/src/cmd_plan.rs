@@ -184,7 +184,7 @@ pub fn load_scenario(path: &Path) -> Result<Scenario> {
     Ok(scenario)
 }
 
-fn legs_table(legs: &[LegJson]) -> String {
+pub(crate) fn legs_table(legs: &[LegJson]) -> String {
     let mut s = format!(
         "  {:>8} {:>8} {:>24} {:>24} {:>9} {:>9} {:>4} {:>9}\n",
         "from", "to", "depart (UTC)", "arrive (UTC)", "wait_s", "tof_s", "revs", "dv_km_s"
@@ -203,6 +203,9 @@ pub fn run_plan(args: &PlanArgs) -> Result<()> {
         kessler_io::check_output(plot, args.force, &[&args.scenario])?;
     }
     let scenario = load_scenario(&args.scenario)?;
+    if scenario.mission().is_some() {
+        return crate::cmd_campaign::run_campaign_plan(args, &scenario);
+    }
     let planners = crate::planner_spec::build_list(&args.planner, args.policy.as_deref())?;
     let mut outs = Vec::new();
     let mut failures = Vec::new();
@@ -296,7 +299,8 @@ pub struct ScoreArgs {
     /// Scenario file (JSON).
     #[arg(long)]
     pub scenario: PathBuf,
-    /// Visiting order as NORAD ids separated by spaces or commas.
+    /// Visiting order as NORAD ids separated by spaces or commas (a campaign's may name
+    /// `depot` for a refuelling stop).
     #[arg(long)]
     pub sequence: String,
     /// Print JSON instead of a table.
@@ -310,6 +314,9 @@ pub struct ScoreArgs {
 
 pub fn run_score(args: &ScoreArgs) -> Result<()> {
     let scenario = load_scenario(&args.scenario)?;
+    if scenario.mission().is_some() {
+        return crate::cmd_campaign::run_campaign_score(args, &scenario);
+    }
     let ids: Vec<NoradId> = args
         .sequence
         .split(|c: char| c.is_whitespace() || c == ',')

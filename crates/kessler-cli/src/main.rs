@@ -6,6 +6,7 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 mod catalog_source;
+mod cmd_campaign;
 mod cmd_catalog;
 mod cmd_evaluate;
 mod cmd_lambert;

@@ -25,6 +25,8 @@
 //! # Ok(()) }
 //! ```
 
+pub mod campaign_json;
+mod campaign_plot;
 mod error;
 mod evaluate;
 pub mod html;
@@ -37,6 +39,7 @@ mod shard;
 pub mod stats;
 pub mod summary;
 
+pub use campaign_json::{CampaignJson, campaign_legs_json, run_campaign_planner};
 pub use error::{EvalError, Result};
 pub use evaluate::{
     DISTURBED_SUFFIX, EvalOptions, Evaluation, FAILURE_JOURNAL, FAILURES, FINGERPRINT, JOURNAL,

@@ -11,13 +11,19 @@ use serde::Serialize;
 
 use crate::Timing;
 
-/// Where a leg starts: an object's NORAD id (a JSON number, like `to`), or the parking orbit
-/// (the string `parking`, or the parking-orbit spec `leg --from` was given).
+/// Where a leg starts or ends: an object's NORAD id (a JSON number), or an orbit by name (the
+/// string `parking` or `depot`, or the parking-orbit spec `leg --from` was given).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(untagged)]
 pub enum LegFrom {
     Object(NoradId),
     Parking(String),
+}
+
+impl From<NoradId> for LegFrom {
+    fn from(n: NoradId) -> Self {
+        Self::Object(n)
+    }
 }
 
 impl std::fmt::Display for LegFrom {
@@ -32,9 +38,10 @@ impl std::fmt::Display for LegFrom {
 /// One leg: times in s after t0 and as UTC, the arc (revolutions, branch) and its impulses.
 #[derive(Debug, Clone, Serialize)]
 pub struct LegJson {
-    /// The object the chaser leaves (a NORAD number), or the parking orbit (a string).
+    /// The object the chaser leaves (a NORAD number), or the parking orbit or depot (a string).
     pub from: LegFrom,
-    pub to: NoradId,
+    /// The object reached (a NORAD number), or `"depot"` (a campaign's refuelling stop).
+    pub to: LegFrom,
     pub ready_s: f64,
     pub depart_s: f64,
     pub arrive_s: f64,
@@ -50,7 +57,8 @@ pub struct LegJson {
 }
 
 impl LegJson {
-    pub fn new(from: LegFrom, to: NoradId, t0: &DateTime<Utc>, leg: &Leg) -> Self {
+    pub fn new(from: LegFrom, to: impl Into<LegFrom>, t0: &DateTime<Utc>, leg: &Leg) -> Self {
+        let to = to.into();
         let utc = |s: f64| {
             add_seconds(t0, s)
                 .map(|t| format_utc(&t))

@@ -8,23 +8,30 @@ use kessler_orbits::KeplerElements;
 use kessler_orbits::constants::MU_EARTH_KM3_S2;
 use kessler_planners::Plan;
 use kessler_planners::scenario::Scenario;
-use kessler_transfers::Origin;
+use kessler_transfers::{LegOracle, Origin};
 use plotters::prelude::*;
 
 use crate::error::Result;
 use crate::plot::{Drawn, FONT, Png, draw_png, legend_sized, viridis};
 
 /// (RAAN °, inclination °) of an orbit.
-type Plane = (f64, f64);
+pub(crate) type Plane = (f64, f64);
 
 /// The planes of the parking orbit and of every object at t0.
 fn planes(scenario: &Scenario) -> Result<(Option<Plane>, Vec<Plane>), String> {
-    let oracle = scenario.oracle().drawn()?;
-    let plane = |o: Origin| -> Result<Plane, String> {
-        let s = oracle.direct_track(o).drawn()?.state_at(0.0).drawn()?;
-        let el = KeplerElements::from_state(&s, MU_EARTH_KM3_S2).drawn()?;
-        Ok((el.raan_rad.to_degrees(), el.inclination_rad.to_degrees()))
-    };
+    planes_of(&scenario.oracle().drawn()?)
+}
+
+/// (RAAN °, inclination °) at t0 of an origin of `oracle`.
+pub(crate) fn plane_of(oracle: &LegOracle, o: Origin) -> Result<Plane, String> {
+    let s = oracle.direct_track(o).drawn()?.state_at(0.0).drawn()?;
+    let el = KeplerElements::from_state(&s, MU_EARTH_KM3_S2).drawn()?;
+    Ok((el.raan_rad.to_degrees(), el.inclination_rad.to_degrees()))
+}
+
+/// The planes of the parking orbit and of every object of `oracle` at t0.
+pub(crate) fn planes_of(oracle: &LegOracle) -> Result<(Option<Plane>, Vec<Plane>), String> {
+    let plane = |o: Origin| plane_of(oracle, o);
     let parking = plane(Origin::Parking).ok();
     let objects = (0..oracle.len())
         .map(|i| plane(Origin::Object(i)))
@@ -204,5 +211,25 @@ pub fn plot_plan(path: &Path, scenario: &Scenario, plan: &Plan) -> Result<()> {
         let (left, right) = root.split_horizontally(900);
         timeline(&left, scenario, plan)?;
         plane_map(&right, scenario, plan)
+    })
+}
+
+/// Draws a campaign `plan` of `scenario` into `path` (PNG): its timeline, its Δv against the
+/// budget, and the candidates' planes with the visited ones in order.
+pub fn plot_campaign(
+    path: &Path,
+    scenario: &Scenario,
+    label: &str,
+    plan: &kessler_planners::campaign::CampaignPlan,
+) -> Result<()> {
+    let campaign = scenario
+        .campaign()
+        .map_err(|e| crate::EvalError::plot(path, e.to_string()))?;
+    draw_png(path, (1600, 900), |root| {
+        let (left, right) = root.split_horizontally(900);
+        let (top, bottom) = left.split_vertically(540);
+        crate::campaign_plot::timeline(&top, scenario, label, plan)?;
+        crate::campaign_plot::budget(&bottom, scenario, plan)?;
+        crate::campaign_plot::candidates_map(&right, &campaign, plan)
     })
 }

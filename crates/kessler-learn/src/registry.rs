@@ -123,7 +123,7 @@ pub fn ppo_entry(default_policy: Option<&Path>) -> PlannerEntry {
             planner.decode = decode;
             planner.polish = options.polish;
             planner.temperature = options.temperature;
-            Ok(Box::new(planner))
+            Ok(Box::new(planner) as Box<dyn kessler_planners::Planner>)
         },
     )
 }

@@ -22,6 +22,7 @@
 //! reuses its legs. Give each planner a fresh [`Scenario::oracle`](scenario::Scenario::oracle)
 //! when comparing execution times.
 
+pub mod campaign;
 pub mod disturb;
 pub mod plan;
 pub mod planners;

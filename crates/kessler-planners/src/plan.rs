@@ -306,6 +306,22 @@ impl<'a> PlanContext<'a> {
         self.tours.fetch_add(1, Ordering::Relaxed);
     }
 
+    /// Counts one leg asked of the oracle outside [`PlanContext::step`] (campaign planners).
+    pub fn count_leg_query(&self) {
+        self.leg_queries.fetch_add(1, Ordering::Relaxed);
+    }
+
+    /// The counters so far as a plan's statistics.
+    pub fn stats(&self, stopped_by: Option<Limit>) -> PlanStats {
+        PlanStats {
+            leg_queries: self.leg_queries.load(Ordering::Relaxed),
+            new_legs: self.new_legs(),
+            tours_evaluated: self.tours.load(Ordering::Relaxed),
+            elapsed_s: self.started.elapsed().as_secs_f64(),
+            stopped_by,
+        }
+    }
+
     /// Leg queries made through [`PlanContext::step`] so far.
     pub fn leg_queries(&self) -> u64 {
         self.leg_queries.load(Ordering::Relaxed)

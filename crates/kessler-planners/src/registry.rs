@@ -32,21 +32,32 @@ use crate::planners::{
 
 /// Builds a planner from complete options (the entry's defaults with the spec's keys merged
 /// in); the registry is passed so that a planner can build another (`local`'s start).
-pub type BuildFn =
-    dyn Fn(&Map<String, Value>, &PlannerRegistry) -> Result<Box<dyn Planner>, String> + Send + Sync;
+pub type BuildFn<P> =
+    dyn Fn(&Map<String, Value>, &PlannerRegistry<P>) -> Result<Box<P>, String> + Send + Sync;
 
-/// One planner of the registry.
-#[derive(Clone)]
-pub struct PlannerEntry {
+/// One planner of the registry. `P` is the planner trait: [`Planner`] for tours,
+/// [`crate::campaign::CampaignPlanner`] for campaigns.
+pub struct PlannerEntry<P: ?Sized + 'static = dyn Planner> {
     pub name: &'static str,
     /// One line for `kessler planners`.
     pub about: &'static str,
     /// Every option with its default (a JSON object; empty when the planner has none).
     pub defaults: Map<String, Value>,
-    build: Arc<BuildFn>,
+    build: Arc<BuildFn<P>>,
 }
 
-impl std::fmt::Debug for PlannerEntry {
+impl<P: ?Sized + 'static> Clone for PlannerEntry<P> {
+    fn clone(&self) -> Self {
+        Self {
+            name: self.name,
+            about: self.about,
+            defaults: self.defaults.clone(),
+            build: self.build.clone(),
+        }
+    }
+}
+
+impl<P: ?Sized + 'static> std::fmt::Debug for PlannerEntry<P> {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("PlannerEntry")
             .field("name", &self.name)
@@ -55,13 +66,13 @@ impl std::fmt::Debug for PlannerEntry {
     }
 }
 
-impl PlannerEntry {
+impl<P: ?Sized + 'static> PlannerEntry<P> {
     /// An entry from a build function and the defaults it documents.
     pub fn new(
         name: &'static str,
         about: &'static str,
         defaults: Map<String, Value>,
-        build: impl Fn(&Map<String, Value>, &PlannerRegistry) -> Result<Box<dyn Planner>, String>
+        build: impl Fn(&Map<String, Value>, &PlannerRegistry<P>) -> Result<Box<P>, String>
         + Send
         + Sync
         + 'static,
@@ -80,7 +91,7 @@ impl PlannerEntry {
         name: &'static str,
         about: &'static str,
         validate: fn(&T) -> Result<(), PlanError>,
-        make: fn(T) -> Box<dyn Planner>,
+        make: fn(T) -> Box<P>,
     ) -> Self
     where
         T: Default + Serialize + DeserializeOwned + 'static,
@@ -190,18 +201,36 @@ impl PlannerSpec {
     }
 }
 
-/// Planners by name.
-#[derive(Debug, Clone, Default)]
-pub struct PlannerRegistry {
-    entries: Vec<PlannerEntry>,
+/// Planners by name (`P`: the planner trait, as in [`PlannerEntry`]).
+pub struct PlannerRegistry<P: ?Sized + 'static = dyn Planner> {
+    entries: Vec<PlannerEntry<P>>,
 }
 
-impl PlannerRegistry {
-    /// An empty registry.
-    pub fn new() -> Self {
-        Self::default()
+impl<P: ?Sized + 'static> Default for PlannerRegistry<P> {
+    fn default() -> Self {
+        Self {
+            entries: Vec::new(),
+        }
     }
+}
 
+impl<P: ?Sized + 'static> Clone for PlannerRegistry<P> {
+    fn clone(&self) -> Self {
+        Self {
+            entries: self.entries.clone(),
+        }
+    }
+}
+
+impl<P: ?Sized + 'static> std::fmt::Debug for PlannerRegistry<P> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("PlannerRegistry")
+            .field("entries", &self.entries)
+            .finish()
+    }
+}
+
+impl PlannerRegistry<dyn Planner> {
     /// This crate's planners: random, greedy, ga, beam, exact, local.
     pub fn builtin() -> Self {
         let mut r = Self::new();
@@ -215,7 +244,7 @@ impl PlannerRegistry {
             "greedy",
             "the seed's baseline: always the object reached soonest from where the chaser is",
             Map::new(),
-            |_, _| Ok(Box::new(GreedyPlanner)),
+            |_, _| Ok(Box::new(GreedyPlanner) as Box<dyn Planner>),
         ));
         r.register(PlannerEntry::from_options::<GaPlanner>(
             "ga",
@@ -253,14 +282,21 @@ impl PlannerRegistry {
                 let options: LocalOptions = from_options(&opts)?;
                 options.validate().map_err(|e| e.to_string())?;
                 let start = registry.build(&start).map_err(|e| format!("start: {e}"))?;
-                Ok(Box::new(LocalSearch { start, options }))
+                Ok(Box::new(LocalSearch { start, options }) as Box<dyn Planner>)
             },
         ));
         r
     }
+}
+
+impl<P: ?Sized + 'static> PlannerRegistry<P> {
+    /// An empty registry.
+    pub fn new() -> Self {
+        Self::default()
+    }
 
     /// Adds `entry`, replacing an entry of the same name.
-    pub fn register(&mut self, entry: PlannerEntry) {
+    pub fn register(&mut self, entry: PlannerEntry<P>) {
         match self.entries.iter_mut().find(|e| e.name == entry.name) {
             Some(e) => *e = entry,
             None => self.entries.push(entry),
@@ -268,11 +304,11 @@ impl PlannerRegistry {
     }
 
     /// Every entry, in registration order.
-    pub fn entries(&self) -> &[PlannerEntry] {
+    pub fn entries(&self) -> &[PlannerEntry<P>] {
         &self.entries
     }
 
-    pub fn get(&self, name: &str) -> Option<&PlannerEntry> {
+    pub fn get(&self, name: &str) -> Option<&PlannerEntry<P>> {
         self.entries.iter().find(|e| e.name == name)
     }
 
@@ -286,7 +322,7 @@ impl PlannerRegistry {
     pub fn resolve(
         &self,
         spec: &PlannerSpec,
-    ) -> Result<(&PlannerEntry, Map<String, Value>), PlanError> {
+    ) -> Result<(&PlannerEntry<P>, Map<String, Value>), PlanError> {
         let entry = self
             .get(&spec.name)
             .ok_or_else(|| PlanError::UnknownPlanner {
@@ -316,7 +352,7 @@ impl PlannerRegistry {
     }
 
     /// Builds the planner of a parsed spec.
-    pub fn build_spec(&self, spec: &PlannerSpec) -> Result<Box<dyn Planner>, PlanError> {
+    pub fn build_spec(&self, spec: &PlannerSpec) -> Result<Box<P>, PlanError> {
         let (entry, options) = self.resolve(spec)?;
         self.build_resolved(spec, entry, &options)
     }
@@ -325,9 +361,9 @@ impl PlannerRegistry {
     fn build_resolved(
         &self,
         spec: &PlannerSpec,
-        entry: &PlannerEntry,
+        entry: &PlannerEntry<P>,
         options: &Map<String, Value>,
-    ) -> Result<Box<dyn Planner>, PlanError> {
+    ) -> Result<Box<P>, PlanError> {
         (entry.build)(options, self).map_err(|message| PlanError::BadSpec {
             spec: spec.text.clone(),
             message,
@@ -335,13 +371,13 @@ impl PlannerRegistry {
     }
 
     /// Parses and builds `spec` (see [`PlannerSpec::parse`]).
-    pub fn build(&self, spec: &str) -> Result<Box<dyn Planner>, PlanError> {
+    pub fn build(&self, spec: &str) -> Result<Box<P>, PlanError> {
         self.build_spec(&PlannerSpec::parse(spec)?)
     }
 
     /// Every planner of a comma-separated list (`all`: one of each with defaults), built once
     /// and labelled with its spec as given. Fails on the first bad spec.
-    pub fn build_list(&self, list: &str) -> Result<Vec<NamedPlanner>, PlanError> {
+    pub fn build_list(&self, list: &str) -> Result<Vec<NamedPlanner<P>>, PlanError> {
         let specs: Vec<String> = if list.trim() == "all" {
             self.names().into_iter().map(String::from).collect()
         } else {
@@ -394,16 +430,25 @@ pub fn split_list(list: &str) -> Vec<String> {
 
 /// A built planner and the label it is reported under (the spec as given, so `ga` and
 /// `ga[population=50]` stay apart).
-#[derive(Clone)]
-pub struct NamedPlanner {
+pub struct NamedPlanner<P: ?Sized = dyn Planner> {
     pub label: String,
-    pub planner: Arc<dyn Planner>,
+    pub planner: Arc<P>,
     /// The planner's name and complete options (defaults included) as JSON: what the label
     /// means in this version, for run fingerprints.
     pub resolved: String,
 }
 
-impl std::fmt::Debug for NamedPlanner {
+impl<P: ?Sized> Clone for NamedPlanner<P> {
+    fn clone(&self) -> Self {
+        Self {
+            label: self.label.clone(),
+            planner: self.planner.clone(),
+            resolved: self.resolved.clone(),
+        }
+    }
+}
+
+impl<P: ?Sized> std::fmt::Debug for NamedPlanner<P> {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("NamedPlanner")
             .field("label", &self.label)

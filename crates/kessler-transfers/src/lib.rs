@@ -31,5 +31,5 @@ pub use model::{
     TransferModel,
 };
 pub use oracle::{LegOracle, Origin};
-pub use phasing::{DriftingOrbit, PhasingModel};
+pub use phasing::{DriftingOrbit, PhasingModel, span_lower_bound_km_s};
 pub use tour::{Tour, fly};

@@ -299,36 +299,57 @@ impl PhasingModel {
         }
         let arrive_first = ready_s + self.tau_min_s;
         let arrive_last = (last_departure + self.tau_max_s).min(self.deadline_s);
-        let samples = |track: &dyn Track, from: f64, to: f64| -> Option<Vec<(DVec3, f64)>> {
-            let n = ((to - from) / self.bound_step_s).ceil().max(0.0) as usize;
-            (0..=n)
-                .map(|k| {
-                    let t = (from + k as f64 * self.bound_step_s).min(to);
-                    track
-                        .state_at(t)
-                        .ok()
-                        .map(|s| (s.angular_momentum(), apoapsis_km(&s)))
-                })
-                .collect()
-        };
-        // A failing state (decay) makes the bound unknown there: claim nothing.
-        let (Some(h1), Some(h2)) = (
-            samples(chaser, ready_s, last_departure),
-            samples(target, arrive_first, arrive_last),
-        ) else {
-            return 0.0;
-        };
-        let r_max = h1.iter().chain(&h2).map(|s| s.1).fold(0.0_f64, f64::max) + APOAPSIS_MARGIN_KM;
-        let mut least = f64::INFINITY;
-        for (a, _) in &h1 {
-            for (b, _) in &h2 {
-                least = least.min((*b - *a).length_squared());
-            }
-        }
-        let margin = ANGULAR_MOMENTUM_RATE_BOUND_KM2_S2 * self.bound_step_s;
-        let bound = (least.sqrt() - margin).max(0.0) / r_max;
-        if bound.is_finite() { bound } else { 0.0 }
+        span_lower_bound_km_s(
+            chaser,
+            target,
+            (ready_s, last_departure),
+            (arrive_first, arrive_last),
+            self.bound_step_s,
+        )
     }
+}
+
+/// A rigorous lower bound on the Δv of every two-impulse leg from `chaser` departing in
+/// `depart_s` = [from, to] to `target` arriving in `arrive_s` = [from, to], whatever the
+/// transfer model (see [`PhasingModel::window_lower_bound_km_s`] for the argument);
+/// `f64::INFINITY` for an empty range, 0 where a state is unavailable (nothing is claimed).
+pub fn span_lower_bound_km_s(
+    chaser: &dyn Track,
+    target: &dyn Track,
+    depart_s: (f64, f64),
+    arrive_s: (f64, f64),
+    step_s: f64,
+) -> f64 {
+    if !(depart_s.0 <= depart_s.1 && arrive_s.0 <= arrive_s.1) || !(step_s > 0.0) {
+        return f64::INFINITY;
+    }
+    let samples = |track: &dyn Track, (from, to): (f64, f64)| -> Option<Vec<(DVec3, f64)>> {
+        let n = ((to - from) / step_s).ceil().max(0.0) as usize;
+        (0..=n)
+            .map(|k| {
+                let t = (from + k as f64 * step_s).min(to);
+                track
+                    .state_at(t)
+                    .ok()
+                    .map(|s| (s.angular_momentum(), apoapsis_km(&s)))
+            })
+            .collect()
+    };
+    // A failing state (decay) makes the bound unknown there: claim nothing.
+    let (Some(h1), Some(h2)) = (samples(chaser, depart_s), samples(target, arrive_s)) else {
+        return 0.0;
+    };
+    let r_max = h1.iter().chain(&h2).map(|s| s.1).fold(0.0_f64, f64::max) + APOAPSIS_MARGIN_KM;
+    let mut least = f64::INFINITY;
+    for (a, _) in &h1 {
+        for (b, _) in &h2 {
+            least = least.min((*b - *a).length_squared());
+        }
+    }
+    // Each sampled h is within rate × step / 2 of the true h anywhere its sample stands for.
+    let margin = ANGULAR_MOMENTUM_RATE_BOUND_KM2_S2 * step_s;
+    let bound = (least.sqrt() - margin).max(0.0) / r_max;
+    if bound.is_finite() { bound } else { 0.0 }
 }
 
 /// Osculating apoapsis radius of a state (∞ for an escape orbit: no bound on the radius).

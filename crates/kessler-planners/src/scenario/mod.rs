@@ -34,6 +34,8 @@ use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
 pub use mission::{Mission, Objective, Refuel};
+
+use crate::campaign::Campaign;
 pub use model_spec::{ModelParamError, ModelSpec};
 pub use sampling::{SampleError, Split, SplitName, median_epoch, sample_scenarios, split_objects};
 
@@ -95,11 +97,16 @@ pub enum ScenarioError {
     #[error("cannot build the legs: {0}")]
     Oracle(#[from] OracleError),
     #[error(
-        "this scenario is a campaign (its \"mission\" block, SPEC §10): this build has no \
-         campaign planner yet, and planning it as the tour of every object would ignore its \
-         budget and horizon; remove the block to plan that tour"
+        "this scenario is a campaign (its \"mission\" block, SPEC §10): it is planned by the \
+         campaign planners (which debris, within its budget and horizon); planning it as the \
+         tour of every object would ignore both (remove the block to plan that tour)"
     )]
     Campaign,
+    #[error(
+        "this scenario has no \"mission\" block: it is the tour of every object (SPEC §1), not \
+         a campaign (add one, or `kessler scenario sample --mission max-visits`)"
+    )]
+    NotCampaign,
 }
 
 /// Why a visiting order (NORAD ids) is not one of a scenario's ([`Scenario::order_of`]); the
@@ -343,7 +350,7 @@ impl Scenario {
             .map_err(|m| field("mission", m))?;
         let weights: Vec<Option<f64>> = file.objects.iter().map(|o| o.weight).collect();
         let scenario = Self::assemble(source_name, t0, parking, model, objects)?;
-        scenario.campaign(source_name, mission, &weights)
+        scenario.set_mission(source_name, mission, &weights)
     }
 
     /// The same scenario as a campaign (SPEC §10) with these per-object weights (`None`: 1).
@@ -369,11 +376,11 @@ impl Scenario {
             field: "mission",
             message,
         })?;
-        self.campaign(IN_MEMORY, Some(mission), weights)
+        self.set_mission(IN_MEMORY, Some(mission), weights)
     }
 
     /// Sets the (already checked) mission and checks and sets the weights.
-    fn campaign(
+    fn set_mission(
         mut self,
         source_name: &str,
         mission: Option<Mission>,
@@ -564,6 +571,23 @@ impl Scenario {
             .iter()
             .map(|n| self.objects.iter().position(|o| o.norad == *n))
             .collect()
+    }
+
+    /// The campaign of this scenario (SPEC §10) with a fresh leg oracle: its model's arrivals
+    /// end at the horizon (`phasing`), and the oracle has the depot when refuelling is on.
+    /// [`ScenarioError::NotCampaign`] without a `mission` block.
+    pub fn campaign(&self) -> Result<Campaign, ScenarioError> {
+        let mission = self.mission.ok_or(ScenarioError::NotCampaign)?;
+        let objects: Vec<&CatalogObject> = self.objects.iter().collect();
+        let model: std::sync::Arc<dyn kessler_transfers::TransferModel> = match self.model {
+            ModelSpec::Phasing(m) => std::sync::Arc::new(m.with_deadline(mission.horizon_s)),
+            other => other.build(),
+        };
+        let mut oracle = LegOracle::new(self.t0, self.parking, &objects, model)?;
+        if let Some(r) = &mission.refuel {
+            oracle = oracle.with_depot(r.depot);
+        }
+        Ok(Campaign::new(oracle, mission, self.weights.clone()))
     }
 
     /// The leg oracle of this scenario (a fresh cache). A campaign is refused

@@ -1,0 +1,134 @@
+//! Campaign beam search.
+
+use std::collections::HashMap;
+
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use super::{Campaign, CampaignPlan, CampaignPlanner, CampaignState, Dest, trim_depot};
+use crate::plan::{Limit, PlanContext, PlanError, bad_option, check_time_limit};
+
+/// Options of [`CampaignBeam`].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct CampaignBeamOptions {
+    /// States kept per depth.
+    pub width: usize,
+    /// Wall-clock limit, s (`null`: none). When it stops the search the best state so far is
+    /// the plan and the plan says so.
+    pub time_limit_s: Option<f64>,
+}
+
+impl Default for CampaignBeamOptions {
+    fn default() -> Self {
+        Self {
+            width: 8,
+            time_limit_s: None,
+        }
+    }
+}
+
+impl CampaignBeamOptions {
+    pub fn validate(&self) -> Result<(), PlanError> {
+        if !(1..=4096).contains(&self.width) {
+            return Err(bad_option(
+                "beam",
+                "width",
+                format!("{} must be in 1..=4096", self.width),
+            ));
+        }
+        check_time_limit("beam", self.time_limit_s)
+    }
+}
+
+/// Beam search over partial campaigns: every state of a depth is expanded by every reachable
+/// object (and the depot, when refuelling is on and some budget is spent); of the children,
+/// one per (visited set, position) is kept — the best-ranked — and the `width` best go on.
+/// Rank: more weight; then less of the two resources used, `Δv since refuel / B + last
+/// arrival / H` (a state that kept more budget and time has more ahead of it); then less total
+/// Δv; then the lexicographically smaller stop list (determinism). Every state is a plan; the
+/// best seen under SPEC §10's objective is returned.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct CampaignBeam {
+    pub options: CampaignBeamOptions,
+}
+
+fn rank_key(c: &Campaign, s: &CampaignState) -> (f64, f64, f64) {
+    let used = s.dv_since_refuel_km_s / c.budget_km_s() + s.end_s / c.horizon_s();
+    (-s.weight, used, s.dv_km_s)
+}
+
+fn rank(c: &Campaign, a: &CampaignState, b: &CampaignState) -> std::cmp::Ordering {
+    let (ka, kb) = (rank_key(c, a), rank_key(c, b));
+    ka.0.total_cmp(&kb.0)
+        .then(ka.1.total_cmp(&kb.1))
+        .then(ka.2.total_cmp(&kb.2))
+        .then_with(|| a.dests().cmp(&b.dests()))
+}
+
+/// Every state one stop after `state`.
+pub(crate) fn children(
+    campaign: &Campaign,
+    ctx: &PlanContext,
+    state: &CampaignState,
+) -> Result<Vec<CampaignState>, PlanError> {
+    let mut dests: Vec<Dest> = campaign
+        .candidates(state)?
+        .into_iter()
+        .map(|(j, _)| Dest::Object(j))
+        .collect();
+    if campaign.refuels()
+        && state.dv_since_refuel_km_s > 0.0
+        && campaign.allowed(state, Dest::Depot).is_ok()
+    {
+        dests.push(Dest::Depot);
+    }
+    let out: Vec<Option<CampaignState>> = dests
+        .par_iter()
+        .map(|&d| campaign.step(ctx, state, d))
+        .collect::<Result<_, _>>()?;
+    Ok(out.into_iter().flatten().collect())
+}
+
+impl CampaignPlanner for CampaignBeam {
+    fn name(&self) -> String {
+        "beam".into()
+    }
+
+    fn plan(&self, campaign: &Campaign, _seed: u64) -> Result<CampaignPlan, PlanError> {
+        let ctx = PlanContext::new(campaign.oracle(), self.options.time_limit_s);
+        let mut best = campaign.start();
+        let mut beam = vec![campaign.start()];
+        let mut stopped = None;
+        while !beam.is_empty() {
+            if ctx.out_of_time() {
+                stopped = Some(Limit::TimeLimit);
+                break;
+            }
+            let expanded: Vec<Vec<CampaignState>> = beam
+                .par_iter()
+                .map(|s| children(campaign, &ctx, s))
+                .collect::<Result<_, _>>()?;
+            let mut kept: HashMap<(Vec<bool>, kessler_transfers::Origin), CampaignState> =
+                HashMap::new();
+            for child in expanded.into_iter().flatten() {
+                ctx.count_tour();
+                if child.outcome().beats(&best.outcome()) {
+                    best = child.clone();
+                }
+                let key = (child.visited.clone(), child.at);
+                match kept.get(&key) {
+                    Some(old) if rank(campaign, old, &child).is_le() => {}
+                    _ => {
+                        kept.insert(key, child);
+                    }
+                }
+            }
+            let mut next: Vec<CampaignState> = kept.into_values().collect();
+            next.sort_by(|a, b| rank(campaign, a, b));
+            next.truncate(self.options.width);
+            beam = next;
+        }
+        campaign.finish(&ctx, self.name(), &trim_depot(best.dests()), None, stopped)
+    }
+}
