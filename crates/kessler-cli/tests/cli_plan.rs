@@ -289,14 +289,11 @@ fn sample_writes_campaign_scenarios() {
     .unwrap();
     assert_eq!(plain["objects"], v["objects"]);
     assert!(plain.get("mission").is_none());
-    // Planning it as a tour would ignore the budget: refused with the reason.
-    let out = kessler(&["plan", "--scenario", sc.to_str().unwrap()]);
-    assert_eq!(out.status.code(), Some(1));
-    let e = String::from_utf8_lossy(&out.stderr);
-    assert!(
-        e.contains("is a campaign") && !e.contains("panicked"),
-        "{e}"
-    );
+    // A campaign is planned as one (which debris), never as the tour of every object.
+    let out = kessler(&["plan", "--scenario", sc.to_str().unwrap(), "--json"]);
+    let v = ok(&out);
+    assert!(v["plans"][0]["visits"].is_u64(), "{v}");
+    assert!(v["plans"][0].get("ttr_s").is_none());
     for (extra, needle) in [
         (
             &["--dv-budget-km-s", "2"][..],
@@ -328,5 +325,117 @@ fn sample_writes_campaign_scenarios() {
         let e = String::from_utf8_lossy(&out.stderr);
         assert!(e.contains(needle), "{extra:?}: {e}");
         assert!(!dir.path().join("bad").exists());
+    }
+}
+
+#[test]
+fn campaigns_plan_score_and_plot() {
+    let dir = tempfile::tempdir().unwrap();
+    let catalog = testdata("data/iridium-33-debris-2021-10-02.tle");
+    let out_dir = dir.path().join("c");
+    ok(&kessler(&[
+        "scenario",
+        "sample",
+        "--catalog",
+        &catalog,
+        "--split",
+        "eval",
+        "--count",
+        "1",
+        "--objects",
+        "20",
+        "--seed",
+        "5",
+        "--model",
+        "phasing",
+        "--mission",
+        "max-visits",
+        "--dv-budget-km-s",
+        "1.5",
+        "--horizon-days",
+        "3",
+        "--service-s",
+        "600",
+        "--out",
+        out_dir.to_str().unwrap(),
+    ]));
+    let sc = out_dir.join("scenario-000.json");
+    let sc = sc.to_str().unwrap();
+    let png = dir.path().join("campaign.png");
+    let v = ok(&kessler(&[
+        "plan",
+        "--scenario",
+        sc,
+        "--planner",
+        "greedy,beam,exact",
+        "--json",
+        "--plot",
+        png.to_str().unwrap(),
+    ]));
+    assert!(std::fs::metadata(&png).unwrap().len() > 10_000);
+    let plans = v["plans"].as_array().unwrap();
+    assert_eq!(plans.len(), 3);
+    for p in plans {
+        assert_eq!(p["objective"], "max-visits");
+        assert_eq!(p["candidates"], 20);
+        assert_eq!(p["dv_budget_km_s"], 1.5);
+        assert!(p["total_dv_km_s"].as_f64().unwrap() <= 1.5);
+        assert!(p["end_s"].as_f64().unwrap() <= 3.0 * 86_400.0);
+        let legs = p["legs"].as_array().unwrap();
+        assert_eq!(legs.len() as u64, p["visits"].as_u64().unwrap());
+        // What an independent check needs, on every leg.
+        for l in legs {
+            for key in ["depart_utc", "tof_s", "revs", "branch", "dv_km_s"] {
+                assert!(!l[key].is_null(), "{key} missing: {l}");
+            }
+        }
+    }
+    assert_eq!(plans[2]["planner"], "exact");
+    assert_eq!(plans[2]["proven"], true);
+    let best = plans[2]["visits"].as_u64().unwrap();
+    assert!(plans.iter().all(|p| p["visits"].as_u64().unwrap() <= best));
+    // `score` of the exact plan's sequence says the same.
+    let seq: Vec<String> = plans[2]["sequence"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|n| n.to_string())
+        .collect();
+    if !seq.is_empty() {
+        let scored = ok(&kessler(&[
+            "score",
+            "--scenario",
+            sc,
+            "--sequence",
+            &seq.join(","),
+            "--json",
+        ]));
+        assert_eq!(scored["visits"], plans[2]["visits"]);
+        assert_eq!(scored["total_dv_km_s"], plans[2]["total_dv_km_s"]);
+        assert_eq!(scored["legs"], plans[2]["legs"]);
+    }
+    // A sequence that breaks the budget or names no candidate: a clear error, exit 1.
+    let ids: Vec<String> = serde_json::from_str::<serde_json::Value>(
+        &std::fs::read_to_string(sc).unwrap(),
+    )
+    .unwrap()["objects"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|o| o["norad"].to_string())
+        .collect();
+    let out = kessler(&["score", "--scenario", sc, "--sequence", &ids.join(",")]);
+    assert_eq!(out.status.code(), Some(1));
+    let e = String::from_utf8_lossy(&out.stderr);
+    assert!(e.contains("does not fly as a campaign: stop "), "{e}");
+    for (seq, needle) in [
+        ("99999", "NORAD 99999 is not a candidate"),
+        ("depot", "no refuelling depot"),
+        ("x1", "neither a NORAD id nor `depot`"),
+    ] {
+        let out = kessler(&["score", "--scenario", sc, "--sequence", seq]);
+        assert_eq!(out.status.code(), Some(1));
+        let e = String::from_utf8_lossy(&out.stderr);
+        assert!(e.contains(needle) && !e.contains("panicked"), "{seq}: {e}");
     }
 }
