@@ -113,6 +113,12 @@ pub fn run(args: &EvaluateArgs) -> Result<()> {
     if args.jobs == Some(0) {
         bail!("--jobs must be at least 1");
     }
+    if let Some(dir) = &args.scenarios {
+        let scenarios = load_scenarios(dir)?;
+        if scenarios.iter().any(|s| s.scenario.mission().is_some()) {
+            return with_jobs(args.jobs, || run_campaigns(args, &scenarios));
+        }
+    }
     // A bad shard or bad planner specs fail before any work.
     let shard = if args.no_shard {
         None
@@ -200,7 +206,12 @@ pub fn run(args: &EvaluateArgs) -> Result<()> {
         );
         Ok(())
     };
-    match args.jobs {
+    with_jobs(args.jobs, work)
+}
+
+/// Runs `work` on `jobs` worker threads (default: the global pool, all cores).
+fn with_jobs(jobs: Option<usize>, work: impl FnOnce() -> Result<()> + Send) -> Result<()> {
+    match jobs {
         Some(n) => rayon::ThreadPoolBuilder::new()
             .num_threads(n)
             .build()
@@ -208,4 +219,44 @@ pub fn run(args: &EvaluateArgs) -> Result<()> {
             .install(work),
         None => work(),
     }
+}
+
+/// `evaluate` of campaign scenarios (SPEC §10): the campaign planners, their table and summary.
+fn run_campaigns(args: &EvaluateArgs, scenarios: &[kessler_eval::NamedScenario]) -> Result<()> {
+    if args.disturb.is_some() || args.shard.is_some() || args.policy.is_some() {
+        bail!(
+            "--disturb, --shard and --policy apply to tour scenarios; these are campaigns \
+             (SPEC §10)"
+        );
+    }
+    let registry = kessler_planners::campaign::registry::builtin();
+    let planners = registry.build_list(&args.planners)?;
+    let labels: Vec<String> = planners.iter().map(|p| p.label.clone()).collect();
+    let bar = evaluation_bar();
+    let (rows, failures) = kessler_eval::evaluate_campaigns(
+        scenarios,
+        &planners,
+        &args.out,
+        &kessler_eval::CampaignEvalOptions {
+            seed: args.planner_seed,
+            restart: args.restart,
+            sequential: args.sequential,
+            provenance: Vec::new(),
+        },
+        &|p| show_progress(&bar, p),
+    )?;
+    bar.finish_with_message("done");
+    let summary = kessler_eval::campaign_summary_markdown(
+        &rows,
+        &labels,
+        &format!("Campaign evaluation: {} scenarios", scenarios.len()),
+    );
+    kessler_io::write_atomic(&args.out.join("summary.md"), summary.as_bytes())?;
+    eprintln!(
+        "wrote {} results ({} runs without a plan) to {}",
+        rows.len(),
+        failures.len(),
+        args.out.display()
+    );
+    Ok(())
 }

@@ -42,9 +42,66 @@ pub struct ReproduceArgs {
     /// Start over instead of resuming the run in --out.
     #[arg(long)]
     pub restart: bool,
+    /// The campaign study instead (SPEC §10, docs/campaigns.md): --scenarios scenarios of
+    /// --objects candidates (say 50), half from the real Iridium 33 and half from the Cosmos 2251
+    /// debris file of 2021-10-02 (built in; --catalog FILE samples all from FILE), phasing
+    /// model, the mission below; campaign planners [default greedy,beam,ga,local].
+    #[arg(long)]
+    pub campaign: bool,
+    #[command(flatten)]
+    pub mission: crate::mission_args::MissionArgs,
+}
+
+fn run_campaign(args: &ReproduceArgs) -> Result<()> {
+    if args.policy.is_some() || args.train_steps.is_some() {
+        anyhow::bail!("--policy and --train-steps: the learned policy does not plan campaigns yet");
+    }
+    let planners = if args.planners == DEFAULT_PLANNERS {
+        kessler_eval::CAMPAIGN_PLANNERS.to_string()
+    } else {
+        args.planners.clone()
+    };
+    // Bad planner specs and a bad mission fail before any work.
+    kessler_planners::campaign::registry::builtin().build_list(&planners)?;
+    let mission = args.mission.mission_or_default()?;
+    let catalogs = match &args.catalog.catalog {
+        Some(_) => vec![(catalog_label(&args.catalog), resolve_catalog(&args.catalog)?)],
+        None => kessler_eval::campaign_catalogs()?,
+    };
+    let study = kessler_eval::CampaignStudy {
+        out: args.out.clone(),
+        scenarios: args.scenarios,
+        objects: args.objects,
+        scenario_seed: args.scenario_seed,
+        planner_seed: args.planner_seed,
+        planners,
+        mission,
+        restart: args.restart,
+        command: std::iter::once("kessler".to_string())
+            .chain(std::env::args().skip(1))
+            .collect::<Vec<_>>()
+            .join(" "),
+    };
+    let bar = evaluation_bar();
+    let (rows, failures) =
+        kessler_eval::reproduce_campaign(&study, &catalogs, &|p| show_progress(&bar, p))?;
+    bar.finish_with_message("done");
+    eprintln!(
+        "wrote {} results ({} runs without a plan) and summary.md to {}",
+        rows.len(),
+        failures.len(),
+        args.out.display()
+    );
+    Ok(())
 }
 
 pub fn run(args: &ReproduceArgs) -> Result<()> {
+    if args.campaign {
+        return run_campaign(args);
+    }
+    if args.mission.any_given() {
+        anyhow::bail!("--mission and its options apply to `reproduce --campaign` only");
+    }
     // Bad planner specs fail before any work.
     crate::planner_spec::build_list(&args.planners, args.policy.as_deref())?;
     let catalog = resolve_catalog(&args.catalog)?;

@@ -93,3 +93,24 @@ impl MissionArgs {
         Ok(Some(m))
     }
 }
+
+impl MissionArgs {
+    /// Whether any campaign option is given.
+    pub fn any_given(&self) -> bool {
+        self.mission.is_some()
+            || self.dv_budget_km_s.is_some()
+            || self.horizon_days.is_some()
+            || self.service_s.is_some()
+            || self.refuel_depot.is_some()
+            || self.refuel_s.is_some()
+    }
+
+    /// The mission of the options, `--mission` defaulting to max-visits (for commands that are
+    /// campaigns by themselves, such as `reproduce --campaign`).
+    pub fn mission_or_default(&self) -> Result<Mission> {
+        let mut args = self.clone();
+        args.mission.get_or_insert_with(|| "max-visits".into());
+        args.mission()?
+            .ok_or_else(|| anyhow!("internal: a mission with an objective"))
+    }
+}

@@ -25,6 +25,7 @@
 //! # Ok(()) }
 //! ```
 
+pub mod campaign_eval;
 pub mod campaign_json;
 mod campaign_plot;
 mod error;
@@ -39,6 +40,10 @@ mod shard;
 pub mod stats;
 pub mod summary;
 
+pub use campaign_eval::{
+    CAMPAIGN_PLANNERS, CAMPAIGN_RESULTS, CampaignEvalOptions, CampaignRow, CampaignStudy,
+    campaign_catalogs, campaign_summary_markdown, evaluate_campaigns, reproduce_campaign,
+};
 pub use campaign_json::{CampaignJson, campaign_legs_json, run_campaign_planner};
 pub use error::{EvalError, Result};
 pub use evaluate::{

@@ -47,7 +47,7 @@ impl CampaignBeamOptions {
 /// Rank: more weight; then less of the two resources used, `Δv since refuel / B + last
 /// arrival / H` (a state that kept more budget and time has more ahead of it); then less total
 /// Δv; then the lexicographically smaller stop list (determinism). Every state is a plan; the
-/// best seen under SPEC §10's objective is returned.
+/// best seen under SPEC §10's objective is returned, or greedy's plan if that is better.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct CampaignBeam {
     pub options: CampaignBeamOptions,
@@ -97,7 +97,8 @@ impl CampaignPlanner for CampaignBeam {
 
     fn plan(&self, campaign: &Campaign, _seed: u64) -> Result<CampaignPlan, PlanError> {
         let ctx = PlanContext::new(campaign.oracle(), self.options.time_limit_s);
-        let mut best = campaign.start();
+        // Greedy's plan is the incumbent: the beam never returns less than greedy.
+        let (mut best, _) = super::greedy::greedy_from(campaign, &ctx, campaign.start())?;
         let mut beam = vec![campaign.start()];
         let mut stopped = None;
         while !beam.is_empty() {

@@ -61,8 +61,8 @@ pub struct CampaignGaOptions {
 impl Default for CampaignGaOptions {
     fn default() -> Self {
         Self {
-            population: 16,
-            generations: 20,
+            population: 24,
+            generations: 40,
             mutation_rate: 0.5,
             tournament: 3,
             time_limit_s: None,
