@@ -38,6 +38,9 @@ __all__ = [
     "plan",
     "planners",
     "score",
+    "campaign_planners",
+    "plan_campaign",
+    "score_campaign",
     "evaluate",
     "train",
     "MU_EARTH_KM3_S2",
@@ -153,6 +156,26 @@ def score(scenario: _rust.Scenario, sequence: Iterable[int], partial: bool = Fal
     ids = [int(x) for x in np.asarray(list(sequence)).ravel()]
     d = json.loads(_rust._score(scenario, ids, partial))
     return Score(**d)
+
+
+def campaign_planners() -> list[dict[str, Any]]:
+    """The campaign planners (SPEC §10: which debris, within a Δv budget and a horizon):
+    ``{"name", "options", "about"}`` each."""
+    return json.loads(_rust._campaign_planners())
+
+
+def plan_campaign(scenario: _rust.Scenario, planner: str = "greedy", seed: int = 0) -> dict[str, Any]:
+    """Plans a campaign scenario (one with a ``mission`` block) with one campaign planner;
+    returns the plan as ``kessler plan --json`` lists a campaign's: ``visits``, ``weight``,
+    ``sequence``, ``total_dv_km_s``, ``end_s``, ``legs`` (each with ``depart_utc``, ``tof_s``,
+    ``revs``, ``branch``, ``dv_km_s``; a refuelling stop has ``"to": "depot"``), …"""
+    return json.loads(_rust._plan_campaign(scenario, planner, seed))
+
+
+def score_campaign(scenario: _rust.Scenario, stops: Iterable[int | str]) -> dict[str, Any]:
+    """Flies a campaign's stops (NORAD ids, or ``"depot"`` for a refuelling stop) and checks
+    the budget and the horizon; ``ValueError`` names the first stop that breaks a rule."""
+    return json.loads(_rust._score_campaign(scenario, [str(s) for s in stops]))
 
 
 class Rows(list):

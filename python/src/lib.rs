@@ -93,7 +93,7 @@ fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
 fn model_spec(name: &str) -> PyResult<ModelSpec> {
     ModelSpec::default_named(name).ok_or_else(|| {
         value_error(format!(
-            "model {name:?}: known transfer models are paper and min-time"
+            "model {name:?}: known transfer models are paper, min-time and phasing"
         ))
     })
 }
@@ -606,6 +606,84 @@ fn _score(
     })
 }
 
+/// The campaign planners (SPEC §10) as ``kessler planners --json`` lists planners.
+#[pyfunction]
+fn _campaign_planners() -> PyResult<String> {
+    let entries: Vec<serde_json::Value> = kessler_planners::campaign::registry::builtin()
+        .entries()
+        .iter()
+        .map(|e| e.describe())
+        .collect();
+    to_json(&entries)
+}
+
+/// Plans the campaign ``scenario`` (one with a ``mission`` block) with one campaign planner;
+/// returns the plan as ``kessler plan --json`` lists a campaign's.
+#[pyfunction]
+#[pyo3(signature = (scenario, planner = "greedy", seed = 0))]
+fn _plan_campaign(
+    py: Python<'_>,
+    scenario: &PyScenario,
+    planner: &str,
+    seed: u64,
+) -> PyResult<String> {
+    let named = kessler_planners::campaign::registry::builtin()
+        .build_list(planner)
+        .map_err(value_error)?;
+    let [named] = <[_; 1]>::try_from(named).map_err(|v: Vec<_>| {
+        value_error(format!(
+            "planner {planner:?} names {} planners: plan one at a time",
+            v.len()
+        ))
+    })?;
+    let scenario = scenario.scenario.clone();
+    py.detach(move || {
+        let (plan, timing) =
+            kessler_eval::run_campaign_planner(&scenario, named.planner.as_ref(), seed)
+                .map_err(value_error)?;
+        to_json(&kessler_eval::CampaignJson::from_plan(
+            &named.label,
+            &scenario,
+            &plan,
+            timing,
+        ))
+    })
+}
+
+/// Flies a campaign's stops (NORAD ids, or ``"depot"``), checking the budget and the horizon;
+/// as ``kessler score --json`` of a campaign.
+#[pyfunction]
+fn _score_campaign(py: Python<'_>, scenario: &PyScenario, stops: Vec<String>) -> PyResult<String> {
+    use kessler_planners::campaign::Dest;
+    let scenario = scenario.scenario.clone();
+    let dests = stops
+        .iter()
+        .map(|s| {
+            if s.eq_ignore_ascii_case("depot") {
+                return Ok(Dest::Depot);
+            }
+            let n: NoradId = s.trim().parse().map_err(|_| {
+                value_error(format!("stop {s:?} is neither a NORAD id nor \"depot\""))
+            })?;
+            scenario
+                .objects()
+                .iter()
+                .position(|o| o.norad == n)
+                .map(Dest::Object)
+                .ok_or_else(|| {
+                    value_error(format!("NORAD {n} is not a candidate of this campaign"))
+                })
+        })
+        .collect::<PyResult<Vec<_>>>()?;
+    py.detach(move || {
+        let campaign = scenario.campaign().map_err(value_error)?;
+        let state = campaign
+            .fly(&dests)
+            .map_err(|e| value_error(format!("the stops do not fly as a campaign: {e}")))?;
+        to_json(&kessler_eval::CampaignJson::from_state(&scenario, &state))
+    })
+}
+
 /// Every scenario file (``*.json``) of ``folder`` with its name (the file stem), in name order,
 /// as ``kessler evaluate --scenarios`` reads them.
 #[pyfunction]
@@ -1068,6 +1146,9 @@ fn _rust(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(_planners, m)?)?;
     m.add_function(wrap_pyfunction!(_plan, m)?)?;
     m.add_function(wrap_pyfunction!(_score, m)?)?;
+    m.add_function(wrap_pyfunction!(_campaign_planners, m)?)?;
+    m.add_function(wrap_pyfunction!(_plan_campaign, m)?)?;
+    m.add_function(wrap_pyfunction!(_score_campaign, m)?)?;
     m.add_function(wrap_pyfunction!(_load_scenarios, m)?)?;
     m.add_function(wrap_pyfunction!(_evaluate, m)?)?;
     m.add_function(wrap_pyfunction!(_train, m)?)?;

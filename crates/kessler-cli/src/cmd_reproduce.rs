@@ -65,7 +65,10 @@ fn run_campaign(args: &ReproduceArgs) -> Result<()> {
     kessler_planners::campaign::registry::builtin().build_list(&planners)?;
     let mission = args.mission.mission_or_default()?;
     let catalogs = match &args.catalog.catalog {
-        Some(_) => vec![(catalog_label(&args.catalog), resolve_catalog(&args.catalog)?)],
+        Some(_) => vec![(
+            catalog_label(&args.catalog),
+            resolve_catalog(&args.catalog)?,
+        )],
         None => kessler_eval::campaign_catalogs()?,
     };
     let study = kessler_eval::CampaignStudy {

@@ -59,8 +59,7 @@ impl CampaignRow {
                 return Err(format!("{name} = {x} is not a finite, non-negative number"));
             }
         }
-        if self.visits > self.candidates
-            || self.sequence.split_whitespace().count() != self.visits
+        if self.visits > self.candidates || self.sequence.split_whitespace().count() != self.visits
         {
             return Err(format!(
                 "{} visits of {} candidates with the sequence {:?}",
@@ -183,7 +182,11 @@ pub fn evaluate_campaigns(
     let done: HashSet<(String, String)> = rows
         .iter()
         .map(|r| (r.scenario.clone(), r.planner.clone()))
-        .chain(failed.iter().map(|r| (r.scenario.clone(), r.planner.clone())))
+        .chain(
+            failed
+                .iter()
+                .map(|r| (r.scenario.clone(), r.planner.clone())),
+        )
         .collect();
     let to_run: Vec<Vec<&NamedCampaignPlanner>> = scenarios
         .iter()
@@ -433,8 +436,8 @@ pub fn reproduce_campaign(
     let mut sampled = Vec::new();
     let mut ranges = Vec::new();
     for (k, (label, catalog)) in catalogs.iter().enumerate() {
-        let count = study.scenarios / catalogs.len()
-            + usize::from(k < study.scenarios % catalogs.len());
+        let count =
+            study.scenarios / catalogs.len() + usize::from(k < study.scenarios % catalogs.len());
         let split = split_objects(catalog, DEFAULT_SPLIT_SEED);
         let from = sampled.len();
         for s in sample_scenarios(
@@ -501,13 +504,18 @@ pub fn reproduce_campaign(
         m.dv_budget_km_s,
         m.horizon_s,
         m.service_s,
-        m.refuel
-            .map_or("no depot".to_string(), |r| format!("depot {} (refuel {} s)", r.depot, r.refuel_s)),
+        m.refuel.map_or("no depot".to_string(), |r| format!(
+            "depot {} (refuel {} s)",
+            r.depot, r.refuel_s
+        )),
         study.planner_seed,
         study.command
     );
     for (label, from, to) in &ranges {
-        let names: HashSet<&str> = scenarios[*from..*to].iter().map(|s| s.name.as_str()).collect();
+        let names: HashSet<&str> = scenarios[*from..*to]
+            .iter()
+            .map(|s| s.name.as_str())
+            .collect();
         let part: Vec<CampaignRow> = rows
             .iter()
             .filter(|r| names.contains(r.scenario.as_str()))

@@ -140,12 +140,16 @@ pub enum StopError {
     #[error("no leg: {0}")]
     NoLeg(LegError),
     #[error(
-        "the leg costs {dv_km_s:.4} km/s but only {left_km_s:.4} km/s of the {budget_km_s} km/s budget is left"
+        "the leg costs {}{dv_km_s:.4} km/s but only {left_km_s:.4} km/s of the {budget_km_s} km/s budget is left",
+        if *at_least { "at least " } else { "" }
     )]
     OverBudget {
+        /// The leg's Δv, or (`at_least`) the model's lower bound on it.
         dv_km_s: f64,
         left_km_s: f64,
         budget_km_s: f64,
+        /// Rejected by the window bound, without computing the leg.
+        at_least: bool,
     },
     #[error("the leg arrives at {arrive_s:.1} s, after the horizon of {horizon_s} s")]
     PastHorizon { arrive_s: f64, horizon_s: f64 },
@@ -280,6 +284,7 @@ impl Campaign {
                 dv_km_s: bound,
                 left_km_s: left,
                 budget_km_s: budget,
+                at_least: true,
             }));
         }
         let leg = match self
@@ -295,6 +300,7 @@ impl Campaign {
                 dv_km_s: leg.dv_km_s,
                 left_km_s: left,
                 budget_km_s: budget,
+                at_least: false,
             }));
         }
         if !(leg.arrive_s <= self.mission.horizon_s) {
