@@ -609,7 +609,7 @@ fn _score(
 /// The campaign planners (SPEC §10) as ``kessler planners --json`` lists planners.
 #[pyfunction]
 fn _campaign_planners() -> PyResult<String> {
-    let entries: Vec<serde_json::Value> = kessler_planners::campaign::registry::builtin()
+    let entries: Vec<serde_json::Value> = kessler_learn::campaign::campaign_registry(None)
         .entries()
         .iter()
         .map(|e| e.describe())
@@ -627,7 +627,7 @@ fn _plan_campaign(
     planner: &str,
     seed: u64,
 ) -> PyResult<String> {
-    let named = kessler_planners::campaign::registry::builtin()
+    let named = kessler_learn::campaign::campaign_registry(None)
         .build_list(planner)
         .map_err(value_error)?;
     let [named] = <[_; 1]>::try_from(named).map_err(|v: Vec<_>| {

@@ -33,10 +33,7 @@ fn header(path: &std::path::Path, scenario: &Scenario) -> String {
 }
 
 pub fn run_campaign_plan(args: &PlanArgs, scenario: &Scenario) -> Result<()> {
-    if args.policy.is_some() {
-        bail!("--policy: the learned policy does not plan campaigns yet (issue 15)");
-    }
-    let registry = kessler_planners::campaign::registry::builtin();
+    let registry = kessler_learn::campaign::campaign_registry(args.policy.as_deref());
     let planners = registry.build_list(&args.planner)?;
     let mut outs = Vec::new();
     let mut plans = Vec::new();

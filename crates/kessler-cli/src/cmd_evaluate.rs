@@ -223,13 +223,10 @@ fn with_jobs(jobs: Option<usize>, work: impl FnOnce() -> Result<()> + Send) -> R
 
 /// `evaluate` of campaign scenarios (SPEC §10): the campaign planners, their table and summary.
 fn run_campaigns(args: &EvaluateArgs, scenarios: &[kessler_eval::NamedScenario]) -> Result<()> {
-    if args.disturb.is_some() || args.shard.is_some() || args.policy.is_some() {
-        bail!(
-            "--disturb, --shard and --policy apply to tour scenarios; these are campaigns \
-             (SPEC §10)"
-        );
+    if args.disturb.is_some() || args.shard.is_some() {
+        bail!("--disturb and --shard apply to tour scenarios; these are campaigns (SPEC §10)");
     }
-    let registry = kessler_planners::campaign::registry::builtin();
+    let registry = kessler_learn::campaign::campaign_registry(args.policy.as_deref());
     let planners = registry.build_list(&args.planners)?;
     let labels: Vec<String> = planners.iter().map(|p| p.label.clone()).collect();
     let bar = evaluation_bar();

@@ -45,7 +45,7 @@ pub struct ReproduceArgs {
     /// The campaign study instead (SPEC §10, docs/campaigns.md): --scenarios scenarios of
     /// --objects candidates (say 50), half from the real Iridium 33 and half from the Cosmos 2251
     /// debris file of 2021-10-02 (built in; --catalog FILE samples all from FILE), phasing
-    /// model, the mission below; campaign planners [default greedy,beam,ga,local].
+    /// model, the mission below; campaign planners [default greedy,beam,ga,local,ppo].
     #[arg(long)]
     pub campaign: bool,
     #[command(flatten)]
@@ -53,8 +53,10 @@ pub struct ReproduceArgs {
 }
 
 fn run_campaign(args: &ReproduceArgs) -> Result<()> {
-    if args.policy.is_some() || args.train_steps.is_some() {
-        anyhow::bail!("--policy and --train-steps: the learned policy does not plan campaigns yet");
+    if args.train_steps.is_some() {
+        anyhow::bail!(
+            "--train-steps: a campaign policy is trained by `kessler train-campaign`; give it with --policy"
+        );
     }
     let planners = if args.planners == DEFAULT_PLANNERS {
         kessler_eval::CAMPAIGN_PLANNERS.to_string()
@@ -62,7 +64,7 @@ fn run_campaign(args: &ReproduceArgs) -> Result<()> {
         args.planners.clone()
     };
     // Bad planner specs and a bad mission fail before any work.
-    kessler_planners::campaign::registry::builtin().build_list(&planners)?;
+    kessler_learn::campaign::campaign_registry(args.policy.as_deref()).build_list(&planners)?;
     let mission = args.mission.mission_or_default()?;
     let catalogs = match &args.catalog.catalog {
         Some(_) => vec![(
@@ -78,6 +80,7 @@ fn run_campaign(args: &ReproduceArgs) -> Result<()> {
         scenario_seed: args.scenario_seed,
         planner_seed: args.planner_seed,
         planners,
+        policy: args.policy.clone(),
         mission,
         restart: args.restart,
         command: std::iter::once("kessler".to_string())

@@ -17,6 +17,7 @@ mod cmd_planners;
 mod cmd_reproduce;
 mod cmd_synth;
 mod cmd_train;
+mod cmd_train_campaign;
 mod mission_args;
 mod model_args;
 mod output;
@@ -56,6 +57,8 @@ enum Command {
     Merge(cmd_merge::MergeArgs),
     /// Train the masked-PPO policy on scenarios sampled from a split.
     Train(cmd_train::TrainArgs),
+    /// Train the learned campaign planner (SPEC §10) by imitating a campaign planner (beam).
+    TrainCampaign(cmd_train_campaign::TrainCampaignArgs),
     /// Re-run the seed paper's whole study (split, scenarios, every planner, PPO) and write
     /// results.csv, summary.md, figures and a self-contained report.html.
     Reproduce(cmd_reproduce::ReproduceArgs),
@@ -75,6 +78,7 @@ fn main() -> ExitCode {
         Command::Evaluate(a) => cmd_evaluate::run(a),
         Command::Merge(a) => cmd_merge::run(a),
         Command::Train(a) => cmd_train::run(a),
+        Command::TrainCampaign(a) => cmd_train_campaign::run(a),
         Command::Reproduce(a) => cmd_reproduce::run(a),
     };
     match result {

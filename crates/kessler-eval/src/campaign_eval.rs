@@ -389,7 +389,7 @@ pub fn campaign_catalogs() -> Result<Vec<(String, kessler_orbits::Catalog)>> {
 }
 
 /// The planners `reproduce --campaign` compares by default.
-pub const CAMPAIGN_PLANNERS: &str = "greedy,beam,ga,local";
+pub const CAMPAIGN_PLANNERS: &str = "greedy,beam,ga,local,ppo";
 
 /// `reproduce --campaign`: the campaign study of SPEC §10 end to end.
 #[derive(Debug, Clone)]
@@ -402,6 +402,8 @@ pub struct CampaignStudy {
     pub scenario_seed: u64,
     pub planner_seed: u64,
     pub planners: String,
+    /// Policy file of the campaign `ppo` planner (None: the shipped one).
+    pub policy: Option<std::path::PathBuf>,
     pub mission: kessler_planners::scenario::Mission,
     pub restart: bool,
     /// The command line, for the report.
@@ -429,7 +431,7 @@ pub fn reproduce_campaign(
         .mission
         .validate()
         .map_err(|e| EvalError::Invalid(format!("mission: {e}")))?;
-    let registry = kessler_planners::campaign::registry::builtin();
+    let registry = kessler_learn::campaign::campaign_registry(study.policy.as_deref());
     let planners = registry.build_list(&study.planners)?;
     let labels: Vec<String> = planners.iter().map(|p| p.label.clone()).collect();
     let model = ModelSpec::Phasing(kessler_transfers::PhasingModel::default());

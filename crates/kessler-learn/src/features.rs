@@ -52,6 +52,9 @@ pub enum Observation {
     Elements,
     /// Per-candidate leg and relative features ([`LEG_FEATURES_VERSION`]).
     Legs,
+    /// A campaign's per-candidate features with the budget and time left
+    /// ([`crate::campaign::CAMPAIGN_FEATURES_VERSION`]; same row widths as `Legs`).
+    Campaign,
 }
 
 impl Observation {
@@ -59,13 +62,13 @@ impl Observation {
     pub fn dim(self, slots: usize) -> usize {
         match self {
             Self::Elements => crate::env::obs_dim(slots),
-            Self::Legs => slots * LEG_FEATURES + GLOBAL_FEATURES,
+            Self::Legs | Self::Campaign => slots * LEG_FEATURES + GLOBAL_FEATURES,
         }
     }
 
     /// Whether a row may have more slots than the scenario has objects (mixed sizes).
     pub fn pads(self) -> bool {
-        matches!(self, Self::Legs)
+        matches!(self, Self::Legs | Self::Campaign)
     }
 }
 
@@ -84,6 +87,10 @@ pub fn observe(
     match kind {
         Observation::Elements => crate::env::observe(oracle, origin, ready_s, visited),
         Observation::Legs => observe_legs(oracle, origin, ready_s, visited, valid, slots),
+        Observation::Campaign => Err(EnvError::State(
+            "this policy plans campaigns (SPEC §10), not tours: use it on a campaign scenario"
+                .into(),
+        )),
     }
 }
 
@@ -97,16 +104,16 @@ pub(crate) fn state_at(oracle: &LegOracle, o: Origin, t: f64) -> Result<StateVec
 }
 
 /// What the features need of one orbit at the current time.
-struct Orbit {
+pub(crate) struct Orbit {
     normal: glam::DVec3,
     position: glam::DVec3,
-    raan_rad: f64,
+    pub(crate) raan_rad: f64,
     a_km: f64,
     i_rad: f64,
 }
 
 impl Orbit {
-    fn of(s: &StateVector) -> Result<Self, EnvError> {
+    pub(crate) fn of(s: &StateVector) -> Result<Self, EnvError> {
         let el = KeplerElements::from_state(s, MU_EARTH_KM3_S2)
             .map_err(|e| EnvError::State(e.to_string()))?;
         Ok(Self {
@@ -118,12 +125,12 @@ impl Orbit {
         })
     }
 
-    fn plane_angle(&self, other: &Orbit) -> f64 {
+    pub(crate) fn plane_angle(&self, other: &Orbit) -> f64 {
         self.normal.dot(other.normal).clamp(-1.0, 1.0).acos()
     }
 
     /// sin and cos of `other`'s phase ahead of `self` in `self`'s plane.
-    fn phase(&self, other: &Orbit) -> (f64, f64) {
+    pub(crate) fn phase(&self, other: &Orbit) -> (f64, f64) {
         let r = self.position.normalize();
         let along = self.normal.cross(r);
         let y = along.dot(other.position);

@@ -5,6 +5,7 @@
 //! in a directory with its logs, checkpoint, resume and policy file ([`run`]), and the trained
 //! policy as a planner ([`planner`]).
 
+pub mod campaign;
 pub mod env;
 pub mod features;
 pub mod imitation;

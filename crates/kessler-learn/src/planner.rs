@@ -262,6 +262,11 @@ impl PpoPlanner {
     }
 
     fn check(&self, oracle: &LegOracle) -> Result<(), PlanError> {
+        if self.policy.observation() == crate::features::Observation::Campaign {
+            return Err(self.error(
+                "this policy plans campaigns (SPEC §10): use it on a campaign scenario".into(),
+            ));
+        }
         if !self.policy.objects().admits(oracle.len()) {
             return Err(self.error(format!(
                 "the {} policy plans scenarios of {} objects; this one has {}",

@@ -75,15 +75,20 @@ impl Architecture for PointerConfig {
     const NAME: &'static str = POINTER;
 
     fn validate(&self) -> Result<(), String> {
-        if self.features != LEG_FEATURES_VERSION
+        let known = self.features == LEG_FEATURES_VERSION
+            || self.features == crate::campaign::CAMPAIGN_FEATURES_VERSION;
+        if !known
             || self.candidate_features != LEG_FEATURES
             || self.global_features != GLOBAL_FEATURES
         {
             return Err(format!(
                 "the policy reads features {:?} ({} per candidate, {} global); this kessler \
-                 computes {LEG_FEATURES_VERSION:?} ({LEG_FEATURES} per candidate, \
-                 {GLOBAL_FEATURES} global)",
-                self.features, self.candidate_features, self.global_features
+                 computes {LEG_FEATURES_VERSION:?} (tours) and {:?} (campaigns), \
+                 {LEG_FEATURES} per candidate and {GLOBAL_FEATURES} global",
+                self.features,
+                self.candidate_features,
+                self.global_features,
+                crate::campaign::CAMPAIGN_FEATURES_VERSION
             ));
         }
         if self.hidden.is_empty() || self.hidden.contains(&0) {
@@ -103,7 +108,11 @@ impl Architecture for PointerConfig {
     }
 
     fn observation(&self) -> Observation {
-        Observation::Legs
+        if self.features == crate::campaign::CAMPAIGN_FEATURES_VERSION {
+            Observation::Campaign
+        } else {
+            Observation::Legs
+        }
     }
 
     fn init_policy(&self, seed: u64, device: &Device) -> PointerPolicy {
@@ -116,6 +125,7 @@ impl Architecture for PointerConfig {
                 device,
             )),
             greedy_bias: self.greedy_bias,
+            campaign: self.observation() == Observation::Campaign,
         }
     }
 }
@@ -129,6 +139,8 @@ pub struct PointerPolicy {
     pub regret_weight: Param<Tensor<1>>,
     /// The β it was initialised with (recorded in its file).
     pub greedy_bias: f64,
+    /// Whether it reads campaign features (SPEC §10) instead of a tour's.
+    pub campaign: bool,
 }
 
 /// The `pointer` policy-file fields.
@@ -144,6 +156,11 @@ pub struct PointerWeights {
 impl PointerPolicy {
     pub fn shape(&self) -> PointerConfig {
         PointerConfig {
+            features: if self.campaign {
+                crate::campaign::CAMPAIGN_FEATURES_VERSION.into()
+            } else {
+                LEG_FEATURES_VERSION.into()
+            },
             hidden: self.actor.hidden_widths(),
             greedy_bias: self.greedy_bias,
             ..PointerConfig::default()
@@ -198,7 +215,11 @@ impl Policy for PointerPolicy {
     }
 
     fn observation(&self) -> Observation {
-        Observation::Legs
+        if self.campaign {
+            Observation::Campaign
+        } else {
+            Observation::Legs
+        }
     }
 
     fn logits(&self, input: &PolicyInput) -> Tensor<2> {
@@ -247,6 +268,7 @@ impl Policy for PointerPolicy {
                 device,
             )),
             greedy_bias: p.greedy_bias,
+            campaign: p.observation() == Observation::Campaign,
         })
     }
 }

@@ -320,7 +320,8 @@ pub fn span_lower_bound_km_s(
     arrive_s: (f64, f64),
     step_s: f64,
 ) -> f64 {
-    if !(depart_s.0 <= depart_s.1 && arrive_s.0 <= arrive_s.1) || !(step_s > 0.0) {
+    let ordered = depart_s.0 <= depart_s.1 && arrive_s.0 <= arrive_s.1;
+    if !ordered || step_s.is_nan() || step_s <= 0.0 {
         return f64::INFINITY;
     }
     let samples = |track: &dyn Track, (from, to): (f64, f64)| -> Option<Vec<(DVec3, f64)>> {

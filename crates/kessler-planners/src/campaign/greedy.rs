@@ -74,13 +74,13 @@ pub(crate) fn greedy_from(
             state = next;
             continue;
         }
-        if campaign.refuels() && state.dv_since_refuel_km_s > 0.0 {
-            if let Some(refuelled) = campaign.step(ctx, &state, Dest::Depot)?
-                && let Some(next) = best_next(campaign, ctx, &refuelled)?
-            {
-                state = next;
-                continue;
-            }
+        if campaign.refuels()
+            && state.dv_since_refuel_km_s > 0.0
+            && let Some(refuelled) = campaign.step(ctx, &state, Dest::Depot)?
+            && let Some(next) = best_next(campaign, ctx, &refuelled)?
+        {
+            state = next;
+            continue;
         }
         return Ok((state, None));
     }

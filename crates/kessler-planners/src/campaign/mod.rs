@@ -295,7 +295,8 @@ impl Campaign {
             Err(e) => return Ok(Err(StopError::NoLeg(e))),
         };
         let dv_since = state.dv_since_refuel_km_s + leg.dv_km_s;
-        if !(dv_since <= budget) {
+        // A NaN Δv (never from a model, but cheap to refuse) fails the check too.
+        if dv_since.is_nan() || dv_since > budget {
             return Ok(Err(StopError::OverBudget {
                 dv_km_s: leg.dv_km_s,
                 left_km_s: left,
@@ -303,7 +304,7 @@ impl Campaign {
                 at_least: false,
             }));
         }
-        if !(leg.arrive_s <= self.mission.horizon_s) {
+        if leg.arrive_s.is_nan() || leg.arrive_s > self.mission.horizon_s {
             return Ok(Err(StopError::PastHorizon {
                 arrive_s: leg.arrive_s,
                 horizon_s: self.mission.horizon_s,

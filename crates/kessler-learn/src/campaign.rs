@@ -1,0 +1,532 @@
+//! The learned campaign planner (SPEC §10): a `pointer` policy over campaign features —
+//! each candidate's leg measured against what is left of the budget and the horizon — that
+//! picks the next object; trained by behaviour cloning of a search planner (beam) on the train
+//! split.
+//!
+//! Features ([`CAMPAIGN_FEATURES_VERSION`]), per candidate `j` whose leg from the chaser's
+//! state fits the budget left and the horizon (others are all zeros and masked), with
+//! `r_j = w_j / max(Δv_j, 1 mm/s)` greedy's ratio and `r*` its best:
+//!
+//! | # | feature |
+//! |---|---|
+//! | 0 | ln(r* / r_j): the regret against greedy's choice (the pointer's bias input: an untrained policy is greedy) |
+//! | 1 | Δv_j / budget left |
+//! | 2 | Δv_j / (1 km/s), clamped to [0, 5] |
+//! | 3 | leg time (wait + flight) / time left to the horizon |
+//! | 4 | leg time / 1 day |
+//! | 5 | wait / 1 day |
+//! | 6 | w_j / the mean weight of the candidates |
+//! | 7, 8 | sin, cos of ΔΩ (candidate RAAN − chaser RAAN) |
+//! | 9, 10 | sin, cos of the candidate's phase ahead of the chaser in the chaser's plane |
+//! | 11 | angle between the chaser's and the candidate's planes, rad × 10 |
+//! | 12, 13 | smallest and mean plane angle from the candidate to the other unvisited candidates, rad × 10 |
+//!
+//! Global: budget left / B, time left / H, reachable candidates / candidates.
+//!
+//! The mask is exactly what the campaign rules allow (SPEC §10): a leg that fits the budget
+//! left and arrives by the horizon. When none does and refuelling is on, the planner stops
+//! at the depot (as greedy does) and asks again.
+
+use std::sync::Arc;
+use std::time::Instant;
+
+use burn::module::Module;
+use burn::tensor::Device;
+use kessler_orbits::Catalog;
+use kessler_planners::campaign::{Campaign, CampaignPlan, CampaignPlanner, CampaignState, Dest};
+use kessler_planners::scenario::{Mission, ModelSpec, sample_scenarios};
+use kessler_planners::{Limit, PlanContext, PlanError};
+use kessler_transfers::{Origin, PhasingModel};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use crate::features::{GLOBAL_FEATURES, LEG_FEATURES, Observation, Orbit, state_at};
+use crate::imitation::{WarmProgress, WarmStart, clone_behaviour};
+use crate::planner::{PolicyFile, TrainingInfo};
+use crate::pointer::{PointerConfig, PointerPolicy};
+use crate::policy::{Architecture, Policy, PolicyInput, argmax_masked, to_f32_vec};
+use crate::ppo::Rollout;
+use crate::train::TrainError;
+
+/// The version of the campaign feature layout, recorded in the policy files that read it.
+pub const CAMPAIGN_FEATURES_VERSION: &str = "campaign-v1";
+
+/// Legs below this Δv count as this much in greedy's ratio (as the greedy planner counts).
+const MIN_DV_KM_S: f64 = 1e-3;
+
+/// What the policy sees at one state, and where each valid action leads.
+pub struct CampaignObservation {
+    /// `n × 14 + 3` features.
+    pub obs: Vec<f32>,
+    /// The action mask (one per candidate).
+    pub valid: Vec<bool>,
+    /// The state after each valid action.
+    pub next: Vec<Option<CampaignState>>,
+}
+
+fn env_error(e: impl std::fmt::Display) -> PlanError {
+    PlanError::Other {
+        planner: "ppo".into(),
+        message: e.to_string(),
+    }
+}
+
+/// The observation of `state` (legs computed in parallel; the window bound skips the
+/// candidates it rules out).
+pub fn observe_campaign(
+    campaign: &Campaign,
+    ctx: &PlanContext,
+    state: &CampaignState,
+) -> Result<CampaignObservation, PlanError> {
+    let n = campaign.len();
+    let candidates = campaign.candidates(state)?;
+    let steps: Vec<(usize, Option<CampaignState>)> = candidates
+        .par_iter()
+        .map(|&(j, _)| campaign.step(ctx, state, Dest::Object(j)).map(|s| (j, s)))
+        .collect::<Result<_, _>>()?;
+    let mut next: Vec<Option<CampaignState>> = vec![None; n];
+    for (j, s) in steps {
+        next[j] = s;
+    }
+    let valid: Vec<bool> = next.iter().map(Option::is_some).collect();
+    let weights = campaign.weights();
+    let oracle = campaign.oracle();
+    let budget = campaign.budget_km_s();
+    let left = campaign.budget_left_km_s(state).max(1e-9);
+    let time_left = (campaign.horizon_s() - state.ready_s).max(1.0);
+    let leg_of = |j: usize| {
+        next[j]
+            .as_ref()
+            .and_then(|s| s.stops.last())
+            .map(|(_, l)| *l)
+    };
+    let ratio = |j: usize| leg_of(j).map(|l| weights[j] / l.dv_km_s.max(MIN_DV_KM_S));
+    let best = (0..n).filter_map(ratio).fold(0.0_f64, f64::max);
+    let mean_w = {
+        let unvisited: Vec<f64> = (0..n)
+            .filter(|&j| !state.visited[j])
+            .map(|j| weights[j])
+            .collect();
+        (unvisited.iter().sum::<f64>() / unvisited.len().max(1) as f64).max(1e-9)
+    };
+    let chaser = Orbit::of(&state_at(oracle, state.at, state.ready_s).map_err(env_error)?)
+        .map_err(env_error)?;
+    // An object without a state now (decayed, or its elements invalid by then) is no
+    // candidate and no neighbour.
+    let orbits: Vec<Option<Orbit>> = (0..n)
+        .map(|j| {
+            if state.visited[j] {
+                return None;
+            }
+            let s = state_at(oracle, Origin::Object(j), state.ready_s).ok()?;
+            Orbit::of(&s).ok()
+        })
+        .collect();
+    let mut obs = vec![0f32; Observation::Campaign.dim(n)];
+    for j in 0..n {
+        let (Some(leg), Some(o), Some(r)) = (leg_of(j), orbits[j].as_ref(), ratio(j)) else {
+            continue;
+        };
+        let others: Vec<f64> = orbits
+            .iter()
+            .enumerate()
+            .filter(|&(k, _)| k != j)
+            .filter_map(|(_, p)| p.as_ref().map(|p| o.plane_angle(p)))
+            .collect();
+        let (near, mean) = if others.is_empty() {
+            (0.0, 0.0)
+        } else {
+            (
+                others.iter().copied().fold(f64::INFINITY, f64::min),
+                others.iter().sum::<f64>() / others.len() as f64,
+            )
+        };
+        let d_raan = o.raan_rad - chaser.raan_rad;
+        let (sin_u, cos_u) = chaser.phase(o);
+        let day = 86_400.0;
+        let row = [
+            (best / r).ln().max(0.0),
+            (leg.dv_km_s / left).clamp(0.0, 1.0),
+            leg.dv_km_s.clamp(0.0, 5.0),
+            (leg.duration_s() / time_left).clamp(0.0, 1.0),
+            leg.duration_s() / day,
+            leg.wait_s / day,
+            weights[j] / mean_w,
+            d_raan.sin(),
+            d_raan.cos(),
+            sin_u,
+            cos_u,
+            10.0 * chaser.plane_angle(o),
+            10.0 * near,
+            10.0 * mean,
+        ];
+        for (slot, x) in obs[j * LEG_FEATURES..(j + 1) * LEG_FEATURES]
+            .iter_mut()
+            .zip(row)
+        {
+            *slot = if x.is_finite() { x as f32 } else { 0.0 };
+        }
+    }
+    let reachable = valid.iter().filter(|v| **v).count();
+    let global = [
+        (left / budget).clamp(0.0, 1.0),
+        (time_left / campaign.horizon_s()).clamp(0.0, 1.0),
+        reachable as f64 / n.max(1) as f64,
+    ];
+    debug_assert_eq!(global.len(), GLOBAL_FEATURES);
+    let g0 = n * LEG_FEATURES;
+    for (k, x) in global.into_iter().enumerate() {
+        obs[g0 + k] = x as f32;
+    }
+    Ok(CampaignObservation { obs, valid, next })
+}
+
+/// The learned campaign planner: at each stop the policy's most probable valid object.
+pub struct CampaignPolicyPlanner {
+    policy: Arc<dyn Policy>,
+    device: Device,
+    digest: String,
+}
+
+impl CampaignPolicyPlanner {
+    /// The planner of a policy file; it must read campaign features.
+    pub fn new(file: &PolicyFile) -> Result<Self, PlanError> {
+        let device = Device::flex();
+        let policy = file.build(&device).map_err(env_error)?;
+        if policy.observation() != Observation::Campaign {
+            return Err(env_error(format!(
+                "the policy reads {:?} features, not a campaign's ({CAMPAIGN_FEATURES_VERSION}): \
+                 train one with `kessler train --campaign`",
+                policy.observation()
+            )));
+        }
+        Ok(Self {
+            policy: Arc::from(policy),
+            device,
+            digest: serde_json::to_vec(file)
+                .map(|b| kessler_io::digest_hex(&b))
+                .unwrap_or_default(),
+        })
+    }
+
+    /// A planner for a policy built in memory (it must read campaign features).
+    pub fn from_policy(policy: Box<dyn Policy>, device: Device) -> Result<Self, PlanError> {
+        if policy.observation() != Observation::Campaign {
+            return Err(env_error("the policy does not read campaign features"));
+        }
+        Ok(Self {
+            policy: Arc::from(policy),
+            device,
+            digest: String::new(),
+        })
+    }
+
+    /// The next state by the policy (`None`: nothing reachable).
+    fn choose(
+        &self,
+        campaign: &Campaign,
+        ctx: &PlanContext,
+        state: &CampaignState,
+    ) -> Result<Option<CampaignState>, PlanError> {
+        let CampaignObservation {
+            obs,
+            valid,
+            mut next,
+        } = observe_campaign(campaign, ctx, state)?;
+        if !valid.iter().any(|v| *v) {
+            return Ok(None);
+        }
+        let input = PolicyInput::new(obs, &valid, 1, &self.device);
+        let logits = to_f32_vec(self.policy.logits(&input));
+        let j = argmax_masked(&logits, &valid)
+            .ok_or_else(|| env_error("the policy gave no valid action"))?;
+        Ok(next[j].take())
+    }
+}
+
+impl CampaignPlanner for CampaignPolicyPlanner {
+    fn name(&self) -> String {
+        "ppo".into()
+    }
+
+    fn fingerprint(&self) -> String {
+        format!("ppo policy sha256={}", self.digest)
+    }
+
+    fn plan(&self, campaign: &Campaign, _seed: u64) -> Result<CampaignPlan, PlanError> {
+        let ctx = PlanContext::new(campaign.oracle(), None);
+        let mut state = campaign.start();
+        let mut stopped = None;
+        loop {
+            if ctx.out_of_time() {
+                stopped = Some(Limit::TimeLimit);
+                break;
+            }
+            if let Some(next) = self.choose(campaign, &ctx, &state)? {
+                state = next;
+                continue;
+            }
+            if campaign.refuels()
+                && state.dv_since_refuel_km_s > 0.0
+                && let Some(refuelled) = campaign.step(&ctx, &state, Dest::Depot)?
+                && let Some(next) = self.choose(campaign, &ctx, &refuelled)?
+            {
+                state = next;
+                continue;
+            }
+            break;
+        }
+        let mut dests = state.dests();
+        while dests.last() == Some(&Dest::Depot) {
+            dests.pop();
+        }
+        campaign.finish(&ctx, self.name(), &dests, None, stopped)
+    }
+}
+
+/// How a campaign policy is trained (behaviour cloning of an expert campaign planner).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct CampaignTraining {
+    /// The expert, a campaign planner spec.
+    pub expert: String,
+    /// Training scenarios the expert plans.
+    pub scenarios: usize,
+    /// Candidates per scenario.
+    pub objects: usize,
+    pub epochs: usize,
+    pub learning_rate: f64,
+    pub batch_size: usize,
+    pub hidden: Vec<usize>,
+    pub seed: u64,
+}
+
+impl Default for CampaignTraining {
+    fn default() -> Self {
+        Self {
+            expert: "beam[width=16]".into(),
+            scenarios: 200,
+            objects: 50,
+            epochs: 60,
+            learning_rate: 1e-3,
+            batch_size: 64,
+            hidden: vec![64, 64],
+            seed: 0,
+        }
+    }
+}
+
+/// What a campaign training did.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CampaignTrainingReport {
+    pub demonstrations: usize,
+    /// The expert's mean visits on its scenarios.
+    pub expert_mean_visits: f64,
+    /// Fraction of stops where the policy's choice is the expert's.
+    pub agreement: f64,
+    pub wall_time_s: f64,
+}
+
+/// Trains a campaign policy on the train splits (70/15/15, the default split seed) of
+/// `catalogs`, scenario k drawn from catalog k mod their number: the expert plans `scenarios`
+/// campaigns of `mission` (phasing model), its stops are replayed into (observation, mask,
+/// choice, weight still to come) and the pointer is fitted to its choices.
+pub fn train_campaign_policy(
+    catalogs: &[(String, Catalog)],
+    mission: Mission,
+    opts: &CampaignTraining,
+    progress: &(dyn Fn(WarmProgress) + Sync),
+) -> Result<(PolicyFile, CampaignTrainingReport), TrainError> {
+    let started = Instant::now();
+    let config = |m: String| TrainError::Config(m);
+    let expert = kessler_planners::campaign::registry::builtin()
+        .build(&opts.expert)
+        .map_err(|e| config(format!("expert: {e}")))?;
+    let model = ModelSpec::Phasing(PhasingModel::default());
+    let n = opts.objects;
+    if catalogs.is_empty() {
+        return Err(config("no catalog to train on".into()));
+    }
+    let pools: Vec<Vec<usize>> = catalogs
+        .iter()
+        .map(|(_, c)| {
+            kessler_planners::scenario::split_objects(
+                c,
+                kessler_planners::scenario::sampling::DEFAULT_SPLIT_SEED,
+            )
+            .train
+        })
+        .collect();
+    let done = std::sync::atomic::AtomicUsize::new(0);
+    let episodes = (0..opts.scenarios)
+        .into_par_iter()
+        .map(|k| {
+            let seed = opts.seed ^ 0xCA4A_0000_0000_0000 ^ k as u64;
+            let source = k % catalogs.len();
+            let scenario =
+                sample_scenarios(&catalogs[source].1, &pools[source], 1, n, &model, seed)
+                    .map_err(|e| config(e.to_string()))?
+                    .pop()
+                    .ok_or_else(|| config("no scenario drawn".into()))?
+                    .with_mission(mission, &[])
+                    .map_err(|e| config(e.to_string()))?;
+            let campaign = scenario.campaign().map_err(|e| config(e.to_string()))?;
+            let plan = expert
+                .plan(&campaign, seed)
+                .map_err(|e| config(format!("expert: {e}")))?;
+            let ctx = PlanContext::new(campaign.oracle(), None);
+            let mut state = campaign.start();
+            let mut demos = Vec::new();
+            let weights = campaign.weights();
+            for (d, _) in &plan.stops {
+                if let Dest::Object(j) = d {
+                    let o = observe_campaign(&campaign, &ctx, &state)
+                        .map_err(|e| config(e.to_string()))?;
+                    if o.valid[*j] {
+                        demos.push((o.obs, o.valid, *j));
+                    }
+                }
+                state = campaign
+                    .step(&ctx, &state, *d)
+                    .map_err(|e| config(e.to_string()))?
+                    .ok_or_else(|| config("the expert's campaign does not fly".into()))?;
+            }
+            // The value target: the weight still to come from each stop (/10).
+            let mut to_come: f64 = plan.sequence.iter().map(|&j| weights[j]).sum();
+            let mut out = Vec::with_capacity(demos.len());
+            for (obs, valid, j) in demos {
+                out.push((obs, valid, j, to_come / 10.0));
+                to_come -= weights[j];
+            }
+            let finished = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+            progress(WarmProgress::Expert {
+                done: finished,
+                total: opts.scenarios,
+            });
+            Ok((out, plan.visits))
+        })
+        .collect::<Result<Vec<_>, TrainError>>()?;
+    let dim = Observation::Campaign.dim(n);
+    let mut rollout = Rollout::new(1, dim, n);
+    let mut returns = Vec::new();
+    let mut visits = 0usize;
+    for (steps, v) in &episodes {
+        visits += v;
+        for (obs, mask, action, ret) in steps {
+            rollout.obs.extend_from_slice(obs);
+            rollout.masks.extend_from_slice(mask);
+            rollout.actions.push(*action);
+            rollout.log_probs.push(0.0);
+            rollout.values.push(0.0);
+            rollout.rewards.push(0.0);
+            rollout.episode_starts.push(false);
+            returns.push(*ret);
+        }
+    }
+    if returns.is_empty() {
+        return Err(config(
+            "the expert visited nothing: no demonstrations".into(),
+        ));
+    }
+    let shape = PointerConfig {
+        features: CAMPAIGN_FEATURES_VERSION.into(),
+        hidden: opts.hidden.clone(),
+        ..PointerConfig::default()
+    };
+    shape.validate().map_err(config)?;
+    let device = Device::flex().autodiff();
+    let policy: PointerPolicy = shape.init_policy(opts.seed, &device);
+    let warm = WarmStart {
+        expert: "beam".into(),
+        scenarios: opts.scenarios,
+        epochs: opts.epochs,
+        learning_rate: opts.learning_rate,
+        batch_size: opts.batch_size,
+    };
+    let (fitted, agreement) = clone_behaviour(
+        policy, &rollout, &returns, &warm, 0.5, 0.5, opts.seed, &device, progress,
+    )?;
+    let plain = fitted.valid();
+    let wall = started.elapsed().as_secs_f64();
+    let training = TrainingInfo {
+        steps: returns.len() as u64,
+        updates: opts.epochs as u64,
+        episodes: opts.scenarios as u64,
+        seed: opts.seed,
+        envs: 1,
+        catalog: catalogs
+            .iter()
+            .map(|(l, _)| l.as_str())
+            .collect::<Vec<_>>()
+            .join(" + "),
+        split: "train".into(),
+        objects_per_episode: n,
+        max_objects_per_episode: None,
+        model,
+        disturbance_mean_s: 0.0,
+        wall_time_s: wall,
+        ppo: Default::default(),
+    };
+    let file = PolicyFile::new(&plain, training);
+    Ok((
+        file,
+        CampaignTrainingReport {
+            demonstrations: returns.len(),
+            expert_mean_visits: visits as f64 / episodes.len().max(1) as f64,
+            agreement,
+            wall_time_s: wall,
+        },
+    ))
+}
+
+/// The campaign policy shipped with kessler: imitation of `beam[width=16]` on the train
+/// splits of the built-in Iridium 33 and Cosmos 2251 files (docs/campaigns.md says how).
+const SHIPPED_CAMPAIGN_POLICY: &str = include_str!("../policies/ppo-campaign.json");
+
+/// The shipped campaign policy, parsed and checked.
+pub fn shipped_campaign_policy() -> Result<PolicyFile, crate::PolicyFileError> {
+    PolicyFile::from_json(SHIPPED_CAMPAIGN_POLICY, "the shipped campaign policy")
+}
+
+/// Options of the campaign `ppo` planner.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct CampaignPpoOptions {
+    /// Policy file, or `default` (the shipped campaign policy).
+    pub policy: String,
+}
+
+impl Default for CampaignPpoOptions {
+    fn default() -> Self {
+        Self {
+            policy: "default".into(),
+        }
+    }
+}
+
+/// The campaign planners: [`kessler_planners::campaign::registry::builtin`] and `ppo`, the
+/// learned one (its default policy `default_policy`, or the shipped one).
+pub fn campaign_registry(
+    default_policy: Option<&std::path::Path>,
+) -> kessler_planners::campaign::CampaignRegistry {
+    let mut r = kessler_planners::campaign::registry::builtin();
+    let defaults = CampaignPpoOptions {
+        policy: default_policy.map_or_else(|| "default".into(), |p| p.display().to_string()),
+    };
+    r.register(kessler_planners::registry::PlannerEntry::new(
+        "ppo",
+        "the learned campaign policy (pointer over budget- and time-aware leg features), decoded greedily",
+        kessler_planners::registry::options_of(&defaults),
+        |opts, _| {
+            let o: CampaignPpoOptions = kessler_planners::registry::from_options(opts)?;
+            let file = if o.policy == "default" {
+                shipped_campaign_policy().map_err(|e| e.to_string())?
+            } else {
+                PolicyFile::load(std::path::Path::new(&o.policy)).map_err(|e| e.to_string())?
+            };
+            let planner = CampaignPolicyPlanner::new(&file).map_err(|e| e.to_string())?;
+            Ok(Box::new(planner) as Box<dyn CampaignPlanner>)
+        },
+    ));
+    r
+}

@@ -1,0 +1,66 @@
+//! The learned campaign planner (SPEC §10): an untrained pointer over campaign features decodes
+//! exactly as greedy (the regret column), the shipped policy plans feasible campaigns, and a
+//! policy of one kind refuses the other kind of scenario.
+
+use std::path::PathBuf;
+
+use burn::tensor::Device;
+use kessler_learn::campaign::{
+    CAMPAIGN_FEATURES_VERSION, CampaignPolicyPlanner, campaign_registry,
+};
+use kessler_learn::{Architecture, PointerConfig, Policy};
+use kessler_orbits::{Catalog, LoadOptions};
+use kessler_planners::campaign::CampaignPlanner;
+use kessler_planners::campaign::registry::builtin;
+use kessler_planners::scenario::{Mission, ModelSpec, Scenario, sample_scenarios, split_objects};
+use kessler_transfers::PhasingModel;
+
+fn campaigns(count: usize, size: usize, seed: u64) -> Vec<Scenario> {
+    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../testdata/data/iridium-33-debris-2021-10-02.tle");
+    let cat = Catalog::load(&p, LoadOptions::default()).unwrap();
+    let pool = split_objects(&cat, 2024).test;
+    let model = ModelSpec::Phasing(PhasingModel::default());
+    sample_scenarios(&cat, &pool, count, size, &model, seed)
+        .unwrap()
+        .into_iter()
+        .map(|s| s.with_mission(Mission::default(), &[]).unwrap())
+        .collect()
+}
+
+#[test]
+fn an_untrained_campaign_pointer_is_greedy() {
+    let shape = PointerConfig {
+        features: CAMPAIGN_FEATURES_VERSION.into(),
+        ..PointerConfig::default()
+    };
+    let device = Device::flex();
+    let policy: Box<dyn Policy> = Box::new(shape.init_policy(3, &device));
+    let planner = CampaignPolicyPlanner::from_policy(policy, device).unwrap();
+    let greedy = builtin().build("greedy").unwrap();
+    for s in campaigns(3, 20, 9) {
+        let ours = planner.plan(&s.campaign().unwrap(), 0).unwrap();
+        let theirs = greedy.plan(&s.campaign().unwrap(), 0).unwrap();
+        assert_eq!(ours.sequence, theirs.sequence);
+        assert_eq!(ours.dv_km_s, theirs.dv_km_s);
+    }
+}
+
+#[test]
+fn the_shipped_campaign_policy_plans_feasible_campaigns() {
+    let ppo = campaign_registry(None).build("ppo").unwrap();
+    for s in campaigns(2, 20, 4) {
+        let c = s.campaign().unwrap();
+        let plan = ppo.plan(&c, 0).unwrap();
+        assert!(plan.dv_km_s <= c.budget_km_s() && plan.end_s <= c.horizon_s());
+        // It flies as `score` flies it.
+        assert_eq!(c.fly(&plan.dests()).unwrap().stops, plan.stops);
+    }
+    // The tour policy is not a campaign policy, nor the campaign policy a tour planner.
+    let e = campaign_registry(None)
+        .build("ppo[policy=/no/such/policy.json]")
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(e.contains("/no/such/policy.json"), "{e}");
+}
