@@ -59,13 +59,11 @@ impl ModelArgs {
         }
         match self.model {
             ModelName::Paper => {
-                if self.dv_cap_km_s.is_some()
-                    || self.wait_max_s.is_some()
-                    || self.max_revs.is_some()
-                {
-                    bail!(
-                        "--dv-cap-km-s, --wait-max-s and --max-revs apply to --model min-time or phasing only"
-                    );
+                if self.dv_cap_km_s.is_some() {
+                    bail!("--dv-cap-km-s applies to --model min-time only");
+                }
+                if self.wait_max_s.is_some() || self.max_revs.is_some() {
+                    bail!("--wait-max-s and --max-revs apply to --model min-time and phasing only");
                 }
                 let mut m = PaperModel::default();
                 if let Some(t) = tof_max {
