@@ -41,11 +41,10 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::features::{GLOBAL_FEATURES, LEG_FEATURES, Observation, Orbit, state_at};
-use crate::imitation::{WarmProgress, WarmStart, clone_behaviour};
+use crate::imitation::{WarmProgress, WarmStart, clone_behaviour, demo_rollout};
 use crate::planner::{PolicyFile, TrainingInfo};
 use crate::pointer::{PointerConfig, PointerPolicy};
 use crate::policy::{Architecture, Policy, PolicyInput, argmax_masked, to_f32_vec};
-use crate::ppo::Rollout;
 use crate::train::TrainError;
 
 /// The version of the campaign feature layout, recorded in the policy files that read it.
@@ -127,20 +126,7 @@ pub fn observe_campaign(
         let (Some(leg), Some(o), Some(r)) = (leg_of(j), orbits[j].as_ref(), ratio(j)) else {
             continue;
         };
-        let others: Vec<f64> = orbits
-            .iter()
-            .enumerate()
-            .filter(|&(k, _)| k != j)
-            .filter_map(|(_, p)| p.as_ref().map(|p| o.plane_angle(p)))
-            .collect();
-        let (near, mean) = if others.is_empty() {
-            (0.0, 0.0)
-        } else {
-            (
-                others.iter().copied().fold(f64::INFINITY, f64::min),
-                others.iter().sum::<f64>() / others.len() as f64,
-            )
-        };
+        let (near, mean) = o.neighbours(j, &orbits);
         let d_raan = o.raan_rad - chaser.raan_rad;
         let (sin_u, cos_u) = chaser.phase(o);
         let day = 86_400.0;
@@ -406,23 +392,12 @@ pub fn train_campaign_policy(
             Ok((out, plan.visits))
         })
         .collect::<Result<Vec<_>, TrainError>>()?;
-    let dim = Observation::Campaign.dim(n);
-    let mut rollout = Rollout::new(1, dim, n);
-    let mut returns = Vec::new();
-    let mut visits = 0usize;
-    for (steps, v) in &episodes {
-        visits += v;
-        for (obs, mask, action, ret) in steps {
-            rollout.obs.extend_from_slice(obs);
-            rollout.masks.extend_from_slice(mask);
-            rollout.actions.push(*action);
-            rollout.log_probs.push(0.0);
-            rollout.values.push(0.0);
-            rollout.rewards.push(0.0);
-            rollout.episode_starts.push(false);
-            returns.push(*ret);
-        }
-    }
+    let visits: usize = episodes.iter().map(|(_, v)| v).sum();
+    let (rollout, returns) = demo_rollout(
+        episodes.iter().map(|(steps, _)| steps.as_slice()),
+        Observation::Campaign.dim(n),
+        n,
+    );
     if returns.is_empty() {
         return Err(config(
             "the expert visited nothing: no demonstrations".into(),

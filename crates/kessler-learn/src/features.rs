@@ -125,6 +125,25 @@ impl Orbit {
         })
     }
 
+    /// The smallest and the mean plane angle from `self` (orbit `j` of `orbits`) to the other
+    /// orbits present, rad (0, 0 when there are none): a cheap look-ahead.
+    pub(crate) fn neighbours(&self, j: usize, orbits: &[Option<Orbit>]) -> (f64, f64) {
+        let others: Vec<f64> = orbits
+            .iter()
+            .enumerate()
+            .filter(|&(k, _)| k != j)
+            .filter_map(|(_, p)| p.as_ref().map(|p| self.plane_angle(p)))
+            .collect();
+        if others.is_empty() {
+            (0.0, 0.0)
+        } else {
+            (
+                others.iter().copied().fold(f64::INFINITY, f64::min),
+                others.iter().sum::<f64>() / others.len() as f64,
+            )
+        }
+    }
+
     pub(crate) fn plane_angle(&self, other: &Orbit) -> f64 {
         self.normal.dot(other.normal).clamp(-1.0, 1.0).acos()
     }
@@ -179,20 +198,7 @@ fn observe_legs(
         let (Some((tau, dv)), Some(o)) = (legs[j], orbits[j].as_ref()) else {
             continue;
         };
-        let others: Vec<f64> = orbits
-            .iter()
-            .enumerate()
-            .filter(|&(k, _)| k != j)
-            .filter_map(|(_, p)| p.as_ref().map(|p| o.plane_angle(p)))
-            .collect();
-        let (near, mean) = if others.is_empty() {
-            (0.0, 0.0)
-        } else {
-            (
-                others.iter().copied().fold(f64::INFINITY, f64::min),
-                others.iter().sum::<f64>() / others.len() as f64,
-            )
-        };
+        let (near, mean) = o.neighbours(j, &orbits);
         let d_raan = o.raan_rad - chaser.raan_rad;
         let (sin_u, cos_u) = chaser.phase(o);
         let row = [

@@ -135,11 +135,27 @@ pub fn demonstrations(
             Ok((steps, plan.ttr_s()))
         })
         .collect::<Result<Vec<_>, TrainError>>()?;
-    let mut rollout = Rollout::new(1, observation.dim(slots), slots);
+    let ttr: f64 = episodes.iter().map(|(_, t)| t).sum();
+    let (rollout, returns) = demo_rollout(
+        episodes.iter().map(|(steps, _)| steps.as_slice()),
+        observation.dim(slots),
+        slots,
+    );
+    Ok((rollout, returns, ttr / episodes.len().max(1) as f64))
+}
+
+/// One demonstration: the observation, the action mask, the expert's action and the return.
+pub(crate) type Demo = (Vec<f32>, Vec<bool>, usize, f64);
+
+/// Demonstrations as a rollout buffer (what [`clone_behaviour`] fits) and their returns.
+pub(crate) fn demo_rollout<'a>(
+    episodes: impl Iterator<Item = &'a [Demo]>,
+    obs_dim: usize,
+    slots: usize,
+) -> (Rollout, Vec<f64>) {
+    let mut rollout = Rollout::new(1, obs_dim, slots);
     let mut returns = Vec::new();
-    let mut ttr = 0.0;
-    for (steps, t) in &episodes {
-        ttr += t;
+    for steps in episodes {
         for (obs, mask, action, ret) in steps {
             rollout.obs.extend_from_slice(obs);
             rollout.masks.extend_from_slice(mask);
@@ -151,10 +167,8 @@ pub fn demonstrations(
             returns.push(*ret);
         }
     }
-    Ok((rollout, returns, ttr / episodes.len().max(1) as f64))
+    (rollout, returns)
 }
-
-type Demo = (Vec<f32>, Vec<bool>, usize, f64);
 
 /// The stops of one tour as the environment would observe them, with the discounted return
 /// from each (the environment's rewards: −leg time / T_max, +1 at the end).

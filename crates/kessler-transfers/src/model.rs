@@ -512,7 +512,7 @@ impl MinTimeModel {
 /// Whether flying `arc` from `r1` for `tof_s` lands on `r2` (relative 1e-6). Multi-revolution
 /// arcs are checked because lambert_izzo's T_min search can fail to converge for transfer
 /// angles near 180°, and then a branch may be returned that does not solve the problem.
-fn arc_reaches(r1_km: DVec3, arc: &LambertArc, tof_s: f64, r2_km: DVec3) -> bool {
+pub(crate) fn arc_reaches(r1_km: DVec3, arc: &LambertArc, tof_s: f64, r2_km: DVec3) -> bool {
     let start = kessler_orbits::StateVector {
         position_km: r1_km,
         velocity_km_s: arc.v1_km_s,

@@ -9,12 +9,11 @@
 
 use glam::DVec3;
 use kessler_orbits::constants::MU_EARTH_KM3_S2;
-use kessler_orbits::propagate::propagate_two_body;
 use kessler_orbits::{ParkingOrbit, PropagationError, StateVector};
 use serde::{Deserialize, Serialize};
 
 use crate::lambert::{Branch, LambertArc, MAX_REVS, solve_lambert, two_impulse_dv};
-use crate::model::{Leg, LegError, ModelParamError, TransferModel};
+use crate::model::{Leg, LegError, ModelParamError, TransferModel, arc_reaches};
 use crate::track::Track;
 
 /// Largest rate of change of an Earth satellite's specific angular momentum that the window
@@ -390,17 +389,6 @@ fn golden_section(f: impl Fn(f64) -> f64, mut a: f64, mut b: f64, tol: f64) -> (
         }
     }
     if f1 <= f2 { (x1, f1) } else { (x2, f2) }
-}
-
-/// Whether `arc` flown from `r1` for `tof_s` lands on `r2` (relative 1e-6): lambert_izzo can
-/// return a multi-revolution branch that does not solve the problem near 180° transfers.
-fn arc_reaches(r1_km: DVec3, arc: &LambertArc, tof_s: f64, r2_km: DVec3) -> bool {
-    let start = StateVector {
-        position_km: r1_km,
-        velocity_km_s: arc.v1_km_s,
-    };
-    propagate_two_body(&start, tof_s, MU_EARTH_KM3_S2)
-        .is_ok_and(|end| (end.position_km - r2_km).length() <= 1e-6 * r2_km.length())
 }
 
 fn check(
