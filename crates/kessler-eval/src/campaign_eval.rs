@@ -139,15 +139,33 @@ pub fn evaluate_campaigns(
     std::fs::create_dir_all(out)
         .map_err(|e| EvalError::Invalid(format!("cannot create {}: {e}", out.display())))?;
     let (journal_path, failure_path) = (out.join(CAMPAIGN_JOURNAL), out.join(FAILURE_JOURNAL));
-    let has_results = [&journal_path, &failure_path, &out.join(CAMPAIGN_RESULTS)]
-        .iter()
-        .any(|p| p.exists());
+    let has_results = [
+        &journal_path,
+        &failure_path,
+        &out.join(CAMPAIGN_RESULTS),
+        &out.join(FAILURES),
+    ]
+    .iter()
+    .any(|p| p.exists());
     campaign_fingerprint(scenarios, planners, options).check_or_store(
         &out.join(FINGERPRINT),
         has_results,
         options.restart,
     )?;
     let (journal, mut rows, failures, mut failed) = if options.restart {
+        // Nothing of the earlier run may survive a restart.
+        for old in [CAMPAIGN_RESULTS, FAILURES] {
+            match std::fs::remove_file(out.join(old)) {
+                Ok(()) => {}
+                Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+                Err(e) => {
+                    return Err(EvalError::Invalid(format!(
+                        "cannot remove {}: {e}",
+                        out.join(old).display()
+                    )));
+                }
+            }
+        }
         (
             CsvJournal::create(&journal_path)?,
             Vec::new(),
@@ -514,13 +532,12 @@ pub fn reproduce_campaign(
         study.command
     );
     for (label, from, to) in &ranges {
-        let names: HashSet<&str> = scenarios[*from..*to]
-            .iter()
-            .map(|s| s.name.as_str())
-            .collect();
+        // `place_scenarios` names scenario k `scenario-{k:03}` (loading sorts by name, which
+        // is not k's order beyond 999).
+        let names: HashSet<String> = (*from..*to).map(|k| format!("scenario-{k:03}")).collect();
         let part: Vec<CampaignRow> = rows
             .iter()
-            .filter(|r| names.contains(r.scenario.as_str()))
+            .filter(|r| names.contains(&r.scenario))
             .cloned()
             .collect();
         md += "\n";

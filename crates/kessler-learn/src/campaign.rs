@@ -23,8 +23,8 @@
 //!
 //! Global: budget left / B, time left / H, reachable candidates / candidates.
 //!
-//! The mask is exactly what the campaign rules allow (SPEC §10): a leg that fits the budget
-//! left and arrives by the horizon. When none does and refuelling is on, the planner stops
+//! The mask is what the campaign rules allow (SPEC §10) — a leg that fits the budget left and
+//! arrives by the horizon — less the objects of weight 0, which add nothing. When none does and refuelling is on, the planner stops
 //! at the depot (as greedy does) and asks again.
 
 use std::sync::Arc;
@@ -78,7 +78,7 @@ pub fn observe_campaign(
     state: &CampaignState,
 ) -> Result<CampaignObservation, PlanError> {
     let n = campaign.len();
-    let candidates = campaign.candidates(state)?;
+    let candidates = campaign.candidates(state, false)?;
     let steps: Vec<(usize, Option<CampaignState>)> = candidates
         .par_iter()
         .map(|&(j, _)| campaign.step(ctx, state, Dest::Object(j)).map(|s| (j, s)))
@@ -182,7 +182,7 @@ impl CampaignPolicyPlanner {
         if policy.observation() != Observation::Campaign {
             return Err(env_error(format!(
                 "the policy reads {:?} features, not a campaign's ({CAMPAIGN_FEATURES_VERSION}): \
-                 train one with `kessler train --campaign`",
+                 train one with `kessler train-campaign`",
                 policy.observation()
             )));
         }
@@ -412,7 +412,7 @@ pub fn train_campaign_policy(
     let device = Device::flex().autodiff();
     let policy: PointerPolicy = shape.init_policy(opts.seed, &device);
     let warm = WarmStart {
-        expert: "beam".into(),
+        expert: opts.expert.clone(),
         scenarios: opts.scenarios,
         epochs: opts.epochs,
         learning_rate: opts.learning_rate,

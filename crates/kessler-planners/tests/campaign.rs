@@ -257,3 +257,37 @@ fn a_depot_stop_restores_the_budget() {
         })
     ));
 }
+
+#[test]
+fn exact_out_of_time_is_unproven_and_ties_are_not_rounding() {
+    let scenario = campaign_scenario(12, 100, Mission::default());
+    let rushed = builtin()
+        .build("exact[time_limit_s=0]")
+        .unwrap()
+        .plan(&scenario.campaign().unwrap(), 0)
+        .unwrap();
+    let greedy = builtin()
+        .build("greedy")
+        .unwrap()
+        .plan(&scenario.campaign().unwrap(), 0)
+        .unwrap();
+    assert_eq!(rushed.proven_optimal, Some(false));
+    assert!(rushed.stats.stopped_by.is_some());
+    // The limit is kept even inside greedy's start: what it has is a prefix of greedy's plan.
+    assert!(greedy.sequence.starts_with(&rushed.sequence));
+
+    // The same weights summed in two orders differ in the last bit; the tie goes to Δv.
+    use kessler_planners::campaign::Outcome;
+    let a = Outcome {
+        weight: 0.1 + 0.2 + 0.3,
+        dv_km_s: 2.0,
+        end_s: 1.0,
+    };
+    let b = Outcome {
+        weight: 0.3 + 0.2 + 0.1,
+        dv_km_s: 1.0,
+        end_s: 1.0,
+    };
+    assert_ne!(a.weight, b.weight);
+    assert!(b.beats(&a) && !a.beats(&b));
+}

@@ -149,6 +149,9 @@ impl LegOracle {
         for shard in self.cache.iter() {
             lock(shard).clear();
         }
+        for shard in self.bounds.iter() {
+            lock(shard).clear();
+        }
         self
     }
 

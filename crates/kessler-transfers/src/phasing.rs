@@ -320,8 +320,12 @@ pub fn span_lower_bound_km_s(
     step_s: f64,
 ) -> f64 {
     let ordered = depart_s.0 <= depart_s.1 && arrive_s.0 <= arrive_s.1;
-    if !ordered || step_s.is_nan() || step_s <= 0.0 {
+    if !ordered {
         return f64::INFINITY;
+    }
+    if step_s.is_nan() || step_s <= 0.0 {
+        // No sampling to argue from: claim nothing.
+        return 0.0;
     }
     let samples = |track: &dyn Track, (from, to): (f64, f64)| -> Option<Vec<(DVec3, f64)>> {
         let n = ((to - from) / step_s).ceil().max(0.0) as usize;

@@ -73,14 +73,14 @@ pub(crate) fn children(
     state: &CampaignState,
 ) -> Result<Vec<CampaignState>, PlanError> {
     let mut dests: Vec<Dest> = campaign
-        .candidates(state)?
+        .candidates(state, true)?
         .into_iter()
         .map(|(j, _)| Dest::Object(j))
         .collect();
-    if campaign.refuels()
-        && state.dv_since_refuel_km_s > 0.0
-        && campaign.allowed(state, Dest::Depot).is_ok()
-    {
+    // The depot once some budget is spent, or first of all: the parking orbit may be farther
+    // from the debris than the depot is.
+    let worth_refuelling = state.dv_since_refuel_km_s > 0.0 || state.stops.is_empty();
+    if worth_refuelling && campaign.allowed(state, Dest::Depot).is_ok() {
         dests.push(Dest::Depot);
     }
     let out: Vec<Option<CampaignState>> = dests

@@ -51,8 +51,9 @@ impl CampaignExactOptions {
     }
 }
 
-/// The optimum of the campaign under the model's legs: every stop list is enumerated depth
-/// first (children cheapest leg first), from greedy's plan as the incumbent, and a branch is
+/// The optimum of the campaign under the model's legs: every stop list (objects of any
+/// weight; depot stops, also first, when refuelling is on) is enumerated depth first
+/// (children cheapest leg first), from greedy's plan as the incumbent, and a branch is
 /// cut when even its optimistic completion cannot beat the incumbent (SPEC §10's order). The
 /// optimistic completion adds, to the weight so far, a fractional knapsack of the unvisited
 /// objects: object j costs at least `c_j`, the least rigorous Δv bound of any leg into j during
@@ -71,11 +72,15 @@ struct EntryBounds {
 }
 
 impl EntryBounds {
-    fn new(campaign: &Campaign, step_s: f64) -> Result<Self, PlanError> {
+    /// `None` when the context's time limit passed first.
+    fn new(campaign: &Campaign, ctx: &PlanContext, step_s: f64) -> Result<Option<Self>, PlanError> {
         use rayon::prelude::*;
         let oracle = campaign.oracle();
         let n = campaign.len();
         let h = campaign.horizon_s();
+        // At most ~3,000 samples a track (10⁷ sample pairs a bound): a long horizon takes a
+        // coarser step (a weaker bound, still sound) instead of hours.
+        let step_s = step_s.max(h / 3_000.0);
         let mut origins: Vec<Origin> = (0..n).map(Origin::Object).collect();
         origins.push(Origin::Parking);
         if campaign.refuels() {
@@ -84,6 +89,9 @@ impl EntryBounds {
         let into = (0..n)
             .into_par_iter()
             .map(|j| {
+                if ctx.out_of_time() {
+                    return Ok(None);
+                }
                 let target = oracle.track(Origin::Object(j))?;
                 origins
                     .iter()
@@ -101,9 +109,10 @@ impl EntryBounds {
                         ))
                     })
                     .collect::<Result<Vec<f64>, PlanError>>()
+                    .map(Some)
             })
-            .collect::<Result<Vec<_>, _>>()?;
-        Ok(Self { into })
+            .collect::<Result<Option<Vec<_>>, _>>()?;
+        Ok(into.map(|into| Self { into }))
     }
 
     /// The least entry cost of each unvisited object from the current position or another
@@ -231,7 +240,16 @@ impl CampaignPlanner for CampaignExact {
         }
         let ctx = PlanContext::new(campaign.oracle(), self.options.time_limit_s);
         let (incumbent, _) = greedy_from(campaign, &ctx, campaign.start())?;
-        let bounds = EntryBounds::new(campaign, self.options.bound_step_s)?;
+        let Some(bounds) = EntryBounds::new(campaign, &ctx, self.options.bound_step_s)? else {
+            let dests = trim_depot(incumbent.dests());
+            return campaign.finish(
+                &ctx,
+                self.name(),
+                &dests,
+                Some(false),
+                Some(Limit::TimeLimit),
+            );
+        };
         let mut search = Search {
             campaign,
             ctx: &ctx,

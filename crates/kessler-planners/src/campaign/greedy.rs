@@ -26,7 +26,7 @@ pub(crate) fn best_next(
     state: &CampaignState,
 ) -> Result<Option<CampaignState>, PlanError> {
     let weights = campaign.weights();
-    let mut candidates = campaign.candidates(state)?;
+    let mut candidates = campaign.candidates(state, false)?;
     let ratio_bound = |(j, lb): &(usize, f64)| weights[*j] / lb.max(MIN_DV_KM_S);
     candidates.sort_by(|a, b| {
         ratio_bound(b)
@@ -37,7 +37,7 @@ pub(crate) fn best_next(
     let mut best: Option<(f64, CampaignState, usize)> = None;
     for group in candidates.chunks(chunk) {
         if let Some((r, ..)) = &best
-            && group.first().is_some_and(|c| ratio_bound(c) <= *r)
+            && group.first().is_some_and(|c| ratio_bound(c) < *r)
         {
             break;
         }

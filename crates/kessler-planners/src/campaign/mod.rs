@@ -117,8 +117,11 @@ pub struct Outcome {
 
 impl Outcome {
     /// SPEC §10: more weight; at equal weight less total Δv; then an earlier final arrival.
+    /// Weights equal to a relative 1e-12 are equal: the same set summed in another order must
+    /// not win on rounding.
     pub fn beats(&self, other: &Outcome) -> bool {
-        if self.weight != other.weight {
+        let scale = self.weight.abs().max(other.weight.abs()).max(1.0);
+        if (self.weight - other.weight).abs() > 1e-12 * scale {
             return self.weight > other.weight;
         }
         if self.dv_km_s != other.dv_km_s {
@@ -407,13 +410,18 @@ impl Campaign {
         ))
     }
 
-    /// The destinations worth trying next from `state`: unvisited objects of positive weight
-    /// whose lower bound fits the budget left, with that bound, in index order.
-    pub fn candidates(&self, state: &CampaignState) -> Result<Vec<(usize, f64)>, PlanError> {
+    /// The destinations worth trying next from `state`: unvisited objects whose lower bound
+    /// fits the budget left, with that bound, in index order; objects of weight 0 only with
+    /// `zero_weight` (they add nothing, but a search may pass through one on its way).
+    pub fn candidates(
+        &self,
+        state: &CampaignState,
+        zero_weight: bool,
+    ) -> Result<Vec<(usize, f64)>, PlanError> {
         let left = self.budget_left_km_s(state);
         let mut out = Vec::new();
         for j in 0..self.len() {
-            if state.visited[j] || self.weights[j] <= 0.0 {
+            if state.visited[j] || (!zero_weight && self.weights[j] <= 0.0) {
                 continue;
             }
             let bound = self.dv_lower_bound_km_s(state, Dest::Object(j))?;
