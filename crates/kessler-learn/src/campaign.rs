@@ -167,11 +167,16 @@ pub fn observe_campaign(
     Ok(CampaignObservation { obs, valid, next })
 }
 
-/// The learned campaign planner: at each stop the policy's most probable valid object.
+/// The learned campaign planner: at each stop the policy's most probable valid object, or
+/// (`width` > 1) a beam guided by the policy: each state of a depth is expanded by the policy's
+/// `width` most probable objects, and the `width` best children (the campaign beam's rank) go
+/// on; the best state seen is the plan.
 pub struct CampaignPolicyPlanner {
     policy: Arc<dyn Policy>,
     device: Device,
     digest: String,
+    /// Beam width of the decoding (1: follow the most probable object).
+    pub width: usize,
 }
 
 impl CampaignPolicyPlanner {
@@ -192,6 +197,7 @@ impl CampaignPolicyPlanner {
             digest: serde_json::to_vec(file)
                 .map(|b| kessler_io::digest_hex(&b))
                 .unwrap_or_default(),
+            width: 1,
         })
     }
 
@@ -204,7 +210,44 @@ impl CampaignPolicyPlanner {
             policy: Arc::from(policy),
             device,
             digest: String::new(),
+            width: 1,
         })
+    }
+
+    /// The states after the policy's `k` most probable objects from `state`, most probable
+    /// first (empty: nothing reachable).
+    fn top(
+        &self,
+        campaign: &Campaign,
+        ctx: &PlanContext,
+        state: &CampaignState,
+        k: usize,
+    ) -> Result<Vec<CampaignState>, PlanError> {
+        let CampaignObservation {
+            obs,
+            valid,
+            mut next,
+        } = observe_campaign(campaign, ctx, state)?;
+        if !valid.iter().any(|v| *v) {
+            return Ok(Vec::new());
+        }
+        let input = PolicyInput::new(obs, &valid, 1, &self.device);
+        let logits = to_f32_vec(self.policy.logits(&input));
+        if logits.iter().any(|x| x.is_nan()) {
+            return Err(env_error("the policy gave a non-finite logit"));
+        }
+        let first = argmax_masked(&logits, &valid)
+            .ok_or_else(|| env_error("the policy gave no valid action"))?;
+        let mut order: Vec<usize> = (0..valid.len())
+            .filter(|&j| valid[j] && j != first)
+            .collect();
+        order.sort_by(|&a, &b| logits[b].total_cmp(&logits[a]).then(a.cmp(&b)));
+        order.insert(0, first);
+        Ok(order
+            .into_iter()
+            .take(k)
+            .filter_map(|j| next[j].take())
+            .collect())
     }
 
     /// The next state by the policy (`None`: nothing reachable).
@@ -214,19 +257,26 @@ impl CampaignPolicyPlanner {
         ctx: &PlanContext,
         state: &CampaignState,
     ) -> Result<Option<CampaignState>, PlanError> {
-        let CampaignObservation {
-            obs,
-            valid,
-            mut next,
-        } = observe_campaign(campaign, ctx, state)?;
-        if !valid.iter().any(|v| *v) {
-            return Ok(None);
+        Ok(self.top(campaign, ctx, state, 1)?.pop())
+    }
+
+    /// The children of `state` in the policy-guided beam; with nothing reachable and some
+    /// budget spent, the depot stop (its children come a depth later).
+    fn beam_children(
+        &self,
+        campaign: &Campaign,
+        ctx: &PlanContext,
+        state: &CampaignState,
+    ) -> Result<Vec<CampaignState>, PlanError> {
+        let kids = self.top(campaign, ctx, state, self.width)?;
+        if kids.is_empty()
+            && campaign.refuels()
+            && state.dv_since_refuel_km_s > 0.0
+            && let Some(refuelled) = campaign.step(ctx, state, Dest::Depot)?
+        {
+            return Ok(vec![refuelled]);
         }
-        let input = PolicyInput::new(obs, &valid, 1, &self.device);
-        let logits = to_f32_vec(self.policy.logits(&input));
-        let j = argmax_masked(&logits, &valid)
-            .ok_or_else(|| env_error("the policy gave no valid action"))?;
-        Ok(next[j].take())
+        Ok(kids)
     }
 }
 
@@ -243,30 +293,67 @@ impl CampaignPlanner for CampaignPolicyPlanner {
         let ctx = PlanContext::new(campaign.oracle(), None);
         let mut state = campaign.start();
         let mut stopped = None;
-        loop {
-            if ctx.out_of_time() {
-                stopped = Some(Limit::TimeLimit);
-                break;
+        if self.width > 1 {
+            let mut best = campaign.start();
+            let mut beam = vec![campaign.start()];
+            while !beam.is_empty() {
+                if ctx.out_of_time() {
+                    stopped = Some(Limit::TimeLimit);
+                    break;
+                }
+                let expanded: Vec<Vec<CampaignState>> = beam
+                    .par_iter()
+                    .map(|s| self.beam_children(campaign, &ctx, s))
+                    .collect::<Result<_, _>>()?;
+                beam = kessler_planners::campaign::next_beam(
+                    campaign,
+                    &ctx,
+                    expanded.into_iter().flatten(),
+                    self.width,
+                    &mut best,
+                );
             }
-            if let Some(next) = self.choose(campaign, &ctx, &state)? {
-                state = next;
-                continue;
-            }
-            if campaign.refuels()
-                && state.dv_since_refuel_km_s > 0.0
-                && let Some(refuelled) = campaign.step(&ctx, &state, Dest::Depot)?
-                && let Some(next) = self.choose(campaign, &ctx, &refuelled)?
-            {
-                state = next;
-                continue;
-            }
-            break;
+            state = best;
+        } else {
+            state = self.follow(campaign, &ctx, state, &mut stopped)?;
         }
         let mut dests = state.dests();
         while dests.last() == Some(&Dest::Depot) {
             dests.pop();
         }
         campaign.finish(&ctx, self.name(), &dests, None, stopped)
+    }
+}
+
+impl CampaignPolicyPlanner {
+    /// Greedy decoding from `state`: the most probable object until nothing is reachable
+    /// (refuelling first when that makes one reachable).
+    fn follow(
+        &self,
+        campaign: &Campaign,
+        ctx: &PlanContext,
+        mut state: CampaignState,
+        stopped: &mut Option<Limit>,
+    ) -> Result<CampaignState, PlanError> {
+        loop {
+            if ctx.out_of_time() {
+                *stopped = Some(Limit::TimeLimit);
+                return Ok(state);
+            }
+            if let Some(next) = self.choose(campaign, ctx, &state)? {
+                state = next;
+                continue;
+            }
+            if campaign.refuels()
+                && state.dv_since_refuel_km_s > 0.0
+                && let Some(refuelled) = campaign.step(ctx, &state, Dest::Depot)?
+                && let Some(next) = self.choose(campaign, ctx, &refuelled)?
+            {
+                state = next;
+                continue;
+            }
+            return Ok(state);
+        }
     }
 }
 
@@ -469,12 +556,16 @@ pub fn shipped_campaign_policy() -> Result<PolicyFile, crate::PolicyFileError> {
 pub struct CampaignPpoOptions {
     /// Policy file, or `default` (the shipped campaign policy).
     pub policy: String,
+    /// Beam width of the decoding: 1 follows the most probable object; more keeps that many
+    /// states per depth, each expanded by its that-many most probable objects.
+    pub width: usize,
 }
 
 impl Default for CampaignPpoOptions {
     fn default() -> Self {
         Self {
             policy: "default".into(),
+            width: 1,
         }
     }
 }
@@ -487,6 +578,7 @@ pub fn campaign_registry(
     let mut r = kessler_planners::campaign::registry::builtin();
     let defaults = CampaignPpoOptions {
         policy: default_policy.map_or_else(|| "default".into(), |p| p.display().to_string()),
+        ..CampaignPpoOptions::default()
     };
     r.register(kessler_planners::registry::PlannerEntry::new(
         "ppo",
@@ -499,7 +591,11 @@ pub fn campaign_registry(
             } else {
                 PolicyFile::load(std::path::Path::new(&o.policy)).map_err(|e| e.to_string())?
             };
-            let planner = CampaignPolicyPlanner::new(&file).map_err(|e| e.to_string())?;
+            if !(1..=64).contains(&o.width) {
+                return Err(format!("width: {} must be in 1..=64", o.width));
+            }
+            let mut planner = CampaignPolicyPlanner::new(&file).map_err(|e| e.to_string())?;
+            planner.width = o.width;
             Ok(Box::new(planner) as Box<dyn CampaignPlanner>)
         },
     ));

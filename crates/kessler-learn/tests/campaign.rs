@@ -56,7 +56,16 @@ fn the_shipped_campaign_policy_plans_feasible_campaigns() {
         // It flies as `score` flies it.
         assert_eq!(c.fly(&plan.dests()).unwrap().stops, plan.stops);
     }
-    // The tour policy is not a campaign policy, nor the campaign policy a tour planner.
+    // Decoded as a beam of width 2: still within the budget and the horizon.
+    let wide = campaign_registry(None).build("ppo[width=2]").unwrap();
+    for s in campaigns(1, 20, 6) {
+        let c = s.campaign().unwrap();
+        let plan = wide.plan(&c, 0).unwrap();
+        assert!(plan.dv_km_s <= c.budget_km_s() && plan.end_s <= c.horizon_s());
+        assert_eq!(c.fly(&plan.dests()).unwrap().stops, plan.stops);
+    }
+    assert!(campaign_registry(None).build("ppo[width=0]").is_err());
+    // A missing policy file is named.
     let e = campaign_registry(None)
         .build("ppo[policy=/no/such/policy.json]")
         .err()

@@ -66,6 +66,37 @@ fn rank(c: &Campaign, a: &CampaignState, b: &CampaignState) -> std::cmp::Orderin
         .then_with(|| a.dests().cmp(&b.dests()))
 }
 
+/// The next depth of a beam from the children of the current one: `best` updated with any
+/// child that beats it (SPEC §10's order), one child kept per (visited set, position) — the
+/// best-ranked — and the `width` best of those, in rank order.
+pub fn next_beam(
+    campaign: &Campaign,
+    ctx: &PlanContext,
+    children: impl IntoIterator<Item = CampaignState>,
+    width: usize,
+    best: &mut CampaignState,
+) -> Vec<CampaignState> {
+    let mut kept: HashMap<(Vec<bool>, kessler_transfers::Origin), CampaignState> = HashMap::new();
+    for child in children {
+        ctx.count_tour();
+        if child.outcome().beats(&best.outcome()) {
+            *best = child.clone();
+        }
+        let key = (child.visited.clone(), child.at);
+        match kept.get(&key) {
+            Some(old) if rank(campaign, old, &child).is_le() => {}
+            _ => {
+                kept.insert(key, child);
+            }
+        }
+    }
+    // A total order (the stop lists break every tie): the map's order does not matter.
+    let mut next: Vec<CampaignState> = kept.into_values().collect();
+    next.sort_by(|a, b| rank(campaign, a, b));
+    next.truncate(width);
+    next
+}
+
 /// Every state one stop after `state`.
 pub(crate) fn children(
     campaign: &Campaign,
@@ -110,25 +141,13 @@ impl CampaignPlanner for CampaignBeam {
                 .par_iter()
                 .map(|s| children(campaign, &ctx, s))
                 .collect::<Result<_, _>>()?;
-            let mut kept: HashMap<(Vec<bool>, kessler_transfers::Origin), CampaignState> =
-                HashMap::new();
-            for child in expanded.into_iter().flatten() {
-                ctx.count_tour();
-                if child.outcome().beats(&best.outcome()) {
-                    best = child.clone();
-                }
-                let key = (child.visited.clone(), child.at);
-                match kept.get(&key) {
-                    Some(old) if rank(campaign, old, &child).is_le() => {}
-                    _ => {
-                        kept.insert(key, child);
-                    }
-                }
-            }
-            let mut next: Vec<CampaignState> = kept.into_values().collect();
-            next.sort_by(|a, b| rank(campaign, a, b));
-            next.truncate(self.options.width);
-            beam = next;
+            beam = next_beam(
+                campaign,
+                &ctx,
+                expanded.into_iter().flatten(),
+                self.options.width,
+                &mut best,
+            );
         }
         campaign.finish(&ctx, self.name(), &trim_depot(best.dests()), None, stopped)
     }

@@ -26,7 +26,7 @@ use serde::Serialize;
 use crate::plan::{Limit, PlanContext, PlanError, PlanStats};
 use crate::scenario::{Mission, Objective};
 
-pub use beam::{CampaignBeam, CampaignBeamOptions};
+pub use beam::{CampaignBeam, CampaignBeamOptions, next_beam};
 pub use exact::{CampaignExact, CampaignExactOptions};
 pub use greedy::CampaignGreedy;
 pub use registry::{CampaignPlannerEntry, CampaignRegistry, NamedCampaignPlanner};
