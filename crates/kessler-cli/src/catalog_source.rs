@@ -67,3 +67,12 @@ pub fn catalog_label(args: &CatalogArgs) -> String {
         |p| p.display().to_string(),
     )
 }
+
+/// The catalogs of a campaign command: `--catalog FILE`, or the built-in real Iridium 33 and
+/// Cosmos 2251 files (`kessler_eval::campaign_catalogs`), each with its label.
+pub fn campaign_catalogs(args: &CatalogArgs) -> Result<Vec<(String, Catalog)>> {
+    Ok(match &args.catalog {
+        Some(_) => vec![(catalog_label(args), resolve_catalog(args)?)],
+        None => kessler_eval::campaign_catalogs()?,
+    })
+}

@@ -66,13 +66,7 @@ fn run_campaign(args: &ReproduceArgs) -> Result<()> {
     // Bad planner specs and a bad mission fail before any work.
     kessler_learn::campaign::campaign_registry(args.policy.as_deref()).build_list(&planners)?;
     let mission = args.mission.mission_or_default()?;
-    let catalogs = match &args.catalog.catalog {
-        Some(_) => vec![(
-            catalog_label(&args.catalog),
-            resolve_catalog(&args.catalog)?,
-        )],
-        None => kessler_eval::campaign_catalogs()?,
-    };
+    let catalogs = crate::catalog_source::campaign_catalogs(&args.catalog)?;
     let study = kessler_eval::CampaignStudy {
         out: args.out.clone(),
         scenarios: args.scenarios,

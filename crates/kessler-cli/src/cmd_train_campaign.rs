@@ -10,7 +10,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use kessler_learn::WarmProgress;
 use kessler_learn::campaign::{CampaignTraining, train_campaign_policy};
 
-use crate::catalog_source::{CatalogArgs, catalog_label, resolve_catalog};
+use crate::catalog_source::CatalogArgs;
 use crate::mission_args::MissionArgs;
 
 #[derive(Args, Debug)]
@@ -63,13 +63,7 @@ pub fn run(args: &TrainCampaignArgs) -> Result<()> {
         })
         .collect::<Result<Vec<_>>>()?;
     let mission = args.mission.mission_or_default()?;
-    let catalogs = match &args.catalog.catalog {
-        Some(_) => vec![(
-            catalog_label(&args.catalog),
-            resolve_catalog(&args.catalog)?,
-        )],
-        None => kessler_eval::campaign_catalogs()?,
-    };
+    let catalogs = crate::catalog_source::campaign_catalogs(&args.catalog)?;
     let opts = CampaignTraining {
         expert: args.expert.clone(),
         scenarios: args.scenarios,

@@ -124,7 +124,7 @@ pub struct ModelParamError {
 }
 
 /// `Ok` when `ok`, else the error naming the field and the rule it breaks.
-fn check(
+pub(crate) fn check(
     model: &'static str,
     field: &'static str,
     value: f64,
@@ -244,6 +244,65 @@ fn make_leg(
         dv_depart_km_s: dv_depart,
         dv_arrive_km_s: dv_arrive,
         dv_km_s: dv_depart.length() + dv_arrive.length(),
+    }
+}
+
+/// The end of a golden-section search: the final bracket [a, b] and its two inner points with
+/// their values.
+pub(crate) struct GoldenBracket {
+    pub a: f64,
+    pub b: f64,
+    pub x1: f64,
+    pub f1: f64,
+    pub x2: f64,
+    pub f2: f64,
+}
+
+impl GoldenBracket {
+    /// The better inner point: (argument, value).
+    pub fn best(&self) -> (f64, f64) {
+        if self.f1 <= self.f2 {
+            (self.x1, self.f1)
+        } else {
+            (self.x2, self.f2)
+        }
+    }
+}
+
+/// Golden-section search for a minimum of `f` on [a, b], to a bracket narrower than `tol`.
+pub(crate) fn golden_section(
+    f: impl Fn(f64) -> f64,
+    mut a: f64,
+    mut b: f64,
+    tol: f64,
+) -> GoldenBracket {
+    let inv_phi = (5f64.sqrt() - 1.0) / 2.0;
+    let mut x1 = b - inv_phi * (b - a);
+    let mut x2 = a + inv_phi * (b - a);
+    let mut f1 = f(x1);
+    let mut f2 = f(x2);
+    while b - a > tol {
+        if f1 <= f2 {
+            b = x2;
+            x2 = x1;
+            f2 = f1;
+            x1 = b - inv_phi * (b - a);
+            f1 = f(x1);
+        } else {
+            a = x1;
+            x1 = x2;
+            f1 = f2;
+            x2 = a + inv_phi * (b - a);
+            f2 = f(x2);
+        }
+    }
+    GoldenBracket {
+        a,
+        b,
+        x1,
+        f1,
+        x2,
+        f2,
     }
 }
 
@@ -382,29 +441,13 @@ impl TransferModel for PaperModel {
         let best_tau = self.tau_min_s + best_k as f64 * self.tau_step_s;
 
         // Golden-section refinement on [τk − w, τk + w] (inside the scan range).
-        let mut a = (best_tau - self.refine_half_width_s).max(self.tau_min_s);
-        let mut b = (best_tau + self.refine_half_width_s).min(self.tau_max_s);
-        let inv_phi = (5f64.sqrt() - 1.0) / 2.0;
-        let mut x1 = b - inv_phi * (b - a);
-        let mut x2 = a + inv_phi * (b - a);
-        let mut f1 = cost(x1);
-        let mut f2 = cost(x2);
-        while b - a > self.refine_tolerance_s {
-            if f1 <= f2 {
-                b = x2;
-                x2 = x1;
-                f2 = f1;
-                x1 = b - inv_phi * (b - a);
-                f1 = cost(x1);
-            } else {
-                a = x1;
-                x1 = x2;
-                f1 = f2;
-                x2 = a + inv_phi * (b - a);
-                f2 = cost(x2);
-            }
-        }
-        let refined = 0.5 * (a + b);
+        let bracket = golden_section(
+            cost,
+            (best_tau - self.refine_half_width_s).max(self.tau_min_s),
+            (best_tau + self.refine_half_width_s).min(self.tau_max_s),
+            self.refine_tolerance_s,
+        );
+        let refined = 0.5 * (bracket.a + bracket.b);
         let tau = if cost(refined) < best_dv {
             refined
         } else {

@@ -371,28 +371,8 @@ fn apoapsis_km(s: &StateVector) -> f64 {
 }
 
 /// Golden-section minimum of `f` on [a, b] to width `tol`: (argument, value).
-fn golden_section(f: impl Fn(f64) -> f64, mut a: f64, mut b: f64, tol: f64) -> (f64, f64) {
-    let inv_phi = (5f64.sqrt() - 1.0) / 2.0;
-    let mut x1 = b - inv_phi * (b - a);
-    let mut x2 = a + inv_phi * (b - a);
-    let mut f1 = f(x1);
-    let mut f2 = f(x2);
-    while b - a > tol {
-        if f1 <= f2 {
-            b = x2;
-            x2 = x1;
-            f2 = f1;
-            x1 = b - inv_phi * (b - a);
-            f1 = f(x1);
-        } else {
-            a = x1;
-            x1 = x2;
-            f1 = f2;
-            x2 = a + inv_phi * (b - a);
-            f2 = f(x2);
-        }
-    }
-    if f1 <= f2 { (x1, f1) } else { (x2, f2) }
+fn golden_section(f: impl Fn(f64) -> f64, a: f64, b: f64, tol: f64) -> (f64, f64) {
+    crate::model::golden_section(f, a, b, tol).best()
 }
 
 fn check(
@@ -401,16 +381,7 @@ fn check(
     ok: bool,
     rule: &'static str,
 ) -> Result<(), ModelParamError> {
-    if ok {
-        Ok(())
-    } else {
-        Err(ModelParamError {
-            model: "phasing",
-            field,
-            value,
-            rule,
-        })
-    }
+    crate::model::check("phasing", field, value, ok, rule)
 }
 
 impl TransferModel for PhasingModel {
