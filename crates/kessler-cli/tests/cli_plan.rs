@@ -439,3 +439,75 @@ fn campaigns_plan_score_and_plot() {
         assert!(e.contains(needle) && !e.contains("panicked"), "{seq}: {e}");
     }
 }
+
+#[test]
+fn campaign_evaluations_resume_restart_and_refuse_changed_inputs() {
+    let dir = tempfile::tempdir().unwrap();
+    let catalog = testdata("data/iridium-33-debris-2021-10-02.tle");
+    let sc = dir.path().join("sc");
+    ok(&kessler(&[
+        "scenario",
+        "sample",
+        "--catalog",
+        &catalog,
+        "--split",
+        "eval",
+        "--count",
+        "2",
+        "--objects",
+        "10",
+        "--seed",
+        "8",
+        "--model",
+        "phasing",
+        "--mission",
+        "max-visits",
+        "--out",
+        sc.to_str().unwrap(),
+    ]));
+    let out = dir.path().join("eval");
+    let run = |planners: &str, extra: &[&str]| {
+        let mut args = vec![
+            "evaluate",
+            "--scenarios",
+            sc.to_str().unwrap(),
+            "--planners",
+            planners,
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        kessler(&args)
+    };
+    ok(&run("greedy,beam", &[]));
+    let table = std::fs::read_to_string(out.join("campaign-results.csv")).unwrap();
+    assert_eq!(table.lines().count(), 1 + 4, "{table}");
+    assert!(
+        std::fs::read_to_string(out.join("summary.md"))
+            .unwrap()
+            .contains("Against greedy")
+    );
+    // Run again: everything is journaled, nothing is redone, the rows are the same.
+    let again = run("greedy,beam", &[]);
+    ok(&again);
+    assert!(String::from_utf8_lossy(&again.stderr).contains("4 of 4 runs already done"));
+    let strip = |t: &str| -> Vec<String> {
+        // exec_s and oracle_s are wall times; everything else must match.
+        t.lines()
+            .map(|l| {
+                let f: Vec<&str> = l.split(',').collect();
+                [&f[..8], &f[10..]].concat().join(",")
+            })
+            .collect()
+    };
+    let resumed = std::fs::read_to_string(out.join("campaign-results.csv")).unwrap();
+    assert_eq!(strip(&resumed), strip(&table));
+    // Other planners: a different run, refused with what changed, unless --restart.
+    let refused = run("greedy", &[]);
+    assert_eq!(refused.status.code(), Some(1));
+    let e = String::from_utf8_lossy(&refused.stderr);
+    assert!(e.contains("planners") && !e.contains("panicked"), "{e}");
+    ok(&run("greedy", &["--restart"]));
+    let fresh = std::fs::read_to_string(out.join("campaign-results.csv")).unwrap();
+    assert_eq!(fresh.lines().count(), 1 + 2, "{fresh}");
+}
