@@ -554,6 +554,22 @@ fn _planners() -> PyResult<String> {
     to_json(&all)
 }
 
+/// The one planner of `spec` (a list of several is an error: plan one at a time).
+fn one_planner<P: ?Sized + 'static>(
+    registry: &kessler_planners::PlannerRegistry<P>,
+    spec: &str,
+) -> PyResult<kessler_planners::registry::NamedPlanner<P>> {
+    let named = registry.build_list(spec).map_err(value_error)?;
+    <[_; 1]>::try_from(named)
+        .map(|[one]| one)
+        .map_err(|v: Vec<_>| {
+            value_error(format!(
+                "planner {spec:?} names {} planners: plan one at a time",
+                v.len()
+            ))
+        })
+}
+
 /// Plans ``scenario`` with the planner spec ``planner`` (the CLI's, e.g. ``beam[width=32]``);
 /// returns the plan as ``kessler plan --json`` lists it.
 #[pyfunction]
@@ -565,15 +581,7 @@ fn _plan(
     seed: u64,
     policy: Option<PathBuf>,
 ) -> PyResult<String> {
-    let named = registry(policy.as_deref())?
-        .build_list(planner)
-        .map_err(value_error)?;
-    let [named] = <[_; 1]>::try_from(named).map_err(|v: Vec<_>| {
-        value_error(format!(
-            "planner {planner:?} names {} planners: plan one at a time",
-            v.len()
-        ))
-    })?;
+    let named = one_planner(&registry(policy.as_deref())?, planner)?;
     let scenario = scenario.scenario.clone();
     py.detach(move || {
         let (plan, timing) = kessler_eval::run_planner(&scenario, named.planner.as_ref(), seed)
@@ -627,15 +635,7 @@ fn _plan_campaign(
     planner: &str,
     seed: u64,
 ) -> PyResult<String> {
-    let named = kessler_learn::campaign::campaign_registry(None)
-        .build_list(planner)
-        .map_err(value_error)?;
-    let [named] = <[_; 1]>::try_from(named).map_err(|v: Vec<_>| {
-        value_error(format!(
-            "planner {planner:?} names {} planners: plan one at a time",
-            v.len()
-        ))
-    })?;
+    let named = one_planner(&kessler_learn::campaign::campaign_registry(None), planner)?;
     let scenario = scenario.scenario.clone();
     py.detach(move || {
         let (plan, timing) =

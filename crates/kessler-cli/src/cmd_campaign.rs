@@ -7,9 +7,8 @@ use kessler_orbits::NoradId;
 use kessler_orbits::time::format_utc;
 use kessler_planners::campaign::Dest;
 use kessler_planners::scenario::Scenario;
-use serde::Serialize;
 
-use crate::cmd_plan::{PlanArgs, ScoreArgs, legs_table};
+use crate::cmd_plan::{PlanArgs, ScoreArgs, emit_plans_json, legs_table, report_failures};
 use crate::output::{emit, emit_json};
 
 /// The campaign's header line: candidates, limits and model.
@@ -57,16 +56,7 @@ pub fn run_campaign_plan(args: &PlanArgs, scenario: &Scenario) -> Result<()> {
         }
     }
     if args.json {
-        #[derive(Serialize)]
-        struct Out<'a> {
-            plans: &'a [CampaignJson],
-            #[serde(skip_serializing_if = "<[String]>::is_empty")]
-            errors: &'a [String],
-        }
-        emit_json(&Out {
-            plans: &outs,
-            errors: &failures,
-        })?;
+        emit_plans_json(&outs, &failures)?;
     } else {
         let mut text = header(&args.scenario, scenario) + "\n";
         text += &format!(
@@ -101,17 +91,7 @@ pub fn run_campaign_plan(args: &PlanArgs, scenario: &Scenario) -> Result<()> {
         }
         emit(&text)?;
     }
-    for f in &failures {
-        eprintln!("error: {f}");
-    }
-    if !failures.is_empty() {
-        bail!(
-            "{} of {} planner(s) found no plan",
-            failures.len(),
-            planners.len()
-        );
-    }
-    Ok(())
+    report_failures(&failures, planners.len())
 }
 
 /// A campaign's stop list from `--sequence`: NORAD ids of the scenario's objects and `depot`.

@@ -198,6 +198,28 @@ pub(crate) fn legs_table(legs: &[LegJson]) -> String {
     s
 }
 
+/// `plan --json`: `{"plans": [...], "errors": [...]}` (no `errors` when every planner planned).
+pub(crate) fn emit_plans_json<T: Serialize>(plans: &[T], errors: &[String]) -> Result<()> {
+    #[derive(Serialize)]
+    struct Out<'a, T> {
+        plans: &'a [T],
+        #[serde(skip_serializing_if = "<[String]>::is_empty")]
+        errors: &'a [String],
+    }
+    emit_json(&Out { plans, errors })
+}
+
+/// Every planner's failure on stderr, and a non-zero exit when there was one.
+pub(crate) fn report_failures(failures: &[String], planners: usize) -> Result<()> {
+    for f in failures {
+        eprintln!("error: {f}");
+    }
+    if !failures.is_empty() {
+        bail!("{} of {planners} planner(s) found no plan", failures.len());
+    }
+    Ok(())
+}
+
 pub fn run_plan(args: &PlanArgs) -> Result<()> {
     if let Some(plot) = &args.plot {
         kessler_io::check_output(plot, args.force, &[&args.scenario])?;
@@ -237,16 +259,7 @@ pub fn run_plan(args: &PlanArgs) -> Result<()> {
         }
     }
     if args.json {
-        #[derive(Serialize)]
-        struct Out<'a> {
-            plans: &'a [PlanJson],
-            #[serde(skip_serializing_if = "<[String]>::is_empty")]
-            errors: &'a [String],
-        }
-        emit_json(&Out {
-            plans: &outs,
-            errors: &failures,
-        })?;
+        emit_plans_json(&outs, &failures)?;
     } else {
         let mut text = format!(
             "scenario {} — {} objects, t0 {}, model {}, parking {}\n\n",
@@ -281,17 +294,7 @@ pub fn run_plan(args: &PlanArgs) -> Result<()> {
         }
         emit(&text)?;
     }
-    for f in &failures {
-        eprintln!("error: {f}");
-    }
-    if !failures.is_empty() {
-        bail!(
-            "{} of {} planner(s) found no plan",
-            failures.len(),
-            planners.len()
-        );
-    }
-    Ok(())
+    report_failures(&failures, planners.len())
 }
 
 #[derive(Args, Debug)]

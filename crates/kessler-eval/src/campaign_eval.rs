@@ -7,13 +7,15 @@ use std::collections::HashSet;
 use std::path::Path;
 use std::sync::Mutex;
 
-use kessler_io::{CsvJournal, Fingerprint, digest_hex, to_csv, write_atomic};
+use kessler_io::{Fingerprint, digest_hex, to_csv, write_atomic};
 use kessler_planners::campaign::NamedCampaignPlanner;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{EvalError, Result};
-use crate::evaluate::{FAILURE_JOURNAL, FAILURES, FINGERPRINT, NamedScenario, scenario_entries};
+use crate::evaluate::{
+    FAILURES, Journals, NamedScenario, RunRow, into_inner, lock, scenario_entries,
+};
 use crate::stats::{Moments, paired};
 use crate::{FailureRow, Progress, run_campaign_planner};
 
@@ -42,6 +44,12 @@ pub struct CampaignRow {
     pub stopped_by: Option<String>,
     /// Visited NORAD ids in order, space-separated.
     pub sequence: String,
+}
+
+impl RunRow for CampaignRow {
+    fn run(&self) -> (&str, &str) {
+        (&self.scenario, &self.planner)
+    }
 }
 
 impl CampaignRow {
@@ -110,10 +118,6 @@ pub fn campaign_fingerprint(
     f
 }
 
-fn lock<T>(m: &Mutex<T>) -> std::sync::MutexGuard<'_, T> {
-    m.lock().unwrap_or_else(std::sync::PoisonError::into_inner)
-}
-
 /// Runs every planner on every campaign scenario into `out` (resuming a journaled run with the
 /// same fingerprint), writes `campaign-results.csv` (and `failures.csv` when a planner failed),
 /// and returns the rows in (scenario, planner) order.
@@ -138,45 +142,20 @@ pub fn evaluate_campaigns(
     }
     std::fs::create_dir_all(out)
         .map_err(|e| EvalError::Invalid(format!("cannot create {}: {e}", out.display())))?;
-    let (journal_path, failure_path) = (out.join(CAMPAIGN_JOURNAL), out.join(FAILURE_JOURNAL));
-    let has_results = [
-        &journal_path,
-        &failure_path,
-        &out.join(CAMPAIGN_RESULTS),
-        &out.join(FAILURES),
-    ]
-    .iter()
-    .any(|p| p.exists());
-    campaign_fingerprint(scenarios, planners, options).check_or_store(
-        &out.join(FINGERPRINT),
-        has_results,
+    let journals = Journals::<CampaignRow>::open_files(
+        out,
+        (CAMPAIGN_JOURNAL, CAMPAIGN_RESULTS),
         options.restart,
+        &campaign_fingerprint(scenarios, planners, options),
     )?;
-    let (journal, mut rows, failures, mut failed) = if options.restart {
-        // Nothing of the earlier run may survive a restart.
-        for old in [CAMPAIGN_RESULTS, FAILURES] {
-            match std::fs::remove_file(out.join(old)) {
-                Ok(()) => {}
-                Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
-                Err(e) => {
-                    return Err(EvalError::Invalid(format!(
-                        "cannot remove {}: {e}",
-                        out.join(old).display()
-                    )));
-                }
-            }
-        }
-        (
-            CsvJournal::create(&journal_path)?,
-            Vec::new(),
-            CsvJournal::create(&failure_path)?,
-            Vec::new(),
-        )
-    } else {
-        let (j, r) = CsvJournal::<CampaignRow>::open(&journal_path)?;
-        let (f, fr) = CsvJournal::<FailureRow>::open(&failure_path)?;
-        (j, r, f, fr)
-    };
+    let done = journals.done();
+    let Journals {
+        results: journal,
+        failures,
+        mut rows,
+        mut failed,
+    } = journals;
+    let journal_path = out.join(CAMPAIGN_JOURNAL);
     let names: HashSet<&str> = scenarios.iter().map(|s| s.name.as_str()).collect();
     let labels: HashSet<&str> = planners.iter().map(|p| p.label.as_str()).collect();
     for r in &rows {
@@ -197,15 +176,6 @@ pub fn evaluate_campaigns(
             ))
         })?;
     }
-    let done: HashSet<(String, String)> = rows
-        .iter()
-        .map(|r| (r.scenario.clone(), r.planner.clone()))
-        .chain(
-            failed
-                .iter()
-                .map(|r| (r.scenario.clone(), r.planner.clone())),
-        )
-        .collect();
     let to_run: Vec<Vec<&NamedCampaignPlanner>> = scenarios
         .iter()
         .map(|s| {
@@ -271,8 +241,8 @@ pub fn evaluate_campaigns(
     } else {
         to_run.par_iter().enumerate().try_for_each(run_scenario)?;
     }
-    rows.extend(new_rows.into_inner().unwrap_or_else(|e| e.into_inner()));
-    failed.extend(new_failures.into_inner().unwrap_or_else(|e| e.into_inner()));
+    rows.extend(into_inner(new_rows));
+    failed.extend(into_inner(new_failures));
     let rank = |s: &str, p: &str| {
         (
             scenarios.iter().position(|x| x.name == s),

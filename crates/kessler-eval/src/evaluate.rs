@@ -251,23 +251,54 @@ fn result_row(
     }
 }
 
-/// Journals of an evaluation folder, and the runs they already hold.
-struct Journals {
-    results: CsvJournal<ResultRow>,
-    failures: CsvJournal<FailureRow>,
-    rows: Vec<ResultRow>,
-    failed: Vec<FailureRow>,
+/// A journaled row: which (scenario, planner) run it is.
+pub(crate) trait RunRow: serde::Serialize + serde::de::DeserializeOwned {
+    fn run(&self) -> (&str, &str);
 }
 
-impl Journals {
+impl RunRow for ResultRow {
+    fn run(&self) -> (&str, &str) {
+        (&self.scenario, &self.planner)
+    }
+}
+
+impl RunRow for FailureRow {
+    fn run(&self) -> (&str, &str) {
+        (&self.scenario, &self.planner)
+    }
+}
+
+/// Journals of an evaluation folder (results of type `R`, journaled in `journal` and written
+/// finally to `table`; failures beside them), and the runs they already hold.
+pub(crate) struct Journals<R = ResultRow> {
+    pub(crate) results: CsvJournal<R>,
+    pub(crate) failures: CsvJournal<FailureRow>,
+    pub(crate) rows: Vec<R>,
+    pub(crate) failed: Vec<FailureRow>,
+}
+
+impl Journals<ResultRow> {
     fn open(out: &Path, restart: bool, fingerprint: &Fingerprint) -> Result<Self> {
-        let (results, failures) = (out.join(JOURNAL), out.join(FAILURE_JOURNAL));
-        let has_results = [&results, &failures, &out.join(RESULTS), &out.join(FAILURES)]
+        Self::open_files(out, (JOURNAL, RESULTS), restart, fingerprint)
+    }
+}
+
+impl<R: RunRow> Journals<R> {
+    /// Opens (or, with `restart`, starts afresh: the final tables removed too) the journals
+    /// of `out`, after checking the run's fingerprint against the one stored there.
+    pub(crate) fn open_files(
+        out: &Path,
+        (journal, table): (&str, &str),
+        restart: bool,
+        fingerprint: &Fingerprint,
+    ) -> Result<Self> {
+        let (results, failures) = (out.join(journal), out.join(FAILURE_JOURNAL));
+        let has_results = [&results, &failures, &out.join(table), &out.join(FAILURES)]
             .iter()
             .any(|p| p.exists());
         fingerprint.check_or_store(&out.join(FINGERPRINT), has_results, restart)?;
         if restart {
-            for old in [RESULTS, FAILURES] {
+            for old in [table, FAILURES] {
                 remove_file(&out.join(old))?;
             }
             return Ok(Self {
@@ -286,7 +317,9 @@ impl Journals {
             failed,
         })
     }
+}
 
+impl Journals<ResultRow> {
     /// Every journaled row must belong to this run and hold a complete, finite result: an
     /// edited or foreign journal is an error, never copied into the results.
     fn validate(
@@ -351,13 +384,16 @@ impl Journals {
         }
         Ok(())
     }
+}
 
-    fn done(&self) -> HashSet<(String, String)> {
-        let key = |s: &str, p: &str| (s.to_string(), p.to_string());
+impl<R: RunRow> Journals<R> {
+    /// The (scenario, planner) runs already journaled, with a result or a failure.
+    pub(crate) fn done(&self) -> HashSet<(String, String)> {
+        let key = |(s, p): (&str, &str)| (s.to_string(), p.to_string());
         self.rows
             .iter()
-            .map(|r| key(&r.scenario, &r.planner))
-            .chain(self.failed.iter().map(|r| key(&r.scenario, &r.planner)))
+            .map(|r| key(r.run()))
+            .chain(self.failed.iter().map(|r| key(r.run())))
             .collect()
     }
 }
@@ -573,11 +609,11 @@ pub(crate) fn remove_dir(dir: &Path) -> Result<()> {
     }
 }
 
-fn lock<T>(m: &Mutex<T>) -> std::sync::MutexGuard<'_, T> {
+pub(crate) fn lock<T>(m: &Mutex<T>) -> std::sync::MutexGuard<'_, T> {
     m.lock().unwrap_or_else(std::sync::PoisonError::into_inner)
 }
 
-fn into_inner<T>(m: Mutex<T>) -> T {
+pub(crate) fn into_inner<T>(m: Mutex<T>) -> T {
     m.into_inner()
         .unwrap_or_else(std::sync::PoisonError::into_inner)
 }

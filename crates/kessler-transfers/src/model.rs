@@ -152,7 +152,7 @@ fn finite_non_negative(x: f64) -> bool {
 }
 
 /// Both models scan times of flight in [tau_min_s, tau_max_s].
-fn check_tof_window(
+pub(crate) fn check_tof_window(
     model: &'static str,
     tau_min: f64,
     tau_max: f64,

@@ -485,13 +485,7 @@ impl TransferModel for PhasingModel {
             m.window_s.is_finite() && m.window_s >= 0.0,
             "must be finite and ≥ 0",
         )?;
-        check("tau_min_s", m.tau_min_s, pos(m.tau_min_s), "must be > 0")?;
-        check(
-            "tau_max_s",
-            m.tau_max_s,
-            m.tau_max_s.is_finite() && m.tau_max_s >= m.tau_min_s,
-            "must be finite and ≥ tau_min_s",
-        )?;
+        crate::model::check_tof_window(self.name(), m.tau_min_s, m.tau_max_s)?;
         check(
             "max_revs",
             f64::from(m.max_revs),

@@ -214,8 +214,6 @@ impl Search<'_> {
                 .then_with(|| a.dests().cmp(&b.dests()))
         });
         for kid in &kids {
-            // A refuel is only worth it before a visit: its children are searched, but a depot
-            // stop after a depot stop is not allowed anyway.
             self.dfs(kid)?;
             if self.timed_out {
                 break;

@@ -330,9 +330,6 @@ impl CampaignPlanner for CampaignLocal {
                 None => break,
             }
         }
-        if let Some(Limit::TimeLimit) = stopped {
-            // The best found so far is the plan.
-        }
         campaign.finish(
             &ctx,
             self.name(),
