@@ -89,16 +89,27 @@ def lambert(
 
 @dataclass(frozen=True)
 class Plan:
-    """A planned tour, as ``kessler plan --json`` lists it."""
+    """A plan of any scenario — a tour or a campaign — as ``kessler plan --json`` lists it.
+    A metric that does not apply to the scenario's objective is ``None`` (a campaign's
+    ``ttr_s``, a tour's ``weight``)."""
 
     planner: str
     sequence: list[int]
-    ttr_s: float
+    ttr_s: float | None
     total_dv_km_s: float
     exec_s: float
     oracle_s: float
     legs: list[dict[str, Any]]
     proven: bool | None = None
+    objective: str = "min-time"
+    visits: int = 0
+    weight: float | None = None
+    candidates: int = 0
+    refuels: int | None = None
+    end_s: float = 0.0
+    dv_budget_km_s: float | None = None
+    horizon_s: float | None = None
+    stopped_by: str | None = None
 
     @classmethod
     def _from_json(cls, text: str) -> "Plan":
@@ -112,20 +123,37 @@ class Plan:
             oracle_s=d["oracle_s"],
             legs=d["legs"],
             proven=d.get("proven"),
+            objective=d["objective"],
+            visits=d["visits"],
+            weight=d["weight"],
+            candidates=d["candidates"],
+            refuels=d["refuels"],
+            end_s=d["end_s"],
+            dv_budget_km_s=d["dv_budget_km_s"],
+            horizon_s=d["horizon_s"],
+            stopped_by=d["stopped_by"],
         )
 
 
 @dataclass(frozen=True)
 class Score:
-    """A flown sequence, as ``kessler score --json`` reports it."""
+    """A flown sequence, as ``kessler score --json`` reports it (the plan shape's figures)."""
 
-    ttr_s: float
+    ttr_s: float | None
     total_dv_km_s: float
     complete: bool
     visited: int
     objects: int
     sequence: list[int]
     legs: list[dict[str, Any]]
+    objective: str = "min-time"
+    weight: float | None = None
+    refuels: int | None = None
+    end_s: float = 0.0
+
+    @classmethod
+    def _from_dict(cls, d: dict[str, Any]) -> "Score":
+        return cls(**{k: d[k] for k in cls.__dataclass_fields__})
 
 
 def planners() -> list[dict[str, Any]]:
@@ -155,7 +183,7 @@ def score(scenario: _rust.Scenario, sequence: Iterable[int], partial: bool = Fal
     must be visited unless ``partial=True``."""
     ids = [int(x) for x in np.asarray(list(sequence)).ravel()]
     d = json.loads(_rust._score(scenario, ids, partial))
-    return Score(**d)
+    return Score._from_dict(d)
 
 
 def campaign_planners() -> list[dict[str, Any]]:
@@ -165,8 +193,9 @@ def campaign_planners() -> list[dict[str, Any]]:
 
 
 def plan_campaign(scenario: _rust.Scenario, planner: str = "greedy", seed: int = 0) -> dict[str, Any]:
-    """Plans a campaign scenario (one with a ``mission`` block) with one campaign planner;
-    returns the plan as ``kessler plan --json`` lists a campaign's: ``visits``, ``weight``,
+    """:func:`plan` as a dict (kept for earlier callers: ``plan`` takes campaigns too).
+    Plans a campaign scenario (one with a ``mission`` block) with one campaign planner;
+    returns the plan as ``kessler plan --json`` lists it: ``visits``, ``weight``,
     ``sequence``, ``total_dv_km_s``, ``end_s``, ``legs`` (each with ``depart_utc``, ``tof_s``,
     ``revs``, ``branch``, ``dv_km_s``; a refuelling stop has ``"to": "depot"``), …"""
     return json.loads(_rust._plan_campaign(scenario, planner, seed))

@@ -12,18 +12,19 @@ use std::sync::{Arc, Mutex, MutexGuard, PoisonError};
 
 use glam::DVec3;
 use kessler_eval::summary::write_evaluation_report;
-use kessler_eval::{EvalOptions, LegJson, NamedScenario, PlanJson, Progress, ScoreJson};
+use kessler_eval::{EvalOptions, LegJson, NamedScenario, PlanJson, Progress};
 use kessler_learn::{
     DebrisEnv, EpisodeSource, Opened, PointerConfig, TrainConfig, TrainRun, TrainSpec, WarmStart,
 };
 use kessler_orbits::time::{format_utc, parse_utc};
 use kessler_orbits::{Catalog, LoadOptions, NoradId, read_catalog_bytes};
+use kessler_planners::Dest;
 use kessler_planners::scenario::sampling::DEFAULT_SPLIT_SEED;
 use kessler_planners::scenario::{
     ModelSpec, Scenario, SequenceError, SplitName, sample_scenarios, split_objects,
 };
+use kessler_transfers::Branch;
 use kessler_transfers::lambert::solve_lambert_each;
-use kessler_transfers::{Branch, fly};
 use pyo3::exceptions::{PyFileNotFoundError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyTuple};
@@ -406,9 +407,10 @@ impl PyScenario {
     /// ``horizon_s``, ``service_s``, ``refuel`` — or ``None`` for the tour of every object.
     #[getter]
     fn mission<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
-        let Some(m) = self.scenario.mission() else {
+        let m = self.scenario.mission();
+        if *m == kessler_planners::scenario::Mission::tour() {
             return Ok(None);
-        };
+        }
         let text = m.to_json_value().to_string();
         Ok(Some(py.import("json")?.call_method1("loads", (text,))?))
     }
@@ -555,11 +557,12 @@ fn _planners() -> PyResult<String> {
 }
 
 /// The one planner of `spec` (a list of several is an error: plan one at a time).
-fn one_planner<P: ?Sized + 'static>(
-    registry: &kessler_planners::PlannerRegistry<P>,
+fn one_planner(
+    registry: &kessler_planners::PlannerRegistry,
     spec: &str,
-) -> PyResult<kessler_planners::registry::NamedPlanner<P>> {
-    let named = registry.build_list(spec).map_err(value_error)?;
+    objective: kessler_planners::Objective,
+) -> PyResult<kessler_planners::registry::NamedPlanner> {
+    let named = registry.build_list(spec, objective).map_err(value_error)?;
     <[_; 1]>::try_from(named)
         .map(|[one]| one)
         .map_err(|v: Vec<_>| {
@@ -581,7 +584,11 @@ fn _plan(
     seed: u64,
     policy: Option<PathBuf>,
 ) -> PyResult<String> {
-    let named = one_planner(&registry(policy.as_deref())?, planner)?;
+    let named = one_planner(
+        &registry(policy.as_deref())?,
+        planner,
+        scenario.scenario.objective(),
+    )?;
     let scenario = scenario.scenario.clone();
     py.detach(move || {
         let (plan, timing) = kessler_eval::run_planner(&scenario, named.planner.as_ref(), seed)
@@ -607,19 +614,29 @@ fn _score(
         )),
         e => value_error(format!("the sequence {e}")),
     })?;
-    py.detach(move || {
-        let oracle = scenario.oracle().map_err(value_error)?;
-        let tour = fly(&oracle, &order).map_err(value_error)?;
-        to_json(&ScoreJson::new(&scenario, &tour))
-    })
+    let dests: Vec<Dest> = order.into_iter().map(Dest::Object).collect();
+    py.detach(move || fly_json(&scenario, &dests, partial))
+}
+
+/// Flies `dests` under the scenario's rules; as `kessler score --json`.
+fn fly_json(scenario: &Scenario, dests: &[Dest], partial: bool) -> PyResult<String> {
+    let problem = scenario.problem().map_err(value_error)?;
+    let flight = problem.fly(dests, partial).map_err(|e| {
+        value_error(format!(
+            "the stops do not fly under the scenario's rules ({}): {e}",
+            scenario.objective()
+        ))
+    })?;
+    to_json(&PlanJson::scored(scenario, &flight))
 }
 
 /// The campaign planners (SPEC §10) as ``kessler planners --json`` lists planners.
 #[pyfunction]
 fn _campaign_planners() -> PyResult<String> {
-    let entries: Vec<serde_json::Value> = kessler_learn::campaign::campaign_registry(None)
+    let entries: Vec<serde_json::Value> = registry(None)?
         .entries()
         .iter()
+        .filter(|e| !e.objectives.iter().any(|o| o.visits_all()))
         .map(|e| e.describe())
         .collect();
     to_json(&entries)
@@ -635,18 +652,12 @@ fn _plan_campaign(
     planner: &str,
     seed: u64,
 ) -> PyResult<String> {
-    let named = one_planner(&kessler_learn::campaign::campaign_registry(None), planner)?;
+    let named = one_planner(&registry(None)?, planner, scenario.scenario.objective())?;
     let scenario = scenario.scenario.clone();
     py.detach(move || {
-        let (plan, timing) =
-            kessler_eval::run_campaign_planner(&scenario, named.planner.as_ref(), seed)
-                .map_err(value_error)?;
-        to_json(&kessler_eval::CampaignJson::from_plan(
-            &named.label,
-            &scenario,
-            &plan,
-            timing,
-        ))
+        let (plan, timing) = kessler_eval::run_planner(&scenario, named.planner.as_ref(), seed)
+            .map_err(value_error)?;
+        to_json(&PlanJson::new(&named.label, &scenario, &plan, timing))
     })
 }
 
@@ -654,7 +665,6 @@ fn _plan_campaign(
 /// as ``kessler score --json`` of a campaign.
 #[pyfunction]
 fn _score_campaign(py: Python<'_>, scenario: &PyScenario, stops: Vec<String>) -> PyResult<String> {
-    use kessler_planners::campaign::Dest;
     let scenario = scenario.scenario.clone();
     let dests = stops
         .iter()
@@ -675,13 +685,7 @@ fn _score_campaign(py: Python<'_>, scenario: &PyScenario, stops: Vec<String>) ->
                 })
         })
         .collect::<PyResult<Vec<_>>>()?;
-    py.detach(move || {
-        let campaign = scenario.campaign().map_err(value_error)?;
-        let state = campaign
-            .fly(&dests)
-            .map_err(|e| value_error(format!("the stops do not fly as a campaign: {e}")))?;
-        to_json(&kessler_eval::CampaignJson::from_state(&scenario, &state))
-    })
+    py.detach(move || fly_json(&scenario, &dests, true))
 }
 
 /// Every scenario file (``*.json``) of ``folder`` with its name (the file stem), in name order,
@@ -721,8 +725,13 @@ fn _evaluate(
             kessler_eval::disturbance(d).map_err(|e| value_error(format!("disturb_mean_s {e}")))
         })
         .transpose()?;
+    let objective = scenarios
+        .first()
+        .map_or(kessler_planners::Objective::MinTime, |s| {
+            s.scenario.objective()
+        });
     let planners = registry(policy.as_deref())?
-        .build_list(planners)
+        .build_list(planners, objective)
         .map_err(value_error)?;
     let labels: Vec<String> = planners.iter().map(|p| p.label.clone()).collect();
     let named: Vec<NamedScenario> = scenarios

@@ -12,6 +12,7 @@ use kessler_eval::summary::write_evaluation_report;
 use kessler_eval::{
     EvalOptions, Progress, eval_scenarios, evaluate, load_scenarios, place_scenarios, resolve_shard,
 };
+use kessler_planners::Objective;
 
 use crate::catalog_source::{catalog_label, resolve_catalog};
 
@@ -105,6 +106,28 @@ pub fn show_progress(bar: &ProgressBar, p: Progress<'_>) {
     }
 }
 
+/// The one objective of a set of scenarios: an evaluation compares planners on one problem
+/// kind, so a folder that mixes objectives is refused, naming two scenarios that differ.
+fn one_objective(scenarios: &[kessler_eval::NamedScenario]) -> Result<Objective> {
+    let Some(first) = scenarios.first() else {
+        return Ok(Objective::MinTime);
+    };
+    let objective = first.scenario.objective();
+    if let Some(other) = scenarios
+        .iter()
+        .find(|s| s.scenario.objective() != objective)
+    {
+        bail!(
+            "the scenarios mix objectives: {} is {objective} but {} is {}; evaluate each kind \
+             in its own folder",
+            first.name,
+            other.name,
+            other.scenario.objective()
+        );
+    }
+    Ok(objective)
+}
+
 pub fn run(args: &EvaluateArgs) -> Result<()> {
     let disturb = args
         .disturb
@@ -113,10 +136,12 @@ pub fn run(args: &EvaluateArgs) -> Result<()> {
     if args.jobs == Some(0) {
         bail!("--jobs must be at least 1");
     }
+    let mut objective = Objective::MinTime;
     if let Some(dir) = &args.scenarios {
         let scenarios = load_scenarios(dir)?;
-        if scenarios.iter().any(|s| s.scenario.mission().is_some()) {
-            return with_jobs(args.jobs, || run_campaigns(args, &scenarios));
+        objective = one_objective(&scenarios)?;
+        if !objective.visits_all() {
+            return with_jobs(args.jobs, || run_campaigns(args, &scenarios, objective));
         }
     }
     // A bad shard or bad planner specs fail before any work.
@@ -127,7 +152,8 @@ pub fn run(args: &EvaluateArgs) -> Result<()> {
             std::env::var_os(name).map(|v| v.to_string_lossy().into_owned())
         })?
     };
-    let planners = crate::planner_spec::build_list(&args.planners, args.policy.as_deref())?;
+    let planners =
+        crate::planner_spec::build_list(&args.planners, args.policy.as_deref(), objective)?;
     let labels: Vec<String> = planners.iter().map(|p| p.label.clone()).collect();
     let mut provenance = Vec::new();
     let scenario_dir = match &args.scenarios {
@@ -222,12 +248,16 @@ fn with_jobs(jobs: Option<usize>, work: impl FnOnce() -> Result<()> + Send) -> R
 }
 
 /// `evaluate` of campaign scenarios (SPEC §10): the campaign planners, their table and summary.
-fn run_campaigns(args: &EvaluateArgs, scenarios: &[kessler_eval::NamedScenario]) -> Result<()> {
+fn run_campaigns(
+    args: &EvaluateArgs,
+    scenarios: &[kessler_eval::NamedScenario],
+    objective: Objective,
+) -> Result<()> {
     if args.disturb.is_some() || args.shard.is_some() {
         bail!("--disturb and --shard apply to tour scenarios; these are campaigns (SPEC §10)");
     }
-    let registry = kessler_learn::campaign::campaign_registry(args.policy.as_deref());
-    let planners = registry.build_list(&args.planners)?;
+    let planners =
+        crate::planner_spec::build_list(&args.planners, args.policy.as_deref(), objective)?;
     let labels: Vec<String> = planners.iter().map(|p| p.label.clone()).collect();
     let bar = evaluation_bar();
     let (rows, failures) = kessler_eval::evaluate_campaigns(

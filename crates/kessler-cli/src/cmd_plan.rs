@@ -4,15 +4,14 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Result, anyhow, bail};
 use clap::{Args, Subcommand};
-use kessler_eval::{LegJson, PlanJson, ScoreJson};
+use kessler_eval::{LegJson, PlanJson};
 use kessler_orbits::NoradId;
 use kessler_orbits::time::format_utc;
-use kessler_planners::NamedPlanner;
 use kessler_planners::scenario::{
     Mission, ModelSpec, Scenario, SequenceError, SplitName, sample_scenarios,
     sampling::DEFAULT_SPLIT_SEED, split_objects,
 };
-use kessler_transfers::fly;
+use kessler_planners::{Dest, NamedPlanner};
 use serde::Serialize;
 
 use crate::catalog_source::{CatalogArgs, resolve_catalog};
@@ -220,15 +219,95 @@ pub(crate) fn report_failures(failures: &[String], planners: usize) -> Result<()
     Ok(())
 }
 
+/// The scenario's header line: objects, epoch, objective and limits, model.
+fn header(path: &Path, scenario: &Scenario) -> String {
+    let m = scenario.mission();
+    let mut limits = String::new();
+    if m.dv_budget_km_s.is_finite() {
+        limits += &format!(", budget {} km/s", m.dv_budget_km_s);
+    }
+    if m.horizon_s.is_finite() {
+        limits += &format!(", horizon {:.2} d", m.horizon_s / 86_400.0);
+    }
+    if m.service_s > 0.0 {
+        limits += &format!(", service {} s", m.service_s);
+    }
+    if let Some(r) = m.refuel {
+        limits += &format!(", depot {} (refuel {} s)", r.depot, r.refuel_s);
+    }
+    format!(
+        "scenario {} — {} objects, t0 {}, {}{limits}, model {}, parking {}\n",
+        path.display(),
+        scenario.objects().len(),
+        format_utc(&scenario.t0()),
+        m.objective,
+        scenario.model().name(),
+        scenario.parking()
+    )
+}
+
+/// The plans as a table whose columns are the objective's metrics, then every plan's legs.
+fn plans_table(plans: &[PlanJson], scenario: &Scenario) -> String {
+    let metrics = scenario.objective().metrics();
+    let mut text = format!("{:<16} {:>6}", "planner", "visits");
+    if metrics.ttr {
+        text += &format!(" {:>12}", "TTR_s");
+    }
+    if metrics.weight {
+        text += &format!(" {:>8} {:>8} {:>7}", "weight", "end_d", "refuels");
+    }
+    text += &format!(
+        " {:>14} {:>10} {:>7}  sequence (NORAD)\n",
+        "total_dv_km_s", "exec_s", "proven"
+    );
+    for p in plans {
+        let seq: Vec<String> = p.sequence.iter().map(|n| n.to_string()).collect();
+        text += &format!(
+            "{:<16} {:>6}",
+            p.planner.as_deref().unwrap_or("-"),
+            p.visits
+        );
+        if let Some(ttr) = p.ttr_s {
+            text += &format!(" {ttr:>12.1}");
+        }
+        if let Some(w) = p.weight {
+            let refuels = p.refuels.unwrap_or(0);
+            text += &format!(" {w:>8.3} {:>8.3} {refuels:>7}", p.end_s / 86_400.0);
+        }
+        let proven = match (p.proven, p.stopped_by) {
+            (Some(true), _) => "yes",
+            (Some(false), _) | (None, Some(_)) => "no",
+            (None, None) => "-",
+        };
+        text += &format!(
+            " {:>14.3} {:>10.4} {proven:>7}  {}\n",
+            p.total_dv_km_s,
+            p.exec_s.unwrap_or(0.0),
+            seq.join(" ")
+        );
+    }
+    for p in plans {
+        text += &format!(
+            "\n{} legs:\n{}",
+            p.planner.as_deref().unwrap_or("-"),
+            legs_table(&p.legs)
+        );
+    }
+    text
+}
+
 pub fn run_plan(args: &PlanArgs) -> Result<()> {
     if let Some(plot) = &args.plot {
-        kessler_io::check_output(plot, args.force, &[&args.scenario])?;
+        let mut inputs: Vec<&Path> = vec![&args.scenario];
+        inputs.extend(args.policy.as_deref());
+        kessler_io::check_output(plot, args.force, &inputs)?;
     }
     let scenario = load_scenario(&args.scenario)?;
-    if scenario.mission().is_some() {
-        return crate::cmd_campaign::run_campaign_plan(args, &scenario);
-    }
-    let planners = crate::planner_spec::build_list(&args.planner, args.policy.as_deref())?;
+    let planners = crate::planner_spec::build_list(
+        &args.planner,
+        args.policy.as_deref(),
+        scenario.objective(),
+    )?;
     let mut outs = Vec::new();
     let mut failures = Vec::new();
     let mut first_plan = None;
@@ -261,37 +340,7 @@ pub fn run_plan(args: &PlanArgs) -> Result<()> {
     if args.json {
         emit_plans_json(&outs, &failures)?;
     } else {
-        let mut text = format!(
-            "scenario {} — {} objects, t0 {}, model {}, parking {}\n\n",
-            args.scenario.display(),
-            scenario.objects().len(),
-            format_utc(&scenario.t0()),
-            scenario.model().name(),
-            scenario.parking()
-        );
-        text += &format!(
-            "{:<14} {:>12} {:>14} {:>10} {:>7}  sequence (NORAD)\n",
-            "planner", "TTR_s", "total_dv_km_s", "exec_s", "proven"
-        );
-        for p in &outs {
-            let seq: Vec<String> = p.sequence.iter().map(|n| n.to_string()).collect();
-            text += &format!(
-                "{:<14} {:>12.1} {:>14.3} {:>10.4} {:>7}  {}\n",
-                p.planner,
-                p.ttr_s,
-                p.total_dv_km_s,
-                p.exec_s,
-                p.proven.map_or("-".to_string(), |b| if b {
-                    "yes".into()
-                } else {
-                    "no".into()
-                }),
-                seq.join(" ")
-            );
-        }
-        for p in &outs {
-            text += &format!("\n{} legs:\n{}", p.planner, legs_table(&p.legs));
-        }
+        let text = header(&args.scenario, &scenario) + "\n" + &plans_table(&outs, &scenario);
         emit(&text)?;
     }
     report_failures(&failures, planners.len())
@@ -310,44 +359,82 @@ pub struct ScoreArgs {
     #[arg(long)]
     pub json: bool,
     /// Score a sequence that visits only some of the objects (a tour's prefix); without it,
-    /// a sequence must visit every object of the scenario.
+    /// a sequence must visit every object of the scenario when its objective does.
     #[arg(long)]
     pub partial: bool,
 }
 
-pub fn run_score(args: &ScoreArgs) -> Result<()> {
-    let scenario = load_scenario(&args.scenario)?;
-    if scenario.mission().is_some() {
-        return crate::cmd_campaign::run_campaign_score(args, &scenario);
-    }
-    let ids: Vec<NoradId> = args
-        .sequence
-        .split(|c: char| c.is_whitespace() || c == ',')
+/// The stops of `--sequence`: NORAD ids of the scenario's objects and, in a campaign, `depot`.
+fn parse_stops(text: &str, scenario: &Scenario) -> Result<Vec<Dest>> {
+    text.split(|c: char| c.is_whitespace() || c == ',')
         .filter(|s| !s.is_empty())
         .map(|s| {
-            s.parse::<NoradId>()
-                .map_err(|_| anyhow!("--sequence: {s:?} is not a NORAD id"))
+            if s.eq_ignore_ascii_case("depot") {
+                return Ok(Dest::Depot);
+            }
+            let n: NoradId = s
+                .parse()
+                .map_err(|_| anyhow!("--sequence: {s:?} is neither a NORAD id nor `depot`"))?;
+            scenario
+                .objects()
+                .iter()
+                .position(|o| o.norad == n)
+                .map(Dest::Object)
+                .ok_or_else(|| anyhow!("--sequence: NORAD {n} is not an object of this scenario"))
         })
-        .collect::<Result<_>>()?;
-    let order = scenario.order_of(&ids, args.partial).map_err(|e| match e {
-        SequenceError::Missing { .. } => {
-            anyhow!("--sequence {e}; give --partial to score an incomplete tour")
-        }
-        e => anyhow!("--sequence {e} ({})", args.scenario.display()),
+        .collect()
+}
+
+pub fn run_score(args: &ScoreArgs) -> Result<()> {
+    let scenario = load_scenario(&args.scenario)?;
+    let stops = parse_stops(&args.sequence, &scenario)?;
+    // A visiting order is checked as a whole first, so that its message names every problem.
+    let ids: Vec<NoradId> = stops
+        .iter()
+        .filter_map(|d| match d {
+            Dest::Object(i) => Some(scenario.objects()[*i].norad),
+            Dest::Depot => None,
+        })
+        .collect();
+    let partial = args.partial || !scenario.objective().visits_all();
+    if ids.is_empty() && scenario.objective().visits_all() {
+        bail!("--sequence {}", SequenceError::Empty);
+    }
+    if !ids.is_empty() {
+        scenario.order_of(&ids, partial).map_err(|e| match e {
+            SequenceError::Missing { .. } => {
+                anyhow!("--sequence {e}; give --partial to score an incomplete tour")
+            }
+            e => anyhow!("--sequence {e} ({})", args.scenario.display()),
+        })?;
+    }
+    let problem = scenario.problem()?;
+    let flight = problem.fly(&stops, partial).map_err(|e| {
+        anyhow!(
+            "--sequence does not fly under the scenario's rules ({}): {e}",
+            scenario.objective()
+        )
     })?;
-    let oracle = scenario.oracle()?;
-    let tour = fly(&oracle, &order)?;
-    let out = ScoreJson::new(&scenario, &tour);
+    let out = PlanJson::scored(&scenario, &flight);
     if args.json {
         return emit_json(&out);
     }
-    let mut text = format!(
-        "TTR {:.3} s, total Δv {:.4} km/s, {} of {} objects visited\n",
-        tour.ttr_s,
-        tour.total_dv_km_s,
-        order.len(),
-        scenario.objects().len()
+    let mut text = header(&args.scenario, &scenario);
+    text += &format!(
+        "{} of {} objects visited, Δv {:.4} km/s, last arrival {:.3} s ({:.3} d)",
+        out.visits,
+        out.objects,
+        out.total_dv_km_s,
+        out.end_s,
+        out.end_s / 86_400.0
     );
+    if let Some(ttr) = out.ttr_s {
+        text += &format!(", TTR {ttr:.3} s");
+    }
+    if let Some(w) = out.weight {
+        text += &format!(", weight {w:.3}, {} refuel(s)", out.refuels.unwrap_or(0));
+    }
+    text += "\n";
     text += &legs_table(&out.legs);
     emit(&text)
 }

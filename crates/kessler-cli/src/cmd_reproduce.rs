@@ -64,8 +64,8 @@ fn run_campaign(args: &ReproduceArgs) -> Result<()> {
         args.planners.clone()
     };
     // Bad planner specs and a bad mission fail before any work.
-    kessler_learn::campaign::campaign_registry(args.policy.as_deref()).build_list(&planners)?;
     let mission = args.mission.mission_or_default()?;
+    crate::planner_spec::build_list(&planners, args.policy.as_deref(), mission.objective)?;
     let catalogs = crate::catalog_source::campaign_catalogs(&args.catalog)?;
     let study = kessler_eval::CampaignStudy {
         out: args.out.clone(),
@@ -103,7 +103,11 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
         anyhow::bail!("--mission and its options apply to `reproduce --campaign` only");
     }
     // Bad planner specs fail before any work.
-    crate::planner_spec::build_list(&args.planners, args.policy.as_deref())?;
+    crate::planner_spec::build_list(
+        &args.planners,
+        args.policy.as_deref(),
+        kessler_planners::Objective::MinTime,
+    )?;
     let catalog = resolve_catalog(&args.catalog)?;
     let study = Study {
         catalog_label: catalog_label(&args.catalog),

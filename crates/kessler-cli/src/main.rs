@@ -6,7 +6,6 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 mod catalog_source;
-mod cmd_campaign;
 mod cmd_catalog;
 mod cmd_evaluate;
 mod cmd_lambert;

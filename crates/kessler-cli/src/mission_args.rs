@@ -53,10 +53,14 @@ impl MissionArgs {
         if self.refuel_s.is_some() && self.refuel_depot.is_none() {
             bail!("--refuel-s needs --refuel-depot ALT:INC:RAAN:U");
         }
-        let mut m = Mission {
-            objective,
-            ..Mission::default()
+        // An objective that visits every object has no limits unless given (SPEC §1's tour);
+        // a subset objective takes SPEC §10's defaults.
+        let base = if objective.visits_all() {
+            Mission::tour()
+        } else {
+            Mission::default()
         };
+        let mut m = Mission { objective, ..base };
         if let Some(b) = self.dv_budget_km_s {
             m.dv_budget_km_s = b;
         }

@@ -511,3 +511,74 @@ fn campaign_evaluations_resume_restart_and_refuse_changed_inputs() {
     let fresh = std::fs::read_to_string(out.join("campaign-results.csv")).unwrap();
     assert_eq!(fresh.lines().count(), 1 + 2, "{fresh}");
 }
+
+/// One plan shape: `plan --json` of a tour and of a campaign have the same keys, plan and leg
+/// alike, and the metrics that do not apply are `null`; `score --json` gives the same shape.
+#[test]
+fn tours_and_campaigns_print_one_plan_shape() {
+    let dir = tempfile::tempdir().unwrap();
+    sample(dir.path(), "1", "5");
+    let tour = dir.path().join("scenario-000.json");
+    let campaigns = dir.path().join("c");
+    ok(&kessler(&[
+        "scenario",
+        "sample",
+        "--catalog",
+        &testdata("data/iridium-33-debris-2021-10-02.tle"),
+        "--count",
+        "1",
+        "--objects",
+        "6",
+        "--model",
+        "phasing",
+        "--mission",
+        "max-visits",
+        "--horizon-days",
+        "1",
+        "--out",
+        campaigns.to_str().unwrap(),
+    ]));
+    let campaign = campaigns.join("scenario-000.json");
+    let plan = |sc: &Path| {
+        let v = ok(&kessler(&[
+            "plan",
+            "--scenario",
+            sc.to_str().unwrap(),
+            "--planner",
+            "greedy",
+            "--json",
+        ]));
+        v["plans"][0].clone()
+    };
+    let (t, c) = (plan(&tour), plan(&campaign));
+    let keys = |v: &serde_json::Value| {
+        let mut k: Vec<String> = v.as_object().unwrap().keys().cloned().collect();
+        k.sort();
+        k
+    };
+    assert_eq!(keys(&t), keys(&c));
+    assert_eq!(keys(&t["legs"][0]), keys(&c["legs"][0]));
+    assert_eq!(t["objective"], "min-time");
+    assert_eq!(c["objective"], "max-visits");
+    assert!(t["ttr_s"].is_number() && t["weight"].is_null() && t["horizon_s"].is_null());
+    assert!(c["ttr_s"].is_null() && c["weight"].is_number() && c["horizon_s"] == 86400.0);
+    assert_eq!(t["visits"], 5);
+    // score of the tour's own sequence: the same shape, the same figures.
+    let seq: Vec<String> = t["sequence"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|n| n.to_string())
+        .collect();
+    let s = ok(&kessler(&[
+        "score",
+        "--scenario",
+        tour.to_str().unwrap(),
+        "--sequence",
+        &seq.join(","),
+        "--json",
+    ]));
+    assert_eq!(keys(&s), keys(&t));
+    assert_eq!(s["ttr_s"], t["ttr_s"]);
+    assert!(s["planner"].is_null() && s["exec_s"].is_null());
+}

@@ -17,8 +17,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             scenario,
         })
         .collect();
-    let planners =
-        kessler_learn::registry(None).build_list("greedy,beam[width=16],exact[time_limit_s=5]")?;
+    let planners = kessler_learn::registry(None).build_list(
+        "greedy,beam[width=16],exact[time_limit_s=5]",
+        kessler_planners::Objective::MinTime,
+    )?;
     let out = std::env::temp_dir().join(format!("kessler-eval-example-{}", std::process::id()));
     let done = evaluate(
         &scenarios,

@@ -8,7 +8,7 @@ use std::path::Path;
 use std::sync::Mutex;
 
 use kessler_io::{Fingerprint, digest_hex, to_csv, write_atomic};
-use kessler_planners::campaign::NamedCampaignPlanner;
+use kessler_planners::NamedPlanner;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -17,7 +17,7 @@ use crate::evaluate::{
     FAILURES, Journals, NamedScenario, RunRow, into_inner, lock, scenario_entries,
 };
 use crate::stats::{Moments, paired};
-use crate::{FailureRow, Progress, run_campaign_planner};
+use crate::{FailureRow, Progress, run_planner};
 
 /// The journal of finished campaign runs and its final table.
 pub const CAMPAIGN_JOURNAL: &str = "campaign-results.partial.csv";
@@ -92,7 +92,7 @@ pub struct CampaignEvalOptions {
 /// options, the seed and the provenance.
 pub fn campaign_fingerprint(
     scenarios: &[NamedScenario],
-    planners: &[NamedCampaignPlanner],
+    planners: &[NamedPlanner],
     options: &CampaignEvalOptions,
 ) -> Fingerprint {
     let planners: Vec<String> = planners
@@ -123,7 +123,7 @@ pub fn campaign_fingerprint(
 /// and returns the rows in (scenario, planner) order.
 pub fn evaluate_campaigns(
     scenarios: &[NamedScenario],
-    planners: &[NamedCampaignPlanner],
+    planners: &[NamedPlanner],
     out: &Path,
     options: &CampaignEvalOptions,
     progress: &(dyn Fn(Progress<'_>) + Sync),
@@ -133,7 +133,10 @@ pub fn evaluate_campaigns(
             "an evaluation needs at least one scenario and one planner".into(),
         ));
     }
-    if let Some(s) = scenarios.iter().find(|s| s.scenario.mission().is_none()) {
+    if let Some(s) = scenarios
+        .iter()
+        .find(|s| s.scenario.objective().visits_all())
+    {
         return Err(EvalError::Invalid(format!(
             "scenario {} has no \"mission\" block: a campaign evaluation needs campaign \
              scenarios only",
@@ -176,7 +179,7 @@ pub fn evaluate_campaigns(
             ))
         })?;
     }
-    let to_run: Vec<Vec<&NamedCampaignPlanner>> = scenarios
+    let to_run: Vec<Vec<&NamedPlanner>> = scenarios
         .iter()
         .map(|s| {
             planners
@@ -191,10 +194,10 @@ pub fn evaluate_campaigns(
     });
     let new_rows = Mutex::new(Vec::new());
     let new_failures = Mutex::new(Vec::new());
-    let run_scenario = |(i, todo): (usize, &Vec<&NamedCampaignPlanner>)| -> Result<()> {
+    let run_scenario = |(i, todo): (usize, &Vec<&NamedPlanner>)| -> Result<()> {
         let NamedScenario { name, scenario } = &scenarios[i];
         for p in todo {
-            match run_campaign_planner(scenario, p.planner.as_ref(), options.seed) {
+            match run_planner(scenario, p.planner.as_ref(), options.seed) {
                 Ok((plan, timing)) => {
                     let row = CampaignRow {
                         scenario: name.clone(),
@@ -419,8 +422,8 @@ pub fn reproduce_campaign(
         .mission
         .validate()
         .map_err(|e| EvalError::Invalid(format!("mission: {e}")))?;
-    let registry = kessler_learn::campaign::campaign_registry(study.policy.as_deref());
-    let planners = registry.build_list(&study.planners)?;
+    let registry = kessler_learn::registry(study.policy.as_deref());
+    let planners = registry.build_list(&study.planners, study.mission.objective)?;
     let labels: Vec<String> = planners.iter().map(|p| p.label.clone()).collect();
     let model = ModelSpec::Phasing(kessler_transfers::PhasingModel::default());
     let mut sampled = Vec::new();

@@ -4,13 +4,33 @@
 //! every candidate's orbital plane at t0 (RAAN against inclination), the visited ones coloured
 //! in visiting order, with the parking orbit and the depot.
 
-use kessler_planners::campaign::{Campaign, CampaignPlan, Dest};
+use kessler_planners::Dest;
+use kessler_planners::campaign::{Campaign, CampaignPlan};
 use kessler_planners::scenario::Scenario;
 use kessler_transfers::Origin;
 use plotters::prelude::*;
 
-use crate::plan_plot::{Plane, plane_of, planes_of};
-use crate::plot::{Drawn, FONT, Png, legend_sized, viridis};
+use crate::planes::{Plane, plane_of, planes_of};
+use crate::plot::{Drawn, FONT, Png, draw_png, legend_sized, viridis};
+
+/// Draws a campaign `plan` of `scenario` into `path` (PNG): its timeline, its Δv against the
+/// budget, and the candidates' planes with the visited ones in order.
+pub(crate) fn plot_campaign(
+    path: &std::path::Path,
+    scenario: &Scenario,
+    plan: &CampaignPlan,
+) -> crate::error::Result<()> {
+    let campaign = scenario
+        .problem()
+        .map_err(|e| crate::EvalError::plot(path, e.to_string()))?;
+    draw_png(path, (1600, 900), |root| {
+        let (left, right) = root.split_horizontally(900);
+        let (top, bottom) = left.split_vertically(540);
+        timeline(&top, scenario, &plan.planner, plan)?;
+        budget(&bottom, scenario, plan)?;
+        candidates_map(&right, &campaign, plan)
+    })
+}
 
 const DEPOT_C: RGBColor = RGBColor(30, 110, 200);
 const PARKING_C: RGBColor = RGBColor(200, 40, 40);
@@ -29,7 +49,7 @@ pub(crate) fn timeline(
     plan: &CampaignPlan,
 ) -> Result<(), String> {
     let err = |e: String| format!("the timeline: {e}");
-    let m = scenario.mission().copied().unwrap_or_default();
+    let m = *scenario.mission();
     let n = plan.stops.len();
     let horizon_d = m.horizon_s / 86_400.0;
     let mut from = "parking".to_string();
@@ -142,7 +162,7 @@ pub(crate) fn budget(
     plan: &CampaignPlan,
 ) -> Result<(), String> {
     let err = |e: String| format!("the Δv chart: {e}");
-    let m = scenario.mission().copied().unwrap_or_default();
+    let m = *scenario.mission();
     let day = 86_400.0;
     // Step curves: Δv is spent at each leg's burns (drawn at the arrival for simplicity of
     // reading: the leg's total), reset by a refuel.
@@ -265,7 +285,7 @@ pub(crate) fn candidates_map(
             objects
                 .iter()
                 .enumerate()
-                .filter(|(i, _)| !plan.sequence.contains(i))
+                .filter(|(i, _)| !plan.order.contains(i))
                 .map(|(_, p)| Circle::new(*p, 4, grey.filled())),
         )
         .drawn()
@@ -283,8 +303,8 @@ pub(crate) fn candidates_map(
         .draw_series(LineSeries::new(path, BLACK.mix(0.5).stroke_width(1)))
         .drawn()
         .map_err(err)?;
-    let n = plan.sequence.len();
-    for (k, &i) in plan.sequence.iter().enumerate() {
+    let n = plan.order.len();
+    for (k, &i) in plan.order.iter().enumerate() {
         let p = objects[i];
         let c = viridis(k as f64 / (n.max(2) - 1) as f64);
         chart

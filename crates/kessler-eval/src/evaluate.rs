@@ -191,12 +191,13 @@ pub fn run_planner(
     seed: u64,
 ) -> Result<(Plan, Timing), PlanError> {
     let start = Instant::now();
-    let oracle = scenario.oracle().map_err(|e| PlanError::Other {
+    let problem = scenario.problem().map_err(|e| PlanError::Other {
         planner: planner.name(),
         message: e.to_string(),
     })?;
+    kessler_planners::check_supports(planner, &problem)?;
     let oracle_s = start.elapsed().as_secs_f64();
-    let plan = planner.plan(&oracle, seed)?;
+    let plan = planner.plan(&problem, seed)?;
     Ok((
         plan,
         Timing {
@@ -215,11 +216,11 @@ pub fn run_disturbed(
     disturb: Disturbance,
     i: usize,
 ) -> Result<DisturbedRun, PlanError> {
-    let oracle = scenario.oracle().map_err(|e| PlanError::Other {
+    let problem = scenario.problem().map_err(|e| PlanError::Other {
         planner: planner.name(),
         message: e.to_string(),
     })?;
-    fly_disturbed(planner, &oracle, seed, &|j| {
+    fly_disturbed(planner, &problem, seed, &|j| {
         disturb.draw_s(seed, i as u64, j)
     })
 }
@@ -235,8 +236,8 @@ fn result_row(
     ResultRow {
         scenario: scenario.to_string(),
         planner: label.to_string(),
-        ttr_s: plan.tour.ttr_s,
-        total_dv_km_s: plan.tour.total_dv_km_s,
+        ttr_s: plan.ttr_s(),
+        total_dv_km_s: plan.dv_km_s,
         exec_s: timing.exec_s,
         sequence: plan
             .norad

@@ -17,7 +17,8 @@
 //! # fn main() -> Result<(), Box<dyn std::error::Error>> {
 //! use kessler_eval::{EvalOptions, evaluate, load_scenarios, summary};
 //! let scenarios = load_scenarios("scenarios".as_ref())?;
-//! let planners = kessler_learn::registry(None).build_list("greedy,beam[width=16]")?;
+//! let planners = kessler_learn::registry(None)
+//!     .build_list("greedy,beam[width=16]", kessler_planners::Objective::MinTime)?;
 //! let done = evaluate(&scenarios, &planners, "eval".as_ref(), &EvalOptions::default(), &|_| {})?;
 //! let labels: Vec<String> = planners.iter().map(|p| p.label.clone()).collect();
 //! let table = summary::Table::new(&done.rows, &labels);
@@ -26,13 +27,13 @@
 //! ```
 
 pub mod campaign_eval;
-pub mod campaign_json;
 mod campaign_plot;
 mod error;
 mod evaluate;
 pub mod html;
 pub mod plan_json;
 pub mod plan_plot;
+mod planes;
 pub mod plot;
 mod reproduce;
 mod rows;
@@ -44,7 +45,6 @@ pub use campaign_eval::{
     CAMPAIGN_PLANNERS, CAMPAIGN_RESULTS, CampaignEvalOptions, CampaignRow, CampaignStudy,
     campaign_catalogs, campaign_summary_markdown, evaluate_campaigns, reproduce_campaign,
 };
-pub use campaign_json::{CampaignJson, campaign_legs_json, run_campaign_planner};
 pub use error::{EvalError, Result};
 pub use evaluate::{
     DISTURBED_SUFFIX, EvalOptions, Evaluation, FAILURE_JOURNAL, FAILURES, FINGERPRINT, JOURNAL,
@@ -52,7 +52,7 @@ pub use evaluate::{
     fingerprint, load_scenarios, place_scenarios, run_disturbed, run_planner, scenario_files,
     write_scenarios,
 };
-pub use plan_json::{LegFrom, LegJson, PlanJson, ScoreJson, legs_json};
+pub use plan_json::{LegFrom, LegJson, PlanJson, legs_json};
 pub use reproduce::{
     DEFAULT_PLANNERS, PolicySource, SEED_NUMBERS, Study, StudyOutcome, StudyProgress,
     eval_scenarios, reproduce, seed_comparison, training_dir,

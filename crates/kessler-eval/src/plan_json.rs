@@ -1,12 +1,14 @@
 //! Plans and legs as the CLI prints them (`plan --json`, `score --json`, `leg --json`) and the
-//! Python package returns them: one shape, defined once.
+//! Python package returns them: one shape for every kind of problem, defined once. Every leg
+//! carries what an independent check needs (`depart_utc`, `tof_s`, `revs`, `branch`,
+//! `dv_km_s`; docs/campaigns.md shows how to recompute its Δv with python-sgp4 and pykep).
 
 use chrono::{DateTime, Utc};
 use kessler_orbits::NoradId;
 use kessler_orbits::time::{add_seconds, format_utc};
-use kessler_planners::Plan;
 use kessler_planners::scenario::Scenario;
-use kessler_transfers::{Branch, Leg, Tour};
+use kessler_planners::{Dest, Flight, Limit, Outcome, Plan};
+use kessler_transfers::{Branch, Leg};
 use serde::Serialize;
 
 use crate::Timing;
@@ -83,84 +85,134 @@ impl LegJson {
     }
 }
 
-/// Every leg of `tour` on `scenario`, the first from `parking`.
-pub fn legs_json(scenario: &Scenario, tour: &Tour) -> Vec<LegJson> {
+/// Every leg of a stop list on `scenario`, the first from the parking orbit; a depot stop is
+/// `"to": "depot"`.
+pub fn legs_json(scenario: &Scenario, stops: &[(Dest, Leg)]) -> Vec<LegJson> {
     let t0 = scenario.t0();
-    let norad = |i: usize| scenario.objects()[i].norad;
-    tour.legs
+    let name = |d: Dest| match d {
+        Dest::Object(i) => LegFrom::Object(scenario.objects()[i].norad),
+        Dest::Depot => LegFrom::Parking("depot".into()),
+    };
+    let mut from = LegFrom::Parking("parking".into());
+    stops
         .iter()
-        .zip(&tour.order)
-        .enumerate()
-        .map(|(k, (leg, &to))| {
-            let from = if k == 0 {
-                LegFrom::Parking("parking".into())
-            } else {
-                LegFrom::Object(norad(tour.order[k - 1]))
-            };
-            LegJson::new(from, norad(to), &t0, leg)
+        .map(|(d, leg)| {
+            let to = name(*d);
+            let j = LegJson::new(from.clone(), to.clone(), &t0, leg);
+            from = to;
+            j
         })
         .collect()
 }
 
-/// One plan as `plan --json` lists it.
+/// One plan as `plan --json` lists it and `score --json` prints it, for every kind of problem:
+/// the same keys for a tour and a campaign, a metric that does not apply to the objective
+/// `null` (a campaign's `ttr_s`, a tour's `weight`, an unlimited budget or horizon).
 #[derive(Debug, Clone, Serialize)]
 pub struct PlanJson {
-    /// The planner as it was given (`ga` and `ga[population=50]` stay apart).
-    pub planner: String,
+    /// The planner as it was given (`ga` and `ga[population=50]` stay apart); `null` for
+    /// `score`.
+    pub planner: Option<String>,
+    pub objective: &'static str,
+    /// The visited objects in order (NORAD ids).
     pub sequence: Vec<NoradId>,
-    pub ttr_s: f64,
+    /// Objects visited.
+    pub visits: usize,
+    /// The same as `visits` (the name `score --json` has always used).
+    pub visited: usize,
+    /// Objects in the scenario (a campaign's candidates).
+    pub candidates: usize,
+    /// The same as `candidates` (the name `score --json` has always used).
+    pub objects: usize,
+    /// Whether every object is visited.
+    pub complete: bool,
+    /// Time to rendezvous (the last arrival − t0, s): for the objectives that visit every
+    /// object.
+    pub ttr_s: Option<f64>,
+    /// The visited weight: for the objectives that choose a subset.
+    pub weight: Option<f64>,
+    /// Depot stops: where a depot may be used or a subset is chosen.
+    pub refuels: Option<usize>,
     pub total_dv_km_s: f64,
-    pub exec_s: f64,
+    /// The Δv budget since a refuel, km/s (`null`: none beyond the model's legs).
+    pub dv_budget_km_s: Option<f64>,
+    /// The last arrival, s after t0 (0 when nothing is visited), and as UTC.
+    pub end_s: f64,
+    pub end_utc: String,
+    /// The horizon, s after t0 (`null`: none).
+    pub horizon_s: Option<f64>,
+    /// Wall time of the planner, its problem's legs included, s (`null` for `score`).
+    pub exec_s: Option<f64>,
     /// Of `exec_s`, building the leg oracle.
-    pub oracle_s: f64,
-    #[serde(skip_serializing_if = "Option::is_none")]
+    pub oracle_s: Option<f64>,
+    /// `true`: proven optimal; `false`: an exact planner could not prove it; `null`: no claim.
     pub proven: Option<bool>,
+    /// The search limit that stopped the planner, if one did (`time-limit`).
+    pub stopped_by: Option<Limit>,
+    /// Every leg, depot stops included (`"to": "depot"`).
     pub legs: Vec<LegJson>,
 }
 
 impl PlanJson {
+    /// A planner's plan, labelled as the planner was given.
     pub fn new(label: &str, scenario: &Scenario, plan: &Plan, timing: Timing) -> Self {
-        Self {
-            planner: label.to_string(),
-            sequence: plan.norad.clone(),
-            ttr_s: plan.tour.ttr_s,
-            total_dv_km_s: plan.tour.total_dv_km_s,
-            exec_s: timing.exec_s,
-            oracle_s: timing.oracle_s,
-            proven: plan.proven_optimal,
-            legs: legs_json(scenario, &plan.tour),
-        }
+        let mut j = Self::of_stops(scenario, &plan.stops, plan.outcome(), plan.refuels);
+        j.planner = Some(label.to_string());
+        j.exec_s = Some(timing.exec_s);
+        j.oracle_s = Some(timing.oracle_s);
+        j.proven = plan.proven_optimal;
+        j.stopped_by = plan.stats.stopped_by;
+        j
     }
-}
 
-/// A flown sequence as `score --json` reports it.
-#[derive(Debug, Clone, Serialize)]
-pub struct ScoreJson {
-    pub ttr_s: f64,
-    pub total_dv_km_s: f64,
-    /// Whether every object of the scenario is visited.
-    pub complete: bool,
-    pub visited: usize,
-    pub objects: usize,
-    pub sequence: Vec<NoradId>,
-    pub legs: Vec<LegJson>,
-}
+    /// A flown stop list (`score`).
+    pub fn scored(scenario: &Scenario, flight: &Flight) -> Self {
+        Self::of_stops(scenario, &flight.stops, flight.outcome(), flight.refuels)
+    }
 
-impl ScoreJson {
-    pub fn new(scenario: &Scenario, tour: &Tour) -> Self {
+    fn of_stops(
+        scenario: &Scenario,
+        stops: &[(Dest, Leg)],
+        outcome: Outcome,
+        refuels: usize,
+    ) -> Self {
+        let mission = scenario.mission();
+        let objective = mission.objective;
+        let metrics = objective.metrics();
+        let sequence: Vec<NoradId> = stops
+            .iter()
+            .filter_map(|(d, _)| match d {
+                Dest::Object(i) => Some(scenario.objects()[*i].norad),
+                Dest::Depot => None,
+            })
+            .collect();
+        let visits = sequence.len();
         let objects = scenario.objects().len();
+        let finite = |x: f64| Some(x).filter(|x| x.is_finite());
         Self {
-            ttr_s: tour.ttr_s,
-            total_dv_km_s: tour.total_dv_km_s,
-            complete: tour.order.len() == objects,
-            visited: tour.order.len(),
+            planner: None,
+            objective: objective.name(),
+            visits,
+            visited: visits,
+            candidates: objects,
             objects,
-            sequence: tour
-                .order
-                .iter()
-                .map(|&i| scenario.objects()[i].norad)
-                .collect(),
-            legs: legs_json(scenario, tour),
+            complete: visits == objects,
+            sequence,
+            ttr_s: metrics.ttr.then_some(outcome.end_s),
+            weight: metrics.weight.then_some(outcome.weight),
+            refuels: (mission.refuel.is_some() || !objective.visits_all()).then_some(refuels),
+            total_dv_km_s: outcome.dv_km_s,
+            dv_budget_km_s: finite(mission.dv_budget_km_s),
+            end_s: outcome.end_s,
+            end_utc: add_seconds(&scenario.t0(), outcome.end_s)
+                .map(|t| format_utc(&t))
+                .unwrap_or_default(),
+            horizon_s: finite(mission.horizon_s),
+            exec_s: None,
+            oracle_s: None,
+            proven: None,
+            stopped_by: None,
+            legs: legs_json(scenario, stops),
         }
     }
 }

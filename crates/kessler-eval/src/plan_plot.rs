@@ -1,49 +1,28 @@
-//! One plan as a picture (`kessler plan … --plot FILE.png`). Left, the tour as a timeline (one
-//! row per leg: waiting, flight, service, with each leg's Δv); right, the objects' orbital
-//! planes at t0 (RAAN against inclination) with the visiting order drawn through them.
+//! One plan as a picture (`kessler plan … --plot FILE.png`), for every kind of problem. A tour:
+//! left, its timeline (one row per leg: waiting, flight, service, with each leg's Δv); right,
+//! the objects' orbital planes at t0 (RAAN against inclination) with the visiting order drawn
+//! through them. A campaign's picture adds the budget (`campaign_plot`).
 
 use std::path::Path;
 
-use kessler_orbits::KeplerElements;
-use kessler_orbits::constants::MU_EARTH_KM3_S2;
 use kessler_planners::Plan;
 use kessler_planners::scenario::Scenario;
-use kessler_transfers::{LegOracle, Origin};
 use plotters::prelude::*;
 
 use crate::error::Result;
+use crate::planes::{Plane, planes_of};
 use crate::plot::{Drawn, FONT, Png, draw_png, legend_sized, viridis};
-
-/// (RAAN °, inclination °) of an orbit.
-pub(crate) type Plane = (f64, f64);
 
 /// The planes of the parking orbit and of every object at t0.
 fn planes(scenario: &Scenario) -> Result<(Option<Plane>, Vec<Plane>), String> {
     planes_of(&scenario.oracle().drawn()?)
 }
 
-/// (RAAN °, inclination °) at t0 of an origin of `oracle`.
-pub(crate) fn plane_of(oracle: &LegOracle, o: Origin) -> Result<Plane, String> {
-    let s = oracle.direct_track(o).drawn()?.state_at(0.0).drawn()?;
-    let el = KeplerElements::from_state(&s, MU_EARTH_KM3_S2).drawn()?;
-    Ok((el.raan_rad.to_degrees(), el.inclination_rad.to_degrees()))
-}
-
-/// The planes of the parking orbit and of every object of `oracle` at t0.
-pub(crate) fn planes_of(oracle: &LegOracle) -> Result<(Option<Plane>, Vec<Plane>), String> {
-    let plane = |o: Origin| plane_of(oracle, o);
-    let parking = plane(Origin::Parking).ok();
-    let objects = (0..oracle.len())
-        .map(|i| plane(Origin::Object(i)))
-        .collect::<Result<Vec<_>, String>>()?;
-    Ok((parking, objects))
-}
-
 type Area<'a> = Png<'a>;
 
 fn timeline(area: &Area<'_>, scenario: &Scenario, plan: &Plan) -> Result<(), String> {
     let err = |e: String| format!("the timeline: {e}");
-    let legs = &plan.tour.legs;
+    let legs: Vec<_> = plan.legs().collect();
     let service = scenario.model().build().service_time_s();
     let n = legs.len();
     let t_end_h = legs
@@ -66,9 +45,9 @@ fn timeline(area: &Area<'_>, scenario: &Scenario, plan: &Plan) -> Result<(), Str
             format!(
                 "{}: TTR {:.0} s ({:.2} h), Δv {:.3} km/s",
                 plan.planner,
-                plan.tour.ttr_s,
-                plan.tour.ttr_s / 3600.0,
-                plan.tour.total_dv_km_s
+                plan.ttr_s(),
+                plan.ttr_s() / 3600.0,
+                plan.dv_km_s
             ),
             (FONT, 20),
         )
@@ -205,31 +184,16 @@ fn plane_map(area: &Area<'_>, scenario: &Scenario, plan: &Plan) -> Result<(), St
     Ok(())
 }
 
-/// Draws `plan` of `scenario` into `path` (PNG).
+/// Draws `plan` of `scenario` into `path` (PNG), whatever the problem. A tour: its timeline
+/// and the objects' planes with the visiting order. A campaign: its timeline, its Δv against
+/// the budget, and the candidates' planes with the visited ones in order.
 pub fn plot_plan(path: &Path, scenario: &Scenario, plan: &Plan) -> Result<()> {
+    if !scenario.objective().visits_all() {
+        return crate::campaign_plot::plot_campaign(path, scenario, plan);
+    }
     draw_png(path, (1500, 650), |root| {
         let (left, right) = root.split_horizontally(900);
         timeline(&left, scenario, plan)?;
         plane_map(&right, scenario, plan)
-    })
-}
-
-/// Draws a campaign `plan` of `scenario` into `path` (PNG): its timeline, its Δv against the
-/// budget, and the candidates' planes with the visited ones in order.
-pub fn plot_campaign(
-    path: &Path,
-    scenario: &Scenario,
-    label: &str,
-    plan: &kessler_planners::campaign::CampaignPlan,
-) -> Result<()> {
-    let campaign = scenario
-        .campaign()
-        .map_err(|e| crate::EvalError::plot(path, e.to_string()))?;
-    draw_png(path, (1600, 900), |root| {
-        let (left, right) = root.split_horizontally(900);
-        let (top, bottom) = left.split_vertically(540);
-        crate::campaign_plot::timeline(&top, scenario, label, plan)?;
-        crate::campaign_plot::budget(&bottom, scenario, plan)?;
-        crate::campaign_plot::candidates_map(&right, &campaign, plan)
     })
 }

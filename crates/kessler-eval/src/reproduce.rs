@@ -164,7 +164,7 @@ pub fn reproduce(
         }
     };
     let registry = kessler_learn::registry(policy_path.as_deref());
-    let planners = registry.build_list(&study.planners)?;
+    let planners = registry.build_list(&study.planners, kessler_planners::Objective::MinTime)?;
     let labels: Vec<String> = planners.iter().map(|p| p.label.clone()).collect();
     let evaluation = evaluate(
         &scenarios,

@@ -91,14 +91,14 @@ fn bench(c: &mut Criterion) {
             p.polish = polish;
             g.bench_function(format!("{n} objects, {name}"), |b| {
                 b.iter(|| {
-                    let oracle = scenario.oracle().unwrap();
+                    let oracle = scenario.problem().unwrap();
                     black_box(p.plan(&oracle, 0).unwrap())
                 })
             });
         }
         g.bench_function(format!("{n} objects, greedy planner"), |b| {
             b.iter(|| {
-                let oracle = scenario.oracle().unwrap();
+                let oracle = scenario.problem().unwrap();
                 black_box(GreedyPlanner.plan(&oracle, 0).unwrap())
             })
         });
@@ -109,7 +109,7 @@ fn bench(c: &mut Criterion) {
     let scenario = sample_scenarios(&cat, &split.eval, 1, 10, &ModelSpec::default(), 1)
         .unwrap()
         .remove(0);
-    let warm = scenario.oracle().unwrap();
+    let warm = scenario.problem().unwrap();
     planner.plan(&warm, 0).unwrap();
     let mut g = c.benchmark_group("seed-mlp plan");
     g.bench_function("policy only (legs cached)", |b| {
@@ -118,7 +118,7 @@ fn bench(c: &mut Criterion) {
     g.sample_size(20);
     g.bench_function("from scratch (legs included)", |b| {
         b.iter(|| {
-            let oracle = scenario.oracle().unwrap();
+            let oracle = scenario.problem().unwrap();
             black_box(planner.plan(&oracle, 0).unwrap())
         })
     });

@@ -33,9 +33,11 @@ use std::time::Instant;
 use burn::module::Module;
 use burn::tensor::Device;
 use kessler_orbits::Catalog;
-use kessler_planners::campaign::{Campaign, CampaignPlan, CampaignPlanner, CampaignState, Dest};
+use kessler_planners::campaign::{Campaign, CampaignPlan, CampaignState, Dest};
+use kessler_planners::registry::PlannerEntry;
 use kessler_planners::scenario::{Mission, ModelSpec, sample_scenarios};
 use kessler_planners::{Limit, PlanContext, PlanError};
+use kessler_planners::{Objective, Planner, SUBSET_OBJECTIVES};
 use kessler_transfers::{Origin, PhasingModel};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -280,9 +282,13 @@ impl CampaignPolicyPlanner {
     }
 }
 
-impl CampaignPlanner for CampaignPolicyPlanner {
+impl Planner for CampaignPolicyPlanner {
     fn name(&self) -> String {
         "ppo".into()
+    }
+
+    fn objectives(&self) -> &'static [Objective] {
+        SUBSET_OBJECTIVES
     }
 
     fn fingerprint(&self) -> String {
@@ -290,7 +296,7 @@ impl CampaignPlanner for CampaignPolicyPlanner {
     }
 
     fn plan(&self, campaign: &Campaign, _seed: u64) -> Result<CampaignPlan, PlanError> {
-        let ctx = PlanContext::new(campaign.oracle(), None);
+        let ctx = PlanContext::new(campaign, None);
         let mut state = campaign.start();
         let mut stopped = None;
         if self.width > 1 {
@@ -412,8 +418,8 @@ pub fn train_campaign_policy(
 ) -> Result<(PolicyFile, CampaignTrainingReport), TrainError> {
     let started = Instant::now();
     let config = |m: String| TrainError::Config(m);
-    let expert = kessler_planners::campaign::registry::builtin()
-        .build(&opts.expert)
+    let expert = kessler_planners::PlannerRegistry::builtin()
+        .build(&opts.expert, mission.objective)
         .map_err(|e| config(format!("expert: {e}")))?;
     let model = ModelSpec::Phasing(PhasingModel::default());
     let n = opts.objects;
@@ -443,11 +449,11 @@ pub fn train_campaign_policy(
                     .ok_or_else(|| config("no scenario drawn".into()))?
                     .with_mission(mission, &[])
                     .map_err(|e| config(e.to_string()))?;
-            let campaign = scenario.campaign().map_err(|e| config(e.to_string()))?;
+            let campaign = scenario.problem().map_err(|e| config(e.to_string()))?;
             let plan = expert
                 .plan(&campaign, seed)
                 .map_err(|e| config(format!("expert: {e}")))?;
-            let ctx = PlanContext::new(campaign.oracle(), None);
+            let ctx = PlanContext::new(&campaign, None);
             let mut state = campaign.start();
             let mut demos = Vec::new();
             let weights = campaign.weights();
@@ -465,7 +471,7 @@ pub fn train_campaign_policy(
                     .ok_or_else(|| config("the expert's campaign does not fly".into()))?;
             }
             // The value target: the weight still to come from each stop (/10).
-            let mut to_come: f64 = plan.sequence.iter().map(|&j| weights[j]).sum();
+            let mut to_come: f64 = plan.order.iter().map(|&j| weights[j]).sum();
             let mut out = Vec::with_capacity(demos.len());
             for (obs, valid, j) in demos {
                 out.push((obs, valid, j, to_come / 10.0));
@@ -570,21 +576,18 @@ impl Default for CampaignPpoOptions {
     }
 }
 
-/// The campaign planners: [`kessler_planners::campaign::registry::builtin`] and `ppo`, the
-/// learned one (its default policy `default_policy`, or the shipped one).
-pub fn campaign_registry(
-    default_policy: Option<&std::path::Path>,
-) -> kessler_planners::campaign::CampaignRegistry {
-    let mut r = kessler_planners::campaign::registry::builtin();
+/// The campaign `ppo` entry (objectives `max-visits`, `max-weight`): the learned campaign
+/// policy, `default_policy` (or the shipped one) the default of its `policy` option.
+pub fn campaign_ppo_entry(default_policy: Option<&std::path::Path>) -> PlannerEntry {
     let defaults = CampaignPpoOptions {
         policy: default_policy.map_or_else(|| "default".into(), |p| p.display().to_string()),
         ..CampaignPpoOptions::default()
     };
-    r.register(kessler_planners::registry::PlannerEntry::new(
-        "ppo",
+    PlannerEntry::new(
+        ("ppo", SUBSET_OBJECTIVES),
         "the learned campaign policy (pointer over budget- and time-aware leg features), decoded greedily",
         kessler_planners::registry::options_of(&defaults),
-        |opts, _| {
+        |opts, _, _| {
             let o: CampaignPpoOptions = kessler_planners::registry::from_options(opts)?;
             let file = if o.policy == "default" {
                 shipped_campaign_policy().map_err(|e| e.to_string())?
@@ -596,8 +599,7 @@ pub fn campaign_registry(
             }
             let mut planner = CampaignPolicyPlanner::new(&file).map_err(|e| e.to_string())?;
             planner.width = o.width;
-            Ok(Box::new(planner) as Box<dyn CampaignPlanner>)
+            Ok(Box::new(planner) as Box<dyn Planner>)
         },
-    ));
-    r
+    )
 }

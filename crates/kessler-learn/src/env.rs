@@ -55,6 +55,11 @@ pub enum EnvError {
     Sample(String),
     #[error("state unavailable: {0}")]
     State(String),
+    #[error(
+        "this scenario's objective is {0}: the tour environment visits every object in least \
+         time (objective min-time); a campaign (SPEC §10) is planned by the campaign planners"
+    )]
+    Objective(kessler_planners::Objective),
 }
 
 /// Where episodes come from.
@@ -149,9 +154,9 @@ impl DebrisEnv {
     pub fn check(&self) -> Result<(), EnvError> {
         // A campaign (SPEC §10) is refused here, before any episode, not at the first reset.
         if let EpisodeSource::Fixed(s) = &self.source
-            && s.mission().is_some()
+            && s.objective() != kessler_planners::Objective::MinTime
         {
-            return Err(EnvError::Scenario(ScenarioError::Campaign));
+            return Err(EnvError::Objective(s.objective()));
         }
         if let EpisodeSource::Sampled { sizes, .. } = &self.source
             && (sizes.is_empty() || *sizes.start() == 0)

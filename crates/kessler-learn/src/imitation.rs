@@ -54,7 +54,7 @@ impl Default for WarmStart {
 impl WarmStart {
     pub fn validate(&self) -> Result<(), String> {
         PlannerRegistry::builtin()
-            .build(&self.expert)
+            .build(&self.expert, kessler_planners::Objective::MinTime)
             .map_err(|e| format!("warm-start expert: {e}"))?;
         if self.scenarios == 0 || self.epochs == 0 || self.batch_size == 0 {
             return Err("warm start: scenarios, epochs and batch_size must be at least 1".into());
@@ -107,7 +107,7 @@ pub fn demonstrations(
 ) -> Result<(Rollout, Vec<f64>, f64), TrainError> {
     let planned = std::sync::atomic::AtomicUsize::new(0);
     let expert = PlannerRegistry::builtin()
-        .build(&warm.expert)
+        .build(&warm.expert, kessler_planners::Objective::MinTime)
         .map_err(|e| TrainError::Config(format!("warm-start expert: {e}")))?;
     let slots = *sizes.end();
     let span = sizes.end() - sizes.start() + 1;
@@ -121,7 +121,7 @@ pub fn demonstrations(
                 .pop()
                 .ok_or_else(|| TrainError::Config("warm start: no scenario drawn".into()))?;
             let oracle = scenario
-                .oracle()
+                .problem()
                 .map_err(|e| TrainError::Config(format!("warm start: {e}")))?;
             let plan = expert
                 .plan(&oracle, scenario_seed)
@@ -173,7 +173,7 @@ pub(crate) fn demo_rollout<'a>(
 /// The stops of one tour as the environment would observe them, with the discounted return
 /// from each (the environment's rewards: −leg time / T_max, +1 at the end).
 fn replay(
-    oracle: &kessler_transfers::LegOracle,
+    oracle: &kessler_planners::Problem,
     order: &[usize],
     observation: Observation,
     slots: usize,

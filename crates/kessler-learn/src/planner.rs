@@ -12,7 +12,9 @@ use std::path::Path;
 
 use burn::tensor::Device;
 use kessler_planners::scenario::ModelSpec;
-use kessler_planners::{Plan, PlanContext, PlanError, Planner, Stop};
+use kessler_planners::{
+    Objective, Plan, PlanContext, PlanError, Planner, Problem, Stop, TOUR_OBJECTIVES,
+};
 use kessler_transfers::LegOracle;
 use serde::{Deserialize, Serialize};
 
@@ -468,11 +470,15 @@ impl Planner for PpoPlanner {
         )
     }
 
-    fn plan(&self, oracle: &LegOracle, seed: u64) -> Result<Plan, PlanError> {
-        self.check(oracle)?;
-        let ctx = PlanContext::new(oracle, None);
+    fn objectives(&self) -> &'static [Objective] {
+        TOUR_OBJECTIVES
+    }
+
+    fn plan(&self, problem: &Problem, seed: u64) -> Result<Plan, PlanError> {
+        self.check(problem)?;
+        let ctx = PlanContext::new(problem, None);
         let mut rng = kessler_planners::rng::rng(seed, 0x0BB0);
-        let n = oracle.len();
+        let n = problem.len();
         let tours = match self.decode {
             Decode::Greedy => self.rollouts(&ctx, 1, &mut rng)?,
             Decode::Sample { samples } => self.rollouts(&ctx, samples, &mut rng)?,
@@ -492,7 +498,7 @@ impl Planner for PpoPlanner {
             return ctx.finish(self.name(), best.order, None, None);
         }
         let local = LocalSearch::new(Box::new(FixedOrder { order: best.order }));
-        let mut plan = local.plan(oracle, seed)?;
+        let mut plan = local.plan(problem, seed)?;
         plan.planner = self.name();
         plan.stats.leg_queries += ctx.leg_queries();
         plan.stats.tours_evaluated += ctx.tours_evaluated();
@@ -508,19 +514,19 @@ impl Planner for PpoPlanner {
     /// Online re-planning takes the policy's own next choice (its greedy decoding).
     fn next_from(
         &self,
-        oracle: &LegOracle,
+        problem: &Problem,
         done: &[usize],
         stop: &Stop,
         seed: u64,
     ) -> Result<Option<usize>, PlanError> {
-        self.check(oracle)?;
-        let mut visited = vec![false; oracle.len()];
+        self.check(problem)?;
+        let mut visited = vec![false; problem.len()];
         for &j in done {
             if let Some(v) = visited.get_mut(j) {
                 *v = true;
             }
         }
         let mut rng = kessler_planners::rng::rng(seed, 0x0BB1 + done.len() as u64);
-        self.choose(&PlanContext::new(oracle, None), stop, &visited, &mut rng)
+        self.choose(&PlanContext::new(problem, None), stop, &visited, &mut rng)
     }
 }

@@ -3,6 +3,7 @@
 
 use std::path::Path;
 
+use kessler_planners::TOUR_OBJECTIVES;
 use kessler_planners::registry::{PlannerEntry, PlannerRegistry, from_options};
 use serde::{Deserialize, Serialize};
 
@@ -110,11 +111,11 @@ pub fn ppo_entry(default_policy: Option<&Path>) -> PlannerEntry {
     };
     let defaults = kessler_planners::registry::options_of(&defaults);
     PlannerEntry::new(
-        "ppo",
+        ("ppo", TOUR_OBJECTIVES),
         "the learned policy (pointer network over leg features; seed-mlp: the seed's MLP), \
          decoded greedily, by sampling or by beam search, optionally polished by local search",
         defaults,
-        |opts, _| {
+        |opts, _, _| {
             let options: PpoOptions = from_options(opts)?;
             let decode = options.decode()?;
             let file = options.load_policy()?;
@@ -128,17 +129,19 @@ pub fn ppo_entry(default_policy: Option<&Path>) -> PlannerEntry {
     )
 }
 
-/// Every planner kessler has: [`PlannerRegistry::builtin`] and `ppo` (its default policy is
-/// `default_policy`, or the shipped one).
+/// Every planner kessler has: [`PlannerRegistry::builtin`] and `ppo` for tours and for
+/// campaigns (its default policy is `default_policy`, or the shipped one of each kind).
 pub fn registry(default_policy: Option<&Path>) -> PlannerRegistry {
     let mut r = PlannerRegistry::builtin();
     r.register(ppo_entry(default_policy));
+    r.register(crate::campaign::campaign_ppo_entry(default_policy));
     r
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use kessler_planners::Objective;
 
     #[test]
     fn ppo_is_registered_with_its_options() {
@@ -147,19 +150,24 @@ mod tests {
             r.names(),
             ["random", "greedy", "ga", "beam", "exact", "local", "ppo"]
         );
-        assert_eq!(r.get("ppo").unwrap().defaults["policy"], "default");
-        assert_eq!(r.build("ppo").unwrap().name(), "ppo");
         assert_eq!(
-            r.build("ppo[stochastic=true]").unwrap().name(),
+            r.get("ppo", Objective::MinTime).unwrap().defaults["policy"],
+            "default"
+        );
+        assert_eq!(r.build("ppo", Objective::MinTime).unwrap().name(), "ppo");
+        assert_eq!(
+            r.build("ppo[stochastic=true]", Objective::MinTime)
+                .unwrap()
+                .name(),
             "ppo-sampled"
         );
         let e = r
-            .build("ppo[policy=/no/such/file.json]")
+            .build("ppo[policy=/no/such/file.json]", Objective::MinTime)
             .err()
             .unwrap()
             .to_string();
         assert!(e.contains("/no/such/file.json"), "{e}");
-        assert!(r.build("ppo[temprature=2]").is_err());
+        assert!(r.build("ppo[temprature=2]", Objective::MinTime).is_err());
         for bad in [
             "ppo[temperature=0]",
             "ppo[decode=sampel]",
@@ -167,17 +175,28 @@ mod tests {
             "ppo[decode=sample;samples=5000]",
             "ppo[decode=sample;stochastic=true]",
         ] {
-            assert!(r.build(bad).is_err(), "{bad}");
+            assert!(r.build(bad, Objective::MinTime).is_err(), "{bad}");
         }
         assert_eq!(
-            r.build("ppo[decode=sample;samples=4;polish=true]")
-                .unwrap()
-                .name(),
+            r.build(
+                "ppo[decode=sample;samples=4;polish=true]",
+                Objective::MinTime
+            )
+            .unwrap()
+            .name(),
             "ppo-sample4+local"
         );
-        assert_eq!(r.build("ppo[decode=beam]").unwrap().name(), "ppo-beam8");
-        assert!(r.build("ppo[policy=seed-mlp]").is_ok());
+        assert_eq!(
+            r.build("ppo[decode=beam]", Objective::MinTime)
+                .unwrap()
+                .name(),
+            "ppo-beam8"
+        );
+        assert!(r.build("ppo[policy=seed-mlp]", Objective::MinTime).is_ok());
         let custom = registry(Some(Path::new("/tmp/p.json")));
-        assert_eq!(custom.get("ppo").unwrap().defaults["policy"], "/tmp/p.json");
+        assert_eq!(
+            custom.get("ppo", Objective::MinTime).unwrap().defaults["policy"],
+            "/tmp/p.json"
+        );
     }
 }

@@ -5,14 +5,12 @@
 use std::path::PathBuf;
 
 use burn::tensor::Device;
-use kessler_learn::campaign::{
-    CAMPAIGN_FEATURES_VERSION, CampaignPolicyPlanner, campaign_registry,
-};
+use kessler_learn::campaign::{CAMPAIGN_FEATURES_VERSION, CampaignPolicyPlanner};
+use kessler_learn::registry;
 use kessler_learn::{Architecture, PointerConfig, Policy};
 use kessler_orbits::{Catalog, LoadOptions};
-use kessler_planners::campaign::CampaignPlanner;
-use kessler_planners::campaign::registry::builtin;
 use kessler_planners::scenario::{Mission, ModelSpec, Scenario, sample_scenarios, split_objects};
+use kessler_planners::{Objective, Planner, PlannerRegistry};
 use kessler_transfers::PhasingModel;
 
 fn campaigns(count: usize, size: usize, seed: u64) -> Vec<Scenario> {
@@ -37,37 +35,45 @@ fn an_untrained_campaign_pointer_is_greedy() {
     let device = Device::flex();
     let policy: Box<dyn Policy> = Box::new(shape.init_policy(3, &device));
     let planner = CampaignPolicyPlanner::from_policy(policy, device).unwrap();
-    let greedy = builtin().build("greedy").unwrap();
+    let greedy = PlannerRegistry::builtin()
+        .build("greedy", Objective::MaxVisits)
+        .unwrap();
     for s in campaigns(3, 20, 9) {
-        let ours = planner.plan(&s.campaign().unwrap(), 0).unwrap();
-        let theirs = greedy.plan(&s.campaign().unwrap(), 0).unwrap();
-        assert_eq!(ours.sequence, theirs.sequence);
+        let ours = planner.plan(&s.problem().unwrap(), 0).unwrap();
+        let theirs = greedy.plan(&s.problem().unwrap(), 0).unwrap();
+        assert_eq!(ours.order, theirs.order);
         assert_eq!(ours.dv_km_s, theirs.dv_km_s);
     }
 }
 
 #[test]
 fn the_shipped_campaign_policy_plans_feasible_campaigns() {
-    let ppo = campaign_registry(None).build("ppo").unwrap();
+    let ppo = registry(None).build("ppo", Objective::MaxVisits).unwrap();
     for s in campaigns(2, 20, 4) {
-        let c = s.campaign().unwrap();
+        let c = s.problem().unwrap();
         let plan = ppo.plan(&c, 0).unwrap();
         assert!(plan.dv_km_s <= c.budget_km_s() && plan.end_s <= c.horizon_s());
         // It flies as `score` flies it.
-        assert_eq!(c.fly(&plan.dests()).unwrap().stops, plan.stops);
+        assert_eq!(c.fly(&plan.dests(), false).unwrap().stops, plan.stops);
     }
     // Decoded as a beam of width 2: still within the budget and the horizon.
-    let wide = campaign_registry(None).build("ppo[width=2]").unwrap();
+    let wide = registry(None)
+        .build("ppo[width=2]", Objective::MaxVisits)
+        .unwrap();
     for s in campaigns(1, 20, 6) {
-        let c = s.campaign().unwrap();
+        let c = s.problem().unwrap();
         let plan = wide.plan(&c, 0).unwrap();
         assert!(plan.dv_km_s <= c.budget_km_s() && plan.end_s <= c.horizon_s());
-        assert_eq!(c.fly(&plan.dests()).unwrap().stops, plan.stops);
+        assert_eq!(c.fly(&plan.dests(), false).unwrap().stops, plan.stops);
     }
-    assert!(campaign_registry(None).build("ppo[width=0]").is_err());
+    assert!(
+        registry(None)
+            .build("ppo[width=0]", Objective::MaxVisits)
+            .is_err()
+    );
     // A missing policy file is named.
-    let e = campaign_registry(None)
-        .build("ppo[policy=/no/such/policy.json]")
+    let e = registry(None)
+        .build("ppo[policy=/no/such/policy.json]", Objective::MaxVisits)
         .err()
         .unwrap()
         .to_string();

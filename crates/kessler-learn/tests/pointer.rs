@@ -81,7 +81,7 @@ fn perturbed(seed: u64) -> PointerPolicy {
 #[test]
 fn the_untrained_pointer_decodes_exactly_greedy() {
     for s in scenarios(6, 10, 5) {
-        let oracle = s.oracle().unwrap();
+        let oracle = s.problem().unwrap();
         let ppo = planner(untrained(1), Decode::Greedy)
             .plan(&oracle, 0)
             .unwrap();
@@ -96,7 +96,7 @@ fn one_policy_plans_5_10_20_and_50_objects() {
     let p = planner(policy, Decode::Greedy);
     for n in [5, 10, 20, 50] {
         let s = &scenarios(1, n, 40 + n as u64)[0];
-        let oracle = s.oracle().unwrap();
+        let oracle = s.problem().unwrap();
         let plan = p.plan(&oracle, 0).unwrap();
         let mut seen = plan.order.clone();
         seen.sort_unstable();
@@ -123,8 +123,8 @@ fn shuffling_the_objects_gives_the_same_tour() {
         )
         .unwrap();
         for planner in [&p, &beam] {
-            let a = planner.plan(&s.oracle().unwrap(), 0).unwrap();
-            let b = planner.plan(&shuffled.oracle().unwrap(), 0).unwrap();
+            let a = planner.plan(&s.problem().unwrap(), 0).unwrap();
+            let b = planner.plan(&shuffled.problem().unwrap(), 0).unwrap();
             assert_eq!(a.norad, b.norad, "scenario {k}, {}", planner.name());
             assert!((a.ttr_s() - b.ttr_s()).abs() < 1e-6);
         }
@@ -141,7 +141,7 @@ proptest! {
         seed in 0u64..1000,
     ) {
         let s = &scenarios(1, 8, 11)[0];
-        let oracle = s.oracle().unwrap();
+        let oracle = s.problem().unwrap();
         let mut visited = visited_bits.clone();
         visited[seed as usize % 8] = false;
         let origin = visited
@@ -181,7 +181,7 @@ fn a_pointer_file_round_trips_and_names_its_features() {
     assert_eq!(read.to_json(), text);
     let back: PointerPolicy = read.build_as(&device).unwrap();
     let s = &scenarios(1, 10, 2)[0];
-    let oracle = s.oracle().unwrap();
+    let oracle = s.problem().unwrap();
     let a = planner(policy, Decode::Beam { width: 3 })
         .plan(&oracle, 0)
         .unwrap();
@@ -220,7 +220,7 @@ fn a_pointer_file_round_trips_and_names_its_features() {
 fn sampling_and_beam_are_never_worse_than_greedy_decoding() {
     let policy = || perturbed(12);
     for s in scenarios(4, 10, 31) {
-        let oracle = s.oracle().unwrap();
+        let oracle = s.problem().unwrap();
         let g = planner(policy(), Decode::Greedy).plan(&oracle, 0).unwrap();
         let sa = planner(policy(), Decode::Sample { samples: 8 })
             .plan(&oracle, 0)
@@ -297,12 +297,15 @@ fn a_short_training_beats_greedy_on_a_fixed_scenario() {
     let (scenario, greedy_ttr) = scenarios(40, 6, 500)
         .into_iter()
         .map(|s| {
-            let t = GreedyPlanner.plan(&s.oracle().unwrap(), 0).unwrap().ttr_s();
+            let t = GreedyPlanner
+                .plan(&s.problem().unwrap(), 0)
+                .unwrap()
+                .ttr_s();
             (s, t)
         })
         .find(|(s, t)| {
             let best = kessler_planners::planners::ExactPlanner::default()
-                .plan(&s.oracle().unwrap(), 0)
+                .plan(&s.problem().unwrap(), 0)
                 .unwrap()
                 .ttr_s();
             best < t - 500.0
@@ -329,7 +332,7 @@ fn a_short_training_beats_greedy_on_a_fixed_scenario() {
     while !trainer.finished() {
         trainer.update().unwrap();
     }
-    let oracle = scenario.oracle().unwrap();
+    let oracle = scenario.problem().unwrap();
     let trained = planner(trainer.policy(), Decode::Greedy)
         .plan(&oracle, 0)
         .unwrap();
@@ -351,7 +354,7 @@ fn seed_mlp_plans_as_before() {
         .join("../../testdata/reference/seed-mlp-plans-iridium-33-2021-10-02.csv");
     let text = std::fs::read_to_string(path).unwrap();
     let planner = kessler_learn::registry(None)
-        .build("ppo[policy=seed-mlp]")
+        .build("ppo[policy=seed-mlp]", kessler_planners::Objective::MinTime)
         .unwrap();
     let mut checked = 0;
     for line in text.lines().skip(1) {
@@ -359,7 +362,7 @@ fn seed_mlp_plans_as_before() {
         let k: usize = cells[0].trim_start_matches("scenario-").parse().unwrap();
         let ttr: f64 = cells[2].parse().unwrap();
         let norad: Vec<u64> = cells[3].split(' ').map(|x| x.parse().unwrap()).collect();
-        let plan = planner.plan(&scenarios[k].oracle().unwrap(), 0).unwrap();
+        let plan = planner.plan(&scenarios[k].problem().unwrap(), 0).unwrap();
         let got: Vec<u64> = plan.norad.iter().map(|&n| u64::from(n)).collect();
         assert_eq!(got, norad, "scenario {k}");
         assert!((plan.ttr_s() - ttr).abs() < 1e-6, "scenario {k}");

@@ -452,7 +452,7 @@ fn short_training_beats_the_random_planner_on_a_fixed_scenario() {
     );
     // Round trip through the file format, as `kessler plan --model` reads it.
     let file = PolicyFile::from_json(&file.to_json(), "test").unwrap();
-    let oracle = scenario.oracle().unwrap();
+    let oracle = scenario.problem().unwrap();
     let plan = PpoPlanner::new(&file).unwrap().plan(&oracle, 0).unwrap();
     assert_eq!(plan.ttr_s(), fly(&oracle, &plan.order).unwrap().ttr_s);
     // Every one of the 120 orders: the policy must beat their mean clearly.
@@ -508,7 +508,7 @@ fn policy_files_are_checked() {
     assert!(PolicyFile::from_json(&nan_file.to_json(), "n.json").is_err());
     // The planner refuses scenarios of another size.
     let scenario = fixed_scenario(3, 1);
-    let oracle = scenario.oracle().unwrap();
+    let oracle = scenario.problem().unwrap();
     let p = PpoPlanner::new(&file).unwrap();
     assert!(p.plan(&oracle, 0).is_err());
     assert!(kessler_learn::shipped_seed_policy().is_ok());
@@ -614,7 +614,7 @@ fn a_policy_file_of_an_unknown_architecture_is_a_clear_error() {
     let path = dir.path().join("nope.json");
     std::fs::write(&path, v.to_string()).unwrap();
     let err = kessler_learn::registry(Some(&path))
-        .build("ppo")
+        .build("ppo", kessler_planners::Objective::MinTime)
         .err()
         .unwrap()
         .to_string();

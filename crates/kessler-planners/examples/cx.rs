@@ -1,6 +1,6 @@
 use kessler_orbits::{Catalog, LoadOptions};
-use kessler_planners::campaign::registry::builtin;
 use kessler_planners::scenario::{Mission, ModelSpec, sample_scenarios, split_objects};
+use kessler_planners::{Objective, PlannerRegistry};
 use kessler_transfers::PhasingModel;
 use std::path::Path;
 use std::time::Instant;
@@ -24,12 +24,12 @@ fn main() {
         7,
     )
     .unwrap();
-    let reg = builtin();
-    let ps = reg.build_list(&planners).unwrap();
+    let reg = PlannerRegistry::builtin();
+    let ps = reg.build_list(&planners, Objective::MaxVisits).unwrap();
     for (k, s) in sc.into_iter().enumerate() {
         let s = s.with_mission(Mission::default(), &[]).unwrap();
         for p in &ps {
-            let c = s.campaign().unwrap();
+            let c = s.problem().unwrap();
             let t = Instant::now();
             let plan = p.planner.plan(&c, 1).unwrap();
             println!(

@@ -31,8 +31,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut ttrs: Vec<Vec<f64>> = vec![Vec::new(); names.len()];
     for (k, s) in scenarios.iter().enumerate() {
         for (p, name) in names.iter().enumerate() {
-            let planner = PlannerRegistry::builtin().build(name)?;
-            let oracle = s.oracle()?;
+            let planner =
+                PlannerRegistry::builtin().build(name, kessler_planners::Objective::MinTime)?;
+            let oracle = s.problem()?;
             let t = Instant::now();
             let plan = planner.plan(&oracle, 7)?;
             let wall = t.elapsed().as_secs_f64();

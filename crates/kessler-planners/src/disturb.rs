@@ -6,7 +6,7 @@
 
 use std::time::Instant;
 
-use kessler_transfers::LegOracle;
+use crate::problem::Problem;
 use serde::Serialize;
 
 use crate::plan::{PlanContext, PlanError, Planner, Stop};
@@ -52,20 +52,20 @@ pub struct DisturbedRun {
     pub elapsed_s: f64,
 }
 
-/// Flies `oracle`'s scenario with `planner` when object `j`'s service takes `extra_s(j)` more.
+/// Flies `problem` with `planner` when object `j`'s service takes `extra_s(j)` more.
 pub fn fly_disturbed(
     planner: &dyn Planner,
-    oracle: &LegOracle,
+    problem: &Problem,
     seed: u64,
     extra_s: &dyn Fn(usize) -> f64,
 ) -> Result<DisturbedRun, PlanError> {
     let started = Instant::now();
-    let ctx = PlanContext::new(oracle, None);
+    let ctx = PlanContext::new(problem, None);
     let online = planner.replans_online();
     let (fixed, planned_ttr_s) = if online {
         (None, None)
     } else {
-        let plan = planner.plan(oracle, seed)?;
+        let plan = planner.plan(problem, seed)?;
         let ttr = plan.ttr_s();
         (Some(plan.order), Some(ttr))
     };
@@ -76,7 +76,7 @@ pub fn fly_disturbed(
         let next = match &fixed {
             Some(order) => order[done.len()],
             None => planner
-                .next_from(oracle, &done, &stop, seed)?
+                .next_from(problem, &done, &stop, seed)?
                 .ok_or_else(|| {
                     ctx.infeasible(
                         &planner.name(),

@@ -1,5 +1,5 @@
 //! What every planner shares: the [`Planner`] trait, the [`Plan`] it returns, its errors, and
-//! the leg-by-leg walk that scores partial tours exactly as [`kessler_transfers::fly`] does.
+//! the leg-by-leg walk that scores partial tours exactly as [`Problem::fly`] does.
 
 use std::cell::Cell;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -7,20 +7,26 @@ use std::time::{Duration, Instant};
 
 use kessler_orbits::NoradId;
 use kessler_transfers::oracle::OracleError;
-use kessler_transfers::tour::TourError;
-use kessler_transfers::{Leg, LegOracle, Origin, Tour, fly};
+use kessler_transfers::{Leg, LegOracle, Origin};
 use serde::Serialize;
 
-/// A mission planner: chooses the visiting order of a scenario's objects.
+use crate::objective::{Objective, Outcome};
+use crate::problem::{Dest, Flight, FlyError, Problem};
+
+/// A mission planner: chooses which objects to visit, in what order (and, for the models that
+/// allow it, when), for the problems whose objective it supports.
 ///
-/// Planners are deterministic for a given oracle and `seed` (whatever the number of threads),
-/// except where a wall-clock limit stops them, which their options say.
+/// Planners are deterministic for a given problem and `seed` (whatever the number of
+/// threads), except where a wall-clock limit stops them, which their options say.
 pub trait Planner: Send + Sync {
     /// Short name for tables and files (`greedy`, `ga`, `local(greedy)`, ...).
     fn name(&self) -> String;
-    /// Plans the scenario of `oracle`. Never returns a tour with an infeasible leg or over the
-    /// model's Δv budget: [`PlanError::Infeasible`] when no feasible tour was found.
-    fn plan(&self, oracle: &LegOracle, seed: u64) -> Result<Plan, PlanError>;
+    /// The objectives it plans for; [`check_supports`] refuses any other problem.
+    fn objectives(&self) -> &'static [Objective];
+    /// Plans `problem`. Never returns a plan that breaks its rules (a leg without a transfer,
+    /// over the Δv budget, past the horizon), nor, when the objective visits every object, an
+    /// incomplete one: [`PlanError::Infeasible`] when no such plan was found.
+    fn plan(&self, problem: &Problem, seed: u64) -> Result<Plan, PlanError>;
 
     /// What, beyond its spec's options, decides this planner's plans (a learned planner: its
     /// weights), for the fingerprint of a resumable run. Most planners are their options.
@@ -38,7 +44,7 @@ pub trait Planner: Send + Sync {
     /// [`Planner::replans_online`] is true implement it.
     fn next_from(
         &self,
-        _oracle: &LegOracle,
+        _problem: &Problem,
         _done: &[usize],
         _stop: &Stop,
         _seed: u64,
@@ -50,16 +56,48 @@ pub trait Planner: Send + Sync {
     }
 }
 
-/// A planner's result: the visiting order, the tour it flies (from [`fly`], so re-flying
-/// `order` gives exactly this tour) and what it cost to find.
+/// The objectives of the planners that visit every object in least time.
+pub const TOUR_OBJECTIVES: &[Objective] = &[Objective::MinTime];
+/// The objectives of the planners that choose a subset (SPEC §10's campaigns).
+pub const SUBSET_OBJECTIVES: &[Objective] = &[Objective::MaxVisits, Objective::MaxWeight];
+
+/// Refuses `planner` on a problem whose objective it does not support, naming both.
+pub fn check_supports(planner: &dyn Planner, problem: &Problem) -> Result<(), PlanError> {
+    let objective = problem.objective();
+    if planner.objectives().contains(&objective) {
+        return Ok(());
+    }
+    Err(PlanError::Unsupported {
+        planner: planner.name(),
+        objective,
+        supported: planner
+            .objectives()
+            .iter()
+            .map(|o| o.name())
+            .collect::<Vec<_>>()
+            .join(", "),
+    })
+}
+
+/// A planner's result: the stops with their legs (as [`Problem::fly`] flies them, so
+/// re-flying them gives exactly this plan), what they achieve and what it cost to find.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Plan {
     pub planner: String,
-    /// Object indices (into the scenario's objects) in visiting order; a permutation.
+    /// The visited objects (indices into the scenario's objects) in order.
     pub order: Vec<usize>,
     /// The same order as NORAD ids.
     pub norad: Vec<NoradId>,
-    pub tour: Tour,
+    /// Every stop in order with its leg, depot stops included.
+    pub stops: Vec<(Dest, Leg)>,
+    pub visits: usize,
+    /// The visited weight (= visits when every weight is 1).
+    pub weight: f64,
+    pub refuels: usize,
+    /// Δv spent in all, km/s.
+    pub dv_km_s: f64,
+    /// The last arrival, s after t0 (0 when nothing is visited): a tour's TTR.
+    pub end_s: f64,
     /// `Some(true)`: proven optimal; `Some(false)`: an exact planner stopped (limit) or could
     /// not prove it; `None`: the planner makes no optimality claim.
     pub proven_optimal: Option<bool>,
@@ -67,28 +105,71 @@ pub struct Plan {
 }
 
 impl Plan {
-    /// The plan of `order` as [`fly`] flies it: for planners outside this crate.
-    pub fn from_order(
+    /// The plan of a flown stop list.
+    pub fn from_flight(
         planner: String,
-        oracle: &LegOracle,
-        order: Vec<usize>,
+        problem: &Problem,
+        flight: Flight,
+        proven_optimal: Option<bool>,
         stats: PlanStats,
-    ) -> Result<Plan, PlanError> {
-        let tour = fly(oracle, &order)?;
-        let norad = order.iter().map(|&i| oracle.objects()[i].norad).collect();
-        Ok(Plan {
+    ) -> Self {
+        let order = flight.sequence();
+        let norad = order.iter().map(|&i| problem.objects()[i].norad).collect();
+        Self {
             planner,
             order,
             norad,
-            tour,
-            proven_optimal: None,
+            visits: flight.visits,
+            weight: flight.weight,
+            refuels: flight.refuels,
+            dv_km_s: flight.dv_km_s,
+            end_s: flight.end_s,
+            stops: flight.stops,
+            proven_optimal,
             stats,
-        })
+        }
     }
 
-    /// Time to rendezvous, s.
+    /// The plan of visiting `order` as [`Problem::fly`] flies it: for planners outside this
+    /// crate.
+    pub fn from_order(
+        planner: String,
+        problem: &Problem,
+        order: Vec<usize>,
+        stats: PlanStats,
+    ) -> Result<Plan, PlanError> {
+        let dests: Vec<Dest> = order.iter().map(|&i| Dest::Object(i)).collect();
+        let flight = problem.fly(&dests, false)?;
+        Ok(Self::from_flight(planner, problem, flight, None, stats))
+    }
+
+    /// Time to rendezvous, s: the last arrival.
     pub fn ttr_s(&self) -> f64 {
-        self.tour.ttr_s
+        self.end_s
+    }
+
+    /// Δv spent in all, km/s.
+    pub fn total_dv_km_s(&self) -> f64 {
+        self.dv_km_s
+    }
+
+    /// The legs in order.
+    pub fn legs(&self) -> impl ExactSizeIterator<Item = &Leg> {
+        self.stops.iter().map(|(_, l)| l)
+    }
+
+    /// What the plan achieves, for comparison ([`Objective::beats`]).
+    pub fn outcome(&self) -> Outcome {
+        Outcome {
+            weight: self.weight,
+            dv_km_s: self.dv_km_s,
+            end_s: self.end_s,
+        }
+    }
+
+    /// The stops without their legs.
+    pub fn dests(&self) -> Vec<Dest> {
+        self.stops.iter().map(|(d, _)| *d).collect()
     }
 }
 
@@ -151,10 +232,18 @@ pub enum PlanError {
     },
     #[error("{planner}: {message}")]
     Other { planner: String, message: String },
+    #[error(
+        "planner {planner} does not plan for the objective {objective} (it plans for: {supported})"
+    )]
+    Unsupported {
+        planner: String,
+        objective: Objective,
+        supported: String,
+    },
     #[error(transparent)]
     Oracle(#[from] OracleError),
-    #[error("the planned order does not fly (a planner bug): {0}")]
-    Tour(#[from] TourError),
+    #[error("the plan does not fly (a planner bug): {0}")]
+    Fly(#[from] FlyError),
 }
 
 /// The error of an option value out of range.
@@ -227,12 +316,13 @@ fn earlier(a: Option<Instant>, b: Option<Instant>) -> Option<Instant> {
     }
 }
 
-/// What a planner works with: the oracle's legs as feasible-or-not, the model's service time
-/// and Δv budget applied exactly as [`fly`] applies them, the time limit, and the counters that
-/// become the plan's [`PlanStats`]. A new planner that takes its legs through
-/// [`PlanContext::step`] and ends with [`PlanContext::finish`] gets the budget check, the
-/// statistics and the final re-flight for free.
+/// What a planner works with: the problem's legs as feasible-or-not under its rules (applied
+/// exactly as [`Problem::fly`] applies them), the time limit, and the counters that become the
+/// plan's [`PlanStats`]. A new planner that takes its legs through [`PlanContext::step`] (or
+/// `Problem::step`) and ends with [`PlanContext::finish`] gets the rules, the statistics and the
+/// final re-flight for free.
 pub struct PlanContext<'a> {
+    pub problem: &'a Problem,
     pub oracle: &'a LegOracle,
     /// Objects in the scenario.
     pub n: usize,
@@ -250,18 +340,20 @@ impl<'a> PlanContext<'a> {
     /// [`PlanContext::out_of_time`]. A limit too large for the clock is no limit. Inside
     /// [`with_deadline`] (a planner running another, such as `local`'s start planner) the
     /// earlier of the two deadlines holds.
-    pub fn new(oracle: &'a LegOracle, time_limit_s: Option<f64>) -> Self {
+    pub fn new(problem: &'a Problem, time_limit_s: Option<f64>) -> Self {
         let started = Instant::now();
-        let model = oracle.model();
+        let oracle = problem.oracle();
+        let rules = problem.rules();
         let own = time_limit_s
             .and_then(|t| Duration::try_from_secs_f64(t.max(0.0)).ok())
             .and_then(|d| started.checked_add(d));
         let deadline = earlier(own, AMBIENT_DEADLINE.with(Cell::get));
         Self {
+            problem,
             oracle,
             n: oracle.len(),
-            service_s: model.service_time_s(),
-            budget_km_s: model.dv_budget_km_s(),
+            service_s: rules.service_s,
+            budget_km_s: rules.dv_budget_km_s,
             leg_queries: AtomicU64::new(0),
             tours: AtomicU64::new(0),
             cached_at_start: oracle.cached_legs(),
@@ -345,17 +437,18 @@ impl<'a> PlanContext<'a> {
     }
 
     /// The leg from `stop` to object `to` and where it leaves the chaser, or `None` if the leg
-    /// is infeasible (no transfer, state unavailable) or would exceed the Δv budget.
+    /// is infeasible (no transfer, state unavailable) or breaks the problem's rules (the Δv
+    /// budget, the horizon: [`crate::problem::Rules::admit`]). Tour planners never refuel, so
+    /// the Δv so far is the Δv since the last refuel.
     pub fn step(&self, stop: &Stop, to: usize) -> Result<Option<(Stop, Leg)>, PlanError> {
         self.leg_queries.fetch_add(1, Ordering::Relaxed);
         let Ok(leg) = self.oracle.leg(stop.origin, to, stop.ready_s)? else {
             return Ok(None);
         };
-        // Same operations in the same order as `fly`, so the numbers agree to the bit.
-        let dv = stop.dv_km_s + leg.dv_km_s;
-        if dv > self.budget_km_s {
+        // Same operations in the same order as `Problem::fly`, so the numbers agree to the bit.
+        let Ok(dv) = self.problem.rules().admit(stop.dv_km_s, &leg) else {
             return Ok(None);
-        }
+        };
         Ok(Some((
             Stop {
                 origin: Origin::Object(to),
@@ -404,8 +497,8 @@ impl<'a> PlanContext<'a> {
         })
     }
 
-    /// The finished plan: flies `order` with [`fly`] (so the tour is the scenario's own
-    /// scoring) and fills in the counters.
+    /// The finished plan: flies `order` with [`Problem::fly`] (so the plan is the problem's
+    /// own scoring) and fills in the counters.
     pub fn finish(
         &self,
         planner: String,
@@ -413,25 +506,26 @@ impl<'a> PlanContext<'a> {
         proven_optimal: Option<bool>,
         stopped_by: Option<Limit>,
     ) -> Result<Plan, PlanError> {
-        let tour = fly(self.oracle, &order)?;
-        let norad = order
-            .iter()
-            .map(|&i| self.oracle.objects()[i].norad)
-            .collect();
-        Ok(Plan {
+        let dests: Vec<Dest> = order.into_iter().map(Dest::Object).collect();
+        self.finish_stops(planner, &dests, proven_optimal, stopped_by)
+    }
+
+    /// [`PlanContext::finish`] of a stop list (depot stops included).
+    pub fn finish_stops(
+        &self,
+        planner: String,
+        dests: &[Dest],
+        proven_optimal: Option<bool>,
+        stopped_by: Option<Limit>,
+    ) -> Result<Plan, PlanError> {
+        let flight = self.problem.fly(dests, false)?;
+        Ok(Plan::from_flight(
             planner,
-            order,
-            norad,
-            tour,
+            self.problem,
+            flight,
             proven_optimal,
-            stats: PlanStats {
-                leg_queries: self.leg_queries.load(Ordering::Relaxed),
-                new_legs: self.new_legs(),
-                tours_evaluated: self.tours.load(Ordering::Relaxed),
-                elapsed_s: self.started.elapsed().as_secs_f64(),
-                stopped_by,
-            },
-        })
+            self.stats(stopped_by),
+        ))
     }
 
     /// The error of a planner that found no feasible tour; objects without a valid state at
@@ -471,5 +565,32 @@ impl Walk {
     /// Completed the whole order.
     pub fn complete(&self, len: usize) -> bool {
         self.feasible && self.done == len
+    }
+}
+
+impl Problem {
+    /// [`Problem::try_step`] for planners: `None` when the stop cannot be made; counts the
+    /// query.
+    pub fn step(
+        &self,
+        ctx: &PlanContext,
+        state: &Flight,
+        to: Dest,
+    ) -> Result<Option<Flight>, PlanError> {
+        ctx.count_leg_query();
+        Ok(self.try_step(state, to)?.ok())
+    }
+
+    /// The finished plan of a subset planner: re-flies `dests` with [`Problem::fly`] (so a
+    /// plan is exactly what `score` would say of it), with the context's counters.
+    pub fn finish(
+        &self,
+        ctx: &PlanContext,
+        planner: String,
+        dests: &[Dest],
+        proven_optimal: Option<bool>,
+        stopped_by: Option<Limit>,
+    ) -> Result<Plan, PlanError> {
+        ctx.finish_stops(planner, dests, proven_optimal, stopped_by)
     }
 }

@@ -8,15 +8,21 @@
 //! planners; crates above add theirs with [`PlannerRegistry::register`] (`kessler-learn` adds
 //! `ppo`).
 //!
+//! Every entry declares the objectives it plans for. One name may have several entries for
+//! disjoint objectives (`beam` over tours is not `beam` over campaigns: other options, another
+//! search); a spec is built for an objective, and a name with no entry for it is refused with a
+//! message naming the planner and the objective.
+//!
 //! Planners do not depend on the scenario (a planner reads what it needs of the transfer model
-//! from the oracle), so one built planner plans any number of scenarios, from any thread.
+//! from the problem), so one built planner plans any number of problems, from any thread.
 //!
 //! ```
-//! use kessler_planners::registry::PlannerRegistry;
+//! use kessler_planners::{Objective, registry::PlannerRegistry};
 //! let registry = PlannerRegistry::builtin();
-//! let beam = registry.build("beam[width=32]").unwrap();
+//! let beam = registry.build("beam[width=32]", Objective::MinTime).unwrap();
 //! assert_eq!(beam.name(), "beam");
-//! assert!(registry.build("beam[widht=32]").is_err());
+//! assert!(registry.build("beam[widht=32]", Objective::MinTime).is_err());
+//! assert!(registry.build("random", Objective::MaxVisits).is_err());
 //! ```
 
 use std::sync::Arc;
@@ -25,20 +31,28 @@ use serde::Serialize;
 use serde::de::DeserializeOwned;
 use serde_json::{Map, Value};
 
-use crate::plan::{PlanError, Planner};
+use crate::campaign::{
+    CampaignBeam, CampaignBeamOptions, CampaignExact, CampaignExactOptions, CampaignGa,
+    CampaignGaOptions, CampaignGreedy, CampaignLocal, CampaignLocalOptions,
+};
+use crate::objective::Objective;
+use crate::plan::{PlanError, Planner, SUBSET_OBJECTIVES, TOUR_OBJECTIVES};
 use crate::planners::{
     BeamPlanner, ExactPlanner, GaPlanner, GreedyPlanner, LocalOptions, LocalSearch, RandomPlanner,
 };
 
 /// Builds a planner from complete options (the entry's defaults with the spec's keys merged
-/// in); the registry is passed so that a planner can build another (`local`'s start).
-pub type BuildFn<P> =
-    dyn Fn(&Map<String, Value>, &PlannerRegistry<P>) -> Result<Box<P>, String> + Send + Sync;
+/// in); the registry and the objective are passed so that a planner can build another for the
+/// same objective (`local`'s start).
+pub type BuildFn<P> = dyn Fn(&Map<String, Value>, &PlannerRegistry<P>, Objective) -> Result<Box<P>, String>
+    + Send
+    + Sync;
 
-/// One planner of the registry. `P` is the planner trait: [`Planner`] for tours,
-/// [`crate::campaign::CampaignPlanner`] for campaigns.
+/// One planner of the registry (`P`: the planner trait, [`Planner`]).
 pub struct PlannerEntry<P: ?Sized + 'static = dyn Planner> {
     pub name: &'static str,
+    /// The objectives it plans for.
+    pub objectives: &'static [Objective],
     /// One line for `kessler planners`.
     pub about: &'static str,
     /// Every option with its default (a JSON object; empty when the planner has none).
@@ -50,6 +64,7 @@ impl<P: ?Sized + 'static> Clone for PlannerEntry<P> {
     fn clone(&self) -> Self {
         Self {
             name: self.name,
+            objectives: self.objectives,
             about: self.about,
             defaults: self.defaults.clone(),
             build: self.build.clone(),
@@ -69,16 +84,17 @@ impl<P: ?Sized + 'static> std::fmt::Debug for PlannerEntry<P> {
 impl<P: ?Sized + 'static> PlannerEntry<P> {
     /// An entry from a build function and the defaults it documents.
     pub fn new(
-        name: &'static str,
+        (name, objectives): (&'static str, &'static [Objective]),
         about: &'static str,
         defaults: Map<String, Value>,
-        build: impl Fn(&Map<String, Value>, &PlannerRegistry<P>) -> Result<Box<P>, String>
+        build: impl Fn(&Map<String, Value>, &PlannerRegistry<P>, Objective) -> Result<Box<P>, String>
         + Send
         + Sync
         + 'static,
     ) -> Self {
         Self {
             name,
+            objectives,
             about,
             defaults,
             build: Arc::new(build),
@@ -88,7 +104,7 @@ impl<P: ?Sized + 'static> PlannerEntry<P> {
     /// The usual entry: the options are the fields of `T` (serde), its `Default` are the
     /// defaults, `validate` checks a value and `make` turns it into the planner.
     pub fn from_options<T>(
-        name: &'static str,
+        name: (&'static str, &'static [Objective]),
         about: &'static str,
         validate: fn(&T) -> Result<(), PlanError>,
         make: fn(T) -> Box<P>,
@@ -96,7 +112,7 @@ impl<P: ?Sized + 'static> PlannerEntry<P> {
     where
         T: Default + Serialize + DeserializeOwned + 'static,
     {
-        Self::new(name, about, options_of(&T::default()), move |opts, _| {
+        Self::new(name, about, options_of(&T::default()), move |opts, _, _| {
             let value: T = from_options(opts)?;
             validate(&value).map_err(|e| e.to_string())?;
             Ok(make(value))
@@ -107,6 +123,7 @@ impl<P: ?Sized + 'static> PlannerEntry<P> {
     pub fn describe(&self) -> Value {
         serde_json::json!({
             "name": self.name,
+            "objectives": self.objectives.iter().map(|o| o.name()).collect::<Vec<_>>(),
             "options": self.defaults,
             "about": self.about,
         })
@@ -230,63 +247,115 @@ impl<P: ?Sized + 'static> std::fmt::Debug for PlannerRegistry<P> {
     }
 }
 
+fn boxed(p: impl Planner + 'static) -> Box<dyn Planner> {
+    Box::new(p)
+}
+
 impl PlannerRegistry<dyn Planner> {
-    /// This crate's planners: random, greedy, ga, beam, exact, local.
+    /// This crate's planners: random, greedy, ga, beam, exact, local over tours, and greedy,
+    /// beam, ga, local, exact over campaigns.
     pub fn builtin() -> Self {
         let mut r = Self::new();
-        r.register(PlannerEntry::from_options::<RandomPlanner>(
-            "random",
-            "a uniformly random visiting order (infeasible draws redrawn)",
-            RandomPlanner::validate,
-            |p| Box::new(p),
-        ));
-        r.register(PlannerEntry::new(
-            "greedy",
-            "the seed's baseline: always the object reached soonest from where the chaser is",
-            Map::new(),
-            |_, _| Ok(Box::new(GreedyPlanner) as Box<dyn Planner>),
-        ));
-        r.register(PlannerEntry::from_options::<GaPlanner>(
-            "ga",
-            "the seed's genetic algorithm over permutations (DEAP-style operators)",
-            GaPlanner::validate,
-            |p| Box::new(p),
-        ));
-        r.register(PlannerEntry::from_options::<BeamPlanner>(
-            "beam",
-            "beam search over partial tours, keeping the `width` earliest-arriving",
-            BeamPlanner::validate,
-            |p| Box::new(p),
-        ));
-        r.register(PlannerEntry::from_options::<ExactPlanner>(
-            "exact",
-            "optimal tour: DP for FIFO models, branch and bound otherwise, within a time limit",
-            ExactPlanner::validate,
-            |p| Box::new(p),
-        ));
-        let mut local_defaults = options_of(&LocalOptions::default());
-        local_defaults.insert("start".into(), Value::String("greedy".into()));
-        r.register(PlannerEntry::new(
-            "local",
-            "local search (swap, 2-opt, or-opt) from the tour of `start` (`local:ga` = start=ga)",
-            local_defaults,
-            |opts, registry| {
-                let mut opts = opts.clone();
-                let start = match opts.remove("start") {
-                    Some(Value::String(s)) => s,
-                    other => return Err(format!("start must be a planner name, got {other:?}")),
-                };
-                if start == "local" || start.starts_with("local:") {
-                    return Err("start cannot be another local search".into());
-                }
-                let options: LocalOptions = from_options(&opts)?;
-                options.validate().map_err(|e| e.to_string())?;
-                let start = registry.build(&start).map_err(|e| format!("start: {e}"))?;
-                Ok(Box::new(LocalSearch { start, options }) as Box<dyn Planner>)
-            },
-        ));
+        register_tour_planners(&mut r);
+        register_subset_planners(&mut r);
         r
     }
+}
+
+/// The planners that visit every object.
+fn register_tour_planners(r: &mut PlannerRegistry) {
+    let tours = TOUR_OBJECTIVES;
+    // min-dv (visit every object, least total Δv) is planned by the planners whose rule does not
+    // assume least time: random draws, and greedy by the cheapest next leg.
+    let any_tour = &[Objective::MinTime, Objective::MinDv];
+    r.register(PlannerEntry::from_options::<RandomPlanner>(
+        ("random", any_tour),
+        "a uniformly random visiting order (infeasible draws redrawn)",
+        RandomPlanner::validate,
+        |p| Box::new(p),
+    ));
+    r.register(PlannerEntry::new(
+        ("greedy", any_tour),
+        "the seed's baseline: always the object reached soonest (min-dv: the cheapest leg)",
+        Map::new(),
+        |_, _, _| Ok(boxed(GreedyPlanner)),
+    ));
+    r.register(PlannerEntry::from_options::<GaPlanner>(
+        ("ga", tours),
+        "the seed's genetic algorithm over permutations (DEAP-style operators)",
+        GaPlanner::validate,
+        |p| Box::new(p),
+    ));
+    r.register(PlannerEntry::from_options::<BeamPlanner>(
+        ("beam", tours),
+        "beam search over partial tours, keeping the `width` earliest-arriving",
+        BeamPlanner::validate,
+        |p| Box::new(p),
+    ));
+    r.register(PlannerEntry::from_options::<ExactPlanner>(
+        ("exact", tours),
+        "optimal tour: DP for FIFO models, branch and bound otherwise, within a time limit",
+        ExactPlanner::validate,
+        |p| Box::new(p),
+    ));
+    let mut local_defaults = options_of(&LocalOptions::default());
+    local_defaults.insert("start".into(), Value::String("greedy".into()));
+    r.register(PlannerEntry::new(
+        ("local", tours),
+        "local search (swap, 2-opt, or-opt) from the tour of `start` (`local:ga` = start=ga)",
+        local_defaults,
+        |opts, registry, objective| {
+            let mut opts = opts.clone();
+            let start = match opts.remove("start") {
+                Some(Value::String(s)) => s,
+                other => return Err(format!("start must be a planner name, got {other:?}")),
+            };
+            if start == "local" || start.starts_with("local:") {
+                return Err("start cannot be another local search".into());
+            }
+            let options: LocalOptions = from_options(&opts)?;
+            options.validate().map_err(|e| e.to_string())?;
+            let start = registry
+                .build(&start, objective)
+                .map_err(|e| format!("start: {e}"))?;
+            Ok(boxed(LocalSearch { start, options }))
+        },
+    ));
+}
+
+/// The planners that choose a subset (SPEC §10's campaigns).
+fn register_subset_planners(r: &mut PlannerRegistry) {
+    let subsets = SUBSET_OBJECTIVES;
+    r.register(PlannerEntry::new(
+        ("greedy", subsets),
+        "the reachable object with the most weight per km/s of its leg, refuelling when stuck",
+        Map::new(),
+        |_, _, _| Ok(boxed(CampaignGreedy)),
+    ));
+    r.register(PlannerEntry::from_options::<CampaignBeamOptions>(
+        ("beam", subsets),
+        "beam search over partial campaigns, ranked by weight, then budget and time used",
+        CampaignBeamOptions::validate,
+        |options| boxed(CampaignBeam { options }),
+    ));
+    r.register(PlannerEntry::from_options::<CampaignGaOptions>(
+        ("ga", subsets),
+        "genetic algorithm over priority orders decoded into a subset and an order",
+        CampaignGaOptions::validate,
+        |options| boxed(CampaignGa { options }),
+    ));
+    r.register(PlannerEntry::from_options::<CampaignLocalOptions>(
+        ("local", subsets),
+        "local search (insertion moves over priority orders) from greedy's campaign",
+        CampaignLocalOptions::validate,
+        |options| boxed(CampaignLocal { options }),
+    ));
+    r.register(PlannerEntry::from_options::<CampaignExactOptions>(
+        ("exact", subsets),
+        "depth-first branch and bound with knapsack bounds: the proven optimum of small sets",
+        CampaignExactOptions::validate,
+        |options| boxed(CampaignExact { options }),
+    ));
 }
 
 impl<P: ?Sized + 'static> PlannerRegistry<P> {
@@ -295,9 +364,13 @@ impl<P: ?Sized + 'static> PlannerRegistry<P> {
         Self::default()
     }
 
-    /// Adds `entry`, replacing an entry of the same name.
+    /// Adds `entry`, replacing the entry of the same name that plans for any of its
+    /// objectives.
     pub fn register(&mut self, entry: PlannerEntry<P>) {
-        match self.entries.iter_mut().find(|e| e.name == entry.name) {
+        let overlaps = |e: &PlannerEntry<P>| {
+            e.name == entry.name && e.objectives.iter().any(|o| entry.objectives.contains(o))
+        };
+        match self.entries.iter_mut().find(|e| overlaps(e)) {
             Some(e) => *e = entry,
             None => self.entries.push(entry),
         }
@@ -308,27 +381,65 @@ impl<P: ?Sized + 'static> PlannerRegistry<P> {
         &self.entries
     }
 
-    pub fn get(&self, name: &str) -> Option<&PlannerEntry<P>> {
-        self.entries.iter().find(|e| e.name == name)
+    /// The entry of `name` for `objective`.
+    pub fn get(&self, name: &str, objective: Objective) -> Option<&PlannerEntry<P>> {
+        self.entries
+            .iter()
+            .find(|e| e.name == name && e.objectives.contains(&objective))
     }
 
-    /// Every planner name, in registration order.
+    /// Every planner name, in registration order, once.
     pub fn names(&self) -> Vec<&'static str> {
-        self.entries.iter().map(|e| e.name).collect()
+        let mut names: Vec<&'static str> = Vec::new();
+        for e in &self.entries {
+            if !names.contains(&e.name) {
+                names.push(e.name);
+            }
+        }
+        names
     }
 
-    /// The complete options of `spec` (its keys over the entry's defaults); unknown names and
-    /// keys are errors.
+    /// The names of the planners for `objective`, in registration order.
+    pub fn names_for(&self, objective: Objective) -> Vec<&'static str> {
+        self.entries
+            .iter()
+            .filter(|e| e.objectives.contains(&objective))
+            .map(|e| e.name)
+            .collect()
+    }
+
+    /// The entry of `spec` for `objective` and its complete options (its keys over the
+    /// entry's defaults); unknown names and keys, and a planner that does not plan for the
+    /// objective, are errors.
     pub fn resolve(
         &self,
         spec: &PlannerSpec,
+        objective: Objective,
     ) -> Result<(&PlannerEntry<P>, Map<String, Value>), PlanError> {
-        let entry = self
-            .get(&spec.name)
-            .ok_or_else(|| PlanError::UnknownPlanner {
-                name: spec.name.clone(),
-                known: self.names().join(", "),
-            })?;
+        let entry = self.get(&spec.name, objective).ok_or_else(|| {
+            let supported: Vec<&str> = self
+                .entries
+                .iter()
+                .filter(|e| e.name == spec.name)
+                .flat_map(|e| e.objectives.iter().map(|o| o.name()))
+                .collect();
+            if supported.is_empty() {
+                PlanError::UnknownPlanner {
+                    name: spec.name.clone(),
+                    known: self.names().join(", "),
+                }
+            } else {
+                PlanError::Unsupported {
+                    planner: spec.name.clone(),
+                    objective,
+                    supported: format!(
+                        "{}; the planners for {objective}: {}",
+                        supported.join(", "),
+                        self.names_for(objective).join(", ")
+                    ),
+                }
+            }
+        })?;
         let mut options = entry.defaults.clone();
         for (k, v) in &spec.options {
             if !options.contains_key(k) {
@@ -351,10 +462,14 @@ impl<P: ?Sized + 'static> PlannerRegistry<P> {
         Ok((entry, options))
     }
 
-    /// Builds the planner of a parsed spec.
-    pub fn build_spec(&self, spec: &PlannerSpec) -> Result<Box<P>, PlanError> {
-        let (entry, options) = self.resolve(spec)?;
-        self.build_resolved(spec, entry, &options)
+    /// Builds the planner of a parsed spec for `objective`.
+    pub fn build_spec(
+        &self,
+        spec: &PlannerSpec,
+        objective: Objective,
+    ) -> Result<Box<P>, PlanError> {
+        let (entry, options) = self.resolve(spec, objective)?;
+        self.build_resolved(spec, entry, &options, objective)
     }
 
     /// Builds `spec`'s planner from its entry and complete options ([`Self::resolve`]).
@@ -363,23 +478,32 @@ impl<P: ?Sized + 'static> PlannerRegistry<P> {
         spec: &PlannerSpec,
         entry: &PlannerEntry<P>,
         options: &Map<String, Value>,
+        objective: Objective,
     ) -> Result<Box<P>, PlanError> {
-        (entry.build)(options, self).map_err(|message| PlanError::BadSpec {
+        (entry.build)(options, self, objective).map_err(|message| PlanError::BadSpec {
             spec: spec.text.clone(),
             message,
         })
     }
 
-    /// Parses and builds `spec` (see [`PlannerSpec::parse`]).
-    pub fn build(&self, spec: &str) -> Result<Box<P>, PlanError> {
-        self.build_spec(&PlannerSpec::parse(spec)?)
+    /// Parses and builds `spec` (see [`PlannerSpec::parse`]) for `objective`.
+    pub fn build(&self, spec: &str, objective: Objective) -> Result<Box<P>, PlanError> {
+        self.build_spec(&PlannerSpec::parse(spec)?, objective)
     }
 
-    /// Every planner of a comma-separated list (`all`: one of each with defaults), built once
-    /// and labelled with its spec as given. Fails on the first bad spec.
-    pub fn build_list(&self, list: &str) -> Result<Vec<NamedPlanner<P>>, PlanError> {
+    /// Every planner of a comma-separated list (`all`: one of each for the objective, with
+    /// defaults), built once for `objective` and labelled with its spec as given. Fails on the
+    /// first bad spec.
+    pub fn build_list(
+        &self,
+        list: &str,
+        objective: Objective,
+    ) -> Result<Vec<NamedPlanner<P>>, PlanError> {
         let specs: Vec<String> = if list.trim() == "all" {
-            self.names().into_iter().map(String::from).collect()
+            self.names_for(objective)
+                .into_iter()
+                .map(String::from)
+                .collect()
         } else {
             split_list(list)
         };
@@ -393,10 +517,10 @@ impl<P: ?Sized + 'static> PlannerRegistry<P> {
             .iter()
             .map(|text| {
                 let spec = PlannerSpec::parse(text)?;
-                let (entry, options) = self.resolve(&spec)?;
+                let (entry, options) = self.resolve(&spec, objective)?;
                 Ok(NamedPlanner {
                     label: spec.text.clone(),
-                    planner: Arc::from(self.build_resolved(&spec, entry, &options)?),
+                    planner: Arc::from(self.build_resolved(&spec, entry, &options, objective)?),
                     resolved: format!("{}{}", entry.name, Value::Object(options)),
                 })
             })
@@ -466,7 +590,7 @@ mod tests {
         let spec =
             PlannerSpec::parse("ga[population=20;generations=5;seed_with_greedy=true]").unwrap();
         assert_eq!(spec.name, "ga");
-        let (_, opts) = r.resolve(&spec).unwrap();
+        let (_, opts) = r.resolve(&spec, Objective::MinTime).unwrap();
         let ga: GaPlanner = from_options(&opts).unwrap();
         assert_eq!(
             (ga.population, ga.generations, ga.seed_with_greedy),
@@ -480,9 +604,12 @@ mod tests {
             "local[start=ga;swap=false]",
             "greedy",
         ] {
-            assert!(r.build(good).is_ok(), "{good}");
+            assert!(r.build(good, Objective::MinTime).is_ok(), "{good}");
         }
-        assert_eq!(r.build("local:beam").unwrap().name(), "local(beam)");
+        assert_eq!(
+            r.build("local:beam", Objective::MinTime).unwrap().name(),
+            "local(beam)"
+        );
         for (bad, says) in [
             ("ga[populaton=20]", "unknown option \"populaton\""),
             ("ga[population=-3]", "expected usize"),
@@ -498,7 +625,7 @@ mod tests {
             ("nonsense", "unknown planner \"nonsense\""),
         ] {
             let e = r
-                .build(bad)
+                .build(bad, Objective::MinTime)
                 .err()
                 .map(|e| e.to_string())
                 .unwrap_or_default();
@@ -513,23 +640,52 @@ mod tests {
             vec!["greedy", "ga[population=5]", "beam"]
         );
         let r = PlannerRegistry::builtin();
-        let all = r.build_list("all").unwrap();
+        let all = r.build_list("all", Objective::MinTime).unwrap();
         assert_eq!(
             all.iter().map(|p| p.label.as_str()).collect::<Vec<_>>(),
             ["random", "greedy", "ga", "beam", "exact", "local"]
         );
-        assert!(r.build_list(" , ").is_err());
+        assert!(r.build_list(" , ", Objective::MinTime).is_err());
+        let all = r.build_list("all", Objective::MaxVisits).unwrap();
+        assert_eq!(
+            all.iter().map(|p| p.label.as_str()).collect::<Vec<_>>(),
+            ["greedy", "beam", "ga", "local", "exact"]
+        );
     }
 
     #[test]
     fn every_entry_builds_with_its_defaults_and_describes_itself() {
         let r = PlannerRegistry::builtin();
         for e in r.entries() {
-            assert!(r.build(e.name).is_ok(), "{}", e.name);
+            for &o in e.objectives {
+                assert!(r.build(e.name, o).is_ok(), "{} for {o}", e.name);
+            }
             let d = e.describe();
             assert_eq!(d["name"], e.name);
             assert!(d["options"].is_object() && !e.about.is_empty());
         }
-        assert_eq!(r.get("beam").unwrap().defaults["width"], 8);
+        assert_eq!(
+            r.get("beam", Objective::MinTime).unwrap().defaults["width"],
+            8
+        );
+    }
+
+    #[test]
+    fn a_planner_is_refused_on_an_objective_it_does_not_plan_for() {
+        let r = PlannerRegistry::builtin();
+        let e = r
+            .build("random", Objective::MaxVisits)
+            .err()
+            .map(|e| e.to_string())
+            .unwrap_or_default();
+        assert!(
+            e.contains("planner random does not plan for the objective max-visits")
+                && e.contains("it plans for: min-time")
+                && e.contains("the planners for max-visits: greedy, beam, ga, local, exact"),
+            "{e}"
+        );
+        // The same name means the planner of the problem's kind, with that kind's options.
+        assert!(r.build("beam[merge=true]", Objective::MinTime).is_ok());
+        assert!(r.build("beam[merge=true]", Objective::MaxVisits).is_err());
     }
 }

@@ -6,9 +6,9 @@
 mod common;
 
 use common::scenarios;
-use kessler_planners::campaign::registry::builtin;
-use kessler_planners::campaign::{Campaign, CampaignPlan, Dest, FlyError, StopError};
+use kessler_planners::campaign::{Campaign, CampaignPlan};
 use kessler_planners::scenario::{Mission, ModelSpec, Objective, Refuel, Scenario};
+use kessler_planners::{Dest, FlyError, PlannerRegistry, StopError};
 use kessler_transfers::{Origin, PhasingModel};
 use proptest::prelude::*;
 
@@ -21,7 +21,7 @@ fn campaign_scenario(size: usize, seed: u64, mission: Mission) -> Scenario {
 
 /// Every rule of SPEC §10, recomputed from the plan's legs alone.
 fn assert_flies(c: &Campaign, plan: &CampaignPlan) {
-    let m = c.mission();
+    let m = c.rules();
     let (mut ready, mut since, mut total, mut end) = (0.0, 0.0, 0.0, 0.0);
     let mut seen = vec![false; c.len()];
     let mut last_depot = false;
@@ -62,7 +62,7 @@ fn assert_flies(c: &Campaign, plan: &CampaignPlan) {
     assert!((plan.dv_km_s - total).abs() < 1e-9);
     assert_eq!(plan.end_s, end);
     // And the plan is what `score` says of its stops.
-    let flown = c.fly(&plan.dests()).unwrap();
+    let flown = c.fly(&plan.dests(), false).unwrap();
     assert_eq!(flown.stops, plan.stops);
 }
 
@@ -90,11 +90,11 @@ proptest! {
             mission.refuel = Some(Refuel { depot: probe.parking(), refuel_s: 1800.0 });
         }
         let scenario = campaign_scenario(10, seed, mission);
-        let planners = builtin()
-            .build_list("greedy,beam[width=4],ga[population=6;generations=3],local[max_rounds=1],exact[time_limit_s=20]")
+        let planners = PlannerRegistry::builtin()
+            .build_list("greedy,beam[width=4],ga[population=6;generations=3],local[max_rounds=1],exact[time_limit_s=20]", Objective::MaxVisits)
             .unwrap();
         for p in &planners {
-            let c = scenario.campaign().unwrap();
+            let c = scenario.problem().unwrap();
             let plan = p.planner.plan(&c, seed).unwrap();
             assert_flies(&c, &plan);
         }
@@ -104,7 +104,7 @@ proptest! {
 #[test]
 fn the_window_bound_rejects_only_legs_that_do_not_fit() {
     let scenario = campaign_scenario(12, 5, Mission::default());
-    let c = scenario.campaign().unwrap();
+    let c = scenario.problem().unwrap();
     let start = c.start();
     let (mut rejected, mut kept) = (0, 0);
     for j in 0..c.len() {
@@ -142,22 +142,24 @@ fn exact_is_never_beaten_where_it_proves_the_optimum() {
     let mut proven = 0;
     for seed in 0..4 {
         let scenario = campaign_scenario(12, 100 + seed, Mission::default());
-        let exact = builtin().build("exact").unwrap();
-        let best = exact.plan(&scenario.campaign().unwrap(), 0).unwrap();
+        let exact = PlannerRegistry::builtin()
+            .build("exact", Objective::MaxVisits)
+            .unwrap();
+        let best = exact.plan(&scenario.problem().unwrap(), 0).unwrap();
         if best.proven_optimal != Some(true) {
             continue;
         }
         proven += 1;
-        let c = scenario.campaign().unwrap();
+        let c = scenario.problem().unwrap();
         assert_flies(&c, &best);
         for spec in ["greedy", "beam[width=16]", "ga", "local"] {
-            let other = builtin()
-                .build(spec)
+            let other = PlannerRegistry::builtin()
+                .build(spec, Objective::MaxVisits)
                 .unwrap()
-                .plan(&scenario.campaign().unwrap(), 7)
+                .plan(&scenario.problem().unwrap(), 7)
                 .unwrap();
             assert!(
-                !other.outcome().beats(&best.outcome()),
+                !Objective::MaxVisits.beats(&other.outcome(), &best.outcome()),
                 "seed {seed}: {spec} {:?} beats exact {:?}",
                 other.outcome(),
                 best.outcome()
@@ -181,12 +183,20 @@ fn a_depot_stop_restores_the_budget() {
         refuel,
         ..Mission::default()
     };
-    let c = campaign_scenario(10, 11, ample).campaign().unwrap();
-    let plan = builtin().build("greedy").unwrap().plan(&c, 0).unwrap();
-    let a = plan.sequence[0];
+    let c = campaign_scenario(10, 11, ample).problem().unwrap();
+    let plan = PlannerRegistry::builtin()
+        .build("greedy", Objective::MaxVisits)
+        .unwrap()
+        .plan(&c, 0)
+        .unwrap();
+    let a = plan.order[0];
     let first = plan.stops[0].1.dv_km_s;
-    let after_a = c.fly(&[Dest::Object(a)]).unwrap();
-    let to_depot = c.fly(&[Dest::Object(a), Dest::Depot]).unwrap().dv_km_s - first;
+    let after_a = c.fly(&[Dest::Object(a)], false).unwrap();
+    let to_depot = c
+        .fly(&[Dest::Object(a), Dest::Depot], false)
+        .unwrap()
+        .dv_km_s
+        - first;
     // An object whose leg from `a` costs more than the leg to the depot.
     let b = (0..c.len())
         .filter(|&j| j != a)
@@ -202,9 +212,11 @@ fn a_depot_stop_restores_the_budget() {
         refuel,
         ..Mission::default()
     };
-    let c = campaign_scenario(10, 11, tight).campaign().unwrap();
+    let c = campaign_scenario(10, 11, tight).problem().unwrap();
     // Without a refuel the second visit is over budget ...
-    let e = c.fly(&[Dest::Object(a), Dest::Object(b)]).unwrap_err();
+    let e = c
+        .fly(&[Dest::Object(a), Dest::Object(b)], false)
+        .unwrap_err();
     assert!(
         matches!(
             e,
@@ -217,12 +229,12 @@ fn a_depot_stop_restores_the_budget() {
         "{e}"
     );
     // ... after one the budget is whole again.
-    let depot = c.fly(&[Dest::Object(a), Dest::Depot]).unwrap();
+    let depot = c.fly(&[Dest::Object(a), Dest::Depot], false).unwrap();
     assert_eq!(depot.dv_since_refuel_km_s, 0.0);
     assert_eq!(depot.refuels, 1);
     assert_eq!(c.budget_left_km_s(&depot), c.budget_km_s());
     assert_eq!(depot.ready_s, depot.end_s + 3600.0);
-    match c.fly(&[Dest::Object(a), Dest::Depot, Dest::Object(b)]) {
+    match c.fly(&[Dest::Object(a), Dest::Depot, Dest::Object(b)], false) {
         Ok(s) => assert!(s.dv_since_refuel_km_s <= c.budget_km_s() && s.visits == 2),
         // The leg from the depot may itself cost more than the whole budget: then the error
         // says so, at stop 3 — never a silent over-budget plan.
@@ -231,7 +243,7 @@ fn a_depot_stop_restores_the_budget() {
     }
     // Two depot stops in a row, a revisit and a depot that does not exist are refused.
     assert!(matches!(
-        c.fly(&[Dest::Object(a), Dest::Depot, Dest::Depot]),
+        c.fly(&[Dest::Object(a), Dest::Depot, Dest::Depot], false),
         Err(FlyError::Stop {
             stop: 3,
             error: StopError::DepotTwice,
@@ -239,7 +251,7 @@ fn a_depot_stop_restores_the_budget() {
         })
     ));
     assert!(matches!(
-        c.fly(&[Dest::Object(a), Dest::Object(a)]),
+        c.fly(&[Dest::Object(a), Dest::Object(a)], false),
         Err(FlyError::Stop {
             stop: 2,
             error: StopError::Revisit { .. },
@@ -247,10 +259,10 @@ fn a_depot_stop_restores_the_budget() {
         })
     ));
     let no_depot = campaign_scenario(10, 11, Mission::default())
-        .campaign()
+        .problem()
         .unwrap();
     assert!(matches!(
-        no_depot.fly(&[Dest::Depot]),
+        no_depot.fly(&[Dest::Depot], false),
         Err(FlyError::Stop {
             error: StopError::NoDepot,
             ..
@@ -261,23 +273,23 @@ fn a_depot_stop_restores_the_budget() {
 #[test]
 fn exact_out_of_time_is_unproven_and_ties_are_not_rounding() {
     let scenario = campaign_scenario(12, 100, Mission::default());
-    let rushed = builtin()
-        .build("exact[time_limit_s=0]")
+    let rushed = PlannerRegistry::builtin()
+        .build("exact[time_limit_s=0]", Objective::MaxVisits)
         .unwrap()
-        .plan(&scenario.campaign().unwrap(), 0)
+        .plan(&scenario.problem().unwrap(), 0)
         .unwrap();
-    let greedy = builtin()
-        .build("greedy")
+    let greedy = PlannerRegistry::builtin()
+        .build("greedy", Objective::MaxVisits)
         .unwrap()
-        .plan(&scenario.campaign().unwrap(), 0)
+        .plan(&scenario.problem().unwrap(), 0)
         .unwrap();
     assert_eq!(rushed.proven_optimal, Some(false));
     assert!(rushed.stats.stopped_by.is_some());
     // The limit is kept even inside greedy's start: what it has is a prefix of greedy's plan.
-    assert!(greedy.sequence.starts_with(&rushed.sequence));
+    assert!(greedy.order.starts_with(&rushed.order));
 
     // The same weights summed in two orders differ in the last bit; the tie goes to Δv.
-    use kessler_planners::campaign::Outcome;
+    use kessler_planners::Outcome;
     let a = Outcome {
         weight: 0.1 + 0.2 + 0.3,
         dv_km_s: 2.0,
@@ -289,5 +301,6 @@ fn exact_out_of_time_is_unproven_and_ties_are_not_rounding() {
         end_s: 1.0,
     };
     assert_ne!(a.weight, b.weight);
-    assert!(b.beats(&a) && !a.beats(&b));
+    let o = Objective::MaxWeight;
+    assert!(o.beats(&b, &a) && !o.beats(&a, &b));
 }

@@ -8,7 +8,7 @@ use kessler_planners::planners::{
     LocalSearch, RandomPlanner, Strategy,
 };
 use kessler_planners::scenario::ModelSpec;
-use kessler_planners::{Plan, PlanError, Planner, PlannerRegistry};
+use kessler_planners::{Objective, Plan, PlanError, Planner, PlannerRegistry, Problem};
 use kessler_transfers::{LegOracle, MinTimeModel, Origin, PaperModel, fly};
 
 /// A small GA budget for tests (the default 100 × 100 is for experiments).
@@ -43,7 +43,7 @@ fn heuristics() -> Vec<Box<dyn Planner>> {
 }
 
 /// Checks exact against brute force and every heuristic on one oracle; returns the optimum.
-fn check_exact(oracle: &LegOracle, exact: &ExactPlanner, label: &str) -> f64 {
+fn check_exact(oracle: &Problem, exact: &ExactPlanner, label: &str) -> f64 {
     let (best_order, best) = brute_force(oracle).expect("scenario has a feasible order");
     // Not a degenerate case where all orders tie.
     let (lo, hi, _) = ttr_range(oracle);
@@ -84,7 +84,7 @@ fn exact_matches_brute_force_paper() {
     let mut cases = scenarios(model, 6, 3, 5);
     cases.extend(scenarios(model, 7, 1, 6));
     for (k, s) in cases.iter().enumerate() {
-        let oracle = s.oracle().unwrap();
+        let oracle = s.problem().unwrap();
         let exact = ExactPlanner {
             time_limit_s: None,
             ..ExactPlanner::default()
@@ -136,7 +136,7 @@ fn exact_matches_brute_force_min_time_capped() {
     let model = ModelSpec::MinTime(capped_min_time());
     let mut checked = 0;
     for s in scenarios(model, 6, 20, 21) {
-        let oracle = s.oracle().unwrap();
+        let oracle = s.problem().unwrap();
         if infeasible_legs(&oracle) == 0 || brute_force(&oracle).is_none() {
             continue;
         }
@@ -176,7 +176,7 @@ fn exact_matches_brute_force_min_time_budgeted() {
         ..capped_min_time()
     };
     let s = scenarios(ModelSpec::MinTime(serviced), 6, 2, 32).remove(1);
-    let free = s.oracle().unwrap();
+    let free = s.problem().unwrap();
     let mut dvs: Vec<f64> = Vec::new();
     let mut ttrs: Vec<f64> = Vec::new();
     let mut order: Vec<usize> = (0..6).collect();
@@ -202,13 +202,13 @@ fn exact_matches_brute_force_min_time_budgeted() {
         ..serviced
     });
     let s = s.with_model(model).unwrap();
-    let oracle = s.oracle().unwrap();
+    let oracle = s.problem().unwrap();
     let (_, best) = brute_force(&oracle).unwrap();
     let p = ExactPlanner::default().plan(&oracle, 0).unwrap();
     assert_valid(&oracle, &p);
     assert_eq!(p.proven_optimal, Some(true));
     assert!((p.ttr_s() - best).abs() <= 1e-6, "{} vs {best}", p.ttr_s());
-    assert!(p.tour.total_dv_km_s <= budget);
+    assert!(p.dv_km_s <= budget);
     // The budget binds: the optimum without it spends more.
     let (free_order, free_best) = brute_force(&free).unwrap();
     assert!(fly(&free, &free_order).unwrap().total_dv_km_s > budget);
@@ -218,7 +218,7 @@ fn exact_matches_brute_force_min_time_budgeted() {
         match h.plan(&oracle, 1) {
             Ok(plan) => {
                 assert_valid(&oracle, &plan);
-                assert!(plan.tour.total_dv_km_s <= budget);
+                assert!(plan.dv_km_s <= budget);
                 assert!(plan.ttr_s() >= p.ttr_s() - 1e-6);
             }
             Err(PlanError::Infeasible { .. }) => {}
@@ -227,7 +227,7 @@ fn exact_matches_brute_force_min_time_budgeted() {
     }
 }
 
-fn plan_with_threads(threads: usize, planner: &dyn Planner, oracle: &LegOracle) -> Plan {
+fn plan_with_threads(threads: usize, planner: &dyn Planner, oracle: &Problem) -> Plan {
     rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
@@ -247,16 +247,16 @@ fn seeded_planners_are_deterministic_whatever_the_threads() {
     ];
     for p in &planners {
         // Fresh oracles: nothing is shared between the runs.
-        let a = plan_with_threads(1, p.as_ref(), &s.oracle().unwrap());
-        let b = plan_with_threads(3, p.as_ref(), &s.oracle().unwrap());
+        let a = plan_with_threads(1, p.as_ref(), &s.problem().unwrap());
+        let b = plan_with_threads(3, p.as_ref(), &s.problem().unwrap());
         assert_eq!(a.order, b.order, "{}", p.name());
-        assert_eq!(a.tour, b.tour);
+        assert_eq!(a.stops, b.stops);
         assert_eq!(a.stats.tours_evaluated, b.stats.tours_evaluated);
-        let oracle = s.oracle().unwrap();
+        let oracle = s.problem().unwrap();
         assert_valid(&oracle, &a);
     }
     // Different seeds explore differently.
-    let oracle = s.oracle().unwrap();
+    let oracle = s.problem().unwrap();
     let r1 = RandomPlanner::default().plan(&oracle, 1).unwrap();
     let r2 = RandomPlanner::default().plan(&oracle, 2).unwrap();
     assert_ne!(r1.order, r2.order);
@@ -266,7 +266,7 @@ fn seeded_planners_are_deterministic_whatever_the_threads() {
 fn ga_improves_on_random_and_counts_its_work() {
     let model = ModelSpec::default();
     let s = &scenarios(model, 8, 1, 78)[0];
-    let oracle = s.oracle().unwrap();
+    let oracle = s.problem().unwrap();
     let ga = GaPlanner {
         population: 40,
         generations: 30,
@@ -291,7 +291,7 @@ fn ga_improves_on_random_and_counts_its_work() {
         max_new_legs: Some(1),
         ..GaPlanner::default()
     };
-    let fresh = s.oracle().unwrap();
+    let fresh = s.problem().unwrap();
     let p = budget.plan(&fresh, 5).unwrap();
     assert_eq!(p.stats.stopped_by, Some(kessler_planners::Limit::LegBudget));
     assert_eq!(p.stats.tours_evaluated, 100, "only the initial population");
@@ -312,14 +312,14 @@ fn ga_improves_on_random_and_counts_its_work() {
 #[test]
 fn greedy_takes_the_shortest_leg_each_step() {
     let s = &scenarios(ModelSpec::default(), 6, 1, 80)[0];
-    let oracle = s.oracle().unwrap();
+    let oracle = s.problem().unwrap();
     let plan = GreedyPlanner.plan(&oracle, 0).unwrap();
     assert_valid(&oracle, &plan);
     assert_eq!(plan.stats.leg_queries, 6 + 5 + 4 + 3 + 2 + 1);
     let mut origin = Origin::Parking;
     let mut ready = 0.0;
     for (k, &chosen) in plan.order.iter().enumerate() {
-        let leg = plan.tour.legs[k];
+        let leg = plan.stops[k].1;
         for j in plan.order[k..].iter().copied() {
             let other = oracle.leg(origin, j, ready).unwrap().unwrap();
             assert!(leg.duration_s() <= other.duration_s());
@@ -340,7 +340,7 @@ fn greedy_takes_the_shortest_leg_each_step() {
 #[test]
 fn local_search_never_worsens_its_start() {
     let s = &scenarios(ModelSpec::default(), 8, 1, 81)[0];
-    let oracle = s.oracle().unwrap();
+    let oracle = s.problem().unwrap();
     for seed in 0..3 {
         let start = RandomPlanner::default().plan(&oracle, seed).unwrap();
         let local = LocalSearch::new(Box::new(RandomPlanner::default()))
@@ -367,7 +367,7 @@ fn no_feasible_tour_is_a_clear_error() {
         ..MinTimeModel::default()
     });
     let s = &scenarios(model, 4, 1, 90)[0];
-    let oracle = s.oracle().unwrap();
+    let oracle = s.problem().unwrap();
     let mut all: Vec<Box<dyn Planner>> = heuristics();
     all.push(Box::new(ExactPlanner::default()));
     all.push(Box::new(ExactPlanner {
@@ -393,7 +393,7 @@ fn exact_time_limit_returns_the_incumbent_unproven() {
     // The limit is kept: with no time even for the incumbent there is no tour, and the error
     // says why.
     let s = &scenarios(model, 9, 1, 95)[0];
-    let oracle = s.oracle().unwrap();
+    let oracle = s.problem().unwrap();
     match (ExactPlanner {
         time_limit_s: Some(0.0),
         ..ExactPlanner::default()
@@ -408,7 +408,7 @@ fn exact_time_limit_returns_the_incumbent_unproven() {
     // Time for the incumbent (a few hundred legs) but not for the proof (12 objects of the
     // non-FIFO paper model): the incumbent or better comes back, unproven.
     let s = &scenarios(model, 12, 1, 95)[0];
-    let oracle = s.oracle().unwrap();
+    let oracle = s.problem().unwrap();
     let p = ExactPlanner {
         time_limit_s: Some(2.0),
         ..ExactPlanner::default()
@@ -419,10 +419,10 @@ fn exact_time_limit_returns_the_incumbent_unproven() {
     assert_eq!(p.proven_optimal, Some(false));
     assert_eq!(p.stats.stopped_by, Some(kessler_planners::Limit::TimeLimit));
     let beam = BeamPlanner::default().plan(&oracle, 0).unwrap();
-    assert!(p.tour.ttr_s <= beam.tour.ttr_s + 1e-9);
+    assert!(p.ttr_s() <= beam.ttr_s() + 1e-9);
     // DP forced on the non-FIFO paper model does not claim optimality.
     let s6 = &scenarios(model, 5, 1, 96)[0];
-    let o6 = s6.oracle().unwrap();
+    let o6 = s6.problem().unwrap();
     let dp = ExactPlanner {
         method: ExactMethod::Dp,
         ..ExactPlanner::default()
@@ -459,14 +459,20 @@ fn planners_by_name_and_fixed_orders() {
         "local",
         "local:beam",
     ] {
-        assert!(registry.build(name).is_ok(), "{name}");
+        assert!(registry.build(name, Objective::MinTime).is_ok(), "{name}");
     }
-    assert_eq!(registry.build("local:beam").unwrap().name(), "local(beam)");
+    assert_eq!(
+        registry
+            .build("local:beam", Objective::MinTime)
+            .unwrap()
+            .name(),
+        "local(beam)"
+    );
     assert!(matches!(
-        registry.build("annealing"),
+        registry.build("annealing", Objective::MinTime),
         Err(PlanError::UnknownPlanner { .. })
     ));
-    assert!(registry.build("local:").is_err());
+    assert!(registry.build("local:", Objective::MinTime).is_err());
 
     // Options read from JSON: missing fields take their documented defaults.
     let ga: GaPlanner =
@@ -487,7 +493,7 @@ fn planners_by_name_and_fixed_orders() {
     assert_eq!(local.strategy, Strategy::BestImprovement);
 
     let s = &scenarios(model, 3, 1, 97)[0];
-    let oracle = s.oracle().unwrap();
+    let oracle = s.problem().unwrap();
     let p = FixedOrder {
         order: vec![2, 0, 1],
     }
@@ -500,4 +506,63 @@ fn planners_by_name_and_fixed_orders() {
             Err(PlanError::BadOption { .. })
         ));
     }
+}
+
+/// The objective `min-dv` (visit every object, least total Δv) is the problem description plus
+/// the planners that declare it: greedy takes the cheapest leg at every step, and a planner
+/// that assumes least time is refused, naming both.
+#[test]
+fn min_dv_is_planned_by_the_planners_that_declare_it() {
+    let s = &scenarios(ModelSpec::Paper(PaperModel::default()), 6, 1, 31)[0];
+    let mission = kessler_planners::scenario::Mission {
+        objective: Objective::MinDv,
+        ..kessler_planners::scenario::Mission::tour()
+    };
+    let s = s.clone().with_mission(mission, &[]).unwrap();
+    // The file says so, and reads back the same.
+    let back = kessler_planners::scenario::Scenario::from_json(&s.to_json(), "m.json").unwrap();
+    assert_eq!(back.objective(), Objective::MinDv);
+    let problem = s.problem().unwrap();
+    let registry = PlannerRegistry::builtin();
+    let greedy = registry.build("greedy", Objective::MinDv).unwrap();
+    let plan = greedy.plan(&problem, 0).unwrap();
+    assert_valid(&problem, &plan);
+    // Every step was the cheapest leg from where the chaser was, among the objects left.
+    let mut origin = Origin::Parking;
+    for (k, (_, leg)) in plan.stops.iter().enumerate() {
+        let cheapest = (0..problem.len())
+            .filter(|j| !plan.order[..k].contains(j))
+            .filter_map(|j| problem.leg(origin, j, leg.ready_s).unwrap().ok())
+            .map(|l| l.dv_km_s)
+            .fold(f64::INFINITY, f64::min);
+        assert_eq!(leg.dv_km_s, cheapest, "step {k}");
+        origin = Origin::Object(plan.order[k]);
+    }
+    // Least time's greedy is another plan, and never cheaper at its first leg.
+    let fastest = registry
+        .build("greedy", Objective::MinTime)
+        .unwrap()
+        .plan(
+            &s.clone()
+                .with_mission(kessler_planners::scenario::Mission::tour(), &[])
+                .unwrap()
+                .problem()
+                .unwrap(),
+            0,
+        )
+        .unwrap();
+    assert!(fastest.stops[0].1.dv_km_s >= plan.stops[0].1.dv_km_s);
+    let e = registry
+        .build("beam", Objective::MinDv)
+        .err()
+        .map(|e| e.to_string())
+        .unwrap_or_default();
+    assert!(
+        e.contains("planner beam does not plan for the objective min-dv"),
+        "{e}"
+    );
+    // A planner built for least time refuses the min-dv problem when called on it directly.
+    let beam = registry.build("beam", Objective::MinTime).unwrap();
+    let e = kessler_planners::check_supports(beam.as_ref(), &problem).unwrap_err();
+    assert!(e.to_string().contains("(it plans for: min-time)"), "{e}");
 }

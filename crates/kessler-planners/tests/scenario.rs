@@ -53,8 +53,8 @@ fn json_round_trip_is_exact() {
         assert_eq!(back.objects()[0].tle_lines, objects[0].tle_lines);
         // The same legs from the file as from memory.
         let order = [2, 0, 3, 1];
-        let a = fly(&s.oracle().unwrap(), &order).unwrap();
-        let b = fly(&back.oracle().unwrap(), &order).unwrap();
+        let a = fly(&s.problem().unwrap(), &order).unwrap();
+        let b = fly(&back.problem().unwrap(), &order).unwrap();
         assert_eq!(a, b);
         // The default parking orbit is SPEC §3's and is not written out.
         if parking.is_none() {
@@ -300,7 +300,7 @@ fn reference_sequences_score_to_their_ttr() {
         .unwrap();
         // Through the file format, so the file alone reproduces the score.
         let s = Scenario::from_json(&s.to_json(), "ref.json").unwrap();
-        let oracle = s.oracle().unwrap();
+        let oracle = s.problem().unwrap();
         let order = s.indices_of(&ids).unwrap();
         let plan = FixedOrder { order }.plan(&oracle, 0).unwrap();
         let rel = (plan.ttr_s() - ttr_ref).abs() / ttr_ref;
@@ -333,7 +333,7 @@ fn campaign_scenarios_round_trip_and_are_checked() {
     assert_eq!(s.weights(), &[2.0, 1.0]);
     let text = s.to_json();
     let back = Scenario::from_json(&text, "c.json").unwrap();
-    assert_eq!(back.mission(), Some(&mission));
+    assert_eq!(back.mission(), &mission);
     assert_eq!(back.weights(), &[2.0, 1.0]);
     assert_eq!(back.to_json(), text);
     let v: serde_json::Value = serde_json::from_str(&text).unwrap();
@@ -342,17 +342,16 @@ fn campaign_scenarios_round_trip_and_are_checked() {
     assert_eq!(v["objects"][0]["weight"], 2.0);
     // Without a block: no mission, no weights, the file unchanged.
     let plain = two_objects();
-    assert!(plain.mission().is_none() && plain.weights() == [1.0, 1.0]);
+    assert!(*plain.mission() == Mission::tour() && plain.weights() == [1.0, 1.0]);
     assert!(!plain.to_json().contains("mission") && !plain.to_json().contains("weight"));
-    // A campaign's legs are not handed to the tour planners.
-    assert!(matches!(back.oracle(), Err(ScenarioError::Campaign)));
-    assert!(
-        back.oracle()
-            .unwrap_err()
-            .to_string()
-            .contains("budget and horizon")
-    );
-    assert!(plain.oracle().is_ok());
+    // One problem for both: the tour's rules are its model's, the campaign's its block's.
+    let tour = plain.problem().unwrap();
+    assert_eq!(tour.objective(), Objective::MinTime);
+    assert_eq!(tour.budget_km_s(), f64::INFINITY);
+    let campaign = back.problem().unwrap();
+    assert_eq!(campaign.objective(), Objective::MaxWeight);
+    assert_eq!(campaign.budget_km_s(), mission.dv_budget_km_s);
+    assert!(campaign.refuels());
 
     let good: serde_json::Value = serde_json::from_str(&text).unwrap();
     let with = |f: &dyn Fn(&mut serde_json::Value)| {
@@ -402,7 +401,7 @@ fn campaign_scenarios_round_trip_and_are_checked() {
         "d.json",
     )
     .unwrap();
-    assert_eq!(s.mission(), Some(&Mission::default()));
+    assert_eq!(s.mission(), &Mission::default());
     assert_eq!(
         two_objects()
             .with_mission(Mission::default(), &[Some(1.0)])

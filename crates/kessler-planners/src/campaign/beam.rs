@@ -5,8 +5,11 @@ use std::collections::HashMap;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use super::{Campaign, CampaignPlan, CampaignPlanner, CampaignState, Dest, trim_depot};
-use crate::plan::{Limit, PlanContext, PlanError, bad_option, check_time_limit};
+use super::{Campaign, CampaignPlan, CampaignState, Dest, trim_depot};
+use crate::objective::Objective;
+use crate::plan::{
+    Limit, PlanContext, PlanError, Planner, SUBSET_OBJECTIVES, bad_option, check_time_limit,
+};
 
 /// Options of [`CampaignBeam`].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -79,7 +82,10 @@ pub fn next_beam(
     let mut kept: HashMap<(Vec<bool>, kessler_transfers::Origin), CampaignState> = HashMap::new();
     for child in children {
         ctx.count_tour();
-        if child.outcome().beats(&best.outcome()) {
+        if campaign
+            .objective()
+            .beats(&child.outcome(), &best.outcome())
+        {
             *best = child.clone();
         }
         let key = (child.visited.clone(), child.at);
@@ -121,13 +127,17 @@ pub(crate) fn children(
     Ok(out.into_iter().flatten().collect())
 }
 
-impl CampaignPlanner for CampaignBeam {
+impl Planner for CampaignBeam {
     fn name(&self) -> String {
         "beam".into()
     }
 
+    fn objectives(&self) -> &'static [Objective] {
+        SUBSET_OBJECTIVES
+    }
+
     fn plan(&self, campaign: &Campaign, _seed: u64) -> Result<CampaignPlan, PlanError> {
-        let ctx = PlanContext::new(campaign.oracle(), self.options.time_limit_s);
+        let ctx = PlanContext::new(campaign, self.options.time_limit_s);
         // Greedy's plan is the incumbent: the beam never returns less than greedy.
         let (mut best, _) = super::greedy::greedy_from(campaign, &ctx, campaign.start())?;
         let mut beam = vec![campaign.start()];

@@ -5,8 +5,11 @@ use serde::{Deserialize, Serialize};
 
 use super::beam::children;
 use super::greedy::greedy_from;
-use super::{Campaign, CampaignPlan, CampaignPlanner, CampaignState, Outcome, trim_depot};
-use crate::plan::{Limit, PlanContext, PlanError, bad_option, check_time_limit};
+use super::{Campaign, CampaignPlan, CampaignState, trim_depot};
+use crate::objective::{Objective, Outcome};
+use crate::plan::{
+    Limit, PlanContext, PlanError, Planner, SUBSET_OBJECTIVES, bad_option, check_time_limit,
+};
 
 /// Options of [`CampaignExact`].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -193,7 +196,11 @@ impl Search<'_> {
             return Ok(());
         }
         self.ctx.count_tour();
-        if state.outcome().beats(&self.best.outcome()) {
+        if self
+            .campaign
+            .objective()
+            .beats(&state.outcome(), &self.best.outcome())
+        {
             self.best = state.clone();
         }
         // Weight sums are compared exactly; a hair of slack keeps round-off in the bound's
@@ -203,7 +210,11 @@ impl Search<'_> {
             dv_km_s: state.dv_km_s,
             end_s: state.end_s,
         };
-        if !optimistic.beats(&self.best.outcome()) {
+        if !self
+            .campaign
+            .objective()
+            .beats(&optimistic, &self.best.outcome())
+        {
             return Ok(());
         }
         let mut kids = children(self.campaign, self.ctx, state)?;
@@ -223,9 +234,13 @@ impl Search<'_> {
     }
 }
 
-impl CampaignPlanner for CampaignExact {
+impl Planner for CampaignExact {
     fn name(&self) -> String {
         "exact".into()
+    }
+
+    fn objectives(&self) -> &'static [Objective] {
+        SUBSET_OBJECTIVES
     }
 
     fn plan(&self, campaign: &Campaign, _seed: u64) -> Result<CampaignPlan, PlanError> {
@@ -236,7 +251,7 @@ impl CampaignPlanner for CampaignExact {
                 max: self.options.max_objects,
             });
         }
-        let ctx = PlanContext::new(campaign.oracle(), self.options.time_limit_s);
+        let ctx = PlanContext::new(campaign, self.options.time_limit_s);
         let (incumbent, _) = greedy_from(campaign, &ctx, campaign.start())?;
         let Some(bounds) = EntryBounds::new(campaign, &ctx, self.options.bound_step_s)? else {
             let dests = trim_depot(incumbent.dests());

@@ -2,8 +2,9 @@
 
 use rayon::prelude::*;
 
-use super::{Campaign, CampaignPlan, CampaignPlanner, CampaignState, Dest, trim_depot};
-use crate::plan::{Limit, PlanContext, PlanError};
+use super::{Campaign, CampaignPlan, CampaignState, Dest, trim_depot};
+use crate::objective::Objective;
+use crate::plan::{Limit, PlanContext, PlanError, Planner, SUBSET_OBJECTIVES};
 
 /// From each stop, the reachable object with the most weight per km/s of its leg
 /// (`w / max(Δv, 1 mm/s)`; ties to the earlier arrival, then the lower index). When nothing is
@@ -86,13 +87,17 @@ pub(crate) fn greedy_from(
     }
 }
 
-impl CampaignPlanner for CampaignGreedy {
+impl Planner for CampaignGreedy {
     fn name(&self) -> String {
         "greedy".into()
     }
 
+    fn objectives(&self) -> &'static [Objective] {
+        SUBSET_OBJECTIVES
+    }
+
     fn plan(&self, campaign: &Campaign, _seed: u64) -> Result<CampaignPlan, PlanError> {
-        let ctx = PlanContext::new(campaign.oracle(), None);
+        let ctx = PlanContext::new(campaign, None);
         let (state, stopped) = greedy_from(campaign, &ctx, campaign.start())?;
         ctx.count_tour();
         campaign.finish(&ctx, self.name(), &trim_depot(state.dests()), None, stopped)

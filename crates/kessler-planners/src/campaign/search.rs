@@ -6,8 +6,11 @@ use std::collections::HashMap;
 use serde::{Deserialize, Serialize};
 
 use super::greedy::greedy_from;
-use super::{Campaign, CampaignPlan, CampaignPlanner, CampaignState, Dest, trim_depot};
-use crate::plan::{Limit, PlanContext, PlanError, bad_option, check_time_limit};
+use super::{Campaign, CampaignPlan, CampaignState, Dest, trim_depot};
+use crate::objective::Objective;
+use crate::plan::{
+    Limit, PlanContext, PlanError, Planner, SUBSET_OBJECTIVES, bad_option, check_time_limit,
+};
 use crate::rng::{below, chance, rng, shuffle};
 
 /// A priority order of all candidates as a campaign: walk it, visiting each object whose leg
@@ -118,10 +121,10 @@ struct Scored {
     state: CampaignState,
 }
 
-fn better(a: &CampaignState, b: &CampaignState) -> std::cmp::Ordering {
-    if a.outcome().beats(&b.outcome()) {
+fn better(objective: Objective, a: &CampaignState, b: &CampaignState) -> std::cmp::Ordering {
+    if objective.beats(&a.outcome(), &b.outcome()) {
         std::cmp::Ordering::Less
-    } else if b.outcome().beats(&a.outcome()) {
+    } else if objective.beats(&b.outcome(), &a.outcome()) {
         std::cmp::Ordering::Greater
     } else {
         std::cmp::Ordering::Equal
@@ -154,14 +157,18 @@ fn insertion_move(order: &mut Vec<usize>, from: usize, to: usize) {
     order.insert(to.min(order.len()), x);
 }
 
-impl CampaignPlanner for CampaignGa {
+impl Planner for CampaignGa {
     fn name(&self) -> String {
         "ga".into()
     }
 
+    fn objectives(&self) -> &'static [Objective] {
+        SUBSET_OBJECTIVES
+    }
+
     fn plan(&self, campaign: &Campaign, seed: u64) -> Result<CampaignPlan, PlanError> {
         let o = self.options;
-        let ctx = PlanContext::new(campaign.oracle(), o.time_limit_s);
+        let ctx = PlanContext::new(campaign, o.time_limit_s);
         let n = campaign.len();
         let mut r = rng(seed, 0x6761);
         let mut memo: HashMap<Vec<usize>, CampaignState> = HashMap::new();
@@ -209,7 +216,13 @@ impl CampaignPlanner for CampaignGa {
                     let mut best = below(&mut r, population.len());
                     for _ in 1..o.tournament {
                         let c = below(&mut r, population.len());
-                        if better(&population[c].state, &population[best].state).is_lt() {
+                        if better(
+                            campaign.objective(),
+                            &population[c].state,
+                            &population[best].state,
+                        )
+                        .is_lt()
+                        {
                             best = c;
                         }
                     }
@@ -229,15 +242,21 @@ impl CampaignPlanner for CampaignGa {
                 children.push(score(child, &ctx)?);
             }
             population.extend(children);
-            population
-                .sort_by(|a, b| better(&a.state, &b.state).then_with(|| a.order.cmp(&b.order)));
+            population.sort_by(|a, b| {
+                better(campaign.objective(), &a.state, &b.state).then_with(|| a.order.cmp(&b.order))
+            });
             population.truncate(o.population);
         }
         let best = population
             .iter()
-            .min_by(|a, b| better(&a.state, &b.state).then_with(|| a.order.cmp(&b.order)))
+            .min_by(|a, b| {
+                better(campaign.objective(), &a.state, &b.state).then_with(|| a.order.cmp(&b.order))
+            })
             .map_or_else(|| campaign.start(), |s| s.state.clone());
-        let best = if greedy.outcome().beats(&best.outcome()) {
+        let best = if campaign
+            .objective()
+            .beats(&greedy.outcome(), &best.outcome())
+        {
             greedy
         } else {
             best
@@ -287,17 +306,24 @@ pub struct CampaignLocal {
     pub options: CampaignLocalOptions,
 }
 
-impl CampaignPlanner for CampaignLocal {
+impl Planner for CampaignLocal {
     fn name(&self) -> String {
         "local".into()
     }
 
+    fn objectives(&self) -> &'static [Objective] {
+        SUBSET_OBJECTIVES
+    }
+
     fn plan(&self, campaign: &Campaign, _seed: u64) -> Result<CampaignPlan, PlanError> {
-        let ctx = PlanContext::new(campaign.oracle(), self.options.time_limit_s);
+        let ctx = PlanContext::new(campaign, self.options.time_limit_s);
         let (greedy, _) = greedy_from(campaign, &ctx, campaign.start())?;
         let mut order = order_of(campaign, &greedy);
         let mut current = decode(campaign, &ctx, &order)?;
-        if greedy.outcome().beats(&current.outcome()) {
+        if campaign
+            .objective()
+            .beats(&greedy.outcome(), &current.outcome())
+        {
             current = greedy;
         }
         let mut stopped = None;
@@ -317,7 +343,10 @@ impl CampaignPlanner for CampaignLocal {
                     insertion_move(&mut trial, from, to);
                     let state = decode(campaign, &ctx, &trial)?;
                     let reference = best.as_ref().map_or(&current, |b| &b.1);
-                    if state.outcome().beats(&reference.outcome()) {
+                    if campaign
+                        .objective()
+                        .beats(&state.outcome(), &reference.outcome())
+                    {
                         best = Some((trial, state));
                     }
                 }

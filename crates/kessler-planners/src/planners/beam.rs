@@ -2,11 +2,12 @@
 
 use std::collections::HashSet;
 
-use kessler_transfers::LegOracle;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::plan::{Plan, PlanContext, PlanError, Planner, Stop, bad_option};
+use crate::objective::Objective;
+use crate::plan::{Plan, PlanContext, PlanError, Planner, Stop, TOUR_OBJECTIVES, bad_option};
+use crate::problem::Problem;
 
 /// Default for [`BeamPlanner::width`].
 pub const DEFAULT_BEAM_WIDTH: usize = 8;
@@ -136,26 +137,30 @@ impl Planner for BeamPlanner {
         "beam".into()
     }
 
+    fn objectives(&self) -> &'static [Objective] {
+        TOUR_OBJECTIVES
+    }
+
     fn replans_online(&self) -> bool {
         true
     }
 
     fn next_from(
         &self,
-        oracle: &LegOracle,
+        problem: &Problem,
         done: &[usize],
         stop: &Stop,
         _seed: u64,
     ) -> Result<Option<usize>, PlanError> {
         self.validate()?;
-        let ctx = PlanContext::new(oracle, None);
+        let ctx = PlanContext::new(problem, None);
         let found = beam_search_from(&ctx, done.to_vec(), *stop, self.width, self.merge)?;
         Ok(found.and_then(|(order, _)| order.get(done.len()).copied()))
     }
 
-    fn plan(&self, oracle: &LegOracle, _seed: u64) -> Result<Plan, PlanError> {
+    fn plan(&self, problem: &Problem, _seed: u64) -> Result<Plan, PlanError> {
         self.validate()?;
-        let ctx = PlanContext::new(oracle, None);
+        let ctx = PlanContext::new(problem, None);
         match beam_search(&ctx, self.width, self.merge)? {
             Some((order, _)) => ctx.finish(self.name(), order, None, None),
             None => Err(ctx.infeasible(

@@ -3,14 +3,16 @@
 use std::collections::HashMap;
 use std::sync::atomic::{AtomicBool, Ordering};
 
-use kessler_transfers::LegOracle;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
+use crate::objective::Objective;
 use crate::plan::{
-    Limit, Plan, PlanContext, PlanError, Planner, Stop, bad_option, check_time_limit,
+    Limit, Plan, PlanContext, PlanError, Planner, Stop, TOUR_OBJECTIVES, bad_option,
+    check_time_limit,
 };
 use crate::planners::beam::beam_search;
+use crate::problem::Problem;
 
 /// Default wall-clock limit of [`ExactPlanner`], s.
 pub const DEFAULT_EXACT_TIME_LIMIT_S: f64 = 60.0;
@@ -123,12 +125,16 @@ impl Planner for ExactPlanner {
         "exact".into()
     }
 
-    fn plan(&self, oracle: &LegOracle, _seed: u64) -> Result<Plan, PlanError> {
+    fn objectives(&self) -> &'static [Objective] {
+        TOUR_OBJECTIVES
+    }
+
+    fn plan(&self, problem: &Problem, _seed: u64) -> Result<Plan, PlanError> {
         self.validate()?;
         let min_leg_s = self
             .min_leg_duration_s
-            .unwrap_or_else(|| oracle.model().min_leg_duration_s());
-        let ctx = PlanContext::new(oracle, self.time_limit_s);
+            .unwrap_or_else(|| problem.model().min_leg_duration_s());
+        let ctx = PlanContext::new(problem, self.time_limit_s);
         let use_dp = match self.method {
             ExactMethod::Auto => dp_is_exact(&ctx),
             ExactMethod::Dp => true,

@@ -1,9 +1,8 @@
 //! A given visiting order, scored like a plan (for `kessler score`).
 
-use kessler_transfers::LegOracle;
-use kessler_transfers::tour::TourError;
-
-use crate::plan::{Plan, PlanContext, PlanError, Planner, bad_option};
+use crate::objective::Objective;
+use crate::plan::{Plan, PlanContext, PlanError, Planner, TOUR_OBJECTIVES, bad_option};
+use crate::problem::{FlyError, Problem};
 
 /// Flies exactly `order` (object indices). Not a search: it gives a fixed order the same
 /// [`Plan`] form and checks as the planners' results. An infeasible leg or a Δv budget overrun
@@ -18,8 +17,12 @@ impl Planner for FixedOrder {
         "fixed".into()
     }
 
-    fn plan(&self, oracle: &LegOracle, _seed: u64) -> Result<Plan, PlanError> {
-        let n = oracle.len();
+    fn objectives(&self) -> &'static [Objective] {
+        TOUR_OBJECTIVES
+    }
+
+    fn plan(&self, problem: &Problem, _seed: u64) -> Result<Plan, PlanError> {
+        let n = problem.len();
         let mut seen = vec![false; n];
         for &i in &self.order {
             match seen.get_mut(i) {
@@ -47,10 +50,10 @@ impl Planner for FixedOrder {
                 format!("visits {} of the scenario's {n} objects", self.order.len()),
             ));
         }
-        let ctx = PlanContext::new(oracle, None);
+        let ctx = PlanContext::new(problem, None);
         ctx.count_tour();
         match ctx.finish(self.name(), self.order.clone(), None, None) {
-            Err(PlanError::Tour(e @ (TourError::Leg { .. } | TourError::OverBudget { .. }))) => {
+            Err(PlanError::Fly(e @ FlyError::Stop { .. })) => {
                 Err(ctx.infeasible("fixed", e.to_string()))
             }
             other => other,

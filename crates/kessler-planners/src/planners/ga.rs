@@ -3,15 +3,17 @@
 use std::cmp::Ordering;
 use std::collections::HashMap;
 
-use kessler_transfers::LegOracle;
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
+use crate::objective::Objective;
 use crate::plan::{
-    Limit, Plan, PlanContext, PlanError, Planner, Stop, bad_option, check_time_limit,
+    Limit, Plan, PlanContext, PlanError, Planner, Stop, TOUR_OBJECTIVES, bad_option,
+    check_time_limit,
 };
 use crate::planners::greedy::complete_greedily;
+use crate::problem::Problem;
 use crate::rng;
 
 /// Default population size (SPEC §7: 100 × 100 generations ≈ the seed's budget).
@@ -250,9 +252,13 @@ impl Planner for GaPlanner {
         "ga".into()
     }
 
-    fn plan(&self, oracle: &LegOracle, seed: u64) -> Result<Plan, PlanError> {
+    fn objectives(&self) -> &'static [Objective] {
+        TOUR_OBJECTIVES
+    }
+
+    fn plan(&self, problem: &Problem, seed: u64) -> Result<Plan, PlanError> {
         self.validate()?;
-        let ctx = PlanContext::new(oracle, self.time_limit_s);
+        let ctx = PlanContext::new(problem, self.time_limit_s);
         let n = ctx.n;
         if n < 2 {
             // One order only; nothing to evolve.

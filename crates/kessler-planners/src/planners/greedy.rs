@@ -1,9 +1,10 @@
 //! The seed's greedy planner (SPEC §8).
 
-use kessler_transfers::LegOracle;
 use rayon::prelude::*;
 
+use crate::objective::Objective;
 use crate::plan::{Plan, PlanContext, PlanError, Planner, Stop};
+use crate::problem::Problem;
 
 /// The objects not in `done`.
 pub(crate) fn remaining(n: usize, done: &[usize]) -> Vec<usize> {
@@ -11,24 +12,28 @@ pub(crate) fn remaining(n: usize, done: &[usize]) -> Vec<usize> {
 }
 
 /// From the current object, go to the unvisited object whose leg takes the least time
-/// (arrive − ready; ties go to the lower object index). The legs of one step are computed in
-/// parallel. Infeasible legs are skipped; if every remaining leg is infeasible greedy does not
-/// backtrack and fails with [`PlanError::Infeasible`].
+/// (arrive − ready; ties go to the lower object index); under the objective `min-dv`, the one
+/// whose leg costs the least Δv. The legs of one step are computed in parallel. Infeasible
+/// legs are skipped; if every remaining leg is infeasible greedy does not backtrack and fails
+/// with [`PlanError::Infeasible`].
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct GreedyPlanner;
 
-/// One greedy step: the best feasible next object from `stop`, by leg duration.
+/// One greedy step: the best feasible next object from `stop`, by leg duration (by leg Δv
+/// under `min-dv`).
 pub(crate) fn best_next(
     ctx: &PlanContext<'_>,
     stop: &Stop,
     unvisited: &[usize],
 ) -> Result<Option<(usize, Stop)>, PlanError> {
+    let by_dv = ctx.problem.objective() == Objective::MinDv;
     let legs = unvisited
         .par_iter()
         .map(|&j| {
-            Ok(ctx
-                .step(stop, j)?
-                .map(|(next, leg)| (leg.duration_s(), j, next)))
+            Ok(ctx.step(stop, j)?.map(|(next, leg)| {
+                let cost = if by_dv { leg.dv_km_s } else { leg.duration_s() };
+                (cost, j, next)
+            }))
         })
         .collect::<Result<Vec<_>, PlanError>>()?;
     Ok(legs
@@ -65,23 +70,27 @@ impl Planner for GreedyPlanner {
         "greedy".into()
     }
 
+    fn objectives(&self) -> &'static [Objective] {
+        &[Objective::MinTime, Objective::MinDv]
+    }
+
     fn replans_online(&self) -> bool {
         true
     }
 
     fn next_from(
         &self,
-        oracle: &LegOracle,
+        problem: &Problem,
         done: &[usize],
         stop: &Stop,
         _seed: u64,
     ) -> Result<Option<usize>, PlanError> {
-        let ctx = PlanContext::new(oracle, None);
+        let ctx = PlanContext::new(problem, None);
         Ok(best_next(&ctx, stop, &remaining(ctx.n, done))?.map(|(j, _)| j))
     }
 
-    fn plan(&self, oracle: &LegOracle, _seed: u64) -> Result<Plan, PlanError> {
-        let ctx = PlanContext::new(oracle, None);
+    fn plan(&self, problem: &Problem, _seed: u64) -> Result<Plan, PlanError> {
+        let ctx = PlanContext::new(problem, None);
         ctx.count_tour();
         let mut order = Vec::with_capacity(ctx.n);
         let mut unvisited: Vec<usize> = (0..ctx.n).collect();

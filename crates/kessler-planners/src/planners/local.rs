@@ -2,13 +2,15 @@
 
 use std::collections::HashSet;
 
-use kessler_transfers::LegOracle;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
+use crate::objective::Objective;
 use crate::plan::{
-    Limit, Plan, PlanContext, PlanError, Planner, Stop, bad_option, check_time_limit,
+    Limit, Plan, PlanContext, PlanError, Planner, Stop, TOUR_OBJECTIVES, bad_option,
+    check_time_limit,
 };
+use crate::problem::Problem;
 
 /// Default budget of [`LocalOptions::max_evaluations`] (about the GA's default budget).
 pub const DEFAULT_LOCAL_MAX_EVALUATIONS: u64 = 10_000;
@@ -166,12 +168,16 @@ impl Planner for LocalSearch {
         format!("local({})", self.start.name())
     }
 
-    fn plan(&self, oracle: &LegOracle, seed: u64) -> Result<Plan, PlanError> {
+    fn objectives(&self) -> &'static [Objective] {
+        TOUR_OBJECTIVES
+    }
+
+    fn plan(&self, problem: &Problem, seed: u64) -> Result<Plan, PlanError> {
         let o = &self.options;
         o.validate()?;
-        let ctx = PlanContext::new(oracle, o.time_limit_s);
+        let ctx = PlanContext::new(problem, o.time_limit_s);
         // The start planner runs under this search's time limit.
-        let start = crate::plan::with_deadline(ctx.deadline(), || self.start.plan(oracle, seed))?;
+        let start = crate::plan::with_deadline(ctx.deadline(), || self.start.plan(problem, seed))?;
         let n = ctx.n;
         let mut order = start.order.clone();
         let mut stops = prefix_stops(&ctx, &order)?

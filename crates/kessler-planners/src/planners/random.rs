@@ -1,9 +1,10 @@
 //! The random baseline: a uniformly random visiting order.
 
-use kessler_transfers::LegOracle;
 use serde::{Deserialize, Serialize};
 
+use crate::objective::Objective;
 use crate::plan::{Plan, PlanContext, PlanError, Planner, bad_option};
+use crate::problem::Problem;
 use crate::rng;
 
 /// Default for [`RandomPlanner::max_attempts`].
@@ -48,9 +49,14 @@ impl Planner for RandomPlanner {
         "random".into()
     }
 
-    fn plan(&self, oracle: &LegOracle, seed: u64) -> Result<Plan, PlanError> {
+    fn objectives(&self) -> &'static [Objective] {
+        // A random order is as good a draw for one objective as for another.
+        &[Objective::MinTime, Objective::MinDv]
+    }
+
+    fn plan(&self, problem: &Problem, seed: u64) -> Result<Plan, PlanError> {
         self.validate()?;
-        let ctx = PlanContext::new(oracle, None);
+        let ctx = PlanContext::new(problem, None);
         let mut r = rng::rng(seed, 0);
         let n = ctx.n;
         let mut deepest = 0;

@@ -1,9 +1,11 @@
-//! A campaign (SPEC §10): *which* debris to visit, and in what order, within what a spacecraft
-//! can really do — a total Δv budget, a horizon, a service time at each object and, optionally,
-//! a refuelling depot whose stops restore the budget.
+//! A mission's objective and limits: for a campaign (SPEC §10), *which* debris to visit, and
+//! in what order, within what a spacecraft can really do — a total Δv budget, a horizon, a
+//! service time at each object and, optionally, a refuelling depot whose stops restore the
+//! budget; for a tour, every object (`min-time`, `min-dv`), by default with no limits beyond
+//! the transfer model's.
 //!
 //! In a scenario file it is the optional `mission` block; the objects may then carry a
-//! `weight`:
+//! `weight` (objective `max-weight`):
 //!
 //! ```json
 //! "mission": {"objective": "max-visits", "dv_budget_km_s": 3.0, "horizon_s": 604800,
@@ -11,12 +13,15 @@
 //!             "raan_deg": 120, "u_deg": 0}, "refuel_s": 3600}}
 //! ```
 //!
-//! Missing keys take the defaults below; unknown keys are an error. A scenario without the
-//! block is the time-to-rendezvous problem of SPEC §1.
+//! Missing keys take the defaults below (a block without an objective is `max-visits`);
+//! unknown keys are an error. A scenario without the block is the time-to-rendezvous problem
+//! of SPEC §1 ([`Mission::tour`]).
 
 use kessler_orbits::ParkingOrbit;
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
+
+pub use crate::objective::Objective;
 
 /// SPEC §10's default total Δv budget B, km/s.
 pub const DEFAULT_DV_BUDGET_KM_S: f64 = 3.0;
@@ -31,38 +36,6 @@ pub const MAX_DV_BUDGET_KM_S: f64 = 50.0;
 /// kilometres off, and the legs with them.
 pub const MAX_HORIZON_S: f64 = 365.0 * 86_400.0;
 
-/// What a campaign maximises (ties: less total Δv, then an earlier final arrival).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Objective {
-    /// The number of objects visited (every weight is 1).
-    #[default]
-    MaxVisits,
-    /// The sum of the visited objects' weights.
-    MaxWeight,
-}
-
-impl Objective {
-    /// `max-visits` or `max-weight`, as in the file and on the command line.
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::MaxVisits => "max-visits",
-            Self::MaxWeight => "max-weight",
-        }
-    }
-
-    /// The objective by name; the message lists the names.
-    pub fn parse(name: &str) -> Result<Self, String> {
-        match name.trim() {
-            "max-visits" => Ok(Self::MaxVisits),
-            "max-weight" => Ok(Self::MaxWeight),
-            other => Err(format!(
-                "unknown objective {other:?} (expected max-visits or max-weight)"
-            )),
-        }
-    }
-}
-
 /// A refuelling depot: a circular orbit given like the parking orbit; a stop there takes
 /// `refuel_s` and restores the budget to B. It may be visited any number of times.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -71,13 +44,14 @@ pub struct Refuel {
     pub refuel_s: f64,
 }
 
-/// The limits and the objective of a campaign.
+/// The objective and the limits of a mission.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Mission {
     pub objective: Objective,
-    /// Δv that may be spent since the start or the last refuel, km/s.
+    /// Δv that may be spent since the start or the last refuel, km/s (∞: no budget beyond the
+    /// model's, only for an objective that visits every object).
     pub dv_budget_km_s: f64,
-    /// The final arrival must be no later than t0 + `horizon_s`.
+    /// The final arrival must be no later than t0 + `horizon_s` (∞: none, likewise).
     pub horizon_s: f64,
     /// Time spent at each object after the rendezvous, s.
     pub service_s: f64,
@@ -98,24 +72,39 @@ impl Default for Mission {
 }
 
 impl Mission {
-    /// Every field in range; the message names the field (`dv_budget_km_s: …`).
+    /// The seed's tour (SPEC §1): every object in least time, no budget or horizon beyond the
+    /// transfer model's. What a scenario without a `mission` block means.
+    pub fn tour() -> Self {
+        Self {
+            objective: Objective::MinTime,
+            dv_budget_km_s: f64::INFINITY,
+            horizon_s: f64::INFINITY,
+            service_s: 0.0,
+            refuel: None,
+        }
+    }
+
+    /// Every field in range; the message names the field (`dv_budget_km_s: …`). An objective
+    /// that visits every object may leave the budget and the horizon unlimited.
     pub fn validate(&self) -> Result<(), String> {
         let finite = |name: &str, v: f64| {
-            if v.is_finite() {
+            if v.is_finite() || (v == f64::INFINITY && self.objective.visits_all()) {
                 Ok(())
             } else {
                 Err(format!("{name}: must be a finite number, got {v}"))
             }
         };
         finite("dv_budget_km_s", self.dv_budget_km_s)?;
-        if self.dv_budget_km_s <= 0.0 || self.dv_budget_km_s > MAX_DV_BUDGET_KM_S {
+        if self.dv_budget_km_s <= 0.0
+            || (self.dv_budget_km_s > MAX_DV_BUDGET_KM_S && self.dv_budget_km_s.is_finite())
+        {
             return Err(format!(
                 "dv_budget_km_s: must be above 0 and at most {MAX_DV_BUDGET_KM_S} km/s, got {}",
                 self.dv_budget_km_s
             ));
         }
         finite("horizon_s", self.horizon_s)?;
-        if self.horizon_s <= 0.0 || self.horizon_s > MAX_HORIZON_S {
+        if self.horizon_s <= 0.0 || (self.horizon_s > MAX_HORIZON_S && self.horizon_s.is_finite()) {
             return Err(format!(
                 "horizon_s: must be above 0 and at most {MAX_HORIZON_S} s (one year), got {}",
                 self.horizon_s
@@ -160,10 +149,17 @@ impl Mission {
             },
             refuel_s: r.refuel_s,
         });
+        // A subset objective takes SPEC §10's defaults; one that visits every object is
+        // unlimited unless the block says otherwise.
+        let (budget, horizon) = if file.objective.visits_all() {
+            (f64::INFINITY, f64::INFINITY)
+        } else {
+            (DEFAULT_DV_BUDGET_KM_S, DEFAULT_HORIZON_S)
+        };
         let mission = Self {
             objective: file.objective,
-            dv_budget_km_s: file.dv_budget_km_s,
-            horizon_s: file.horizon_s,
+            dv_budget_km_s: file.dv_budget_km_s.unwrap_or(budget),
+            horizon_s: file.horizon_s.unwrap_or(horizon),
             service_s: file.service_s,
             refuel,
         };
@@ -171,12 +167,13 @@ impl Mission {
         Ok(mission)
     }
 
-    /// The `mission` block, every field written out.
+    /// The `mission` block, every field written out (an unlimited budget or horizon is left
+    /// out: JSON has no infinity).
     pub fn to_json_value(&self) -> Value {
         let file = MissionFile {
             objective: self.objective,
-            dv_budget_km_s: self.dv_budget_km_s,
-            horizon_s: self.horizon_s,
+            dv_budget_km_s: Some(self.dv_budget_km_s).filter(|b| b.is_finite()),
+            horizon_s: Some(self.horizon_s).filter(|h| h.is_finite()),
             service_s: self.service_s,
             refuel: self.refuel.map(|r| RefuelFile {
                 depot: DepotFile {
@@ -193,11 +190,8 @@ impl Mission {
     }
 }
 
-fn default_budget() -> f64 {
-    DEFAULT_DV_BUDGET_KM_S
-}
-fn default_horizon() -> f64 {
-    DEFAULT_HORIZON_S
+fn default_objective() -> Objective {
+    Objective::MaxVisits
 }
 fn default_refuel() -> f64 {
     DEFAULT_REFUEL_S
@@ -206,12 +200,13 @@ fn default_refuel() -> f64 {
 #[derive(Debug, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct MissionFile {
-    #[serde(default)]
+    /// A block without one is a campaign (the block came with SPEC §10).
+    #[serde(default = "default_objective")]
     objective: Objective,
-    #[serde(default = "default_budget")]
-    dv_budget_km_s: f64,
-    #[serde(default = "default_horizon")]
-    horizon_s: f64,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    dv_budget_km_s: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    horizon_s: Option<f64>,
     #[serde(default)]
     service_s: f64,
     /// `null` or absent: no depot.
@@ -274,6 +269,16 @@ mod tests {
                 .starts_with("service_s: must be at least 0 and below the horizon")
         );
         assert!(err(json!({"objective": "max-fun"})).contains("unknown variant `max-fun`"));
+        // Only an objective that visits every object may go without a budget or a horizon.
+        let m = Mission::from_json_value(&json!({"objective": "min-dv"})).unwrap();
+        assert_eq!(
+            (m.dv_budget_km_s, m.horizon_s),
+            (f64::INFINITY, f64::INFINITY)
+        );
+        assert_eq!(
+            m.to_json_value(),
+            json!({"objective": "min-dv", "service_s": 0.0, "refuel": null})
+        );
         assert!(err(json!({"budget": 3.0})).contains("unknown field `budget`"));
         assert!(err(json!({"dv_budget_km_s": "3"})).contains("invalid type"));
         let e =
@@ -296,7 +301,7 @@ mod tests {
         assert!(
             Objective::parse("max")
                 .unwrap_err()
-                .contains("max-visits or max-weight")
+                .contains("max-visits, max-weight")
         );
     }
 }

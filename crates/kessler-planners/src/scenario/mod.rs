@@ -35,12 +35,16 @@ use serde_json::Value;
 
 pub use mission::{Mission, Objective, Refuel};
 
-use crate::campaign::Campaign;
+use crate::problem::{Problem, Rules};
 pub use model_spec::{ModelParamError, ModelSpec};
 pub use sampling::{SampleError, Split, SplitName, median_epoch, sample_scenarios, split_objects};
 
-/// The scenario file format this build reads and writes.
-pub const SCENARIO_VERSION: u32 = 1;
+/// The scenario file format this build writes. Version 2 added the objectives that visit
+/// every object to the `mission` block (`min-time`, `min-dv`); every version-1 file means the
+/// same as version 2 and is read as such ([`Scenario::migrated_from`]).
+pub const SCENARIO_VERSION: u32 = 2;
+/// The oldest format this build reads (and migrates on read).
+pub const OLDEST_SCENARIO_VERSION: u32 = 1;
 
 /// Source name used in messages for scenarios that did not come from a file.
 const IN_MEMORY: &str = "<scenario>";
@@ -62,7 +66,7 @@ pub enum ScenarioError {
         message: String,
     },
     #[error(
-        "{source_name}: unsupported scenario version {found} (this build reads version {SCENARIO_VERSION})"
+        "{source_name}: unsupported scenario version {found} (this build reads versions {OLDEST_SCENARIO_VERSION} to {SCENARIO_VERSION})"
     )]
     Version { source_name: String, found: String },
     #[error("{source_name}: {field}: {message}")]
@@ -96,17 +100,6 @@ pub enum ScenarioError {
     },
     #[error("cannot build the legs: {0}")]
     Oracle(#[from] OracleError),
-    #[error(
-        "this scenario is a campaign (its \"mission\" block, SPEC §10): it is planned by the \
-         campaign planners (which debris, within its budget and horizon); planning it as the \
-         tour of every object would ignore both (remove the block to plan that tour)"
-    )]
-    Campaign,
-    #[error(
-        "this scenario has no \"mission\" block: it is the tour of every object (SPEC §1), not \
-         a campaign (add one, or `kessler scenario sample --mission max-visits`)"
-    )]
-    NotCampaign,
 }
 
 /// Why a visiting order (NORAD ids) is not one of a scenario's ([`Scenario::order_of`]); the
@@ -145,10 +138,13 @@ pub struct Scenario {
     explicit_parking: bool,
     model: ModelSpec,
     objects: Vec<CatalogObject>,
-    /// SPEC §10's campaign; `None`: the tour of every object (SPEC §1).
-    mission: Option<Mission>,
+    /// The objective and the limits ([`Mission::tour`] when the file has no `mission` block).
+    mission: Mission,
     /// Per object (file order), its weight in a campaign: 1 unless the file says otherwise.
     weights: Vec<f64>,
+    /// The format version of the file it was read from, when older than
+    /// [`SCENARIO_VERSION`] (it was migrated on read).
+    migrated_from: Option<u32>,
 }
 
 /// The on-disk form (checked field by field after the version).
@@ -252,8 +248,9 @@ impl Scenario {
             explicit_parking: parking.is_some(),
             model,
             objects,
-            mission: None,
+            mission: Mission::tour(),
             weights,
+            migrated_from: None,
         })
     }
 
@@ -311,8 +308,12 @@ impl Scenario {
         };
         // The version first, so that a newer file says so instead of failing on a new field.
         let value: Value = serde_json::from_str(text).map_err(json_err)?;
-        match value.get("version") {
-            Some(v) if v.as_u64() == Some(u64::from(SCENARIO_VERSION)) => {}
+        let known = u64::from(OLDEST_SCENARIO_VERSION)..=u64::from(SCENARIO_VERSION);
+        let version = match value.get("version") {
+            Some(v) if v.as_u64().is_some_and(|v| known.contains(&v)) => v
+                .as_u64()
+                .and_then(|v| u32::try_from(v).ok())
+                .unwrap_or(SCENARIO_VERSION),
             Some(v) => {
                 return Err(ScenarioError::Version {
                     source_name: source_name.into(),
@@ -326,7 +327,7 @@ impl Scenario {
                 ));
             }
             None => return Err(field("(top level)", "must be a JSON object".into())),
-        }
+        };
         // Parsed again from the text so that type errors carry a line and column.
         let file: ScenarioFile = serde_json::from_str(text).map_err(json_err)?;
         let t0 = parse_utc(&file.t0).map_err(|e| field("t0", e.to_string()))?;
@@ -348,9 +349,23 @@ impl Scenario {
             .map(Mission::from_json_value)
             .transpose()
             .map_err(|m| field("mission", m))?;
+        if version < 2 && mission.is_some_and(|m| m.objective.visits_all()) {
+            return Err(field(
+                "mission",
+                "objective: min-time and min-dv need scenario version 2".into(),
+            ));
+        }
         let weights: Vec<Option<f64>> = file.objects.iter().map(|o| o.weight).collect();
-        let scenario = Self::assemble(source_name, t0, parking, model, objects)?;
-        scenario.set_mission(source_name, mission, &weights)
+        let mut scenario = Self::assemble(source_name, t0, parking, model, objects)?;
+        scenario.migrated_from = (version < SCENARIO_VERSION).then_some(version);
+        scenario.set_mission(source_name, mission.unwrap_or_else(Mission::tour), &weights)
+    }
+
+    /// The format version of the file this scenario was read from when it was older than
+    /// [`SCENARIO_VERSION`] and migrated on read (every older file means the same in the new
+    /// format; saving writes the new one).
+    pub fn migrated_from(&self) -> Option<u32> {
+        self.migrated_from
     }
 
     /// The same scenario as a campaign (SPEC §10) with these per-object weights (`None`: 1).
@@ -376,14 +391,14 @@ impl Scenario {
             field: "mission",
             message,
         })?;
-        self.set_mission(IN_MEMORY, Some(mission), weights)
+        self.set_mission(IN_MEMORY, mission, weights)
     }
 
     /// Sets the (already checked) mission and checks and sets the weights.
     fn set_mission(
         mut self,
         source_name: &str,
-        mission: Option<Mission>,
+        mission: Mission,
         weights: &[Option<f64>],
     ) -> Result<Self, ScenarioError> {
         self.weights = vec![1.0; self.objects.len()];
@@ -395,18 +410,19 @@ impl Scenario {
                 label: self.objects[index].label(),
                 message,
             };
-            let Some(m) = &mission else {
+            let m = &mission;
+            if m.objective.visits_all() {
                 return Err(fail(
                     "weight: only a campaign has weights (add a \"mission\" block, SPEC §10)"
                         .into(),
                 ));
-            };
+            }
             if !w.is_finite() || w < 0.0 {
                 return Err(fail(format!(
                     "weight: must be a finite number ≥ 0, got {w}"
                 )));
             }
-            if m.objective == Objective::MaxVisits && w != 1.0 {
+            if !m.objective.weighted() && w != 1.0 {
                 return Err(fail(format!(
                     "weight: {w}, but the objective max-visits counts every object as 1 (use \
                      \"objective\": \"max-weight\")"
@@ -433,7 +449,7 @@ impl Scenario {
                     u_deg: p.u_deg,
                 }),
             model: self.model.to_json_value(),
-            mission: self.mission.as_ref().map(Mission::to_json_value),
+            mission: (self.mission != Mission::tour()).then(|| self.mission.to_json_value()),
             objects: self
                 .objects
                 .iter()
@@ -443,10 +459,7 @@ impl Scenario {
                     name: o.name.clone(),
                     // Always present: `new` and the loader guarantee it.
                     tle: o.tle_lines.clone().unwrap_or_default(),
-                    weight: (self
-                        .mission
-                        .is_some_and(|m| m.objective == Objective::MaxWeight))
-                    .then_some(w),
+                    weight: self.mission.objective.weighted().then_some(w),
                 })
                 .collect(),
         };
@@ -505,9 +518,13 @@ impl Scenario {
         Ok(self)
     }
 
-    /// The campaign (SPEC §10), if the scenario is one.
-    pub fn mission(&self) -> Option<&Mission> {
-        self.mission.as_ref()
+    /// The objective and the limits ([`Mission::tour`] without a `mission` block).
+    pub fn mission(&self) -> &Mission {
+        &self.mission
+    }
+
+    pub fn objective(&self) -> Objective {
+        self.mission.objective
     }
 
     /// Each object's weight (file order): 1 unless a `max-weight` campaign says otherwise.
@@ -573,37 +590,30 @@ impl Scenario {
             .collect()
     }
 
-    /// The campaign of this scenario (SPEC §10) with a fresh leg oracle: its model's arrivals
-    /// end at the horizon (`phasing`), and the oracle has the depot when refuelling is on.
-    /// [`ScenarioError::NotCampaign`] without a `mission` block.
-    pub fn campaign(&self) -> Result<Campaign, ScenarioError> {
-        let mission = self.mission.ok_or(ScenarioError::NotCampaign)?;
+    /// The problem of this scenario with a fresh leg oracle: its model's arrivals end at the
+    /// horizon (`phasing`), and the oracle has the depot when refuelling is on.
+    pub fn problem(&self) -> Result<Problem, ScenarioError> {
+        let mission = self.mission;
         let objects: Vec<&CatalogObject> = self.objects.iter().collect();
         let model: std::sync::Arc<dyn kessler_transfers::TransferModel> = match self.model {
-            ModelSpec::Phasing(m) => std::sync::Arc::new(m.with_deadline(mission.horizon_s)),
+            ModelSpec::Phasing(m) if mission.horizon_s.is_finite() => {
+                std::sync::Arc::new(m.with_deadline(mission.horizon_s))
+            }
             other => other.build(),
         };
         let mut oracle = LegOracle::new(self.t0, self.parking, &objects, model)?;
         if let Some(r) = &mission.refuel {
             oracle = oracle.with_depot(r.depot);
         }
-        Ok(Campaign::new(oracle, mission, self.weights.clone()))
+        let model = oracle.model();
+        let rules = Rules::new(&mission, model.dv_budget_km_s(), model.service_time_s());
+        Ok(Problem::new(oracle, rules, self.weights.clone()))
     }
 
-    /// The leg oracle of this scenario (a fresh cache). A campaign is refused
-    /// ([`ScenarioError::Campaign`]): the planners that take an oracle plan the tour of every
-    /// object and would ignore its budget and horizon.
+    /// The leg oracle of this scenario's objects, parking orbit and model (a fresh cache):
+    /// legs without the mission's rules (`kessler leg`, porkchops).
     pub fn oracle(&self) -> Result<LegOracle, ScenarioError> {
-        if self.mission.is_some() {
-            return Err(ScenarioError::Campaign);
-        }
-        let objects: Vec<&CatalogObject> = self.objects.iter().collect();
-        Ok(LegOracle::new(
-            self.t0,
-            self.parking,
-            &objects,
-            self.model.build(),
-        )?)
+        Ok(self.problem()?.into_oracle())
     }
 }
 

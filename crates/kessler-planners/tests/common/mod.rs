@@ -113,10 +113,18 @@ pub fn assert_valid(oracle: &LegOracle, plan: &Plan) {
         "{}: not a permutation",
         plan.planner
     );
+    // The seed's own scoring of an order (kessler_transfers::fly) and the problem's one rule
+    // must agree to the bit.
     let again = fly(oracle, &plan.order).unwrap();
-    assert_eq!(again, plan.tour, "{}: tour differs from fly", plan.planner);
-    assert_eq!(plan.tour.order, plan.order);
-    assert_eq!(plan.tour.legs.len(), n);
+    let legs: Vec<_> = plan.legs().copied().collect();
+    assert_eq!(again.legs, legs, "{}: legs differ from fly", plan.planner);
+    assert_eq!(
+        (again.ttr_s, again.total_dv_km_s),
+        (plan.ttr_s(), plan.dv_km_s),
+        "{}: tour differs from fly",
+        plan.planner
+    );
+    assert_eq!(plan.stops.len(), n);
     assert!(plan.ttr_s() > 0.0 || n == 0);
     for (k, &i) in plan.order.iter().enumerate() {
         assert_eq!(plan.norad[k], oracle.objects()[i].norad);
