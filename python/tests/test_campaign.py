@@ -40,15 +40,18 @@ def test_campaign_plans_keep_the_budget_and_match_the_cli(iridium, cli, tmp_path
         assert out[key] == plans["beam"][key], key
     scored = k.score_campaign(sc, plans["beam"]["sequence"])
     assert scored["legs"] == plans["beam"]["legs"]
-    with pytest.raises(ValueError, match="do not fly as a campaign: stop"):
+    with pytest.raises(ValueError, match=r"do not fly under the scenario's rules \(max-visits\): stop"):
         k.score_campaign(sc, [o["norad"] for o in d["objects"]])
     with pytest.raises(ValueError, match="no refuelling depot"):
         k.score_campaign(sc, ["depot"])
     with pytest.raises(ValueError, match="not a candidate"):
         k.score_campaign(sc, [1])
-    # A campaign is not a tour: the tour planner refuses it rather than ignore its budget.
-    with pytest.raises(ValueError, match="is a campaign"):
-        k.plan(sc, "greedy")
+    # One plan for every problem: plan() of a campaign is plan_campaign()'s plan.
+    same = k.plan(sc, "beam")
+    assert (same.sequence, same.visits, same.total_dv_km_s) == (
+        plans["beam"]["sequence"], plans["beam"]["visits"], plans["beam"]["total_dv_km_s"]
+    )
+    assert same.ttr_s is None and same.objective == "max-visits"
 
 
 def _utc(text: str) -> dt.datetime:

@@ -132,9 +132,10 @@ def test_decayed_states_are_an_error_not_a_number(iridium):
         iridium.states(12345)
 
 
-def test_campaign_scenarios_are_refused_not_planned_as_tours(scenarios):
-    # SPEC §10: a scenario with a "mission" block has a Δv budget and a horizon; the tour
-    # planners would ignore both, so they refuse it until campaign planners exist.
+def test_campaign_scenarios_are_planned_by_the_planners_of_their_objective(scenarios):
+    # One problem model: plan and score take a campaign (SPEC §10) like a tour; a planner that
+    # does not plan for its objective is refused, naming both, and the tour environment
+    # refuses it rather than ignore its budget and horizon.
     import json
 
     d = json.loads(scenarios[0].to_json())
@@ -144,10 +145,14 @@ def test_campaign_scenarios_are_refused_not_planned_as_tours(scenarios):
         "objective": "max-visits", "dv_budget_km_s": 3.0, "horizon_s": 604800.0, "service_s": 0.0, "refuel": None,
     }
     assert campaign.weights.tolist() == [1.0] * len(campaign) and scenarios[0].mission is None
-    for call in (lambda: k.plan(campaign, "greedy"), lambda: k.score(campaign, campaign.norad.tolist())):
-        with pytest.raises(ValueError, match="is a campaign"):
-            call()
-    with pytest.raises(ValueError, match="is a campaign"):
+    p = k.plan(campaign, "greedy")
+    assert p.objective == "max-visits" and p.ttr_s is None and p.total_dv_km_s <= 3.0
+    assert p.visits == len(p.sequence) and p.weight == p.visits
+    scored = k.score(campaign, p.sequence)
+    assert scored.legs == p.legs and scored.ttr_s is None
+    with pytest.raises(ValueError, match="planner random does not plan for the objective max-visits"):
+        k.plan(campaign, "random")
+    with pytest.raises(ValueError, match="objective is max-visits"):
         DebrisTourEnv(scenario=campaign)
     d["mission"]["dv_budget_km_s"] = -1
     with pytest.raises(ValueError, match="mission: dv_budget_km_s: must be above 0"):

@@ -106,6 +106,18 @@ pub fn show_progress(bar: &ProgressBar, p: Progress<'_>) {
     }
 }
 
+/// One note for the scenario files of an older format (migrated on read).
+fn note_migrated(scenarios: &[kessler_eval::NamedScenario]) {
+    let old: Vec<u32> = scenarios
+        .iter()
+        .filter_map(|s| s.scenario.migrated_from())
+        .collect();
+    if let Some(&v) = old.first() {
+        let what = format!("{} of {} scenario files", old.len(), scenarios.len());
+        eprintln!("{}", crate::cmd_plan::migration_note(&what, v));
+    }
+}
+
 /// The one objective of a set of scenarios: an evaluation compares planners on one problem
 /// kind, so a folder that mixes objectives is refused, naming two scenarios that differ.
 fn one_objective(scenarios: &[kessler_eval::NamedScenario]) -> Result<Objective> {
@@ -128,35 +140,13 @@ fn one_objective(scenarios: &[kessler_eval::NamedScenario]) -> Result<Objective>
     Ok(objective)
 }
 
-pub fn run(args: &EvaluateArgs) -> Result<()> {
-    let disturb = args
-        .disturb
-        .map(|d| kessler_eval::disturbance(d).map_err(|e| anyhow!("--disturb {e}")))
-        .transpose()?;
-    if args.jobs == Some(0) {
-        bail!("--jobs must be at least 1");
-    }
-    let mut objective = Objective::MinTime;
-    if let Some(dir) = &args.scenarios {
-        let scenarios = load_scenarios(dir)?;
-        objective = one_objective(&scenarios)?;
-        if !objective.visits_all() {
-            return with_jobs(args.jobs, || run_campaigns(args, &scenarios, objective));
-        }
-    }
-    // A bad shard or bad planner specs fail before any work.
-    let shard = if args.no_shard {
-        None
-    } else {
-        resolve_shard(args.shard.as_deref(), |name| {
-            std::env::var_os(name).map(|v| v.to_string_lossy().into_owned())
-        })?
-    };
-    let planners =
-        crate::planner_spec::build_list(&args.planners, args.policy.as_deref(), objective)?;
-    let labels: Vec<String> = planners.iter().map(|p| p.label.clone()).collect();
-    let mut provenance = Vec::new();
-    let scenario_dir = match &args.scenarios {
+/// The folder of the scenarios to evaluate: `--scenarios`, or the evaluation scenarios sampled
+/// into `OUT/scenarios` (then the catalogue goes into `provenance`).
+fn scenario_dir(
+    args: &EvaluateArgs,
+    provenance: &mut Vec<(String, serde_json::Value)>,
+) -> Result<PathBuf> {
+    let dir = match &args.scenarios {
         Some(d) => d.clone(),
         None => {
             // Sampled afresh every time (it is cheap and deterministic), so that a changed
@@ -184,6 +174,42 @@ pub fn run(args: &EvaluateArgs) -> Result<()> {
             dir
         }
     };
+    Ok(dir)
+}
+
+pub fn run(args: &EvaluateArgs) -> Result<()> {
+    let disturb = args
+        .disturb
+        .map(|d| kessler_eval::disturbance(d).map_err(|e| anyhow!("--disturb {e}")))
+        .transpose()?;
+    if args.jobs == Some(0) {
+        bail!("--jobs must be at least 1");
+    }
+    let mut objective = Objective::MinTime;
+    if let Some(dir) = &args.scenarios {
+        let scenarios = load_scenarios(dir)?;
+        note_migrated(&scenarios);
+        objective = one_objective(&scenarios)?;
+        if !objective.visits_all() && (args.disturb.is_some() || args.shard.is_some()) {
+            bail!(
+                "--disturb and --shard apply to tours (every object visited); these scenarios \
+                 are campaigns (objective {objective})"
+            );
+        }
+    }
+    // A bad shard or bad planner specs fail before any work.
+    let shard = if args.no_shard {
+        None
+    } else {
+        resolve_shard(args.shard.as_deref(), |name| {
+            std::env::var_os(name).map(|v| v.to_string_lossy().into_owned())
+        })?
+    };
+    let planners =
+        crate::planner_spec::build_list(&args.planners, args.policy.as_deref(), objective)?;
+    let labels: Vec<String> = planners.iter().map(|p| p.label.clone()).collect();
+    let mut provenance = Vec::new();
+    let scenario_dir = scenario_dir(args, &mut provenance)?;
     let scenarios = load_scenarios(&scenario_dir)?;
     if let Some(c) = &shard {
         let cells = scenarios.len() * planners.len();
@@ -245,45 +271,4 @@ fn with_jobs(jobs: Option<usize>, work: impl FnOnce() -> Result<()> + Send) -> R
             .install(work),
         None => work(),
     }
-}
-
-/// `evaluate` of campaign scenarios (SPEC §10): the campaign planners, their table and summary.
-fn run_campaigns(
-    args: &EvaluateArgs,
-    scenarios: &[kessler_eval::NamedScenario],
-    objective: Objective,
-) -> Result<()> {
-    if args.disturb.is_some() || args.shard.is_some() {
-        bail!("--disturb and --shard apply to tour scenarios; these are campaigns (SPEC §10)");
-    }
-    let planners =
-        crate::planner_spec::build_list(&args.planners, args.policy.as_deref(), objective)?;
-    let labels: Vec<String> = planners.iter().map(|p| p.label.clone()).collect();
-    let bar = evaluation_bar();
-    let (rows, failures) = kessler_eval::evaluate_campaigns(
-        scenarios,
-        &planners,
-        &args.out,
-        &kessler_eval::CampaignEvalOptions {
-            seed: args.planner_seed,
-            restart: args.restart,
-            sequential: args.sequential,
-            provenance: Vec::new(),
-        },
-        &|p| show_progress(&bar, p),
-    )?;
-    bar.finish_with_message("done");
-    let summary = kessler_eval::campaign_summary_markdown(
-        &rows,
-        &labels,
-        &format!("Campaign evaluation: {} scenarios", scenarios.len()),
-    );
-    kessler_io::write_atomic(&args.out.join("summary.md"), summary.as_bytes())?;
-    eprintln!(
-        "wrote {} results ({} runs without a plan) to {}",
-        rows.len(),
-        failures.len(),
-        args.out.display()
-    );
-    Ok(())
 }

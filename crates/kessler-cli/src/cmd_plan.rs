@@ -166,6 +166,9 @@ pub const STALE_EPOCH_DAYS: f64 = 14.0;
 /// Loads a scenario, warning on stderr about objects whose elements are far from its t0.
 pub fn load_scenario(path: &Path) -> Result<Scenario> {
     let scenario = Scenario::load(path)?;
+    if let Some(v) = scenario.migrated_from() {
+        eprintln!("{}", migration_note(&path.display().to_string(), v));
+    }
     let stale = scenario.stale_objects(STALE_EPOCH_DAYS);
     if !stale.is_empty() {
         let list: Vec<String> = stale
@@ -181,6 +184,16 @@ pub fn load_scenario(path: &Path) -> Result<Scenario> {
         );
     }
     Ok(scenario)
+}
+
+/// The note of a scenario file read from an older format (migrated on read).
+pub(crate) fn migration_note(what: &str, version: u32) -> String {
+    format!(
+        "note: {what}: scenario format version {version}, read as version {} (same meaning; \
+         a file written now says version {})",
+        kessler_planners::scenario::SCENARIO_VERSION,
+        kessler_planners::scenario::SCENARIO_VERSION
+    )
 }
 
 pub(crate) fn legs_table(legs: &[LegJson]) -> String {

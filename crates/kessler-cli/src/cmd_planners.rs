@@ -8,7 +8,7 @@ use crate::output::{emit, emit_json};
 
 #[derive(Args, Debug)]
 pub struct PlannersArgs {
-    /// Print JSON: `[{"name", "options": {key: default}, "about"}]`.
+    /// Print JSON: `[{"name", "objectives", "options": {key: default}, "about"}]`.
     #[arg(long)]
     pub json: bool,
 }
@@ -21,10 +21,13 @@ pub fn run(args: &PlannersArgs) -> Result<()> {
     }
     let mut text = String::from(
         "Planner specs: NAME or NAME[key=value;…] (e.g. ga[population=50;generations=200]); \
-         `local:NAME` starts local search from another planner.\n\n",
+         `local:NAME` starts local search from another planner. A name is the planner of the \
+         scenario's objective: a tour (min-time, min-dv) or a campaign (max-visits, \
+         max-weight).\n\n",
     );
     for e in registry.entries() {
-        text += &format!("{:<8} {}\n", e.name, e.about);
+        let objectives: Vec<&str> = e.objectives.iter().map(|o| o.name()).collect();
+        text += &format!("{:<8} [{}] {}\n", e.name, objectives.join(", "), e.about);
         if e.defaults.is_empty() {
             text += "         (no options)\n";
         }

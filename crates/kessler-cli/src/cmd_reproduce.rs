@@ -83,13 +83,12 @@ fn run_campaign(args: &ReproduceArgs) -> Result<()> {
             .join(" "),
     };
     let bar = evaluation_bar();
-    let (rows, failures) =
-        kessler_eval::reproduce_campaign(&study, &catalogs, &|p| show_progress(&bar, p))?;
+    let done = kessler_eval::reproduce_campaign(&study, &catalogs, &|p| show_progress(&bar, p))?;
     bar.finish_with_message("done");
     eprintln!(
         "wrote {} results ({} runs without a plan) and summary.md to {}",
-        rows.len(),
-        failures.len(),
+        done.rows.len(),
+        done.failures.len(),
         args.out.display()
     );
     Ok(())

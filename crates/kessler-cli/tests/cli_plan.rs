@@ -480,8 +480,29 @@ fn campaign_evaluations_resume_restart_and_refuse_changed_inputs() {
         kessler(&args)
     };
     ok(&run("greedy,beam", &[]));
-    let table = std::fs::read_to_string(out.join("campaign-results.csv")).unwrap();
+    let table = std::fs::read_to_string(out.join("results.csv")).unwrap();
     assert_eq!(table.lines().count(), 1 + 4, "{table}");
+    // One results schema for every problem: a campaign's row has no TTR, but visits and weight.
+    let header: Vec<&str> = table.lines().next().unwrap().split(',').collect();
+    assert_eq!(
+        &header[..6],
+        [
+            "scenario",
+            "planner",
+            "ttr_s",
+            "total_dv_km_s",
+            "exec_s",
+            "sequence"
+        ]
+    );
+    let row: Vec<&str> = table.lines().nth(1).unwrap().split(',').collect();
+    let col = |name: &str| row[header.iter().position(|h| *h == name).unwrap()];
+    assert_eq!((col("ttr_s"), col("objective")), ("", "max-visits"));
+    assert_eq!(col("candidates"), "10");
+    assert_eq!(
+        col("visits").parse::<usize>().unwrap(),
+        col("sequence").split_whitespace().count()
+    );
     assert!(
         std::fs::read_to_string(out.join("summary.md"))
             .unwrap()
@@ -496,11 +517,12 @@ fn campaign_evaluations_resume_restart_and_refuse_changed_inputs() {
         t.lines()
             .map(|l| {
                 let f: Vec<&str> = l.split(',').collect();
-                [&f[..8], &f[10..]].concat().join(",")
+                // The one results schema: exec_s is column 4, oracle_s column 9.
+                [&f[..4], &f[5..9], &f[10..]].concat().join(",")
             })
             .collect()
     };
-    let resumed = std::fs::read_to_string(out.join("campaign-results.csv")).unwrap();
+    let resumed = std::fs::read_to_string(out.join("results.csv")).unwrap();
     assert_eq!(strip(&resumed), strip(&table));
     // Other planners: a different run, refused with what changed, unless --restart.
     let refused = run("greedy", &[]);
@@ -508,7 +530,7 @@ fn campaign_evaluations_resume_restart_and_refuse_changed_inputs() {
     let e = String::from_utf8_lossy(&refused.stderr);
     assert!(e.contains("planners") && !e.contains("panicked"), "{e}");
     ok(&run("greedy", &["--restart"]));
-    let fresh = std::fs::read_to_string(out.join("campaign-results.csv")).unwrap();
+    let fresh = std::fs::read_to_string(out.join("results.csv")).unwrap();
     assert_eq!(fresh.lines().count(), 1 + 2, "{fresh}");
 }
 

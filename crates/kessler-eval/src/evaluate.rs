@@ -227,16 +227,18 @@ pub fn run_disturbed(
 
 /// The row of a finished plan.
 fn result_row(
-    scenario: &str,
+    named: &NamedScenario,
     label: &str,
     plan: &Plan,
     timing: Timing,
     disturbed: Option<&DisturbedRun>,
 ) -> ResultRow {
+    let objective = named.scenario.objective();
+    let metrics = objective.metrics();
     ResultRow {
-        scenario: scenario.to_string(),
+        scenario: named.name.clone(),
         planner: label.to_string(),
-        ttr_s: plan.ttr_s(),
+        ttr_s: metrics.ttr.then_some(plan.ttr_s()),
         total_dv_km_s: plan.dv_km_s,
         exec_s: timing.exec_s,
         sequence: plan
@@ -249,6 +251,13 @@ fn result_row(
         replanned: disturbed.map(|r| r.online),
         proven: plan.proven_optimal,
         oracle_s: Some(timing.oracle_s),
+        objective: Some(objective.name().to_string()),
+        visits: Some(plan.visits),
+        candidates: Some(named.scenario.objects().len()),
+        weight: metrics.weight.then_some(plan.weight),
+        end_s: Some(plan.end_s),
+        refuels: metrics.weight.then_some(plan.refuels),
+        stopped_by: plan.stats.stopped_by.map(|l| l.name().to_string()),
     }
 }
 
@@ -400,7 +409,8 @@ impl<R: RunRow> Journals<R> {
 }
 
 /// Runs (or resumes) the evaluation of `planners` on `scenarios` into `out` (journals, then
-/// `results.csv` and, if any run failed, `failures.csv`) and returns the finished rows.
+/// `results.csv` and, if any run failed, `failures.csv`) and returns the finished rows. One
+/// loop for every kind of problem: a row carries the metrics of its scenario's objective.
 pub fn evaluate(
     scenarios: &[NamedScenario],
     planners: &[NamedPlanner],
@@ -408,11 +418,7 @@ pub fn evaluate(
     options: &EvalOptions,
     progress: &(dyn Fn(Progress<'_>) + Sync),
 ) -> Result<Evaluation> {
-    if scenarios.is_empty() || planners.is_empty() {
-        return Err(EvalError::Invalid(
-            "an evaluation needs at least one scenario and one planner".into(),
-        ));
-    }
+    check_inputs(scenarios, planners, options)?;
     std::fs::create_dir_all(out)
         .map_err(|e| EvalError::Invalid(format!("cannot create {}: {e}", out.display())))?;
     let journals = Journals::open(
@@ -447,66 +453,30 @@ pub fn evaluate(
         to_do: to_run.iter().map(Vec::len).sum(),
         resumed: done.len(),
     });
-    let new_rows = Mutex::new(Vec::new());
-    let new_failures = Mutex::new(Vec::new());
+    let runner = Runner {
+        scenarios,
+        options,
+        journals: &journals,
+        rows: Mutex::new(Vec::new()),
+        failures: Mutex::new(Vec::new()),
+        progress,
+    };
     let run_scenario = |(i, todo): (usize, &Vec<&NamedPlanner>)| -> Result<()> {
-        let NamedScenario { name, scenario } = &scenarios[i];
-        for p in todo {
-            match run_planner(scenario, p.planner.as_ref(), options.seed) {
-                Ok((plan, timing)) => {
-                    let disturbed = match options.disturb {
-                        None => None,
-                        Some(d) => {
-                            match run_disturbed(scenario, p.planner.as_ref(), options.seed, d, i) {
-                                Ok(r) => Some(r),
-                                Err(e) => {
-                                    // The plan stands; why its disturbed flight is missing
-                                    // goes to failures.csv.
-                                    let row = FailureRow {
-                                        scenario: name.clone(),
-                                        planner: format!("{}{DISTURBED_SUFFIX}", p.label),
-                                        error: e.to_string(),
-                                    };
-                                    journals.failures.append(std::slice::from_ref(&row))?;
-                                    lock(&new_failures).push(row);
-                                    None
-                                }
-                            }
-                        }
-                    };
-                    let row = result_row(name, &p.label, &plan, timing, disturbed.as_ref());
-                    journals.results.append(std::slice::from_ref(&row))?;
-                    lock(&new_rows).push(row);
-                }
-                Err(e) => {
-                    let row = FailureRow {
-                        scenario: name.clone(),
-                        planner: p.label.clone(),
-                        error: e.to_string(),
-                    };
-                    journals.failures.append(std::slice::from_ref(&row))?;
-                    lock(&new_failures).push(row);
-                }
-            }
-            progress(Progress::Done {
-                scenario: name,
-                planner: &p.label,
-            });
-        }
-        Ok(())
+        todo.iter().try_for_each(|p| runner.run(i, p))
     };
     if options.sequential {
         to_run.iter().enumerate().try_for_each(run_scenario)?;
     } else {
         to_run.par_iter().enumerate().try_for_each(run_scenario)?;
     }
+    let (new_rows, new_failures) = (into_inner(runner.rows), into_inner(runner.failures));
     let Journals {
         mut rows,
         mut failed,
         ..
     } = journals;
-    rows.extend(into_inner(new_rows));
-    failed.extend(into_inner(new_failures));
+    rows.extend(new_rows);
+    failed.extend(new_failures);
     // Keep only what this run (this shard) asked for, in a stable order.
     let rank = |s: &str, p: &str| {
         let si = scenarios.iter().position(|x| x.name == s)?;
@@ -518,21 +488,111 @@ pub fn evaluate(
     let failure_rank = |r: &FailureRow| rank(&r.scenario, undisturbed(&r.planner));
     failed.retain(|r| failure_rank(r).is_some());
     failed.sort_by_key(failure_rank);
-    let csv_err = |e: csv::Error| EvalError::Invalid(format!("cannot write CSV: {e}"));
-    write_atomic(
-        &out.join(RESULTS),
-        to_csv(&rows).map_err(csv_err)?.as_bytes(),
-    )?;
-    if !failed.is_empty() {
-        write_atomic(
-            &out.join(FAILURES),
-            to_csv(&failed).map_err(csv_err)?.as_bytes(),
-        )?;
-    }
+    write_tables(out, &rows, &failed)?;
     Ok(Evaluation {
         rows,
         failures: failed,
     })
+}
+
+/// Something to evaluate, and disturbed flights only of tours (they re-plan a tour of every
+/// object).
+fn check_inputs(
+    scenarios: &[NamedScenario],
+    planners: &[NamedPlanner],
+    options: &EvalOptions,
+) -> Result<()> {
+    if scenarios.is_empty() || planners.is_empty() {
+        return Err(EvalError::Invalid(
+            "an evaluation needs at least one scenario and one planner".into(),
+        ));
+    }
+    if options.disturb.is_some()
+        && let Some(s) = scenarios
+            .iter()
+            .find(|s| !s.scenario.objective().visits_all())
+    {
+        return Err(EvalError::Invalid(format!(
+            "disturbed flights re-plan a tour of every object; scenario {} is a campaign \
+             (objective {})",
+            s.name,
+            s.scenario.objective()
+        )));
+    }
+    Ok(())
+}
+
+/// `results.csv` and, when a run failed, `failures.csv`.
+fn write_tables(out: &Path, rows: &[ResultRow], failed: &[FailureRow]) -> Result<()> {
+    let csv_err = |e: csv::Error| EvalError::Invalid(format!("cannot write CSV: {e}"));
+    write_atomic(
+        &out.join(RESULTS),
+        to_csv(rows).map_err(csv_err)?.as_bytes(),
+    )?;
+    if !failed.is_empty() {
+        write_atomic(
+            &out.join(FAILURES),
+            to_csv(failed).map_err(csv_err)?.as_bytes(),
+        )?;
+    }
+    Ok(())
+}
+
+/// What the runs of one evaluation share: each run journals its row as it finishes.
+struct Runner<'a> {
+    scenarios: &'a [NamedScenario],
+    options: &'a EvalOptions,
+    journals: &'a Journals<ResultRow>,
+    rows: Mutex<Vec<ResultRow>>,
+    failures: Mutex<Vec<FailureRow>>,
+    progress: &'a (dyn Fn(Progress<'_>) + Sync),
+}
+
+impl Runner<'_> {
+    /// Planner `p` on scenario `i`: its row (and, with a disturbance, its disturbed flight),
+    /// or its failure.
+    fn run(&self, i: usize, p: &NamedPlanner) -> Result<()> {
+        let named = &self.scenarios[i];
+        let seed = self.options.seed;
+        match run_planner(&named.scenario, p.planner.as_ref(), seed) {
+            Ok((plan, timing)) => {
+                let disturbed = match self.options.disturb {
+                    None => None,
+                    Some(d) => match run_disturbed(&named.scenario, p.planner.as_ref(), seed, d, i)
+                    {
+                        Ok(r) => Some(r),
+                        // The plan stands; why its disturbed flight is missing goes to
+                        // failures.csv.
+                        Err(e) => {
+                            let label = format!("{}{DISTURBED_SUFFIX}", p.label);
+                            self.fail(named, label, e.to_string())?;
+                            None
+                        }
+                    },
+                };
+                let row = result_row(named, &p.label, &plan, timing, disturbed.as_ref());
+                self.journals.results.append(std::slice::from_ref(&row))?;
+                lock(&self.rows).push(row);
+            }
+            Err(e) => self.fail(named, p.label.clone(), e.to_string())?,
+        }
+        (self.progress)(Progress::Done {
+            scenario: &named.name,
+            planner: &p.label,
+        });
+        Ok(())
+    }
+
+    fn fail(&self, named: &NamedScenario, planner: String, error: String) -> Result<()> {
+        let row = FailureRow {
+            scenario: named.name.clone(),
+            planner,
+            error,
+        };
+        self.journals.failures.append(std::slice::from_ref(&row))?;
+        lock(&self.failures).push(row);
+        Ok(())
+    }
 }
 
 /// The fingerprint's `scenarios` entries: `NAME sha256=DIGEST` of each scenario's contents.

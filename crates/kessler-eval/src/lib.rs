@@ -31,6 +31,7 @@ mod campaign_plot;
 mod error;
 mod evaluate;
 pub mod html;
+mod merge;
 pub mod plan_json;
 pub mod plan_plot;
 mod planes;
@@ -42,8 +43,8 @@ pub mod stats;
 pub mod summary;
 
 pub use campaign_eval::{
-    CAMPAIGN_PLANNERS, CAMPAIGN_RESULTS, CampaignEvalOptions, CampaignRow, CampaignStudy,
-    campaign_catalogs, campaign_summary_markdown, evaluate_campaigns, reproduce_campaign,
+    CAMPAIGN_PLANNERS, CampaignStudy, campaign_catalogs, campaign_summary_markdown,
+    reproduce_campaign,
 };
 pub use error::{EvalError, Result};
 pub use evaluate::{
@@ -52,12 +53,11 @@ pub use evaluate::{
     fingerprint, load_scenarios, place_scenarios, run_disturbed, run_planner, scenario_files,
     write_scenarios,
 };
+pub use merge::{MergeOptions, Merged, merge_shards};
 pub use plan_json::{LegFrom, LegJson, PlanJson, legs_json};
 pub use reproduce::{
     DEFAULT_PLANNERS, PolicySource, SEED_NUMBERS, Study, StudyOutcome, StudyProgress,
     eval_scenarios, reproduce, seed_comparison, training_dir,
 };
 pub use rows::{FailureRow, ResultRow};
-pub use shard::{
-    MergeOptions, Merged, Shard, ShardChoice, merge_shards, resolve_shard, shard_from_env,
-};
+pub use shard::{Shard, ShardChoice, resolve_shard, shard_from_env};

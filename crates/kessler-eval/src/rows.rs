@@ -1,14 +1,17 @@
 use kessler_planners::scenario::SequenceError;
 use serde::{Deserialize, Serialize};
 
-/// One planner on one scenario (a row of `results.csv`). The first six columns are a
-/// contract: other tools read them by name.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+/// One planner on one scenario (a row of `results.csv`), whatever the problem: the one results
+/// schema. The first six columns are a contract: other tools read them by name. The objective
+/// decides which metrics a row carries: `ttr_s` for the objectives that visit every object,
+/// `weight` and `refuels` for those that choose a subset; the others are empty.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct ResultRow {
     pub scenario: String,
     /// The planner's spec as given (`ga`, `ga[population=50]`, …).
     pub planner: String,
-    pub ttr_s: f64,
+    /// Time to rendezvous with every object, s (empty for a campaign).
+    pub ttr_s: Option<f64>,
     pub total_dv_km_s: f64,
     /// Wall time from start to complete sequence, legs included, s.
     pub exec_s: f64,
@@ -27,6 +30,27 @@ pub struct ResultRow {
     /// Of `exec_s`, the time to build the leg oracle, s (empty in results of older versions).
     #[serde(default)]
     pub oracle_s: Option<f64>,
+    /// The scenario's objective (`min-time`, `max-visits`, …; empty in older results: a tour).
+    #[serde(default)]
+    pub objective: Option<String>,
+    /// Objects visited (empty in older results).
+    #[serde(default)]
+    pub visits: Option<usize>,
+    /// Objects in the scenario (a campaign's candidates).
+    #[serde(default)]
+    pub candidates: Option<usize>,
+    /// The visited weight: for the objectives that choose a subset.
+    #[serde(default)]
+    pub weight: Option<f64>,
+    /// The last arrival, s after t0.
+    #[serde(default)]
+    pub end_s: Option<f64>,
+    /// Depot stops: for the objectives that choose a subset.
+    #[serde(default)]
+    pub refuels: Option<usize>,
+    /// `time-limit` when a limit stopped the search (empty otherwise).
+    #[serde(default)]
+    pub stopped_by: Option<String>,
 }
 
 /// A planner that returned no plan for a scenario (a row of `failures.csv`).
@@ -55,14 +79,31 @@ impl ResultRow {
                 Err(format!("{name} = {x} is not a finite, non-negative number"))
             }
         };
-        finite("ttr_s", self.ttr_s)?;
+        let objective = scenario.objective();
+        let metrics = objective.metrics();
+        if let Some(o) = &self.objective
+            && o != objective.name()
+        {
+            return Err(format!(
+                "objective {o:?}, but the scenario's is {objective}"
+            ));
+        }
+        match (self.ttr_s, metrics.ttr) {
+            (Some(t), _) => finite("ttr_s", t)?,
+            (None, true) => return Err("ttr_s is empty".into()),
+            (None, false) => {}
+        }
         finite("total_dv_km_s", self.total_dv_km_s)?;
         finite("exec_s", self.exec_s)?;
-        if let Some(o) = self.oracle_s {
-            finite("oracle_s", o)?;
-        }
-        if let Some(d) = self.disturbed_ttr_s {
-            finite("disturbed_ttr_s", d)?;
+        for (name, x) in [
+            ("oracle_s", self.oracle_s),
+            ("disturbed_ttr_s", self.disturbed_ttr_s),
+            ("weight", self.weight),
+            ("end_s", self.end_s),
+        ] {
+            if let Some(x) = x {
+                finite(name, x)?;
+            }
         }
         let norads: Vec<kessler_orbits::NoradId> = self
             .sequence
@@ -72,17 +113,54 @@ impl ResultRow {
                     .map_err(|_| format!("sequence: {t:?} is not a NORAD id"))
             })
             .collect::<Result<_, _>>()?;
-        scenario.order_of(&norads, false).map_err(|e| match e {
-            SequenceError::Unknown(ids) => format!(
-                "sequence names objects that are not in scenario {}: {}",
-                self.scenario,
-                ids.iter()
-                    .map(ToString::to_string)
-                    .collect::<Vec<_>>()
-                    .join(" ")
-            ),
-            e => format!("sequence {e}"),
-        })?;
+        let objects = scenario.objects().len();
+        if let Some(c) = self.candidates
+            && c != objects
+        {
+            return Err(format!(
+                "candidates = {c}, but the scenario has {objects} objects"
+            ));
+        }
+        // An empty campaign is a valid plan.
+        if !(norads.is_empty() && !objective.visits_all()) {
+            self.check_sequence(scenario, &norads)?;
+        }
+        if let Some(v) = self.visits
+            && v != norads.len()
+        {
+            return Err(format!(
+                "visits = {v}, but the sequence names {} objects",
+                norads.len()
+            ));
+        }
         Ok(())
+    }
+
+    /// The sequence names the scenario's objects, each once (every one of them when the
+    /// objective visits every object).
+    fn check_sequence(
+        &self,
+        scenario: &kessler_planners::scenario::Scenario,
+        norads: &[kessler_orbits::NoradId],
+    ) -> Result<(), String> {
+        scenario
+            .order_of(norads, !scenario.objective().visits_all())
+            .map_err(|e| match e {
+                SequenceError::Unknown(ids) => format!(
+                    "sequence names objects that are not in scenario {}: {}",
+                    self.scenario,
+                    ids.iter()
+                        .map(ToString::to_string)
+                        .collect::<Vec<_>>()
+                        .join(" ")
+                ),
+                e => format!("sequence {e}"),
+            })?;
+        Ok(())
+    }
+
+    /// The TTR of a tour's row (NaN for a campaign's, which has none): for the tour tables.
+    pub fn ttr(&self) -> f64 {
+        self.ttr_s.unwrap_or(f64::NAN)
     }
 }

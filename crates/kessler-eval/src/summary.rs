@@ -54,7 +54,7 @@ impl Table {
                     .map(|s| f(by[&(s.as_str(), p.as_str())]))
                     .collect()
             };
-            ttr.insert(p.clone(), get(|r| r.ttr_s));
+            ttr.insert(p.clone(), get(|r| r.ttr()));
             exec.insert(p.clone(), get(|r| r.exec_s));
         }
         Self {
@@ -219,7 +219,7 @@ pub fn disturbance_markdown(
         let both: Vec<(f64, f64, bool)> = rows
             .iter()
             .filter(|r| &r.planner == p)
-            .filter_map(|r| Some((r.ttr_s, r.disturbed_ttr_s?, r.replanned.unwrap_or(false))))
+            .filter_map(|r| Some((r.ttr(), r.disturbed_ttr_s?, r.replanned.unwrap_or(false))))
             .collect();
         if both.is_empty() {
             continue;
@@ -262,7 +262,7 @@ impl Gaps {
             .filter(|r| table.scenarios.contains(&r.scenario))
         {
             let e = best.entry(&r.scenario).or_insert((f64::INFINITY, false));
-            e.0 = e.0.min(r.ttr_s);
+            e.0 = e.0.min(r.ttr());
             e.1 |= r.proven == Some(true);
         }
         let by_planner = table
@@ -403,6 +403,25 @@ pub fn write_evaluation_report(
     out: &Path,
     disturb_mean_s: Option<f64>,
 ) -> Result<String> {
+    // The objective decides what is said: a campaign's rows carry visits and weights, not a
+    // time to visit every object.
+    let subset = done.rows.iter().any(|r| {
+        r.objective
+            .as_deref()
+            .and_then(|o| kessler_planners::Objective::parse(o).ok())
+            .is_some_and(|o| !o.visits_all())
+    });
+    if subset {
+        let scenarios: std::collections::HashSet<&str> =
+            done.rows.iter().map(|r| r.scenario.as_str()).collect();
+        let md = crate::campaign_eval::campaign_summary_markdown(
+            &done.rows,
+            planners,
+            &format!("Campaign evaluation: {} scenarios", scenarios.len()),
+        );
+        kessler_io::write_atomic(&out.join("summary.md"), md.as_bytes())?;
+        return Ok(md);
+    }
     write_report(
         &done.rows,
         &done.failures,
@@ -422,16 +441,13 @@ mod tests {
 
     fn row(s: &str, p: &str, ttr: f64) -> ResultRow {
         ResultRow {
-            disturbed_ttr_s: None,
-            replanned: None,
-            proven: None,
-            oracle_s: None,
             scenario: s.into(),
             planner: p.into(),
-            ttr_s: ttr,
+            ttr_s: Some(ttr),
             total_dv_km_s: 1.0,
             exec_s: 0.01,
             sequence: "1 2".into(),
+            ..ResultRow::default()
         }
     }
 

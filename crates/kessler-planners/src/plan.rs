@@ -199,6 +199,17 @@ pub enum Limit {
     EvaluationBudget,
 }
 
+impl Limit {
+    /// The name in files (`time-limit`, …), as JSON spells it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::TimeLimit => "time-limit",
+            Self::LegBudget => "leg-budget",
+            Self::EvaluationBudget => "evaluation-budget",
+        }
+    }
+}
+
 /// Why a planner returned no plan.
 #[derive(Debug, thiserror::Error)]
 pub enum PlanError {

@@ -247,6 +247,77 @@ fn evaluate(
         .collect())
 }
 
+/// The fittest individual (the first of equals).
+fn best_of(pop: &[Individual]) -> Individual {
+    let mut b = 0;
+    for i in 1..pop.len() {
+        if pop[i].1.cmp(&pop[b].1) == Ordering::Less {
+            b = i;
+        }
+    }
+    pop[b].clone()
+}
+
+impl GaPlanner {
+    /// Greedy's tour (with `seed_with_greedy`, when it has one in time) and random
+    /// permutations.
+    fn initial_population(
+        &self,
+        ctx: &PlanContext<'_>,
+        r: &mut ChaCha8Rng,
+    ) -> Result<Vec<Vec<usize>>, PlanError> {
+        let n = ctx.n;
+        let mut initial = Vec::with_capacity(self.population);
+        if self.seed_with_greedy {
+            let mut order = Vec::with_capacity(n);
+            let mut unvisited: Vec<usize> = (0..n).collect();
+            match complete_greedily(ctx, Stop::START, &mut order, &mut unvisited) {
+                Ok(true) => initial.push(order),
+                // No time for the greedy seed: the population starts random.
+                Ok(false) | Err(PlanError::TimeLimit { .. }) => {}
+                Err(e) => return Err(e),
+            }
+        }
+        while initial.len() < self.population {
+            initial.push(rng::permutation(r, n));
+        }
+        Ok(initial)
+    }
+
+    /// One generation's offspring (DEAP's eaSimple order): tournament selection, then ordered
+    /// crossover of pairs, then shuffle and flip mutations.
+    fn breed(&self, r: &mut ChaCha8Rng, pop: &[Individual], n: usize) -> Vec<Vec<usize>> {
+        let mut offspring: Vec<Vec<usize>> = (0..self.population - self.elite)
+            .map(|_| pop[self.select(r, pop)].0.clone())
+            .collect();
+        for i in (1..offspring.len()).step_by(2) {
+            if rng::chance(r, self.crossover_prob) {
+                let mut a = rng::below(r, n);
+                let mut b = rng::below(r, n - 1);
+                if b >= a {
+                    b += 1;
+                }
+                if a > b {
+                    std::mem::swap(&mut a, &mut b);
+                }
+                let c1 = ordered_crossover(&offspring[i - 1], &offspring[i], a, b);
+                let c2 = ordered_crossover(&offspring[i], &offspring[i - 1], a, b);
+                offspring[i - 1] = c1;
+                offspring[i] = c2;
+            }
+        }
+        for ind in &mut offspring {
+            if rng::chance(r, self.mutation_prob) {
+                shuffle_indexes(r, ind, self.shuffle_indpb);
+            }
+            if rng::chance(r, self.flip_prob) {
+                ind.reverse();
+            }
+        }
+        offspring
+    }
+}
+
 impl Planner for GaPlanner {
     fn name(&self) -> String {
         "ga".into()
@@ -271,35 +342,12 @@ impl Planner for GaPlanner {
         }
         let mut r = rng::rng(seed, 0);
         let mut memo: HashMap<Vec<usize>, Fitness> = HashMap::new();
-
-        let mut initial = Vec::with_capacity(self.population);
-        if self.seed_with_greedy {
-            let mut order = Vec::with_capacity(n);
-            let mut unvisited: Vec<usize> = (0..n).collect();
-            match complete_greedily(&ctx, Stop::START, &mut order, &mut unvisited) {
-                Ok(true) => initial.push(order),
-                // No time for the greedy seed: the population starts random.
-                Ok(false) | Err(PlanError::TimeLimit { .. }) => {}
-                Err(e) => return Err(e),
-            }
-        }
-        while initial.len() < self.population {
-            initial.push(rng::permutation(&mut r, n));
-        }
+        let initial = self.initial_population(&ctx, &mut r)?;
         let mut pop = evaluate(&ctx, &mut memo, initial)?;
         if pop.is_empty() {
             // The time limit struck before any tour was scored.
             return Err(ctx.time_limit_error("ga"));
         }
-        let best_of = |pop: &[Individual]| -> Individual {
-            let mut b = 0;
-            for i in 1..pop.len() {
-                if pop[i].1.cmp(&pop[b].1) == Ordering::Less {
-                    b = i;
-                }
-            }
-            pop[b].clone()
-        };
         let mut best = best_of(&pop);
         let mut stopped_by = None;
 
@@ -320,33 +368,7 @@ impl Planner for GaPlanner {
                 .map(|&i| pop[i].clone())
                 .collect();
 
-            let mut offspring: Vec<Vec<usize>> = (0..self.population - self.elite)
-                .map(|_| pop[self.select(&mut r, &pop)].0.clone())
-                .collect();
-            for i in (1..offspring.len()).step_by(2) {
-                if rng::chance(&mut r, self.crossover_prob) {
-                    let mut a = rng::below(&mut r, n);
-                    let mut b = rng::below(&mut r, n - 1);
-                    if b >= a {
-                        b += 1;
-                    }
-                    if a > b {
-                        std::mem::swap(&mut a, &mut b);
-                    }
-                    let c1 = ordered_crossover(&offspring[i - 1], &offspring[i], a, b);
-                    let c2 = ordered_crossover(&offspring[i], &offspring[i - 1], a, b);
-                    offspring[i - 1] = c1;
-                    offspring[i] = c2;
-                }
-            }
-            for ind in &mut offspring {
-                if rng::chance(&mut r, self.mutation_prob) {
-                    shuffle_indexes(&mut r, ind, self.shuffle_indpb);
-                }
-                if rng::chance(&mut r, self.flip_prob) {
-                    ind.reverse();
-                }
-            }
+            let offspring = self.breed(&mut r, &pop, n);
             let mut next = elites;
             next.extend(evaluate(&ctx, &mut memo, offspring)?);
             if next.len() < self.population {
