@@ -40,15 +40,13 @@ use kessler_transfers::{Origin, PhasingModel};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
+use crate::error::TrainError;
+pub use crate::features::CAMPAIGN_FEATURES_VERSION;
 use crate::features::{GLOBAL_FEATURES, LEG_FEATURES, Observation, Orbit, state_at};
 use crate::imitation::{WarmProgress, WarmStart, clone_behaviour, demo_rollout};
-use crate::planner::{PolicyFile, TrainingInfo};
 use crate::pointer::{PointerConfig, PointerPolicy};
 use crate::policy::{Architecture, Policy, PolicyInput, argmax_masked, to_f32_vec};
-use crate::train::TrainError;
-
-/// The version of the campaign feature layout, recorded in the policy files that read it.
-pub const CAMPAIGN_FEATURES_VERSION: &str = "campaign-v1";
+use crate::policy_file::{PolicyFile, PolicyFileError, TrainingInfo};
 
 /// Legs below this Δv count as this much in greedy's ratio (as the greedy planner counts).
 const MIN_DV_KM_S: f64 = 1e-3;
@@ -546,7 +544,7 @@ pub fn train_campaign_policy(
 const SHIPPED_CAMPAIGN_POLICY: &str = include_str!("../policies/ppo-campaign.json");
 
 /// The shipped campaign policy, parsed and checked.
-pub fn shipped_campaign_policy() -> Result<PolicyFile, crate::PolicyFileError> {
+pub fn shipped_campaign_policy() -> Result<PolicyFile, PolicyFileError> {
     PolicyFile::from_json(SHIPPED_CAMPAIGN_POLICY, "the shipped campaign policy")
 }
 

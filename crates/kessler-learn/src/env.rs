@@ -1,12 +1,7 @@
 //! The debris-rendezvous environment (SPEC §6).
 //!
-//! **Observation** (length [`obs_dim`]`(n)` for `n` objects), every entry O(1):
-//! - per object, its osculating elements at the current time (from its SGP4 state):
-//!   (a − R⊕) / 1000 km, 10·e, sin i, cos i, sin Ω, cos Ω, sin ω, cos ω, sin M, cos M
-//!   (angles as sin/cos so that 359° and 1° are neighbours);
-//! - per object, its TEME position / 10,000 km;
-//! - the chaser's TEME position / 10,000 km;
-//! - per object, the visited flag (0 or 1).
+//! **Observation**: one of the layouts of [`crate::features`], by default SPEC §6's
+//! ([`Observation::Elements`]).
 //!
 //! **Action**: index of the next object. **Mask**: objects already visited, and objects whose
 //! leg is infeasible under the transfer model (the `min-time` Δv cap; `paper` legs always
@@ -21,41 +16,14 @@
 //! longest leg), plus 1 on the last step. An episode's return is therefore
 //! 1 − TTR / T_max when it visits every object.
 
-use kessler_orbits::constants::{EARTH_RADIUS_KM, MU_EARTH_KM3_S2};
-use kessler_orbits::{Catalog, KeplerElements};
+use kessler_orbits::Catalog;
 pub use kessler_planners::disturb::Disturbance;
 use kessler_planners::scenario::{ModelSpec, Scenario, ScenarioError, sample_scenarios};
 use kessler_transfers::{Leg, LegOracle, Origin};
 
+use crate::error::EnvError;
 use crate::features::Observation;
 use rayon::prelude::*;
-
-/// Features per object from its elements.
-const ELEMENT_FEATURES: usize = 10;
-const POSITION_SCALE_KM: f64 = 10_000.0;
-const ALTITUDE_SCALE_KM: f64 = 1_000.0;
-const ECCENTRICITY_SCALE: f64 = 10.0;
-
-/// Observation length for `n` objects.
-pub fn obs_dim(n: usize) -> usize {
-    n * ELEMENT_FEATURES + n * 3 + 3 + n
-}
-
-#[derive(Debug, thiserror::Error)]
-pub enum EnvError {
-    #[error("action {action} is masked (visited or infeasible)")]
-    MaskedAction { action: usize },
-    #[error("action {action} out of range: the scenario has {n} objects")]
-    BadAction { action: usize, n: usize },
-    #[error("the episode is over: call reset")]
-    Done,
-    #[error("cannot build the episode: {0}")]
-    Scenario(#[from] ScenarioError),
-    #[error("cannot sample an episode: {0}")]
-    Sample(String),
-    #[error("state unavailable: {0}")]
-    State(String),
-}
 
 /// Where episodes come from.
 #[derive(Clone)]
@@ -356,47 +324,6 @@ pub fn action_mask(
             !visited[j] && (!check_legs || matches!(oracle.leg(origin, j, ready_s), Ok(Ok(_))))
         })
         .collect()
-}
-
-/// The observation of a chaser at `origin`, ready at `ready_s`, with `visited` done (see the
-/// module docs for the layout and scaling).
-pub fn observe(
-    oracle: &LegOracle,
-    origin: Origin,
-    ready_s: f64,
-    visited: &[bool],
-) -> Result<Vec<f32>, EnvError> {
-    {
-        let n = oracle.len();
-        let t = ready_s;
-        let state = |o: Origin| crate::features::state_at(oracle, o, t);
-        let mut obs = Vec::with_capacity(obs_dim(n));
-        let mut positions = Vec::with_capacity(n);
-        for j in 0..n {
-            let s = state(Origin::Object(j))?;
-            let el = KeplerElements::from_state(&s, MU_EARTH_KM3_S2)
-                .map_err(|e| EnvError::State(e.to_string()))?;
-            obs.extend([
-                (el.semi_major_axis_km - EARTH_RADIUS_KM) / ALTITUDE_SCALE_KM,
-                ECCENTRICITY_SCALE * el.eccentricity,
-                el.inclination_rad.sin(),
-                el.inclination_rad.cos(),
-                el.raan_rad.sin(),
-                el.raan_rad.cos(),
-                el.arg_periapsis_rad.sin(),
-                el.arg_periapsis_rad.cos(),
-                el.mean_anomaly_rad.sin(),
-                el.mean_anomaly_rad.cos(),
-            ]);
-            positions.push(s.position_km);
-        }
-        for p in &positions {
-            obs.extend((*p / POSITION_SCALE_KM).to_array());
-        }
-        obs.extend((state(origin)?.position_km / POSITION_SCALE_KM).to_array());
-        obs.extend(visited.iter().map(|&v| if v { 1.0 } else { 0.0 }));
-        Ok(obs.into_iter().map(|x| x as f32).collect())
-    }
 }
 
 /// Several environments stepped in parallel (both cores busy while legs are computed).

@@ -1,7 +1,14 @@
 //! What a policy sees: the observation layouts ([`Observation`]).
 //!
 //! - [`Observation::Elements`] is SPEC §6's (the seed's, for `seed-mlp`): absolute elements
-//!   and positions of every object in a fixed slot order ([`crate::env::obs_dim`]).
+//!   and positions of every object in a fixed slot order, length [`obs_dim`]`(n)` for `n`
+//!   objects, every entry O(1):
+//!   - per object, its osculating elements at the current time (from its SGP4 state):
+//!     (a − R⊕) / 1000 km, 10·e, sin i, cos i, sin Ω, cos Ω, sin ω, cos ω, sin M, cos M
+//!     (angles as sin/cos so that 359° and 1° are neighbours);
+//!   - per object, its TEME position / 10,000 km;
+//!   - the chaser's TEME position / 10,000 km;
+//!   - per object, the visited flag (0 or 1).
 //! - [`Observation::Legs`] (feature version [`LEG_FEATURES_VERSION`]) is relative to the
 //!   chaser and built from the very legs greedy judges by. It is a row of
 //!   [`LEG_FEATURES`] numbers per candidate slot, then [`GLOBAL_FEATURES`] numbers for the
@@ -28,12 +35,12 @@
 //!
 //! Global: fraction of the scenario's objects visited, objects left / 10, τ_min / T_max.
 
-use kessler_orbits::constants::MU_EARTH_KM3_S2;
+use kessler_orbits::constants::{EARTH_RADIUS_KM, MU_EARTH_KM3_S2};
 use kessler_orbits::{KeplerElements, StateVector};
 use kessler_transfers::{LegOracle, Origin};
 use serde::{Deserialize, Serialize};
 
-use crate::env::EnvError;
+use crate::error::EnvError;
 
 /// Numbers per candidate slot of [`Observation::Legs`].
 pub const LEG_FEATURES: usize = 14;
@@ -43,6 +50,20 @@ pub const GLOBAL_FEATURES: usize = 3;
 pub const LEG_FEATURES_VERSION: &str = "legs-v1";
 /// Scale of the regret feature (feature 0), s.
 pub const REGRET_SCALE_S: f64 = 500.0;
+/// The version of the campaign feature layout ([`Observation::Campaign`], built by
+/// [`crate::campaign::observe_campaign`]), recorded in the policy files that read it.
+pub const CAMPAIGN_FEATURES_VERSION: &str = "campaign-v1";
+
+/// Features per object from its elements.
+const ELEMENT_FEATURES: usize = 10;
+const POSITION_SCALE_KM: f64 = 10_000.0;
+const ALTITUDE_SCALE_KM: f64 = 1_000.0;
+const ECCENTRICITY_SCALE: f64 = 10.0;
+
+/// [`Observation::Elements`] length for `n` objects.
+pub fn obs_dim(n: usize) -> usize {
+    n * ELEMENT_FEATURES + n * 3 + 3 + n
+}
 
 /// An observation layout.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -53,7 +74,7 @@ pub enum Observation {
     /// Per-candidate leg and relative features ([`LEG_FEATURES_VERSION`]).
     Legs,
     /// A campaign's per-candidate features with the budget and time left
-    /// ([`crate::campaign::CAMPAIGN_FEATURES_VERSION`]; same row widths as `Legs`).
+    /// ([`CAMPAIGN_FEATURES_VERSION`]; same row widths as `Legs`).
     Campaign,
 }
 
@@ -61,7 +82,7 @@ impl Observation {
     /// Row length for `slots` action slots.
     pub fn dim(self, slots: usize) -> usize {
         match self {
-            Self::Elements => crate::env::obs_dim(slots),
+            Self::Elements => obs_dim(slots),
             Self::Legs | Self::Campaign => slots * LEG_FEATURES + GLOBAL_FEATURES,
         }
     }
@@ -85,7 +106,7 @@ pub fn observe(
     slots: usize,
 ) -> Result<Vec<f32>, EnvError> {
     match kind {
-        Observation::Elements => crate::env::observe(oracle, origin, ready_s, visited),
+        Observation::Elements => observe_elements(oracle, origin, ready_s, visited),
         Observation::Legs => observe_legs(oracle, origin, ready_s, visited, valid, slots),
         Observation::Campaign => Err(EnvError::State(
             "this policy plans campaigns (SPEC §10), not tours: use it on a campaign scenario"
@@ -156,6 +177,47 @@ impl Orbit {
         let x = r.dot(other.position);
         let norm = x.hypot(y).max(1e-9);
         (y / norm, x / norm)
+    }
+}
+
+/// The [`Observation::Elements`] observation of a chaser at `origin`, ready at `ready_s`, with
+/// `visited` done (see the module docs for the layout and scaling).
+pub fn observe_elements(
+    oracle: &LegOracle,
+    origin: Origin,
+    ready_s: f64,
+    visited: &[bool],
+) -> Result<Vec<f32>, EnvError> {
+    {
+        let n = oracle.len();
+        let t = ready_s;
+        let state = |o: Origin| state_at(oracle, o, t);
+        let mut obs = Vec::with_capacity(obs_dim(n));
+        let mut positions = Vec::with_capacity(n);
+        for j in 0..n {
+            let s = state(Origin::Object(j))?;
+            let el = KeplerElements::from_state(&s, MU_EARTH_KM3_S2)
+                .map_err(|e| EnvError::State(e.to_string()))?;
+            obs.extend([
+                (el.semi_major_axis_km - EARTH_RADIUS_KM) / ALTITUDE_SCALE_KM,
+                ECCENTRICITY_SCALE * el.eccentricity,
+                el.inclination_rad.sin(),
+                el.inclination_rad.cos(),
+                el.raan_rad.sin(),
+                el.raan_rad.cos(),
+                el.arg_periapsis_rad.sin(),
+                el.arg_periapsis_rad.cos(),
+                el.mean_anomaly_rad.sin(),
+                el.mean_anomaly_rad.cos(),
+            ]);
+            positions.push(s.position_km);
+        }
+        for p in &positions {
+            obs.extend((*p / POSITION_SCALE_KM).to_array());
+        }
+        obs.extend((state(origin)?.position_km / POSITION_SCALE_KM).to_array());
+        obs.extend(visited.iter().map(|&v| if v { 1.0 } else { 0.0 }));
+        Ok(obs.into_iter().map(|x| x as f32).collect())
     }
 }
 

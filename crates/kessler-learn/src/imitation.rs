@@ -19,10 +19,10 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::env::action_mask;
+use crate::error::TrainError;
 use crate::features::{Observation, observe};
 use crate::policy::{Policy, masked_log_probs};
 use crate::ppo::{Minibatch, Rollout, clip_grad_norm};
-use crate::train::TrainError;
 
 /// How a run is warm-started (recorded in `run.json`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

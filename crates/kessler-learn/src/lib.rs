@@ -2,36 +2,39 @@
 //! [`Policy`] trait and its architectures ([`policy`], burn on its pure-Rust CPU backend; the
 //! seed's actor-critic MLP is `seed-mlp`), masked PPO with sb3-contrib `MaskablePPO`
 //! semantics ([`ppo`]), the training loop with exact checkpoints ([`train`]), a training run
-//! in a directory with its logs, checkpoint, resume and policy file ([`run`]), and the trained
-//! policy as a planner ([`planner`]).
+//! in a directory with its logs, checkpoint, resume and policy file ([`run`]), the policy file
+//! and the architectures it can name ([`policy_file`]), and the trained policy as a planner
+//! ([`planner`]).
+//!
+//! The modules are layered one way, each using only those before it: [`error`], [`features`],
+//! [`env`](mod@env), [`policy`], [`pointer`], [`ppo`], [`policy_file`], [`imitation`],
+//! [`train`], [`run`], [`planner`], [`registry`](mod@registry), [`campaign`].
 
 pub mod campaign;
 pub mod env;
+pub mod error;
 pub mod features;
 pub mod imitation;
 pub mod planner;
 pub mod pointer;
 pub mod policy;
+pub mod policy_file;
 pub mod ppo;
 pub mod registry;
 pub mod run;
 pub mod train;
 
-pub use env::{
-    DebrisEnv, Disturbance, EnvError, EnvSnapshot, EpisodeSource, Step, VecEnv, obs_dim,
-};
-pub use features::{LEG_FEATURES_VERSION, Observation};
+pub use env::{DebrisEnv, Disturbance, EnvSnapshot, EpisodeSource, Step, VecEnv};
+pub use error::{EnvError, TrainError};
+pub use features::{LEG_FEATURES_VERSION, Observation, obs_dim};
 pub use imitation::{WarmProgress, WarmStart, WarmStartReport};
-pub use planner::{
-    Decode, PolicyFile, PolicyFileError, PpoPlanner, TrainingInfo, shipped_policy,
-    shipped_seed_policy,
-};
+pub use planner::{Decode, PpoPlanner, shipped_policy, shipped_seed_policy};
 pub use pointer::{POINTER, PointerConfig, PointerPolicy};
 pub use policy::{
-    ActorCritic, Architecture, Objects, Policy, PolicyConfig, PolicyInput, SEED_MLP,
-    SeedMlpWeights, architectures,
+    ActorCritic, Architecture, Objects, Policy, PolicyConfig, PolicyInput, SEED_MLP, SeedMlpWeights,
 };
+pub use policy_file::{PolicyFile, PolicyFileError, TrainingInfo, architectures};
 pub use ppo::PpoConfig;
 pub use registry::{PpoOptions, registry};
 pub use run::{Opened, TrainOutcome, TrainProgress, TrainRun, TrainSpec};
-pub use train::{EpisodeRow, TrainConfig, TrainError, Trainer, UpdateRow};
+pub use train::{EpisodeRow, TrainConfig, Trainer, UpdateRow};

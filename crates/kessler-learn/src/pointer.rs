@@ -22,7 +22,9 @@ use burn::module::{Module, Param};
 use burn::tensor::{Device, Tensor, TensorData};
 use serde::{Deserialize, Serialize};
 
-use crate::features::{GLOBAL_FEATURES, LEG_FEATURES, LEG_FEATURES_VERSION, Observation};
+use crate::features::{
+    CAMPAIGN_FEATURES_VERSION, GLOBAL_FEATURES, LEG_FEATURES, LEG_FEATURES_VERSION, Observation,
+};
 use crate::policy::{
     Architecture, DenseLayer, Mlp, Network, Objects, Policy, PolicyInput, from_network, to_f32_vec,
     to_network,
@@ -75,8 +77,8 @@ impl Architecture for PointerConfig {
     const NAME: &'static str = POINTER;
 
     fn validate(&self) -> Result<(), String> {
-        let known = self.features == LEG_FEATURES_VERSION
-            || self.features == crate::campaign::CAMPAIGN_FEATURES_VERSION;
+        let known =
+            self.features == LEG_FEATURES_VERSION || self.features == CAMPAIGN_FEATURES_VERSION;
         if !known
             || self.candidate_features != LEG_FEATURES
             || self.global_features != GLOBAL_FEATURES
@@ -88,7 +90,7 @@ impl Architecture for PointerConfig {
                 self.features,
                 self.candidate_features,
                 self.global_features,
-                crate::campaign::CAMPAIGN_FEATURES_VERSION
+                CAMPAIGN_FEATURES_VERSION
             ));
         }
         if self.hidden.is_empty() || self.hidden.contains(&0) {
@@ -108,7 +110,7 @@ impl Architecture for PointerConfig {
     }
 
     fn observation(&self) -> Observation {
-        if self.features == crate::campaign::CAMPAIGN_FEATURES_VERSION {
+        if self.features == CAMPAIGN_FEATURES_VERSION {
             Observation::Campaign
         } else {
             Observation::Legs
@@ -157,7 +159,7 @@ impl PointerPolicy {
     pub fn shape(&self) -> PointerConfig {
         PointerConfig {
             features: if self.campaign {
-                crate::campaign::CAMPAIGN_FEATURES_VERSION.into()
+                CAMPAIGN_FEATURES_VERSION.into()
             } else {
                 LEG_FEATURES_VERSION.into()
             },

@@ -8,9 +8,9 @@
 //! action gets a logit of −1e8 (what sb3-contrib's `MaskableCategorical` does), so its
 //! probability is exactly 0 in f32.
 //!
-//! Architectures are found by name in the policy file ([`architectures`], [`load_policy`]);
-//! adding one is an implementation of [`Policy`] (and of [`Architecture`] for its shape, to
-//! train it) and an entry in `ARCHITECTURES`.
+//! Architectures are found by name in the policy file ([`crate::policy_file::architectures`],
+//! [`crate::policy_file::load_policy`]); adding one is an implementation of [`Policy`] (and of
+//! [`Architecture`] for its shape, to train it) and an entry in `ARCHITECTURES` there.
 
 use std::fmt;
 
@@ -23,7 +23,7 @@ use rand_chacha::ChaCha8Rng;
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
-use crate::features::Observation;
+use crate::features::{Observation, obs_dim};
 
 /// The architecture-specific fields of a policy file (its shapes and weights), as
 /// [`Policy::save`] writes them and [`Policy::load`] reads them.
@@ -134,61 +134,6 @@ pub trait Architecture:
 /// The name of the seed's architecture ([`ActorCritic`]).
 pub const SEED_MLP: &str = "seed-mlp";
 
-/// Loads a network of one architecture from its policy-file fields.
-type LoadFn = fn(&Network, &Device) -> Result<Box<dyn Policy>, String>;
-
-/// One known architecture: its name and how to load a network of it.
-struct ArchEntry {
-    name: &'static str,
-    load: LoadFn,
-}
-
-fn load_boxed<P: Policy + 'static>(
-    network: &Network,
-    device: &Device,
-) -> Result<Box<dyn Policy>, String> {
-    Ok(Box::new(P::load(network, device)?))
-}
-
-/// Every architecture this kessler reads.
-const ARCHITECTURES: &[ArchEntry] = &[
-    ArchEntry {
-        name: crate::pointer::POINTER,
-        load: load_boxed::<crate::pointer::PointerPolicy>,
-    },
-    ArchEntry {
-        name: SEED_MLP,
-        load: load_boxed::<ActorCritic>,
-    },
-];
-
-/// The names of the known architectures.
-pub fn architectures() -> Vec<&'static str> {
-    ARCHITECTURES.iter().map(|a| a.name).collect()
-}
-
-/// A network of architecture `arch` from its policy-file fields; an unknown architecture is
-/// an error naming it and the known ones.
-pub fn load_policy(
-    arch: &str,
-    network: &Network,
-    device: &Device,
-) -> Result<Box<dyn Policy>, String> {
-    let entry = ARCHITECTURES
-        .iter()
-        .find(|a| a.name == arch)
-        .ok_or_else(|| unknown_arch(arch))?;
-    (entry.load)(network, device)
-}
-
-/// The error for an architecture this kessler does not know.
-pub fn unknown_arch(arch: &str) -> String {
-    format!(
-        "unknown policy architecture {arch:?} (this kessler knows: {})",
-        architectures().join(", ")
-    )
-}
-
 /// Logit given to masked actions (sb3-contrib's value).
 pub const MASKED_LOGIT: f32 = -1e8;
 
@@ -206,7 +151,7 @@ impl PolicyConfig {
     /// The SPEC's networks for `n` objects.
     pub fn for_objects(n: usize) -> Self {
         Self {
-            obs_dim: crate::env::obs_dim(n),
+            obs_dim: obs_dim(n),
             n_actions: n,
             hidden: vec![64, 64],
         }
@@ -241,7 +186,7 @@ impl Architecture for PolicyConfig {
         if self.n_actions == 0 {
             return Err("the policy needs at least one action".into());
         }
-        let expected = crate::env::obs_dim(self.n_actions);
+        let expected = obs_dim(self.n_actions);
         if self.obs_dim != expected {
             return Err(format!(
                 "obs_dim {} does not match {} objects (expected {expected})",

@@ -6,7 +6,8 @@ use std::path::Path;
 use kessler_planners::registry::{PlannerEntry, PlannerRegistry, from_options};
 use serde::{Deserialize, Serialize};
 
-use crate::planner::{Decode, PolicyFile, PpoPlanner, shipped_policy, shipped_seed_policy};
+use crate::planner::{Decode, PpoPlanner, shipped_policy, shipped_seed_policy};
+use crate::policy_file::PolicyFile;
 
 /// Options of the `ppo` planner.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -28,12 +28,13 @@ use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
 use crate::env::{DebrisEnv, Disturbance, EpisodeSource};
+use crate::error::TrainError;
 use crate::features::Observation;
 use crate::imitation::{WarmProgress, WarmStart, WarmStartReport};
-use crate::planner::{PolicyFile, TrainingInfo};
 use crate::policy::{Architecture, Policy, PolicyConfig};
+use crate::policy_file::{PolicyFile, TrainingInfo};
 use crate::ppo::PpoConfig;
-use crate::train::{EpisodeRow, TrainConfig, TrainError, Trainer, UpdateRow};
+use crate::train::{EpisodeRow, TrainConfig, Trainer, UpdateRow};
 
 /// The run's settings (`run.json`).
 pub const RUN: &str = "run.json";

@@ -20,7 +20,8 @@ use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::env::{DebrisEnv, EnvError, EnvSnapshot};
+use crate::env::{DebrisEnv, EnvSnapshot};
+use crate::error::{EnvError, TrainError};
 use crate::policy::{
     Architecture, Policy, PolicyConfig, PolicyInput, SEED_MLP, masked_log_probs, sample_masked,
     to_f32_vec,
@@ -49,32 +50,6 @@ impl<A: Architecture> TrainConfig<A> {
         }
         self.policy.validate().map_err(TrainError::Config)
     }
-}
-
-#[derive(Debug, thiserror::Error)]
-pub enum TrainError {
-    #[error("bad training configuration: {0}")]
-    Config(String),
-    #[error("environment {env}: {source}")]
-    Env {
-        env: usize,
-        #[source]
-        source: EnvError,
-    },
-    #[error("checkpoint: {0}")]
-    Checkpoint(String),
-    #[error("the policy produced a non-finite {0}: training diverged")]
-    NonFinite(&'static str),
-    #[error(transparent)]
-    Io(#[from] kessler_io::IoError),
-    /// The output directory already holds a run and resuming was not asked for.
-    #[error(
-        "{dir} already holds a training run: resume it (--resume) or choose another output directory"
-    )]
-    Exists { dir: String },
-    /// Resuming is impossible: the stored run differs, or its files do not read back.
-    #[error("--resume: {0}")]
-    Resume(String),
 }
 
 /// One row of `train_log.csv`: an update.
