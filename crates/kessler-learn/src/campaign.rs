@@ -42,11 +42,12 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::TrainError;
 pub use crate::features::CAMPAIGN_FEATURES_VERSION;
-use crate::features::{GLOBAL_FEATURES, LEG_FEATURES, Observation, Orbit, state_at};
-use crate::imitation::{WarmProgress, WarmStart, clone_behaviour, demo_rollout};
+use crate::features::{Observation, Orbit, put_global, put_row, state_at};
+use crate::imitation::{Demo, WarmProgress, WarmStart, clone_behaviour, demo_rollout};
 use crate::pointer::{PointerConfig, PointerPolicy};
 use crate::policy::{Architecture, Policy, PolicyInput, argmax_masked, to_f32_vec};
 use crate::policy_file::{PolicyFile, PolicyFileError, TrainingInfo};
+use crate::ppo::Rollout;
 
 /// Legs below this Δv count as this much in greedy's ratio (as the greedy planner counts).
 const MIN_DV_KM_S: f64 = 1e-3;
@@ -76,15 +77,7 @@ pub fn observe_campaign(
     state: &CampaignState,
 ) -> Result<CampaignObservation, PlanError> {
     let n = campaign.len();
-    let candidates = campaign.candidates(state, false)?;
-    let steps: Vec<(usize, Option<CampaignState>)> = candidates
-        .par_iter()
-        .map(|&(j, _)| campaign.step(ctx, state, Dest::Object(j)).map(|s| (j, s)))
-        .collect::<Result<_, _>>()?;
-    let mut next: Vec<Option<CampaignState>> = vec![None; n];
-    for (j, s) in steps {
-        next[j] = s;
-    }
+    let next = next_states(campaign, ctx, state)?;
     let valid: Vec<bool> = next.iter().map(Option::is_some).collect();
     let weights = campaign.weights();
     let oracle = campaign.oracle();
@@ -99,26 +92,10 @@ pub fn observe_campaign(
     };
     let ratio = |j: usize| leg_of(j).map(|l| weights[j] / l.dv_km_s.max(MIN_DV_KM_S));
     let best = (0..n).filter_map(ratio).fold(0.0_f64, f64::max);
-    let mean_w = {
-        let unvisited: Vec<f64> = (0..n)
-            .filter(|&j| !state.visited[j])
-            .map(|j| weights[j])
-            .collect();
-        (unvisited.iter().sum::<f64>() / unvisited.len().max(1) as f64).max(1e-9)
-    };
+    let mean_w = mean_unvisited_weight(campaign, state);
     let chaser = Orbit::of(&state_at(oracle, state.at, state.ready_s).map_err(env_error)?)
         .map_err(env_error)?;
-    // An object without a state now (decayed, or its elements invalid by then) is no
-    // candidate and no neighbour.
-    let orbits: Vec<Option<Orbit>> = (0..n)
-        .map(|j| {
-            if state.visited[j] {
-                return None;
-            }
-            let s = state_at(oracle, Origin::Object(j), state.ready_s).ok()?;
-            Orbit::of(&s).ok()
-        })
-        .collect();
+    let orbits = unvisited_orbits(campaign, state);
     let mut obs = vec![0f32; Observation::Campaign.dim(n)];
     for j in 0..n {
         let (Some(leg), Some(o), Some(r)) = (leg_of(j), orbits[j].as_ref(), ratio(j)) else {
@@ -144,12 +121,7 @@ pub fn observe_campaign(
             10.0 * near,
             10.0 * mean,
         ];
-        for (slot, x) in obs[j * LEG_FEATURES..(j + 1) * LEG_FEATURES]
-            .iter_mut()
-            .zip(row)
-        {
-            *slot = if x.is_finite() { x as f32 } else { 0.0 };
-        }
+        put_row(&mut obs, j, row);
     }
     let reachable = valid.iter().filter(|v| **v).count();
     let global = [
@@ -157,12 +129,51 @@ pub fn observe_campaign(
         (time_left / campaign.horizon_s()).clamp(0.0, 1.0),
         reachable as f64 / n.max(1) as f64,
     ];
-    debug_assert_eq!(global.len(), GLOBAL_FEATURES);
-    let g0 = n * LEG_FEATURES;
-    for (k, x) in global.into_iter().enumerate() {
-        obs[g0 + k] = x as f32;
-    }
+    put_global(&mut obs, n, global);
     Ok(CampaignObservation { obs, valid, next })
+}
+
+/// The state after each candidate the campaign rules allow from `state` (None for the
+/// others), legs computed in parallel.
+fn next_states(
+    campaign: &Campaign,
+    ctx: &PlanContext,
+    state: &CampaignState,
+) -> Result<Vec<Option<CampaignState>>, PlanError> {
+    let candidates = campaign.candidates(state, false)?;
+    let steps: Vec<(usize, Option<CampaignState>)> = candidates
+        .par_iter()
+        .map(|&(j, _)| campaign.step(ctx, state, Dest::Object(j)).map(|s| (j, s)))
+        .collect::<Result<_, _>>()?;
+    let mut next: Vec<Option<CampaignState>> = vec![None; campaign.len()];
+    for (j, s) in steps {
+        next[j] = s;
+    }
+    Ok(next)
+}
+
+/// The mean weight of the objects not visited yet (at least 1e-9, as it divides).
+fn mean_unvisited_weight(campaign: &Campaign, state: &CampaignState) -> f64 {
+    let weights = campaign.weights();
+    let unvisited: Vec<f64> = (0..campaign.len())
+        .filter(|&j| !state.visited[j])
+        .map(|j| weights[j])
+        .collect();
+    (unvisited.iter().sum::<f64>() / unvisited.len().max(1) as f64).max(1e-9)
+}
+
+/// The orbit now of each object not visited yet. An object without a state now (decayed, or
+/// its elements invalid by then) is no candidate and no neighbour.
+fn unvisited_orbits(campaign: &Campaign, state: &CampaignState) -> Vec<Option<Orbit>> {
+    (0..campaign.len())
+        .map(|j| {
+            if state.visited[j] {
+                return None;
+            }
+            let s = state_at(campaign.oracle(), Origin::Object(j), state.ready_s).ok()?;
+            Orbit::of(&s).ok()
+        })
+        .collect()
 }
 
 /// The learned campaign planner: at each stop the policy's most probable valid object, or
@@ -409,7 +420,6 @@ pub fn train_campaign_policy(
     progress: &(dyn Fn(WarmProgress) + Sync),
 ) -> Result<(PolicyFile, CampaignTrainingReport), TrainError> {
     let started = Instant::now();
-    let config = |m: String| TrainError::Config(m);
     let expert = kessler_planners::campaign::registry::builtin()
         .build(&opts.expert)
         .map_err(|e| config(format!("expert: {e}")))?;
@@ -418,65 +428,7 @@ pub fn train_campaign_policy(
     if catalogs.is_empty() {
         return Err(config("no catalog to train on".into()));
     }
-    let pools: Vec<Vec<usize>> = catalogs
-        .iter()
-        .map(|(_, c)| {
-            kessler_planners::scenario::split_objects(
-                c,
-                kessler_planners::scenario::sampling::DEFAULT_SPLIT_SEED,
-            )
-            .train
-        })
-        .collect();
-    let done = std::sync::atomic::AtomicUsize::new(0);
-    let episodes = (0..opts.scenarios)
-        .into_par_iter()
-        .map(|k| {
-            let seed = opts.seed ^ 0xCA4A_0000_0000_0000 ^ k as u64;
-            let source = k % catalogs.len();
-            let scenario =
-                sample_scenarios(&catalogs[source].1, &pools[source], 1, n, &model, seed)
-                    .map_err(|e| config(e.to_string()))?
-                    .pop()
-                    .ok_or_else(|| config("no scenario drawn".into()))?
-                    .with_mission(mission, &[])
-                    .map_err(|e| config(e.to_string()))?;
-            let campaign = scenario.campaign().map_err(|e| config(e.to_string()))?;
-            let plan = expert
-                .plan(&campaign, seed)
-                .map_err(|e| config(format!("expert: {e}")))?;
-            let ctx = PlanContext::new(campaign.oracle(), None);
-            let mut state = campaign.start();
-            let mut demos = Vec::new();
-            let weights = campaign.weights();
-            for (d, _) in &plan.stops {
-                if let Dest::Object(j) = d {
-                    let o = observe_campaign(&campaign, &ctx, &state)
-                        .map_err(|e| config(e.to_string()))?;
-                    if o.valid[*j] {
-                        demos.push((o.obs, o.valid, *j));
-                    }
-                }
-                state = campaign
-                    .step(&ctx, &state, *d)
-                    .map_err(|e| config(e.to_string()))?
-                    .ok_or_else(|| config("the expert's campaign does not fly".into()))?;
-            }
-            // The value target: the weight still to come from each stop (/10).
-            let mut to_come: f64 = plan.sequence.iter().map(|&j| weights[j]).sum();
-            let mut out = Vec::with_capacity(demos.len());
-            for (obs, valid, j) in demos {
-                out.push((obs, valid, j, to_come / 10.0));
-                to_come -= weights[j];
-            }
-            let finished = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
-            progress(WarmProgress::Expert {
-                done: finished,
-                total: opts.scenarios,
-            });
-            Ok((out, plan.visits))
-        })
-        .collect::<Result<Vec<_>, TrainError>>()?;
+    let episodes = expert_episodes(catalogs, mission, &model, expert.as_ref(), opts, progress)?;
     let visits: usize = episodes.iter().map(|(_, v)| v).sum();
     let (rollout, returns) = demo_rollout(
         episodes.iter().map(|(steps, _)| steps.as_slice()),
@@ -488,6 +440,123 @@ pub fn train_campaign_policy(
             "the expert visited nothing: no demonstrations".into(),
         ));
     }
+    let (plain, agreement) = fit_campaign_policy(&rollout, &returns, opts, progress)?;
+    let wall = started.elapsed().as_secs_f64();
+    let training = campaign_training_info(catalogs, model, opts, returns.len(), wall);
+    let file = PolicyFile::new(&plain, training);
+    Ok((
+        file,
+        CampaignTrainingReport {
+            demonstrations: returns.len(),
+            expert_mean_visits: visits as f64 / episodes.len().max(1) as f64,
+            agreement,
+            wall_time_s: wall,
+        },
+    ))
+}
+
+/// Every failure of a campaign training is a bad configuration (of the expert, the
+/// catalogues or the shape), reported as the trainer reports its own.
+fn config(message: String) -> TrainError {
+    TrainError::Config(message)
+}
+
+/// The expert's demonstrations on `opts.scenarios` campaigns of `mission`, scenario k drawn
+/// from the train split of catalog k mod their number, each with the expert's visits.
+fn expert_episodes(
+    catalogs: &[(String, Catalog)],
+    mission: Mission,
+    model: &ModelSpec,
+    expert: &dyn CampaignPlanner,
+    opts: &CampaignTraining,
+    progress: &(dyn Fn(WarmProgress) + Sync),
+) -> Result<Vec<(Vec<Demo>, usize)>, TrainError> {
+    let pools: Vec<Vec<usize>> = catalogs
+        .iter()
+        .map(|(_, c)| {
+            kessler_planners::scenario::split_objects(
+                c,
+                kessler_planners::scenario::sampling::DEFAULT_SPLIT_SEED,
+            )
+            .train
+        })
+        .collect();
+    let done = std::sync::atomic::AtomicUsize::new(0);
+    (0..opts.scenarios)
+        .into_par_iter()
+        .map(|k| {
+            let seed = opts.seed ^ 0xCA4A_0000_0000_0000 ^ k as u64;
+            let source = k % catalogs.len();
+            let scenario = sample_scenarios(
+                &catalogs[source].1,
+                &pools[source],
+                1,
+                opts.objects,
+                model,
+                seed,
+            )
+            .map_err(|e| config(e.to_string()))?
+            .pop()
+            .ok_or_else(|| config("no scenario drawn".into()))?
+            .with_mission(mission, &[])
+            .map_err(|e| config(e.to_string()))?;
+            let campaign = scenario.campaign().map_err(|e| config(e.to_string()))?;
+            let episode = expert_demos(&campaign, expert, seed)?;
+            let finished = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+            progress(WarmProgress::Expert {
+                done: finished,
+                total: opts.scenarios,
+            });
+            Ok(episode)
+        })
+        .collect()
+}
+
+/// The expert's plan of `campaign` replayed into its demonstrations: the observation, the
+/// mask and the expert's choice at each of its object stops, with the weight still to come;
+/// and the expert's visits.
+fn expert_demos(
+    campaign: &Campaign,
+    expert: &dyn CampaignPlanner,
+    seed: u64,
+) -> Result<(Vec<Demo>, usize), TrainError> {
+    let plan = expert
+        .plan(campaign, seed)
+        .map_err(|e| config(format!("expert: {e}")))?;
+    let ctx = PlanContext::new(campaign.oracle(), None);
+    let mut state = campaign.start();
+    let mut demos = Vec::new();
+    let weights = campaign.weights();
+    for (d, _) in &plan.stops {
+        if let Dest::Object(j) = d {
+            let o = observe_campaign(campaign, &ctx, &state).map_err(|e| config(e.to_string()))?;
+            if o.valid[*j] {
+                demos.push((o.obs, o.valid, *j));
+            }
+        }
+        state = campaign
+            .step(&ctx, &state, *d)
+            .map_err(|e| config(e.to_string()))?
+            .ok_or_else(|| config("the expert's campaign does not fly".into()))?;
+    }
+    // The value target: the weight still to come from each stop (/10).
+    let mut to_come: f64 = plan.sequence.iter().map(|&j| weights[j]).sum();
+    let mut out = Vec::with_capacity(demos.len());
+    for (obs, valid, j) in demos {
+        out.push((obs, valid, j, to_come / 10.0));
+        to_come -= weights[j];
+    }
+    Ok((out, plan.visits))
+}
+
+/// A `pointer` over campaign features of `opts.hidden`, fitted to the demonstrations; returns
+/// it without autodiff, and its agreement with the expert.
+fn fit_campaign_policy(
+    rollout: &Rollout,
+    returns: &[f64],
+    opts: &CampaignTraining,
+    progress: &(dyn Fn(WarmProgress) + Sync),
+) -> Result<(PointerPolicy, f64), TrainError> {
     let shape = PointerConfig {
         features: CAMPAIGN_FEATURES_VERSION.into(),
         hidden: opts.hidden.clone(),
@@ -504,12 +573,21 @@ pub fn train_campaign_policy(
         batch_size: opts.batch_size,
     };
     let (fitted, agreement) = clone_behaviour(
-        policy, &rollout, &returns, &warm, 0.5, 0.5, opts.seed, &device, progress,
+        policy, rollout, returns, &warm, 0.5, 0.5, opts.seed, &device, progress,
     )?;
-    let plain = fitted.valid();
-    let wall = started.elapsed().as_secs_f64();
-    let training = TrainingInfo {
-        steps: returns.len() as u64,
+    Ok((fitted.valid(), agreement))
+}
+
+/// How a campaign policy was trained, as its file records it (`steps`: the demonstrations).
+fn campaign_training_info(
+    catalogs: &[(String, Catalog)],
+    model: ModelSpec,
+    opts: &CampaignTraining,
+    steps: usize,
+    wall_time_s: f64,
+) -> TrainingInfo {
+    TrainingInfo {
+        steps: steps as u64,
         updates: opts.epochs as u64,
         episodes: opts.scenarios as u64,
         seed: opts.seed,
@@ -520,23 +598,13 @@ pub fn train_campaign_policy(
             .collect::<Vec<_>>()
             .join(" + "),
         split: "train".into(),
-        objects_per_episode: n,
+        objects_per_episode: opts.objects,
         max_objects_per_episode: None,
         model,
         disturbance_mean_s: 0.0,
-        wall_time_s: wall,
+        wall_time_s,
         ppo: Default::default(),
-    };
-    let file = PolicyFile::new(&plain, training);
-    Ok((
-        file,
-        CampaignTrainingReport {
-            demonstrations: returns.len(),
-            expert_mean_visits: visits as f64 / episodes.len().max(1) as f64,
-            agreement,
-            wall_time_s: wall,
-        },
-    ))
+    }
 }
 
 /// The campaign policy shipped with kessler: imitation of `beam[width=16]` on the train

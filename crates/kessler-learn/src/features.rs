@@ -231,29 +231,11 @@ fn observe_legs(
 ) -> Result<Vec<f32>, EnvError> {
     let n = visited.len();
     let t_max = oracle.model().max_leg_duration_s();
-    let mut legs = vec![None; n];
-    for j in (0..n).filter(|&j| valid[j]) {
-        if let Ok(Ok(leg)) = oracle.leg(origin, j, ready_s) {
-            legs[j] = Some((leg.duration_s(), leg.dv_km_s));
-        }
-    }
-    let tau_min = legs
-        .iter()
-        .flatten()
-        .map(|l| l.0)
-        .fold(f64::INFINITY, f64::min);
-    let dv_min = legs
-        .iter()
-        .flatten()
-        .map(|l| l.1)
-        .fold(f64::INFINITY, f64::min);
+    let legs = candidate_legs(oracle, origin, ready_s, valid, n);
+    let tau_min = smallest(legs.iter().flatten().map(|l| l.0));
+    let dv_min = smallest(legs.iter().flatten().map(|l| l.1));
     let chaser = Orbit::of(&state_at(oracle, origin, ready_s)?)?;
-    let orbits = (0..n)
-        .map(|j| match legs[j] {
-            Some(_) => Orbit::of(&state_at(oracle, Origin::Object(j), ready_s)?).map(Some),
-            None => Ok(None),
-        })
-        .collect::<Result<Vec<_>, EnvError>>()?;
+    let orbits = candidate_orbits(oracle, ready_s, &legs)?;
 
     let mut obs = vec![0f32; Observation::Legs.dim(slots)];
     for j in 0..n {
@@ -279,13 +261,7 @@ fn observe_legs(
             10.0 * near,
             10.0 * mean,
         ];
-        for (slot, x) in obs[j * LEG_FEATURES..(j + 1) * LEG_FEATURES]
-            .iter_mut()
-            .zip(row)
-        {
-            // A non-finite feature (a degenerate orbit) must not poison the network.
-            *slot = if x.is_finite() { x as f32 } else { 0.0 };
-        }
+        put_row(&mut obs, j, row);
     }
     let done = visited.iter().filter(|&&v| v).count();
     let global = [
@@ -297,9 +273,63 @@ fn observe_legs(
             0.0
         },
     ];
+    put_global(&mut obs, slots, global);
+    Ok(obs)
+}
+
+/// The leg time and Δv from `origin` to each of the first `n` candidates that `valid`
+/// allows (None for the others, and where the model has no leg).
+fn candidate_legs(
+    oracle: &LegOracle,
+    origin: Origin,
+    ready_s: f64,
+    valid: &[bool],
+    n: usize,
+) -> Vec<Option<(f64, f64)>> {
+    let mut legs = vec![None; n];
+    for j in (0..n).filter(|&j| valid[j]) {
+        if let Ok(Ok(leg)) = oracle.leg(origin, j, ready_s) {
+            legs[j] = Some((leg.duration_s(), leg.dv_km_s));
+        }
+    }
+    legs
+}
+
+/// The orbit at `ready_s` of each candidate that has a leg (None for the others).
+fn candidate_orbits(
+    oracle: &LegOracle,
+    ready_s: f64,
+    legs: &[Option<(f64, f64)>],
+) -> Result<Vec<Option<Orbit>>, EnvError> {
+    (0..legs.len())
+        .map(|j| match legs[j] {
+            Some(_) => Orbit::of(&state_at(oracle, Origin::Object(j), ready_s)?).map(Some),
+            None => Ok(None),
+        })
+        .collect()
+}
+
+/// The smallest of `values` (infinity when there are none).
+fn smallest(values: impl Iterator<Item = f64>) -> f64 {
+    values.fold(f64::INFINITY, f64::min)
+}
+
+/// Writes candidate `j`'s row of a per-candidate layout ([`Observation::Legs`],
+/// [`Observation::Campaign`]) into `obs`.
+pub(crate) fn put_row(obs: &mut [f32], j: usize, row: [f64; LEG_FEATURES]) {
+    for (slot, x) in obs[j * LEG_FEATURES..(j + 1) * LEG_FEATURES]
+        .iter_mut()
+        .zip(row)
+    {
+        // A non-finite feature (a degenerate orbit) must not poison the network.
+        *slot = if x.is_finite() { x as f32 } else { 0.0 };
+    }
+}
+
+/// Writes the global features of a per-candidate layout after its `slots` rows.
+pub(crate) fn put_global(obs: &mut [f32], slots: usize, global: [f64; GLOBAL_FEATURES]) {
     let g0 = slots * LEG_FEATURES;
     for (k, x) in global.into_iter().enumerate() {
         obs[g0 + k] = x as f32;
     }
-    Ok(obs)
 }

@@ -196,6 +196,23 @@ impl<A: Architecture> TrainSpec<A> {
     fn split_name(&self) -> Result<SplitName, TrainError> {
         self.split.parse().map_err(TrainError::Config)
     }
+
+    /// The objects of `catalog`'s split that scenarios are drawn from (refused when they are
+    /// fewer than a scenario's).
+    fn split_pool(&self, catalog: &Catalog) -> Result<Vec<usize>, TrainError> {
+        let pool = split_objects(catalog, self.split_seed)
+            .get(self.split_name()?)
+            .to_vec();
+        if pool.len() < self.largest() {
+            return Err(TrainError::Config(format!(
+                "the {} split has {} objects, fewer than the {} of a scenario",
+                self.split,
+                pool.len(),
+                self.largest()
+            )));
+        }
+        Ok(pool)
+    }
 }
 
 /// How [`TrainRun::open`] found the directory.
@@ -265,17 +282,7 @@ impl<A: Architecture> TrainRun<A> {
     ) -> Result<Self, TrainError> {
         spec.validate()?;
         spec.catalog_sha256 = Some(catalog.content_digest());
-        let pool = split_objects(catalog, spec.split_seed)
-            .get(spec.split_name()?)
-            .to_vec();
-        if pool.len() < spec.largest() {
-            return Err(TrainError::Config(format!(
-                "the {} split has {} objects, fewer than the {} of a scenario",
-                spec.split,
-                pool.len(),
-                spec.largest()
-            )));
-        }
+        let pool = spec.split_pool(catalog)?;
         let checkpoint = dir.join(CHECKPOINT);
         let has_checkpoint = checkpoint.exists();
         if has_checkpoint && !resume {
@@ -294,14 +301,7 @@ impl<A: Architecture> TrainRun<A> {
             spec.config.seed,
         );
         let (trainer, opened) = if has_checkpoint {
-            check_same_run(dir, &spec)?;
-            let bytes = std::fs::read(&checkpoint).map_err(|e| {
-                TrainError::Resume(format!("cannot read {}: {e}", checkpoint.display()))
-            })?;
-            let mut trainer = Trainer::restore(&bytes, envs).map_err(|e| {
-                TrainError::Resume(format!("cannot resume from {}: {e}", checkpoint.display()))
-            })?;
-            trainer.set_total_steps(spec.config.total_steps);
+            let trainer = resume_trainer(dir, &spec, envs)?;
             let opened = Opened::Resumed {
                 updates: trainer.updates_done(),
                 steps: trainer.global_step(),
@@ -317,20 +317,7 @@ impl<A: Architecture> TrainRun<A> {
         };
 
         // Checked: now the files.
-        std::fs::create_dir_all(dir).map_err(|e| kessler_io::IoError::Io {
-            path: dir.display().to_string(),
-            source: e,
-        })?;
-        let (log, episodes) = match opened {
-            Opened::Resumed { updates, .. } => (
-                reopen(&dir.join(TRAIN_LOG), |r: &UpdateRow| r.update < updates)?,
-                reopen(&dir.join(EPISODES), |r: &EpisodeRow| r.update < updates)?,
-            ),
-            Opened::New | Opened::NothingToResume => (
-                CsvJournal::create(&dir.join(TRAIN_LOG))?,
-                CsvJournal::create(&dir.join(EPISODES))?,
-            ),
-        };
+        let (log, episodes) = open_journals(dir, opened)?;
         let json = serde_json::to_string_pretty(&spec)
             .map_err(|e| TrainError::Config(format!("cannot write the run file: {e}")))?;
         write_atomic(&dir.join(RUN), json.as_bytes())?;
@@ -513,6 +500,46 @@ pub fn make_envs(
             })
         })
         .collect()
+}
+
+/// The trainer of the run in `dir`, restored from its checkpoint over `envs` once the run's
+/// settings are found to be `spec`'s; it trains to `spec`'s total steps.
+fn resume_trainer<A: Architecture>(
+    dir: &Path,
+    spec: &TrainSpec<A>,
+    envs: Vec<DebrisEnv>,
+) -> Result<Trainer<A>, TrainError> {
+    check_same_run(dir, spec)?;
+    let checkpoint = dir.join(CHECKPOINT);
+    let bytes = std::fs::read(&checkpoint)
+        .map_err(|e| TrainError::Resume(format!("cannot read {}: {e}", checkpoint.display())))?;
+    let mut trainer = Trainer::restore(&bytes, envs).map_err(|e| {
+        TrainError::Resume(format!("cannot resume from {}: {e}", checkpoint.display()))
+    })?;
+    trainer.set_total_steps(spec.config.total_steps);
+    Ok(trainer)
+}
+
+/// Creates `dir` and the journals of a new run in it, or reopens those of a resumed one
+/// (without the rows of updates after its checkpoint).
+fn open_journals(
+    dir: &Path,
+    opened: Opened,
+) -> Result<(CsvJournal<UpdateRow>, CsvJournal<EpisodeRow>), TrainError> {
+    std::fs::create_dir_all(dir).map_err(|e| kessler_io::IoError::Io {
+        path: dir.display().to_string(),
+        source: e,
+    })?;
+    Ok(match opened {
+        Opened::Resumed { updates, .. } => (
+            reopen(&dir.join(TRAIN_LOG), |r: &UpdateRow| r.update < updates)?,
+            reopen(&dir.join(EPISODES), |r: &EpisodeRow| r.update < updates)?,
+        ),
+        Opened::New | Opened::NothingToResume => (
+            CsvJournal::create(&dir.join(TRAIN_LOG))?,
+            CsvJournal::create(&dir.join(EPISODES))?,
+        ),
+    })
 }
 
 /// Opens a journal of a resumed run, keeping the rows `keep` accepts (those of the updates

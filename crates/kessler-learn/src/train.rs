@@ -20,7 +20,7 @@ use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::env::{DebrisEnv, EnvSnapshot};
+use crate::env::{DebrisEnv, EnvSnapshot, Step};
 use crate::error::{EnvError, TrainError};
 use crate::policy::{
     Architecture, Policy, PolicyConfig, PolicyInput, SEED_MLP, masked_log_probs, sample_masked,
@@ -159,6 +159,26 @@ fn optimizer(cfg: &PpoConfig) -> ModuleOptimizer {
 
 fn env_error(env: usize) -> impl Fn(EnvError) -> TrainError {
     move |source| TrainError::Env { env, source }
+}
+
+/// One action per environment, drawn from its row of `log_probs` (`n_actions` each) under its
+/// mask.
+fn sample_actions(
+    log_probs: &[f32],
+    masks: &[Vec<bool>],
+    n_actions: usize,
+    rng: &mut ChaCha8Rng,
+) -> Result<Vec<usize>, TrainError> {
+    let mut actions = Vec::with_capacity(masks.len());
+    for (k, mask) in masks.iter().enumerate() {
+        let row = &log_probs[k * n_actions..(k + 1) * n_actions];
+        let a = sample_masked(row, mask, rng).ok_or(TrainError::Env {
+            env: k,
+            source: EnvError::Done,
+        })?;
+        actions.push(a);
+    }
+    Ok(actions)
 }
 
 impl<A: Architecture> Trainer<A> {
@@ -336,16 +356,14 @@ impl<A: Architecture> Trainer<A> {
     /// gradients), actions drawn from `rng`; then GAE, bootstrapped from the value of the
     /// observations after the last step.
     fn collect_rollout(&mut self, rng: &mut ChaCha8Rng) -> Result<Collected, TrainError> {
-        let cfg = &self.config.ppo;
         let k_envs = self.envs.len();
-        let n_actions = self.n_objects;
         let obs_dim = self.obs.first().map_or(0, Vec::len);
-        let mut rollout = Rollout::new(k_envs, obs_dim, n_actions);
+        let mut rollout = Rollout::new(k_envs, obs_dim, self.n_objects);
         let mut finished = Vec::new();
         let acting = self.model.valid();
         let inference = self.device.clone().inner();
 
-        for _ in 0..cfg.n_steps {
+        for _ in 0..self.config.ppo.n_steps {
             let masks = self.masks()?;
             let flat_obs: Vec<f32> = self.obs.concat();
             let flat_masks: Vec<bool> = masks.concat();
@@ -355,68 +373,21 @@ impl<A: Architecture> Trainer<A> {
                 input.invalid.clone(),
             ));
             let values = to_f32_vec(acting.values(&input));
-            let mut actions = Vec::with_capacity(k_envs);
-            for (k, mask) in masks.iter().enumerate() {
-                let row = &log_probs[k * n_actions..(k + 1) * n_actions];
-                let a = sample_masked(row, mask, rng).ok_or(TrainError::Env {
-                    env: k,
-                    source: EnvError::Done,
-                })?;
-                actions.push(a);
-            }
-            let steps = self
-                .envs
-                .par_iter_mut()
-                .zip(actions.par_iter())
-                .enumerate()
-                .map(|(k, (e, &a))| e.step(a).map_err(env_error(k)))
-                .collect::<Result<Vec<_>, _>>()?;
-            self.global_step += k_envs as u64;
+            let actions = sample_actions(&log_probs, &masks, self.n_objects, rng)?;
+            let steps = self.step_envs(&actions)?;
             rollout.obs.extend_from_slice(&flat_obs);
             rollout.masks.extend_from_slice(&flat_masks);
-            for (k, step) in steps.into_iter().enumerate() {
-                let lp = log_probs[k * n_actions + actions[k]];
-                if !lp.is_finite() || !values[k].is_finite() {
-                    return Err(TrainError::NonFinite("log-probability or value"));
-                }
-                rollout.actions.push(actions[k]);
-                rollout.log_probs.push(lp);
-                rollout.values.push(f64::from(values[k]));
-                rollout.rewards.push(step.reward);
-                rollout.episode_starts.push(self.episode_starts[k]);
-                self.episode_returns[k] += step.reward;
-                if step.done {
-                    finished.push(EpisodeRow {
-                        episode: self.episodes,
-                        update: self.update,
-                        global_step: self.global_step,
-                        env: k,
-                        reward: self.episode_returns[k],
-                        ttr_s: step.leg.arrive_s,
-                        completed: !step.stuck,
-                    });
-                    self.episodes += 1;
-                    self.episode_returns[k] = 0.0;
-                    self.obs[k] = self.envs[k].reset().map_err(env_error(k))?;
-                    self.episode_starts[k] = true;
-                } else {
-                    self.obs[k] = step.observation;
-                    self.episode_starts[k] = false;
-                }
-            }
+            finished.extend(self.record_steps(
+                steps,
+                &actions,
+                &log_probs,
+                &values,
+                &mut rollout,
+            )?);
         }
 
-        // Bootstrap from the value of the observations after the rollout.
-        let last = PolicyInput::new(
-            self.obs.concat(),
-            &self.masks()?.concat(),
-            k_envs,
-            &inference,
-        );
-        let last_values: Vec<f64> = to_f32_vec(acting.values(&last))
-            .into_iter()
-            .map(f64::from)
-            .collect();
+        let last_values = self.last_values(&acting, &inference)?;
+        let cfg = &self.config.ppo;
         let (advantages, returns) = compute_gae(
             &rollout,
             &last_values,
@@ -430,6 +401,79 @@ impl<A: Architecture> Trainer<A> {
             returns,
             finished,
         })
+    }
+
+    /// Steps environment k with `actions[k]`, every environment in parallel.
+    fn step_envs(&mut self, actions: &[usize]) -> Result<Vec<Step>, TrainError> {
+        let steps = self
+            .envs
+            .par_iter_mut()
+            .zip(actions.par_iter())
+            .enumerate()
+            .map(|(k, (e, &a))| e.step(a).map_err(env_error(k)))
+            .collect::<Result<Vec<_>, _>>()?;
+        self.global_step += self.envs.len() as u64;
+        Ok(steps)
+    }
+
+    /// Appends one step of every environment to `rollout` (`log_probs` and `values` those of
+    /// the policy before it) and starts a new episode where one ended; returns the episodes
+    /// that ended.
+    fn record_steps(
+        &mut self,
+        steps: Vec<Step>,
+        actions: &[usize],
+        log_probs: &[f32],
+        values: &[f32],
+        rollout: &mut Rollout,
+    ) -> Result<Vec<EpisodeRow>, TrainError> {
+        let n_actions = self.n_objects;
+        let mut finished = Vec::new();
+        for (k, step) in steps.into_iter().enumerate() {
+            let lp = log_probs[k * n_actions + actions[k]];
+            if !lp.is_finite() || !values[k].is_finite() {
+                return Err(TrainError::NonFinite("log-probability or value"));
+            }
+            rollout.actions.push(actions[k]);
+            rollout.log_probs.push(lp);
+            rollout.values.push(f64::from(values[k]));
+            rollout.rewards.push(step.reward);
+            rollout.episode_starts.push(self.episode_starts[k]);
+            self.episode_returns[k] += step.reward;
+            if step.done {
+                finished.push(EpisodeRow {
+                    episode: self.episodes,
+                    update: self.update,
+                    global_step: self.global_step,
+                    env: k,
+                    reward: self.episode_returns[k],
+                    ttr_s: step.leg.arrive_s,
+                    completed: !step.stuck,
+                });
+                self.episodes += 1;
+                self.episode_returns[k] = 0.0;
+                self.obs[k] = self.envs[k].reset().map_err(env_error(k))?;
+                self.episode_starts[k] = true;
+            } else {
+                self.obs[k] = step.observation;
+                self.episode_starts[k] = false;
+            }
+        }
+        Ok(finished)
+    }
+
+    /// The policy's values of the observations now, which bootstrap GAE after a rollout.
+    fn last_values(&self, acting: &A::Policy, inference: &Device) -> Result<Vec<f64>, TrainError> {
+        let last = PolicyInput::new(
+            self.obs.concat(),
+            &self.masks()?.concat(),
+            self.envs.len(),
+            inference,
+        );
+        Ok(to_f32_vec(acting.values(&last))
+            .into_iter()
+            .map(f64::from)
+            .collect())
     }
 
     /// Optimisation: `n_epochs` passes over the rollout in minibatches shuffled from `rng`,
