@@ -122,7 +122,7 @@ impl ResultRow {
             ));
         }
         // An empty campaign is a valid plan.
-        if !(norads.is_empty() && !objective.visits_all()) {
+        if !norads.is_empty() || objective.visits_all() {
             self.check_sequence(scenario, &norads)?;
         }
         if let Some(v) = self.visits
