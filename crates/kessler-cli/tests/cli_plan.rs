@@ -192,7 +192,15 @@ fn evaluate_writes_consistent_outputs_and_resumes() {
             "disturbed_ttr_s",
             "replanned",
             "proven",
-            "oracle_s"
+            "oracle_s",
+            // The one results schema (tours and campaigns alike).
+            "objective",
+            "visits",
+            "candidates",
+            "weight",
+            "end_s",
+            "refuels",
+            "stopped_by"
         ]
     );
     let rows: Vec<csv::StringRecord> = r.records().map(|x| x.unwrap()).collect();
@@ -293,7 +301,7 @@ fn sample_writes_campaign_scenarios() {
     let out = kessler(&["plan", "--scenario", sc.to_str().unwrap(), "--json"]);
     let v = ok(&out);
     assert!(v["plans"][0]["visits"].is_u64(), "{v}");
-    assert!(v["plans"][0].get("ttr_s").is_none());
+    assert!(v["plans"][0]["ttr_s"].is_null());
     for (extra, needle) in [
         (
             &["--dv-budget-km-s", "2"][..],
@@ -427,7 +435,10 @@ fn campaigns_plan_score_and_plot() {
     let out = kessler(&["score", "--scenario", sc, "--sequence", &ids.join(",")]);
     assert_eq!(out.status.code(), Some(1));
     let e = String::from_utf8_lossy(&out.stderr);
-    assert!(e.contains("does not fly as a campaign: stop "), "{e}");
+    assert!(
+        e.contains("does not fly under the scenario's rules (max-visits): stop "),
+        "{e}"
+    );
     for (seq, needle) in [
         ("99999", "NORAD 99999 is not a candidate"),
         ("depot", "no refuelling depot"),

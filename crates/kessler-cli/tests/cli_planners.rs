@@ -14,16 +14,38 @@ fn planners_lists_every_planner_with_its_options() {
     let out = kessler(&["planners", "--json"]);
     assert!(out.status.success(), "{}", stderr(&out));
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    let names: Vec<&str> = v
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|p| p["name"].as_str().unwrap())
-        .collect();
+    let mut names: Vec<&str> = Vec::new();
+    for p in v.as_array().unwrap() {
+        let name = p["name"].as_str().unwrap();
+        if !names.contains(&name) {
+            names.push(name);
+        }
+    }
     assert_eq!(
         names,
         ["random", "greedy", "ga", "beam", "exact", "local", "ppo"]
     );
+    // One name, one entry per kind of problem, for disjoint objectives.
+    let objectives = |name: &str| -> Vec<Vec<String>> {
+        v.as_array()
+            .unwrap()
+            .iter()
+            .filter(|p| p["name"] == name)
+            .map(|p| {
+                p["objectives"]
+                    .as_array()
+                    .unwrap()
+                    .iter()
+                    .map(|o| o.as_str().unwrap().to_string())
+                    .collect()
+            })
+            .collect()
+    };
+    assert_eq!(
+        objectives("beam"),
+        [vec!["min-time"], vec!["max-visits", "max-weight"]]
+    );
+    assert_eq!(objectives("random"), [vec!["min-time", "min-dv"]]);
     let get = |name: &str| {
         v.as_array()
             .unwrap()

@@ -93,10 +93,11 @@ fn resume_refuses_other_inputs_and_bad_journal_rows() {
     let good = std::fs::read_to_string(&journal).unwrap();
     let header = good.lines().next().unwrap().to_string();
     for (row, needle) in [
-        ("scenario-001,greedy,NaN,inf,0,1 2 3,,,,", "ttr_s = NaN"),
-        ("scenario-001,greedy,100,1,0,1 2 3 4,,,,", "not in scenario"),
+        // The one results schema: 17 columns (the last seven empty in older rows).
+        ("scenario-001,greedy,NaN,inf,0,1 2 3,,,,,,,,,,,", "ttr_s = NaN"),
+        ("scenario-001,greedy,100,1,0,1 2 3 4,,,,,,,,,,,", "not in scenario"),
         ("scenario-001,greedy,100", "results.partial.csv:"),
-        ("scenario-009,greedy,100,1,0,1,,,,", "unknown scenario"),
+        ("scenario-009,greedy,100,1,0,1,,,,,,,,,,,", "unknown scenario"),
     ] {
         // scenario-001's good row replaced by the bad one.
         let lines: Vec<&str> = good
@@ -546,10 +547,29 @@ fn disturbance_is_bounded() {
     );
 }
 
+/// The plan keys that are `null` where they do not apply (an unlimited budget or horizon, a
+/// tour's weight and refuels, `score`'s planner and times, no optimality claim).
+const NULLABLE: [&str; 9] = [
+    "dv_budget_km_s",
+    "horizon_s",
+    "weight",
+    "refuels",
+    "planner",
+    "exec_s",
+    "oracle_s",
+    "proven",
+    "stopped_by",
+];
+
 /// Every number of a JSON value is finite (serde_json writes NaN and ±inf as `null`, so a
-/// `null` is as bad as a non-finite number), and no leg is impossible.
+/// `null` is as bad as a non-finite number, except at the keys that are `null` by design),
+/// and no leg is impossible.
 fn assert_finite_json(v: &serde_json::Value, path: &str) {
     match v {
+        serde_json::Value::Null
+            if NULLABLE
+                .iter()
+                .any(|k| path.ends_with(&format!(".{k}"))) && !path.contains(".legs[") => {}
         serde_json::Value::Null => panic!("null (a NaN or inf?) at {path}"),
         serde_json::Value::Number(n) => {
             let x = n.as_f64().unwrap();

@@ -79,7 +79,13 @@ fn save_and_load_a_file() {
     let back = Scenario::load(&path).unwrap();
     assert_eq!(back.to_json(), s.to_json());
     let text = std::fs::read_to_string(&path).unwrap();
-    assert!(text.starts_with("{\n  \"version\": 1,"), "{text}");
+    assert!(text.starts_with("{\n  \"version\": 2,"), "{text}");
+    // A version-1 file (every file before the objectives that visit every object) reads the
+    // same, and says it was migrated.
+    let v1 = text.replacen("\"version\": 2", "\"version\": 1", 1);
+    let old = Scenario::from_json(&v1, "v1.json").unwrap();
+    assert_eq!((old.migrated_from(), back.migrated_from()), (Some(1), None));
+    assert_eq!(old.to_json(), s.to_json());
     assert!(text.contains("\"t0\": \"2021-10-02T06:00:00Z\""), "{text}");
     // Only the file is left behind (no temporary).
     assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
@@ -111,8 +117,15 @@ fn bad_files_say_what_is_wrong() {
 
     let e = load_err("{\"version\": 1,\n \"t0\": ");
     assert!(e.starts_with("bad.json:2:"), "{e}");
-    let e = load_err(&with(&|v| v["version"] = 2.into()));
-    assert!(e.contains("unsupported scenario version 2"), "{e}");
+    let e = load_err(&with(&|v| v["version"] = 3.into()));
+    assert!(e.contains("unsupported scenario version 3"), "{e}");
+    assert!(e.contains("reads versions 1 to 2"), "{e}");
+    // The objectives of version 2 in a version-1 file are refused.
+    let e = load_err(&with(&|v| {
+        v["version"] = 1.into();
+        v["mission"] = serde_json::json!({"objective": "min-dv"});
+    }));
+    assert!(e.contains("min-time and min-dv need scenario version 2"), "{e}");
     let e = load_err(&with(&|v| {
         v.as_object_mut().unwrap().remove("version");
     }));
