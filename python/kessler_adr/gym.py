@@ -29,8 +29,16 @@ from gymnasium import spaces
 from . import _rust
 
 ENV_ID = "kessler_adr/DebrisTour-v0"
+CAMPAIGN_ENV_ID = "kessler_adr/DebrisCampaign-v0"
 
-__all__ = ["DebrisTourEnv", "DebrisTourVecEnv", "ENV_ID", "register_envs"]
+__all__ = [
+    "CAMPAIGN_ENV_ID",
+    "DebrisCampaignEnv",
+    "DebrisTourEnv",
+    "DebrisTourVecEnv",
+    "ENV_ID",
+    "register_envs",
+]
 
 
 # Every observation entry lies in [-OBS_BOUND, OBS_BOUND]: the largest is (a − R⊕) / 1000 km
@@ -172,15 +180,88 @@ class DebrisTourVecEnv(gymnasium.vector.VectorEnv):
         return self._masks.copy()
 
 
+class DebrisCampaignEnv(gymnasium.Env):
+    """One spacecraft, ``objects`` candidate debris, a Δv budget and a horizon (SPEC §10):
+    pick the next debris to visit until none is reachable. The campaign sibling of
+    :class:`DebrisTourEnv` over the same problem model and rules.
+
+    Args:
+        catalog: a ``kessler_adr.Catalog`` (default: the built-in synthetic Iridium 33 cloud).
+        split: ``train``, ``test`` or ``eval``.
+        objects: candidates per episode.
+        dv_budget_km_s, horizon_s: the campaign's limits (SPEC §10's defaults: 3 km/s, 7 days);
+            the ``phasing`` transfer model, objective ``max-visits``.
+        seed: seed of the episodes; ``None`` draws one from ``reset(seed=…)`` or entropy.
+        scenario: a campaign ``kessler_adr.Scenario`` (one with a ``mission`` block) to replay
+            every episode instead of sampling.
+
+    Observation: the campaign policy's features (``campaign-v1``: per candidate its leg's Δv
+    and time against what is left, its geometry; the budget and time left), as a ``Box``.
+    Action: the candidate to visit next (``Discrete(objects)``); ``action_masks()`` the ones
+    whose leg fits the budget left and arrives by the horizon. Reward: the weight of the object
+    reached (1 for ``max-visits``). When nothing is reachable and the scenario has a depot, the
+    chaser refuels there first if that makes a candidate reachable. ``info`` holds ``norad``
+    (after reset), ``legs`` (the legs just flown, as the CLI's leg JSON) and ``action_mask``;
+    ``stops()`` the stops flown so far, which ``kessler_adr.score_campaign`` accepts.
+    """
+
+    metadata: dict[str, Any] = {"render_modes": []}
+
+    def __init__(
+        self,
+        catalog: _rust.Catalog | None = None,
+        split: str = "train",
+        objects: int = 50,
+        dv_budget_km_s: float = 3.0,
+        horizon_s: float = 7 * 86400.0,
+        seed: int | None = None,
+        scenario: _rust.Scenario | None = None,
+    ) -> None:
+        super().__init__()
+        self._seed = seed
+        self._env = _rust.CampaignEnv(
+            catalog, split, objects, dv_budget_km_s, horizon_s, 0 if seed is None else seed, scenario
+        )
+        # Features are ratios, logarithms of ratios and angles' sines: finite, not boxed.
+        self.observation_space = spaces.Box(-np.inf, np.inf, shape=(self._env.obs_dim,), dtype=np.float32)
+        self.action_space = spaces.Discrete(self._env.n_objects)
+        self._started = False
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        super().reset(seed=seed)
+        if seed is None and not self._started:
+            seed = self._seed if self._seed is not None else int(self.np_random.integers(2**63))
+        self._started = True
+        raw, norad = self._env.reset(None if seed is None else int(seed) % 2**64)
+        return _obs(raw), {"norad": np.asarray(norad, dtype=np.int64), "action_mask": self.action_masks()}
+
+    def step(self, action: Any):
+        raw, reward, done, legs = self._env.step(int(action))
+        info: dict[str, Any] = {"legs": json.loads(legs)}
+        if not done:
+            info["action_mask"] = self.action_masks()
+        return _obs(raw), float(reward), bool(done), False, info
+
+    def action_masks(self) -> np.ndarray:
+        """Which candidates may be visited now (bool array of ``objects``)."""
+        return _mask(self._env.action_mask())
+
+    def stops(self) -> list[str]:
+        """The stops flown in this episode (NORAD ids as strings, ``"depot"``)."""
+        return self._env.stops()
+
+
 def register_envs() -> None:
-    """Registers ``kessler_adr/DebrisTour-v0`` (and its vector entry point) with Gymnasium."""
-    if ENV_ID in gymnasium.registry:
-        return
-    gymnasium.register(
-        id=ENV_ID,
-        entry_point="kessler_adr.gym:DebrisTourEnv",
-        vector_entry_point="kessler_adr.gym:DebrisTourVecEnv",
-    )
+    """Registers ``kessler_adr/DebrisTour-v0`` (and its vector entry point) and
+    ``kessler_adr/DebrisCampaign-v0`` with Gymnasium."""
+    if ENV_ID not in gymnasium.registry:
+        gymnasium.register(
+            id=ENV_ID,
+            entry_point="kessler_adr.gym:DebrisTourEnv",
+            vector_entry_point="kessler_adr.gym:DebrisTourVecEnv",
+        )
+    if CAMPAIGN_ENV_ID not in gymnasium.registry:
+        gymnasium.register(id=CAMPAIGN_ENV_ID, entry_point="kessler_adr.gym:DebrisCampaignEnv")
 
 
 register_envs()

@@ -1001,6 +1001,140 @@ impl PyEnv {
     }
 }
 
+/// The campaign environment (SPEC §10) of ``kessler_learn::CampaignEnv``, stepped in Rust:
+/// pick the next debris within the budget and the horizon until nothing is reachable.
+#[pyclass(frozen, module = "kessler_adr._rust", name = "CampaignEnv")]
+struct PyCampaignEnv {
+    env: Mutex<kessler_learn::CampaignEnv>,
+}
+
+#[pymethods]
+impl PyCampaignEnv {
+    #[new]
+    #[pyo3(signature = (catalog = None, split = "train", objects = 50, dv_budget_km_s = 3.0, horizon_s = 604_800.0, seed = 0, scenario = None))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        catalog: Option<PyRef<'_, PyCatalog>>,
+        split: &str,
+        objects: usize,
+        dv_budget_km_s: f64,
+        horizon_s: f64,
+        seed: u64,
+        scenario: Option<PyRef<'_, PyScenario>>,
+    ) -> PyResult<Self> {
+        use kessler_learn::CampaignSource;
+        let source = match scenario {
+            Some(s) => CampaignSource::Fixed(Box::new((*s.scenario).clone())),
+            None => {
+                let mission = kessler_planners::scenario::Mission {
+                    dv_budget_km_s,
+                    horizon_s,
+                    ..kessler_planners::scenario::Mission::default()
+                };
+                mission
+                    .validate()
+                    .map_err(|e| value_error(format!("mission: {e}")))?;
+                let EpisodeSource::Sampled { catalog, pool, .. } =
+                    episode_source(catalog.as_deref(), split, objects, "phasing", None)?
+                else {
+                    return Err(value_error("no catalogue to sample from"));
+                };
+                CampaignSource::Sampled {
+                    catalog,
+                    pool,
+                    objects,
+                    mission,
+                    model: model_spec("phasing")?,
+                }
+            }
+        };
+        let env = kessler_learn::CampaignEnv::new(source, seed).map_err(value_error)?;
+        Ok(Self {
+            env: Mutex::new(env),
+        })
+    }
+
+    /// Action slots (candidates per episode).
+    #[getter]
+    fn n_objects(&self) -> usize {
+        lock(&self.env).n_objects()
+    }
+
+    #[getter]
+    fn obs_dim(&self) -> usize {
+        lock(&self.env).obs_dim()
+    }
+
+    /// Starts an episode (with ``seed``, episodes are counted afresh from it): the observation
+    /// (little-endian f32 bytes) and the candidates' NORAD ids.
+    #[pyo3(signature = (seed = None))]
+    fn reset<'py>(
+        &self,
+        py: Python<'py>,
+        seed: Option<u64>,
+    ) -> PyResult<(Bound<'py, PyBytes>, Vec<NoradId>)> {
+        let (obs, ids) = py.detach(|| {
+            let mut env = lock(&self.env);
+            if let Some(s) = seed {
+                env.reseed(s);
+            }
+            let obs = env.reset().map_err(value_error)?;
+            let ids = env
+                .problem()
+                .map(|p| p.objects().iter().map(|x| x.norad).collect())
+                .unwrap_or_default();
+            PyResult::Ok((f32_bytes(&obs), ids))
+        })?;
+        Ok((PyBytes::new(py, &obs), ids))
+    }
+
+    /// Allowed actions now, one byte (0 or 1) per slot.
+    fn action_mask<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyBytes>> {
+        let mask = lock(&self.env).action_mask().map_err(value_error)?;
+        let bytes: Vec<u8> = mask.iter().map(|&m| u8::from(m)).collect();
+        Ok(PyBytes::new(py, &bytes))
+    }
+
+    /// The stops flown so far (NORAD ids as strings, ``"depot"`` for a refuel): what
+    /// ``score_campaign`` takes.
+    fn stops(&self) -> Vec<String> {
+        let env = lock(&self.env);
+        let Some(problem) = env.problem() else {
+            return Vec::new();
+        };
+        env.stops()
+            .iter()
+            .map(|d| match d {
+                Dest::Object(i) => problem.objects()[*i].norad.to_string(),
+                Dest::Depot => "depot".to_string(),
+            })
+            .collect()
+    }
+
+    /// Visits ``action``: ``(observation bytes, reward, done, legs JSON)``.
+    fn step<'py>(
+        &self,
+        py: Python<'py>,
+        action: usize,
+    ) -> PyResult<(Bound<'py, PyBytes>, f64, bool, String)> {
+        let (obs, reward, done, legs) = py.detach(|| {
+            let mut env = lock(&self.env);
+            let step = env.step(action).map_err(value_error)?;
+            let legs = match env.problem() {
+                Some(p) => {
+                    let all = p.fly(&env.stops(), true).map_err(value_error)?;
+                    let scenario_legs = kessler_eval::plan_json::legs_json_of(p, &all.stops);
+                    let new = &scenario_legs[scenario_legs.len() - step.legs.len()..];
+                    serde_json::to_string(new).unwrap_or_else(|_| "[]".into())
+                }
+                None => "[]".into(),
+            };
+            PyResult::Ok((f32_bytes(&step.observation), step.reward, step.done, legs))
+        })?;
+        Ok((PyBytes::new(py, &obs), reward, done, legs))
+    }
+}
+
 /// Many environments stepped together in Rust, across cores, resetting each one as its
 /// episode ends (the observation returned for it is then the new episode's).
 #[pyclass(frozen, module = "kessler_adr._rust", name = "VecEnv")]
@@ -1151,6 +1285,7 @@ fn _rust(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyLambertSolution>()?;
     m.add_class::<PyEnv>()?;
     m.add_class::<PyVecEnv>()?;
+    m.add_class::<PyCampaignEnv>()?;
     m.add_function(wrap_pyfunction!(_lambert, m)?)?;
     m.add_function(wrap_pyfunction!(_planners, m)?)?;
     m.add_function(wrap_pyfunction!(_plan, m)?)?;

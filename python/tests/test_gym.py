@@ -162,3 +162,49 @@ def test_vector_env_through_make_vec():
     obs, _ = envs.reset(seed=1)
     assert obs.shape == (3, 4 * 14 + 3)
     assert envs.action_masks().shape == (3, 4)
+
+
+def test_the_campaign_environment_flies_by_the_campaign_rules(iridium):
+    # The campaign sibling of the tour environment (one problem model): registered, masks
+    # that only allow what fits the budget and the horizon, rewards that count the visits,
+    # stops that score_campaign accepts with the same legs, seeds that replay an episode.
+    import json
+
+    from kessler_adr.gym import CAMPAIGN_ENV_ID, DebrisCampaignEnv
+
+    env = gymnasium.make(CAMPAIGN_ENV_ID, catalog=iridium, objects=10, horizon_s=2 * 86400.0)
+    assert env.action_space == gymnasium.spaces.Discrete(10)
+    env.close()
+    d = json.loads(k.Scenario.sample(iridium, split="eval", count=1, objects=10, seed=4, model="phasing")[0].to_json())
+    d["mission"] = {"objective": "max-visits", "dv_budget_km_s": 2.0, "horizon_s": 2 * 86400}
+    sc = k.Scenario.from_json(json.dumps(d), "campaign")
+
+    def episode(seed: int):
+        env = DebrisCampaignEnv(scenario=sc)
+        obs, info = env.reset(seed=seed)
+        assert env.observation_space.contains(obs) and info["norad"].shape == (10,)
+        rng = np.random.default_rng(seed)
+        total, legs, done, mask = 0.0, [], False, info["action_mask"]
+        while mask.any() and not done:
+            if (~mask).any():
+                with pytest.raises(ValueError, match="masked"):
+                    env.step(int(np.flatnonzero(~mask)[0]))
+            obs, reward, done, truncated, info = env.step(int(rng.choice(np.flatnonzero(mask))))
+            assert reward == 1.0 and not truncated and env.observation_space.contains(obs)
+            total += reward
+            legs += info["legs"]
+            mask = env.action_masks()
+        return env, total, legs, obs
+
+    env, total, legs, obs = episode(3)
+    assert total >= 1 and len(legs) == total
+    scored = k.score_campaign(sc, env.stops())
+    assert scored["legs"] == legs and scored["visits"] == total
+    assert scored["total_dv_km_s"] <= 2.0 and scored["end_s"] <= 2 * 86400.0
+    _, total2, legs2, obs2 = episode(3)
+    assert (total2, legs2) == (total, legs) and np.array_equal(obs2, obs)
+    sampled = DebrisCampaignEnv(catalog=iridium, split="eval", objects=10, horizon_s=86400.0, seed=5)
+    a = sampled.reset(seed=5)[1]["norad"]
+    assert np.array_equal(a, sampled.reset(seed=5)[1]["norad"])
+    with pytest.raises(ValueError, match="visits every object"):
+        DebrisCampaignEnv(scenario=k.Scenario.sample(iridium, split="eval", count=1, objects=4, seed=1)[0])

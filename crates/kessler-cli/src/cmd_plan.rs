@@ -378,29 +378,42 @@ pub struct ScoreArgs {
 }
 
 /// The stops of `--sequence`: NORAD ids of the scenario's objects and, in a campaign, `depot`.
-fn parse_stops(text: &str, scenario: &Scenario) -> Result<Vec<Dest>> {
-    text.split(|c: char| c.is_whitespace() || c == ',')
+/// Ids that are not the scenario's are named all at once.
+fn parse_stops(text: &str, scenario: &Scenario, path: &Path) -> Result<Vec<Dest>> {
+    let mut stops = Vec::new();
+    let mut unknown = Vec::new();
+    for s in text
+        .split(|c: char| c.is_whitespace() || c == ',')
         .filter(|s| !s.is_empty())
-        .map(|s| {
-            if s.eq_ignore_ascii_case("depot") {
-                return Ok(Dest::Depot);
-            }
-            let n: NoradId = s
-                .parse()
-                .map_err(|_| anyhow!("--sequence: {s:?} is neither a NORAD id nor `depot`"))?;
-            scenario
-                .objects()
-                .iter()
-                .position(|o| o.norad == n)
-                .map(Dest::Object)
-                .ok_or_else(|| anyhow!("--sequence: NORAD {n} is not an object of this scenario"))
-        })
-        .collect()
+    {
+        if s.eq_ignore_ascii_case("depot") {
+            stops.push(Dest::Depot);
+            continue;
+        }
+        let n: NoradId = s
+            .parse()
+            .map_err(|_| anyhow!("--sequence: {s:?} is neither a NORAD id nor `depot`"))?;
+        match scenario.objects().iter().position(|o| o.norad == n) {
+            Some(i) => stops.push(Dest::Object(i)),
+            None => unknown.push(n),
+        }
+    }
+    match unknown.first() {
+        None => Ok(stops),
+        Some(n) if !scenario.objective().visits_all() => {
+            bail!("--sequence: NORAD {n} is not a candidate of this campaign")
+        }
+        Some(_) => bail!(
+            "--sequence {} ({})",
+            SequenceError::Unknown(unknown),
+            path.display()
+        ),
+    }
 }
 
 pub fn run_score(args: &ScoreArgs) -> Result<()> {
     let scenario = load_scenario(&args.scenario)?;
-    let stops = parse_stops(&args.sequence, &scenario)?;
+    let stops = parse_stops(&args.sequence, &scenario, &args.scenario)?;
     // A visiting order is checked as a whole first, so that its message names every problem.
     let ids: Vec<NoradId> = stops
         .iter()

@@ -211,6 +211,12 @@ fn ppo_plans_with_a_trained_policy_and_evaluate_disturbs() {
     assert_eq!(seq.len(), 4);
     assert!(std::fs::metadata(&png).unwrap().len() > 10_000);
 
+    policy_files_are_checked(&scenario, tmp.path());
+    evaluate_disturbs(&scen, &policy, tmp.path());
+}
+
+/// The shipped policies and a bad policy file, on a 4-object scenario.
+fn policy_files_are_checked(scenario: &std::path::Path, tmp: &std::path::Path) {
     // The shipped seed-mlp policy is for 10 objects: a 4-object scenario is a clear error.
     let out = kessler(&[
         "plan",
@@ -235,7 +241,7 @@ fn ppo_plans_with_a_trained_policy_and_evaluate_disturbs() {
         "ppo",
     ]));
     // A bad policy file names itself.
-    let bad = tmp.path().join("bad.json");
+    let bad = tmp.join("bad.json");
     std::fs::write(&bad, "{\"format\": 3}").unwrap();
     let out = kessler(&[
         "plan",
@@ -248,8 +254,12 @@ fn ppo_plans_with_a_trained_policy_and_evaluate_disturbs() {
     ]);
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("bad.json"));
+}
 
-    let eval = tmp.path().join("eval");
+/// `evaluate --disturb` with a trained policy: every row has its disturbed TTR, and the online
+/// planners re-plan.
+fn evaluate_disturbs(scen: &std::path::Path, policy: &std::path::Path, tmp: &std::path::Path) {
+    let eval = tmp.join("eval");
     assert_ok(&kessler(&[
         "evaluate",
         "--scenarios",

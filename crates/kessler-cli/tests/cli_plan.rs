@@ -336,11 +336,10 @@ fn sample_writes_campaign_scenarios() {
     }
 }
 
-#[test]
-fn campaigns_plan_score_and_plot() {
-    let dir = tempfile::tempdir().unwrap();
+/// One campaign of 20 candidates, 1.5 km/s, 3 days, 600 s service, in `dir/c`.
+fn sample_campaign(dir: &Path) -> std::path::PathBuf {
     let catalog = testdata("data/iridium-33-debris-2021-10-02.tle");
-    let out_dir = dir.path().join("c");
+    let out_dir = dir.join("c");
     ok(&kessler(&[
         "scenario",
         "sample",
@@ -367,7 +366,13 @@ fn campaigns_plan_score_and_plot() {
         "--out",
         out_dir.to_str().unwrap(),
     ]));
-    let sc = out_dir.join("scenario-000.json");
+    out_dir.join("scenario-000.json")
+}
+
+#[test]
+fn campaigns_plan_score_and_plot() {
+    let dir = tempfile::tempdir().unwrap();
+    let sc = sample_campaign(dir.path());
     let sc = sc.to_str().unwrap();
     let png = dir.path().join("campaign.png");
     let v = ok(&kessler(&[
@@ -422,7 +427,11 @@ fn campaigns_plan_score_and_plot() {
         assert_eq!(scored["total_dv_km_s"], plans[2]["total_dv_km_s"]);
         assert_eq!(scored["legs"], plans[2]["legs"]);
     }
-    // A sequence that breaks the budget or names no candidate: a clear error, exit 1.
+    score_errors_name_the_stop(sc);
+}
+
+/// A sequence that breaks the budget or names no candidate: a clear error, exit 1.
+fn score_errors_name_the_stop(sc: &str) {
     let ids: Vec<String> = serde_json::from_str::<serde_json::Value>(
         &std::fs::read_to_string(sc).unwrap(),
     )

@@ -94,10 +94,19 @@ fn resume_refuses_other_inputs_and_bad_journal_rows() {
     let header = good.lines().next().unwrap().to_string();
     for (row, needle) in [
         // The one results schema: 17 columns (the last seven empty in older rows).
-        ("scenario-001,greedy,NaN,inf,0,1 2 3,,,,,,,,,,,", "ttr_s = NaN"),
-        ("scenario-001,greedy,100,1,0,1 2 3 4,,,,,,,,,,,", "not in scenario"),
+        (
+            "scenario-001,greedy,NaN,inf,0,1 2 3,,,,,,,,,,,",
+            "ttr_s = NaN",
+        ),
+        (
+            "scenario-001,greedy,100,1,0,1 2 3 4,,,,,,,,,,,",
+            "not in scenario",
+        ),
         ("scenario-001,greedy,100", "results.partial.csv:"),
-        ("scenario-009,greedy,100,1,0,1,,,,,,,,,,,", "unknown scenario"),
+        (
+            "scenario-009,greedy,100,1,0,1,,,,,,,,,,,",
+            "unknown scenario",
+        ),
     ] {
         // scenario-001's good row replaced by the bad one.
         let lines: Vec<&str> = good
@@ -567,9 +576,8 @@ const NULLABLE: [&str; 9] = [
 fn assert_finite_json(v: &serde_json::Value, path: &str) {
     match v {
         serde_json::Value::Null
-            if NULLABLE
-                .iter()
-                .any(|k| path.ends_with(&format!(".{k}"))) && !path.contains(".legs[") => {}
+            if NULLABLE.iter().any(|k| path.ends_with(&format!(".{k}")))
+                && !path.contains(".legs[") => {}
         serde_json::Value::Null => panic!("null (a NaN or inf?) at {path}"),
         serde_json::Value::Number(n) => {
             let x = n.as_f64().unwrap();

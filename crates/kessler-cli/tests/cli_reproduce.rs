@@ -38,6 +38,13 @@ fn reproduce_writes_a_consistent_report() {
         assert!(out.join(f).exists(), "{f} missing");
     }
 
+    let md = tables_match_the_csv(&out);
+    gaps_are_found(&md);
+    html_shows_every_figure(&out, &md);
+}
+
+/// Table I and II in summary.md: their averages are the CSV's means per planner.
+fn tables_match_the_csv(out: &std::path::Path) -> String {
     // Means per planner from the CSV.
     let mut r = csv::Reader::from_path(out.join("results.csv")).unwrap();
     let h = r.headers().unwrap().clone();
@@ -89,6 +96,11 @@ fn reproduce_writes_a_consistent_report() {
     assert!(md.contains("One-way ANOVA") && md.contains("95 % CI"));
     assert!(md.contains("Optimality gap"));
 
+    md
+}
+
+/// Gaps are ≥ 0 and some planner finds the best tour of each scenario.
+fn gaps_are_found(md: &str) {
     // Gaps are ≥ 0 and some planner finds the best tour of each scenario.
     let gap_rows: Vec<&str> = md[md.find("## Optimality gap").unwrap()..]
         .lines()
@@ -106,7 +118,10 @@ fn reproduce_writes_a_consistent_report() {
         })
         .sum();
     assert!(found >= 2, "{gap_rows:?}");
+}
 
+/// The HTML shows every figure of the summary, inlined, naming files that exist.
+fn html_shows_every_figure(out: &std::path::Path, md: &str) {
     // The HTML shows every figure of the summary, inlined, naming files that exist.
     let html = std::fs::read_to_string(out.join("report.html")).unwrap();
     assert!(html.contains("<table>") && html.contains("Table I"));

@@ -88,9 +88,20 @@ impl LegJson {
 /// Every leg of a stop list on `scenario`, the first from the parking orbit; a depot stop is
 /// `"to": "depot"`.
 pub fn legs_json(scenario: &Scenario, stops: &[(Dest, Leg)]) -> Vec<LegJson> {
-    let t0 = scenario.t0();
+    let norads: Vec<NoradId> = scenario.objects().iter().map(|o| o.norad).collect();
+    legs_of(&scenario.t0(), &norads, stops)
+}
+
+/// [`legs_json`] of a problem's stops (an environment's episode).
+pub fn legs_json_of(problem: &kessler_planners::Problem, stops: &[(Dest, Leg)]) -> Vec<LegJson> {
+    let norads: Vec<NoradId> = problem.objects().iter().map(|o| o.norad).collect();
+    legs_of(&problem.t0(), &norads, stops)
+}
+
+fn legs_of(t0: &DateTime<Utc>, norads: &[NoradId], stops: &[(Dest, Leg)]) -> Vec<LegJson> {
+    let t0 = *t0;
     let name = |d: Dest| match d {
-        Dest::Object(i) => LegFrom::Object(scenario.objects()[i].norad),
+        Dest::Object(i) => LegFrom::Object(norads[i]),
         Dest::Depot => LegFrom::Parking("depot".into()),
     };
     let mut from = LegFrom::Parking("parking".into());

@@ -6,11 +6,13 @@
 //! and the architectures it can name ([`policy_file`]), and the trained policy as a planner
 //! ([`planner`]).
 //!
-//! The modules are layered one way, each using only those before it: [`error`], [`features`],
-//! [`env`](mod@env), [`policy`], [`pointer`], [`ppo`], [`policy_file`], [`imitation`],
-//! [`train`], [`run`], [`planner`], [`registry`](mod@registry), [`campaign`].
+//! The modules are layered one way, each using only those before it: [`error`],
+//! [`features`], [`env`](mod@env), [`policy`], [`pointer`](mod@pointer), [`ppo`],
+//! [`policy_file`], [`imitation`], [`train`], [`run`], [`planner`], [`registry`](mod@registry),
+//! [`campaign`], [`campaign_env`] (the campaign environment, SPEC §10).
 
 pub mod campaign;
+pub mod campaign_env;
 pub mod env;
 pub mod error;
 pub mod features;
@@ -24,6 +26,7 @@ pub mod registry;
 pub mod run;
 pub mod train;
 
+pub use campaign_env::{CampaignEnv, CampaignSource, CampaignStep};
 pub use env::{DebrisEnv, Disturbance, EnvSnapshot, EpisodeSource, Step, VecEnv};
 pub use error::{EnvError, TrainError};
 pub use features::{LEG_FEATURES_VERSION, Observation, obs_dim};

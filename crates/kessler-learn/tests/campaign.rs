@@ -79,3 +79,55 @@ fn the_shipped_campaign_policy_plans_feasible_campaigns() {
         .to_string();
     assert!(e.contains("/no/such/policy.json"), "{e}");
 }
+
+/// The campaign environment: every episode of random valid actions ends, its rewards are its
+/// visits, the stops it flew are a plan the problem's one rule accepts with the same legs, and
+/// a seed replays it. A tour scenario is refused.
+#[test]
+fn the_campaign_environment_flies_by_the_campaign_rules() {
+    use kessler_learn::{CampaignEnv, CampaignSource};
+    let s = campaigns(1, 12, 21).pop().unwrap();
+    let run = |seed: u64| {
+        let mut env = CampaignEnv::new(CampaignSource::Fixed(Box::new(s.clone())), 0).unwrap();
+        let obs = env.reset().unwrap();
+        assert_eq!(obs.len(), env.obs_dim());
+        let mut r = seed;
+        let (mut total, mut legs) = (0.0, Vec::new());
+        loop {
+            let mask = env.action_mask().unwrap();
+            let valid: Vec<usize> = (0..mask.len()).filter(|&j| mask[j]).collect();
+            if valid.is_empty() {
+                break;
+            }
+            r = r
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            let a = valid[(r >> 33) as usize % valid.len()];
+            let step = env.step(a).unwrap();
+            assert!(step.reward == 1.0 && step.observation.len() == env.obs_dim());
+            total += step.reward;
+            legs.extend(step.legs);
+            if step.done {
+                break;
+            }
+        }
+        let stops = env.stops();
+        let flown = env.problem().unwrap().fly(&stops, false).unwrap();
+        assert_eq!(flown.stops, legs);
+        assert_eq!(flown.visits as f64, total);
+        assert!(flown.dv_km_s <= s.mission().dv_budget_km_s);
+        // A masked action is refused.
+        let mut again = CampaignEnv::new(CampaignSource::Fixed(Box::new(s.clone())), 0).unwrap();
+        again.reset().unwrap();
+        let mask = again.action_mask().unwrap();
+        if let Some(j) = (0..mask.len()).find(|&j| !mask[j]) {
+            assert!(again.step(j).is_err());
+        }
+        stops
+    };
+    let a = run(7);
+    assert!(!a.is_empty());
+    assert_eq!(run(7), a);
+    let tour = s.with_mission(Mission::tour(), &[]).unwrap();
+    assert!(CampaignEnv::new(CampaignSource::Fixed(Box::new(tour)), 0).is_err());
+}

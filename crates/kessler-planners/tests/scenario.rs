@@ -125,7 +125,10 @@ fn bad_files_say_what_is_wrong() {
         v["version"] = 1.into();
         v["mission"] = serde_json::json!({"objective": "min-dv"});
     }));
-    assert!(e.contains("min-time and min-dv need scenario version 2"), "{e}");
+    assert!(
+        e.contains("min-time and min-dv need scenario version 2"),
+        "{e}"
+    );
     let e = load_err(&with(&|v| {
         v.as_object_mut().unwrap().remove("version");
     }));
