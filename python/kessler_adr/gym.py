@@ -59,7 +59,28 @@ def _mask(raw: bytes) -> np.ndarray:
     return np.frombuffer(raw, dtype=np.uint8).astype(bool)
 
 
-class DebrisTourEnv(gymnasium.Env):
+class _MaskedEnv(gymnasium.Env):
+    """What both environments share: seeded resets of the Rust environment, and masks."""
+
+    _env: Any
+    _seed: int | None
+    _started: bool
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        super().reset(seed=seed)
+        if seed is None and not self._started:
+            # No seed anywhere: episodes from the generator Gymnasium seeded from entropy.
+            seed = self._seed if self._seed is not None else int(self.np_random.integers(2**63))
+        self._started = True
+        raw, norad = self._env.reset(None if seed is None else int(seed) % 2**64)
+        return _obs(raw), {"norad": np.asarray(norad, dtype=np.int64), "action_mask": self.action_masks()}
+
+    def action_masks(self) -> np.ndarray:
+        """Which actions are allowed now (bool array of ``n``)."""
+        return _mask(self._env.action_mask())
+
+
+class DebrisTourEnv(_MaskedEnv):
     """One spacecraft, ``objects`` debris: pick the next one until all are visited.
 
     Args:
@@ -96,26 +117,12 @@ class DebrisTourEnv(gymnasium.Env):
         self.action_space = spaces.Discrete(n)
         self._started = False
 
-    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
-        super().reset(seed=seed)
-        if seed is None and not self._started:
-            # No seed anywhere: episodes from the generator Gymnasium seeded from entropy.
-            seed = self._seed if self._seed is not None else int(self.np_random.integers(2**63))
-        self._started = True
-        raw, norad = self._env.reset(None if seed is None else int(seed) % 2**64)
-        mask = self.action_masks()
-        return _obs(raw), {"norad": np.asarray(norad, dtype=np.int64), "action_mask": mask}
-
     def step(self, action: Any):
         raw, reward, done, stuck, leg = self._env.step(int(action))
         info = {"leg": json.loads(leg), "stuck": stuck}
         if not done:
             info["action_mask"] = self.action_masks()
         return _obs(raw), float(reward), bool(done), False, info
-
-    def action_masks(self) -> np.ndarray:
-        """Which actions are allowed now (bool array of ``n``)."""
-        return _mask(self._env.action_mask())
 
 
 class DebrisTourVecEnv(gymnasium.vector.VectorEnv):
@@ -180,7 +187,7 @@ class DebrisTourVecEnv(gymnasium.vector.VectorEnv):
         return self._masks.copy()
 
 
-class DebrisCampaignEnv(gymnasium.Env):
+class DebrisCampaignEnv(_MaskedEnv):
     """One spacecraft, ``objects`` candidate debris, a Δv budget and a horizon (SPEC §10):
     pick the next debris to visit until none is reachable. The campaign sibling of
     :class:`DebrisTourEnv` over the same problem model and rules.
@@ -227,24 +234,12 @@ class DebrisCampaignEnv(gymnasium.Env):
         self.action_space = spaces.Discrete(self._env.n_objects)
         self._started = False
 
-    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
-        super().reset(seed=seed)
-        if seed is None and not self._started:
-            seed = self._seed if self._seed is not None else int(self.np_random.integers(2**63))
-        self._started = True
-        raw, norad = self._env.reset(None if seed is None else int(seed) % 2**64)
-        return _obs(raw), {"norad": np.asarray(norad, dtype=np.int64), "action_mask": self.action_masks()}
-
     def step(self, action: Any):
         raw, reward, done, legs = self._env.step(int(action))
         info: dict[str, Any] = {"legs": json.loads(legs)}
         if not done:
             info["action_mask"] = self.action_masks()
         return _obs(raw), float(reward), bool(done), False, info
-
-    def action_masks(self) -> np.ndarray:
-        """Which candidates may be visited now (bool array of ``objects``)."""
-        return _mask(self._env.action_mask())
 
     def stops(self) -> list[str]:
         """The stops flown in this episode (NORAD ids as strings, ``"depot"``)."""

@@ -608,6 +608,8 @@ fn _score(
 ) -> PyResult<String> {
     let scenario = scenario.scenario.clone();
     let ids = norad_ids(sequence)?;
+    // A campaign visits a subset by design; a tour only with `partial`.
+    let partial = partial || !scenario.objective().visits_all();
     let order = scenario.order_of(&ids, partial).map_err(|e| match e {
         SequenceError::Missing { .. } => value_error(format!(
             "the sequence {e}; pass partial=True to score an incomplete tour"
@@ -862,6 +864,73 @@ fn leg_json(env: &DebrisEnv, step: &kessler_learn::Step, from: Option<usize>, to
     serde_json::to_string(&leg).unwrap_or_else(|_| String::from("null"))
 }
 
+/// What the Python environments share: episodes that reset from a seed, NORAD ids, masks.
+trait Episodes: Send {
+    fn reseed(&mut self, seed: u64);
+    fn reset_episode(&mut self) -> Result<Vec<f32>, kessler_learn::EnvError>;
+    fn norads(&self) -> Vec<NoradId>;
+    fn mask(&self) -> Result<Vec<bool>, kessler_learn::EnvError>;
+}
+
+impl Episodes for DebrisEnv {
+    fn reseed(&mut self, seed: u64) {
+        DebrisEnv::reseed(self, seed);
+    }
+    fn reset_episode(&mut self) -> Result<Vec<f32>, kessler_learn::EnvError> {
+        self.reset()
+    }
+    fn norads(&self) -> Vec<NoradId> {
+        self.oracle()
+            .map(|o| o.objects().iter().map(|x| x.norad).collect())
+            .unwrap_or_default()
+    }
+    fn mask(&self) -> Result<Vec<bool>, kessler_learn::EnvError> {
+        self.action_mask()
+    }
+}
+
+impl Episodes for kessler_learn::CampaignEnv {
+    fn reseed(&mut self, seed: u64) {
+        kessler_learn::CampaignEnv::reseed(self, seed);
+    }
+    fn reset_episode(&mut self) -> Result<Vec<f32>, kessler_learn::EnvError> {
+        self.reset()
+    }
+    fn norads(&self) -> Vec<NoradId> {
+        self.problem()
+            .map(|p| p.objects().iter().map(|x| x.norad).collect())
+            .unwrap_or_default()
+    }
+    fn mask(&self) -> Result<Vec<bool>, kessler_learn::EnvError> {
+        self.action_mask()
+    }
+}
+
+/// Starts an episode of `env` (with `seed`, episodes are counted afresh from it): the
+/// observation as little-endian f32 bytes and the episode's NORAD ids.
+fn reset_env<'py, E: Episodes>(
+    py: Python<'py>,
+    env: &Mutex<E>,
+    seed: Option<u64>,
+) -> PyResult<(Bound<'py, PyBytes>, Vec<NoradId>)> {
+    let (obs, ids) = py.detach(|| {
+        let mut env = lock(env);
+        if let Some(s) = seed {
+            env.reseed(s);
+        }
+        let obs = env.reset_episode().map_err(value_error)?;
+        PyResult::Ok((f32_bytes(&obs), env.norads()))
+    })?;
+    Ok((PyBytes::new(py, &obs), ids))
+}
+
+/// The allowed actions of `env` now, one byte (0 or 1) per slot.
+fn mask_bytes<'py, E: Episodes>(py: Python<'py>, env: &Mutex<E>) -> PyResult<Bound<'py, PyBytes>> {
+    let mask = lock(env).mask().map_err(value_error)?;
+    let bytes: Vec<u8> = mask.iter().map(|&m| u8::from(m)).collect();
+    Ok(PyBytes::new(py, &bytes))
+}
+
 /// The SPEC §6 environment (the one `kessler train` learns on), stepped in Rust.
 #[pyclass(frozen, module = "kessler_adr._rust", name = "Env")]
 struct PyEnv {
@@ -956,26 +1025,12 @@ impl PyEnv {
         py: Python<'py>,
         seed: Option<u64>,
     ) -> PyResult<(Bound<'py, PyBytes>, Vec<NoradId>)> {
-        let (obs, ids) = py.detach(|| {
-            let mut env = lock(&self.env);
-            if let Some(s) = seed {
-                env.reseed(s);
-            }
-            let obs = env.reset().map_err(value_error)?;
-            let ids = env
-                .oracle()
-                .map(|o| o.objects().iter().map(|x| x.norad).collect())
-                .unwrap_or_default();
-            PyResult::Ok((f32_bytes(&obs), ids))
-        })?;
-        Ok((PyBytes::new(py, &obs), ids))
+        reset_env(py, &self.env, seed)
     }
 
     /// Allowed actions now, one byte (0 or 1) per slot.
     fn action_mask<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyBytes>> {
-        let mask = lock(&self.env).action_mask().map_err(value_error)?;
-        let bytes: Vec<u8> = mask.iter().map(|&m| u8::from(m)).collect();
-        Ok(PyBytes::new(py, &bytes))
+        mask_bytes(py, &self.env)
     }
 
     /// Takes ``action``: ``(observation bytes, reward, done, stuck, leg JSON)``.
@@ -1073,26 +1128,12 @@ impl PyCampaignEnv {
         py: Python<'py>,
         seed: Option<u64>,
     ) -> PyResult<(Bound<'py, PyBytes>, Vec<NoradId>)> {
-        let (obs, ids) = py.detach(|| {
-            let mut env = lock(&self.env);
-            if let Some(s) = seed {
-                env.reseed(s);
-            }
-            let obs = env.reset().map_err(value_error)?;
-            let ids = env
-                .problem()
-                .map(|p| p.objects().iter().map(|x| x.norad).collect())
-                .unwrap_or_default();
-            PyResult::Ok((f32_bytes(&obs), ids))
-        })?;
-        Ok((PyBytes::new(py, &obs), ids))
+        reset_env(py, &self.env, seed)
     }
 
     /// Allowed actions now, one byte (0 or 1) per slot.
     fn action_mask<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyBytes>> {
-        let mask = lock(&self.env).action_mask().map_err(value_error)?;
-        let bytes: Vec<u8> = mask.iter().map(|&m| u8::from(m)).collect();
-        Ok(PyBytes::new(py, &bytes))
+        mask_bytes(py, &self.env)
     }
 
     /// The stops flown so far (NORAD ids as strings, ``"depot"`` for a refuel): what
