@@ -10,8 +10,13 @@ use std::path::Path;
 use serde::Serialize;
 
 use crate::NoradId;
-use crate::ephemeris::Ephemeris;
 use crate::omm;
+pub use crate::record::{
+    CatalogError, CatalogObject, MAX_EPOCH_YEAR, MIN_EPOCH_YEAR, RecordError, RecordProblem,
+    SkippedRecord,
+};
+// `pub(crate)` so that the crate's other modules keep finding them here.
+pub(crate) use crate::record::{finish_object, short_number};
 use crate::tle::{TLE_LINE_LEN, checksum, decode_catalog_number};
 
 /// The on-disk form of a catalog.
@@ -40,122 +45,6 @@ pub struct LoadOptions {
     pub skip_bad: bool,
     /// Force a format instead of detecting it from the content.
     pub format: Option<CatalogFormat>,
-}
-
-/// One object of a catalog, ready to propagate.
-#[derive(Debug, Clone)]
-pub struct CatalogObject {
-    pub norad: NoradId,
-    pub name: Option<String>,
-    pub elements: sgp4::Elements,
-    pub ephemeris: Ephemeris,
-    /// The two TLE lines when the object came from a TLE file.
-    pub tle_lines: Option<[String; 2]>,
-    /// 1-based line where the record starts in its file.
-    pub line: usize,
-}
-
-impl CatalogObject {
-    /// Name if the record has one, else `NORAD n`.
-    pub fn label(&self) -> String {
-        match &self.name {
-            Some(n) if !n.is_empty() => format!("{n} ({})", self.norad),
-            _ => format!("NORAD {}", self.norad),
-        }
-    }
-}
-
-/// A record that could not be loaded: where it is, which object, what is wrong.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct RecordError {
-    pub source: String,
-    pub line: usize,
-    pub object: Option<String>,
-    pub problem: RecordProblem,
-}
-
-impl fmt::Display for RecordError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}:{}: ", self.source, self.line)?;
-        if let Some(o) = &self.object {
-            write!(f, "{o}: ")?;
-        }
-        write!(f, "{}", self.problem)
-    }
-}
-
-impl std::error::Error for RecordError {}
-
-/// A skipped record (see [`LoadOptions::skip_bad`]).
-pub type SkippedRecord = RecordError;
-
-/// What is wrong with one record.
-#[derive(Debug, Clone, PartialEq, Serialize, thiserror::Error)]
-#[serde(tag = "kind", rename_all = "snake_case")]
-pub enum RecordProblem {
-    #[error("TLE line {which} has {len} characters, expected 69 (truncated or padded line?)")]
-    LineLength { which: u8, len: usize },
-    #[error("TLE line {which} contains non-ASCII characters")]
-    NonAscii { which: u8 },
-    #[error("TLE line {which} checksum mismatch: computed {computed}, the line says {found}")]
-    Checksum {
-        which: u8,
-        computed: u8,
-        found: char,
-    },
-    #[error("TLE line {which} has an invalid catalog number {field:?}")]
-    BadCatalogNumber { which: u8, field: String },
-    #[error("catalog numbers of line 1 ({line1}) and line 2 ({line2}) differ")]
-    CatalogNumberMismatch { line1: NoradId, line2: NoradId },
-    #[error("TLE line 1 is not followed by its line 2 (file truncated?)")]
-    MissingLine2,
-    #[error("name line {name:?} is not followed by TLE lines 1 and 2 (file truncated?)")]
-    MissingTleLines { name: String },
-    #[error("TLE line 2 without a preceding line 1")]
-    OrphanLine2,
-    #[error("TLE line {which}: {detail}")]
-    Field { which: u8, detail: String },
-    #[error("{0}")]
-    Elements(String),
-    #[error("OMM field {field}: {message}")]
-    Omm { field: String, message: String },
-    #[error("catalog number {norad} appears again (first at line {first_line})")]
-    Duplicate { norad: NoradId, first_line: usize },
-}
-
-/// A catalog that could not be loaded at all.
-#[derive(Debug, thiserror::Error)]
-pub enum CatalogError {
-    #[error("{source_name}: cannot read: {error}")]
-    Io {
-        source_name: String,
-        error: std::io::Error,
-    },
-    #[error("{source_name}: empty catalog: no element sets found")]
-    Empty { source_name: String },
-    #[error("{source_name}: not a text catalog: {detail}")]
-    NotText { source_name: String, detail: String },
-    #[error("{source_name}:{line}:{column}: invalid JSON: {message}")]
-    Json {
-        source_name: String,
-        line: usize,
-        column: usize,
-        message: String,
-    },
-    #[error("{source_name}:{line}: invalid CSV: {message}")]
-    Csv {
-        source_name: String,
-        line: usize,
-        message: String,
-    },
-    #[error("{0}")]
-    Record(Box<RecordError>),
-    #[error("{source_name}: no valid record ({count} bad); the first: {first}")]
-    NoValidRecord {
-        source_name: String,
-        count: usize,
-        first: Box<RecordError>,
-    },
 }
 
 /// A loaded catalog.
@@ -574,103 +463,6 @@ fn parse_tle_record(
         .map_err(|p| fail(n1, p))
 }
 
-/// A number for a message: plain when short, in scientific notation when huge or tiny (an
-/// absurd input is reported as `1e300`, not as a 301-digit number).
-pub(crate) fn short_number(x: f64) -> String {
-    let a = x.abs();
-    if a != 0.0 && !(1e-4..1e9).contains(&a) {
-        format!("{x:e}")
-    } else {
-        format!("{x}")
-    }
-}
-
-/// Earliest element epoch accepted: the first satellite's launch (Sputnik 1, 1957-10-04).
-pub const MIN_EPOCH_YEAR: i32 = 1957;
-/// Latest element epoch accepted.
-pub const MAX_EPOCH_YEAR: i32 = 2100;
-
-/// The ranges SGP4's elements must be in, field by field.
-fn check_elements(el: &sgp4::Elements) -> Result<(), RecordProblem> {
-    let bad = |field: &str, x: f64, range: &str| {
-        Err(RecordProblem::Elements(format!(
-            "{field} {} outside {range}",
-            short_number(x)
-        )))
-    };
-    if !(0.0..=180.0).contains(&el.inclination) {
-        return bad("inclination", el.inclination, "[0, 180]°");
-    }
-    for (field, x) in [
-        ("right ascension of the ascending node", el.right_ascension),
-        ("argument of perigee", el.argument_of_perigee),
-        ("mean anomaly", el.mean_anomaly),
-    ] {
-        if !(0.0..=360.0).contains(&x) {
-            return bad(field, x, "[0, 360]°");
-        }
-    }
-    if !(0.0..1.0).contains(&el.eccentricity) {
-        return bad("eccentricity", el.eccentricity, "[0, 1)");
-    }
-    if !(el.mean_motion.is_finite() && el.mean_motion > 0.0) {
-        return bad("mean motion", el.mean_motion, "(0, ∞) rev/day");
-    }
-    // Kepler's third law. Real element sets with the perigee below the surface exist (the
-    // public catalogue has one; SGP4 propagates it), but an orbit whose apogee is inside the
-    // Earth is no orbit at all.
-    let a_km = crate::summary::mean_altitude_km(el) + crate::constants::EARTH_RADIUS_KM;
-    let apogee_km = a_km * (1.0 + el.eccentricity) - crate::constants::EARTH_RADIUS_KM;
-    if apogee_km < 0.0 {
-        return Err(RecordProblem::Elements(format!(
-            "mean motion {} rev/day and eccentricity {} put the whole orbit inside the Earth (apogee {} km below the surface)",
-            short_number(el.mean_motion),
-            el.eccentricity,
-            short_number(-apogee_km)
-        )));
-    }
-    if a_km > crate::MAX_STATE_RADIUS_KM {
-        return Err(RecordProblem::Elements(format!(
-            "mean motion {} rev/day puts the semi-major axis at {} km, beyond any Earth orbit",
-            short_number(el.mean_motion),
-            short_number(a_km)
-        )));
-    }
-    if !el.drag_term.is_finite() {
-        return bad("B* drag term", el.drag_term, "finite numbers");
-    }
-    let year = chrono::Datelike::year(&el.datetime);
-    if !(MIN_EPOCH_YEAR..=MAX_EPOCH_YEAR).contains(&year) {
-        return Err(RecordProblem::Elements(format!(
-            "epoch {} outside the years {MIN_EPOCH_YEAR}–{MAX_EPOCH_YEAR}",
-            el.datetime
-        )));
-    }
-    Ok(())
-}
-
-/// Validates elements and builds the propagator.
-pub(crate) fn finish_object(
-    elements: sgp4::Elements,
-    tle_lines: Option<[String; 2]>,
-    line: usize,
-) -> Result<CatalogObject, RecordProblem> {
-    let norad = NoradId::try_from(elements.norad_id).map_err(|_| {
-        RecordProblem::Elements(format!("catalog number {} too large", elements.norad_id))
-    })?;
-    check_elements(&elements)?;
-    let ephemeris =
-        Ephemeris::from_elements(&elements).map_err(|e| RecordProblem::Elements(e.to_string()))?;
-    Ok(CatalogObject {
-        norad,
-        name: elements.object_name.clone().filter(|n| !n.is_empty()),
-        elements,
-        ephemeris,
-        tle_lines,
-        line,
-    })
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -830,5 +622,65 @@ mod tests {
             matches!(e.problem, RecordProblem::Field { which: 2, .. }),
             "{e}"
         );
+    }
+
+    /// The OMM formats, through the loader (their parsers have no entry of their own).
+    mod omm_formats {
+        use crate::catalog::{Catalog, CatalogError, CatalogFormat, LoadOptions};
+
+        const JSON: &str = r#"[
+{"OBJECT_NAME":"ISS (ZARYA)","OBJECT_ID":"1998-067A","EPOCH":"2008-09-20T12:25:40.104192",
+ "MEAN_MOTION":15.72125391,"ECCENTRICITY":0.0006703,"INCLINATION":51.6416,"RA_OF_ASC_NODE":247.4627,
+ "ARG_OF_PERICENTER":130.536,"MEAN_ANOMALY":325.0288,"EPHEMERIS_TYPE":0,"CLASSIFICATION_TYPE":"U",
+ "NORAD_CAT_ID":25544,"ELEMENT_SET_NO":292,"REV_AT_EPOCH":56353,"BSTAR":-1.1606e-5,
+ "MEAN_MOTION_DOT":-2.182e-5,"MEAN_MOTION_DDOT":0},
+{"OBJECT_NAME":"BROKEN","NORAD_CAT_ID":"1","EPOCH":"2008-09-20T12:25:40",
+ "MEAN_MOTION":"abc","ECCENTRICITY":0.1,"INCLINATION":1,"RA_OF_ASC_NODE":1,"ARG_OF_PERICENTER":1,"MEAN_ANOMALY":1}
+]"#;
+
+        #[test]
+        fn json_records_and_errors_with_lines() {
+            let e = Catalog::from_text(JSON, "gp.json", LoadOptions::default()).unwrap_err();
+            match e {
+                CatalogError::Record(r) => {
+                    assert_eq!(r.line, 7);
+                    assert_eq!(r.object.as_deref(), Some("BROKEN"));
+                    assert!(r.to_string().contains("MEAN_MOTION"), "{r}");
+                }
+                other => panic!("{other:?}"),
+            }
+            let c = Catalog::from_text(
+                JSON,
+                "gp.json",
+                LoadOptions {
+                    skip_bad: true,
+                    ..Default::default()
+                },
+            )
+            .unwrap();
+            assert_eq!(c.format, CatalogFormat::OmmJson);
+            assert_eq!(c.objects.len(), 1);
+            assert_eq!(c.objects[0].norad, 25544);
+            assert_eq!(c.skipped.len(), 1);
+        }
+
+        #[test]
+        fn malformed_json_gives_position() {
+            match Catalog::from_text("[{\"A\": 1},\n{\"B\" 2}]", "x.json", LoadOptions::default()) {
+                Err(CatalogError::Json { line, .. }) => assert_eq!(line, 2),
+                other => panic!("{other:?}"),
+            }
+        }
+
+        #[test]
+        fn csv_header_required_columns() {
+            let e = Catalog::from_text(
+                "OBJECT_NAME,MEAN_MOTION\nX,15\n",
+                "x.csv",
+                LoadOptions::default(),
+            )
+            .unwrap_err();
+            assert!(e.to_string().contains("NORAD_CAT_ID"), "{e}");
+        }
     }
 }

@@ -18,6 +18,7 @@ pub mod ephemeris;
 pub mod omm;
 pub mod parking;
 pub mod propagate;
+mod record;
 pub mod state;
 pub mod summary;
 pub mod time;

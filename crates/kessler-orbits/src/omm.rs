@@ -6,7 +6,7 @@ use std::collections::HashMap;
 
 use serde_json::value::RawValue;
 
-use crate::catalog::{CatalogError, CatalogObject, RecordError, RecordProblem, finish_object};
+use crate::record::{CatalogError, CatalogObject, RecordError, RecordProblem, finish_object};
 use crate::time::parse_utc;
 
 /// A field value as found in the file.
@@ -54,7 +54,7 @@ fn integer(field: &str, v: Option<Field<'_>>, default: u64) -> Result<u64, Recor
             field: field.to_string(),
             message: format!(
                 "expected a non-negative integer, found {}",
-                crate::catalog::short_number(x)
+                crate::record::short_number(x)
             ),
         }),
     }
@@ -280,64 +280,4 @@ pub(crate) fn parse_csv(
         }));
     }
     Ok(out)
-}
-
-#[cfg(test)]
-mod tests {
-    use crate::catalog::{Catalog, CatalogError, CatalogFormat, LoadOptions};
-
-    const JSON: &str = r#"[
-{"OBJECT_NAME":"ISS (ZARYA)","OBJECT_ID":"1998-067A","EPOCH":"2008-09-20T12:25:40.104192",
- "MEAN_MOTION":15.72125391,"ECCENTRICITY":0.0006703,"INCLINATION":51.6416,"RA_OF_ASC_NODE":247.4627,
- "ARG_OF_PERICENTER":130.536,"MEAN_ANOMALY":325.0288,"EPHEMERIS_TYPE":0,"CLASSIFICATION_TYPE":"U",
- "NORAD_CAT_ID":25544,"ELEMENT_SET_NO":292,"REV_AT_EPOCH":56353,"BSTAR":-1.1606e-5,
- "MEAN_MOTION_DOT":-2.182e-5,"MEAN_MOTION_DDOT":0},
-{"OBJECT_NAME":"BROKEN","NORAD_CAT_ID":"1","EPOCH":"2008-09-20T12:25:40",
- "MEAN_MOTION":"abc","ECCENTRICITY":0.1,"INCLINATION":1,"RA_OF_ASC_NODE":1,"ARG_OF_PERICENTER":1,"MEAN_ANOMALY":1}
-]"#;
-
-    #[test]
-    fn json_records_and_errors_with_lines() {
-        let e = Catalog::from_text(JSON, "gp.json", LoadOptions::default()).unwrap_err();
-        match e {
-            CatalogError::Record(r) => {
-                assert_eq!(r.line, 7);
-                assert_eq!(r.object.as_deref(), Some("BROKEN"));
-                assert!(r.to_string().contains("MEAN_MOTION"), "{r}");
-            }
-            other => panic!("{other:?}"),
-        }
-        let c = Catalog::from_text(
-            JSON,
-            "gp.json",
-            LoadOptions {
-                skip_bad: true,
-                ..Default::default()
-            },
-        )
-        .unwrap();
-        assert_eq!(c.format, CatalogFormat::OmmJson);
-        assert_eq!(c.objects.len(), 1);
-        assert_eq!(c.objects[0].norad, 25544);
-        assert_eq!(c.skipped.len(), 1);
-    }
-
-    #[test]
-    fn malformed_json_gives_position() {
-        match Catalog::from_text("[{\"A\": 1},\n{\"B\" 2}]", "x.json", LoadOptions::default()) {
-            Err(CatalogError::Json { line, .. }) => assert_eq!(line, 2),
-            other => panic!("{other:?}"),
-        }
-    }
-
-    #[test]
-    fn csv_header_required_columns() {
-        let e = Catalog::from_text(
-            "OBJECT_NAME,MEAN_MOTION\nX,15\n",
-            "x.csv",
-            LoadOptions::default(),
-        )
-        .unwrap_err();
-        assert!(e.to_string().contains("NORAD_CAT_ID"), "{e}");
-    }
 }

@@ -4,13 +4,9 @@ use chrono::{DateTime, Utc};
 use serde::Serialize;
 
 use crate::catalog::Catalog;
-use crate::constants::{EARTH_RADIUS_KM, MU_EARTH_KM3_S2, SECONDS_PER_DAY};
 
-/// Mean altitude a − R⊕ from the element set's (Kozai) mean motion, km.
-pub fn mean_altitude_km(el: &sgp4::Elements) -> f64 {
-    let n_rad_s = el.mean_motion * std::f64::consts::TAU / SECONDS_PER_DAY;
-    (MU_EARTH_KM3_S2 / (n_rad_s * n_rad_s)).cbrt() - EARTH_RADIUS_KM
-}
+/// Re-exported where callers have always found it.
+pub use crate::record::mean_altitude_km;
 
 /// Circular mean of angles in degrees, in [0, 360); `None` when undefined (empty or balanced).
 pub fn circular_mean_deg(angles_deg: &[f64]) -> Option<f64> {
