@@ -177,85 +177,11 @@ fn propagate_forward(
         });
     }
 
-    let target = sqrt_mu * dt;
-    // √μ·t(χ) and r(χ) = d(√μ·t)/dχ for the universal Kepler equation.
-    let eval = |chi: f64| -> (f64, f64, f64, f64) {
-        let chi2 = chi * chi;
-        let psi = chi2 * alpha;
-        let (c2, c3) = stumpff_c2_c3(psi);
-        let t = chi2 * chi * c3 + sigma0 * chi2 * c2 + r0 * chi * (1.0 - psi * c3);
-        let r = chi2 * c2 + sigma0 * chi * (1.0 - psi * c3) + r0 * (1.0 - psi * c2);
-        (t, r, c2, c3)
-    };
+    let kepler = UniversalKepler { r0, sigma0, alpha };
+    let guess = initial_guess(r0_vec, v0_vec, r0, alpha, dt, mu);
+    let chi = kepler.solve(sqrt_mu * dt, guess, chi_hi, dt_s)?;
 
-    let mut chi = initial_guess(r0_vec, v0_vec, r0, alpha, dt, mu);
-    let scale = r0.sqrt();
-    let mut lo = 0.0_f64;
-    // For open orbits find an upper bracket by doubling (t(χ) grows without bound).
-    if !chi_hi.is_finite() {
-        let mut hi = if chi.is_finite() && chi > 0.0 {
-            chi
-        } else {
-            target / r0
-        };
-        let mut found = false;
-        for _ in 0..MAX_ITERATIONS {
-            let (t, _, _, _) = eval(hi);
-            if t.is_nan() {
-                break;
-            }
-            if t >= target {
-                found = true;
-                break;
-            }
-            lo = hi;
-            hi *= 2.0;
-        }
-        if !found {
-            return Err(PropagateError::NonFiniteResult { dt_s });
-        }
-        chi_hi = hi;
-    }
-    let mut hi = chi_hi;
-    if !(chi.is_finite() && chi > lo && chi < hi) {
-        chi = 0.5 * (lo + hi);
-    }
-
-    let mut converged = false;
-    for _ in 0..MAX_ITERATIONS {
-        let (t, r, _, _) = eval(chi);
-        let residual = target - t;
-        if residual == 0.0 {
-            converged = true;
-            break;
-        }
-        if residual > 0.0 {
-            lo = chi;
-        } else {
-            hi = chi;
-        }
-        let newton = chi + residual / r;
-        let next = if newton.is_finite() && newton > lo && newton < hi {
-            newton
-        } else {
-            0.5 * (lo + hi)
-        };
-        let step = (next - chi).abs();
-        chi = next;
-        let tol = CHI_RELATIVE_TOL * chi.abs().max(scale);
-        if step <= tol || hi - lo <= tol {
-            converged = true;
-            break;
-        }
-    }
-    if !converged {
-        return Err(PropagateError::NoConvergence {
-            iterations: MAX_ITERATIONS,
-            dt_s,
-        });
-    }
-
-    let (_, r, c2, c3) = eval(chi);
+    let (_, r, c2, c3) = kepler.eval(chi);
     let chi2 = chi * chi;
     let psi = chi2 * alpha;
     let f = 1.0 - chi2 / r0 * c2;
@@ -266,6 +192,103 @@ fn propagate_forward(
         position_km: f * r0_vec + g * v0_vec,
         velocity_km_s: f_dot * r0_vec + g_dot * v0_vec,
     })
+}
+
+/// The universal Kepler equation of one initial state: |r0|, σ0 = r0·v0/√μ and α = 1/a.
+struct UniversalKepler {
+    r0: f64,
+    sigma0: f64,
+    alpha: f64,
+}
+
+impl UniversalKepler {
+    /// √μ·t(χ), r(χ) = d(√μ·t)/dχ and the Stumpff functions c2, c3 at ψ = χ²α.
+    fn eval(&self, chi: f64) -> (f64, f64, f64, f64) {
+        let (r0, sigma0, alpha) = (self.r0, self.sigma0, self.alpha);
+        let chi2 = chi * chi;
+        let psi = chi2 * alpha;
+        let (c2, c3) = stumpff_c2_c3(psi);
+        let t = chi2 * chi * c3 + sigma0 * chi2 * c2 + r0 * chi * (1.0 - psi * c3);
+        let r = chi2 * c2 + sigma0 * chi * (1.0 - psi * c3) + r0 * (1.0 - psi * c2);
+        (t, r, c2, c3)
+    }
+
+    /// The χ with √μ·t(χ) = `target`, by Newton's method kept inside a bracket [0, `chi_hi`]
+    /// (found by doubling when `chi_hi` is infinite); `dt_s` is for the errors only.
+    fn solve(
+        &self,
+        target: f64,
+        guess: f64,
+        chi_hi: f64,
+        dt_s: f64,
+    ) -> Result<f64, PropagateError> {
+        let scale = self.r0.sqrt();
+        let (mut lo, mut hi) = if chi_hi.is_finite() {
+            (0.0_f64, chi_hi)
+        } else {
+            self.open_orbit_bracket(target, guess, dt_s)?
+        };
+        let mut chi = guess;
+        if !(chi.is_finite() && chi > lo && chi < hi) {
+            chi = 0.5 * (lo + hi);
+        }
+        for _ in 0..MAX_ITERATIONS {
+            let (t, r, _, _) = self.eval(chi);
+            let residual = target - t;
+            if residual == 0.0 {
+                return Ok(chi);
+            }
+            if residual > 0.0 {
+                lo = chi;
+            } else {
+                hi = chi;
+            }
+            let newton = chi + residual / r;
+            let next = if newton.is_finite() && newton > lo && newton < hi {
+                newton
+            } else {
+                0.5 * (lo + hi)
+            };
+            let step = (next - chi).abs();
+            chi = next;
+            let tol = CHI_RELATIVE_TOL * chi.abs().max(scale);
+            if step <= tol || hi - lo <= tol {
+                return Ok(chi);
+            }
+        }
+        Err(PropagateError::NoConvergence {
+            iterations: MAX_ITERATIONS,
+            dt_s,
+        })
+    }
+
+    /// A bracket [lo, hi] of the root for an open orbit, by doubling from the guess (t(χ)
+    /// grows without bound, so only overflow stops it).
+    fn open_orbit_bracket(
+        &self,
+        target: f64,
+        guess: f64,
+        dt_s: f64,
+    ) -> Result<(f64, f64), PropagateError> {
+        let mut lo = 0.0_f64;
+        let mut hi = if guess.is_finite() && guess > 0.0 {
+            guess
+        } else {
+            target / self.r0
+        };
+        for _ in 0..MAX_ITERATIONS {
+            let (t, _, _, _) = self.eval(hi);
+            if t.is_nan() {
+                break;
+            }
+            if t >= target {
+                return Ok((lo, hi));
+            }
+            lo = hi;
+            hi *= 2.0;
+        }
+        Err(PropagateError::NonFiniteResult { dt_s })
+    }
 }
 
 /// Vallado's starting values for χ (dt > 0). Only speed depends on them: the iteration is
