@@ -70,6 +70,20 @@ pub fn parse_cases(bytes: &[u8], file: &Path) -> Result<Vec<LambertCase>, Lamber
             )));
         }
     };
+    let index = column_index(&headers, file)?;
+    let mut cases = Vec::new();
+    for result in reader.records() {
+        let record = checked_record(result, file)?;
+        cases.push(parse_case(&record, &index, file)?);
+    }
+    Ok(cases)
+}
+
+/// Where each of [`INPUT_COLUMNS`] is in the header (each exactly once, in any order).
+fn column_index(
+    headers: &csv::StringRecord,
+    file: &Path,
+) -> Result<[usize; INPUT_COLUMNS.len()], LambertCsvError> {
     if headers.iter().all(str::is_empty) {
         return Err(LambertCsvError(format!(
             "{}: empty input: expected a header line with columns {}",
@@ -108,85 +122,92 @@ pub fn parse_cases(bytes: &[u8], file: &Path) -> Result<Vec<LambertCase>, Lamber
         }
         return Err(LambertCsvError(msg));
     }
+    Ok(index)
+}
 
-    let mut cases = Vec::new();
-    for result in reader.records() {
-        let record = match result {
-            Ok(r) => r,
-            Err(e) => {
-                let line = e.position().map_or(0, csv::Position::line);
-                match e.kind() {
-                    csv::ErrorKind::UnequalLengths {
-                        expected_len, len, ..
-                    } => {
-                        return Err(LambertCsvError(format!(
-                            "{}: expected {expected_len} fields (as in the header), found {len}",
-                            at(file, line)
-                        )));
-                    }
-                    _ => {
-                        return Err(LambertCsvError(format!(
-                            "{}: invalid CSV: {e}",
-                            at(file, line)
-                        )));
-                    }
-                }
-            }
-        };
-        let line = record.position().map_or(0, csv::Position::line);
-        let field = |k: usize| record.get(index[k]).unwrap_or("");
-        let number = |k: usize| -> Result<f64, LambertCsvError> {
-            let text = field(k);
-            match text.parse::<f64>() {
-                Ok(v) if v.is_finite() => Ok(v),
-                Ok(_) => Err(LambertCsvError(format!(
-                    "{}: column {}: {text:?} is not a finite number",
-                    at(file, line),
-                    INPUT_COLUMNS[k]
+/// The record, or the CSV error named by file and line.
+fn checked_record(
+    result: Result<csv::StringRecord, csv::Error>,
+    file: &Path,
+) -> Result<csv::StringRecord, LambertCsvError> {
+    match result {
+        Ok(r) => Ok(r),
+        Err(e) => {
+            let line = e.position().map_or(0, csv::Position::line);
+            match e.kind() {
+                csv::ErrorKind::UnequalLengths {
+                    expected_len, len, ..
+                } => Err(LambertCsvError(format!(
+                    "{}: expected {expected_len} fields (as in the header), found {len}",
+                    at(file, line)
                 ))),
-                Err(_) => Err(LambertCsvError(format!(
-                    "{}: column {}: cannot parse {text:?} as a number",
-                    at(file, line),
-                    INPUT_COLUMNS[k]
+                _ => Err(LambertCsvError(format!(
+                    "{}: invalid CSV: {e}",
+                    at(file, line)
                 ))),
             }
-        };
-        let vector = |k: usize| -> Result<DVec3, LambertCsvError> {
-            Ok(DVec3::new(number(k)?, number(k + 1)?, number(k + 2)?))
-        };
-        let case_id = field(0).to_string();
-        if case_id.is_empty() {
+        }
+    }
+}
+
+/// One input row; `index` says where each of [`INPUT_COLUMNS`] is.
+fn parse_case(
+    record: &csv::StringRecord,
+    index: &[usize; INPUT_COLUMNS.len()],
+    file: &Path,
+) -> Result<LambertCase, LambertCsvError> {
+    let line = record.position().map_or(0, csv::Position::line);
+    let field = |k: usize| record.get(index[k]).unwrap_or("");
+    let number = |k: usize| -> Result<f64, LambertCsvError> {
+        let text = field(k);
+        match text.parse::<f64>() {
+            Ok(v) if v.is_finite() => Ok(v),
+            Ok(_) => Err(LambertCsvError(format!(
+                "{}: column {}: {text:?} is not a finite number",
+                at(file, line),
+                INPUT_COLUMNS[k]
+            ))),
+            Err(_) => Err(LambertCsvError(format!(
+                "{}: column {}: cannot parse {text:?} as a number",
+                at(file, line),
+                INPUT_COLUMNS[k]
+            ))),
+        }
+    };
+    let vector = |k: usize| -> Result<DVec3, LambertCsvError> {
+        Ok(DVec3::new(number(k)?, number(k + 1)?, number(k + 2)?))
+    };
+    let case_id = field(0).to_string();
+    if case_id.is_empty() {
+        return Err(LambertCsvError(format!(
+            "{}: column case_id is empty",
+            at(file, line)
+        )));
+    }
+    let prograde = match field(9) {
+        "1" | "true" => true,
+        "0" | "false" => false,
+        other => {
             return Err(LambertCsvError(format!(
-                "{}: column case_id is empty",
+                "{}: column prograde: {other:?} is not 0 or 1",
                 at(file, line)
             )));
         }
-        let prograde = match field(9) {
-            "1" | "true" => true,
-            "0" | "false" => false,
-            other => {
-                return Err(LambertCsvError(format!(
-                    "{}: column prograde: {other:?} is not 0 or 1",
-                    at(file, line)
-                )));
-            }
-        };
-        let max_revs = field(10).parse::<u32>().map_err(|_| {
-            LambertCsvError(format!(
-                "{}: column max_revs: {:?} is not a non-negative integer",
-                at(file, line),
-                field(10)
-            ))
-        })?;
-        cases.push(LambertCase {
-            case_id,
-            mu_km3_s2: number(1)?,
-            r1_km: vector(2)?,
-            r2_km: vector(5)?,
-            tof_s: number(8)?,
-            prograde,
-            max_revs,
-        });
-    }
-    Ok(cases)
+    };
+    let max_revs = field(10).parse::<u32>().map_err(|_| {
+        LambertCsvError(format!(
+            "{}: column max_revs: {:?} is not a non-negative integer",
+            at(file, line),
+            field(10)
+        ))
+    })?;
+    Ok(LambertCase {
+        case_id,
+        mu_km3_s2: number(1)?,
+        r1_km: vector(2)?,
+        r2_km: vector(5)?,
+        tof_s: number(8)?,
+        prograde,
+        max_revs,
+    })
 }
