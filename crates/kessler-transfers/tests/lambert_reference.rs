@@ -136,59 +136,8 @@ fn reproduces_every_pykep_solution() {
                 continue;
             }
         };
-        for revs in 0..=cap {
-            let ref_rows: Vec<&Row> = rows.iter().filter(|r| r.revs == revs).collect();
-            let our: Vec<&LambertArc> = arcs.iter().filter(|a| a.revs == revs).collect();
-            // Match as a set: the best of the (one or two) assignments.
-            let err = match (ref_rows.as_slice(), our.as_slice()) {
-                ([r], [a]) => max_component_diff(r, a),
-                ([r0, r1], [a0, a1]) => {
-                    let direct = max_component_diff(r0, a0).max(max_component_diff(r1, a1));
-                    let swapped = max_component_diff(r0, a1).max(max_component_diff(r1, a0));
-                    direct.min(swapped)
-                }
-                _ => {
-                    failures.push(format!(
-                        "case {id}: {} pykep solutions with {revs} revs, we have {}",
-                        ref_rows.len(),
-                        our.len()
-                    ));
-                    continue;
-                }
-            };
-            worst = worst.max(err);
-            if err > REFERENCE_TOL_KM_S {
-                failures.push(format!(
-                    "case {id} revs {revs}: max component error {err:.3e} km/s"
-                ));
-            }
-        }
-        if arcs.len() != rows.len() {
-            failures.push(format!(
-                "case {id}: {} pykep solutions, we have {}",
-                rows.len(),
-                arcs.len()
-            ));
-        }
-        // Asking for more revolutions keeps the same arcs first and only appends higher counts,
-        // each a genuine solution (this is what shows that pykep was capped, not blind).
-        let more = solve_lambert(c.r1, c.r2, c.tof_s, c.mu, dir, EXTRA_REVS_PROBE)
-            .unwrap_or_else(|e| panic!("case {id}: {e}"));
-        assert_eq!(&more[..arcs.len()], &arcs[..], "case {id}");
-        for extra in &more[arcs.len()..] {
-            assert!(extra.revs > cap, "case {id}: {extra:?}");
-            let start = StateVector {
-                position_km: c.r1,
-                velocity_km_s: extra.v1_km_s,
-            };
-            let end = propagate_two_body(&start, c.tof_s, c.mu).unwrap();
-            let miss = (end.position_km - c.r2).length() / c.r2.length();
-            assert!(
-                miss < 1e-6,
-                "case {id}: {extra:?} misses r2 by {miss:.3e} relative"
-            );
-            extra_arcs += 1;
-        }
+        compare_with_pykep(id, rows, &arcs, cap, &mut worst, &mut failures);
+        extra_arcs += check_arcs_above_cap(id, &c, &arcs, cap, dir);
         // The hot-path entry agrees exactly with the full one on the single-revolution arc.
         let single = solve_lambert_single(c.r1, c.r2, c.tof_s, c.mu, dir).unwrap();
         assert_eq!(single, arcs[0], "case {id}");
@@ -204,6 +153,77 @@ fn reproduces_every_pykep_solution() {
          {worst:.3e} km/s; {extra_arcs} further arcs above the per-case cap verified",
         cases.len()
     );
+}
+
+/// Matches one case's arcs with pykep's revolution count by revolution count, recording the
+/// worst component error and every mismatch.
+fn compare_with_pykep(
+    id: u64,
+    rows: &[Row],
+    arcs: &[LambertArc],
+    cap: u32,
+    worst: &mut f64,
+    failures: &mut Vec<String>,
+) {
+    for revs in 0..=cap {
+        let ref_rows: Vec<&Row> = rows.iter().filter(|r| r.revs == revs).collect();
+        let our: Vec<&LambertArc> = arcs.iter().filter(|a| a.revs == revs).collect();
+        // Match as a set: the best of the (one or two) assignments.
+        let err = match (ref_rows.as_slice(), our.as_slice()) {
+            ([r], [a]) => max_component_diff(r, a),
+            ([r0, r1], [a0, a1]) => {
+                let direct = max_component_diff(r0, a0).max(max_component_diff(r1, a1));
+                let swapped = max_component_diff(r0, a1).max(max_component_diff(r1, a0));
+                direct.min(swapped)
+            }
+            _ => {
+                failures.push(format!(
+                    "case {id}: {} pykep solutions with {revs} revs, we have {}",
+                    ref_rows.len(),
+                    our.len()
+                ));
+                continue;
+            }
+        };
+        *worst = worst.max(err);
+        if err > REFERENCE_TOL_KM_S {
+            failures.push(format!(
+                "case {id} revs {revs}: max component error {err:.3e} km/s"
+            ));
+        }
+    }
+    if arcs.len() != rows.len() {
+        failures.push(format!(
+            "case {id}: {} pykep solutions, we have {}",
+            rows.len(),
+            arcs.len()
+        ));
+    }
+}
+
+/// Asking for more revolutions keeps the same arcs first and only appends higher counts,
+/// each a genuine solution (this is what shows that pykep was capped, not blind). Returns
+/// how many arcs were appended.
+fn check_arcs_above_cap(id: u64, c: &Row, arcs: &[LambertArc], cap: u32, dir: DVec3) -> usize {
+    let more = solve_lambert(c.r1, c.r2, c.tof_s, c.mu, dir, EXTRA_REVS_PROBE)
+        .unwrap_or_else(|e| panic!("case {id}: {e}"));
+    assert_eq!(&more[..arcs.len()], arcs, "case {id}");
+    let mut extra_arcs = 0;
+    for extra in &more[arcs.len()..] {
+        assert!(extra.revs > cap, "case {id}: {extra:?}");
+        let start = StateVector {
+            position_km: c.r1,
+            velocity_km_s: extra.v1_km_s,
+        };
+        let end = propagate_two_body(&start, c.tof_s, c.mu).unwrap();
+        let miss = (end.position_km - c.r2).length() / c.r2.length();
+        assert!(
+            miss < 1e-6,
+            "case {id}: {extra:?} misses r2 by {miss:.3e} relative"
+        );
+        extra_arcs += 1;
+    }
+    extra_arcs
 }
 
 #[test]
@@ -222,106 +242,134 @@ fn reference_arcs_turn_as_requested() {
     }
 }
 
-#[test]
-fn degenerate_inputs_are_errors() {
-    let r1 = DVec3::new(7000.0, 0.0, 0.0);
-    let r2 = DVec3::new(0.0, 7100.0, 100.0);
-    let z = DVec3::Z;
-    type E = LambertSolveError;
-    let single = |r1, r2, tof, mu, d| solve_lambert_single(r1, r2, tof, mu, d);
+/// Degenerate input is an error, never an arc.
+mod degenerate_inputs_are_errors {
+    use super::*;
 
-    assert!(matches!(
-        single(r1, 2.0 * r1, 3000.0, MU, z),
-        Err(E::Collinear { .. })
-    ));
-    assert!(matches!(
-        single(r1, -r1, 3000.0, MU, z),
-        Err(E::Collinear { .. })
-    ));
-    assert!(matches!(
-        single(r1, r1, 3000.0, MU, z),
-        Err(E::Collinear { .. })
-    ));
-    // 1e-12 rad off collinear is still below the floor.
-    let almost = DVec3::new(7000.0, 7000.0 * 1e-12, 0.0);
-    assert!(matches!(
-        single(r1, almost, 3000.0, MU, z),
-        Err(E::Collinear { .. })
-    ));
-    assert_eq!(
-        single(r1, r2, 0.0, MU, z),
-        Err(E::NonPositiveTimeOfFlight { tof_s: 0.0 })
-    );
-    assert_eq!(
-        single(r1, r2, -5.0, MU, z),
-        Err(E::NonPositiveTimeOfFlight { tof_s: -5.0 })
-    );
-    assert_eq!(
-        single(r1, r2, 3000.0, 0.0, z),
-        Err(E::NonPositiveMu { mu_km3_s2: 0.0 })
-    );
-    assert_eq!(
-        single(DVec3::ZERO, r2, 3000.0, MU, z),
-        Err(E::ZeroPosition {
-            which: Endpoint::R1
-        })
-    );
-    assert_eq!(
-        single(r1, DVec3::ZERO, 3000.0, MU, z),
-        Err(E::ZeroPosition {
-            which: Endpoint::R2
-        })
-    );
-    let nan = DVec3::new(f64::NAN, 0.0, 0.0);
-    assert_eq!(
-        single(nan, r2, 3000.0, MU, z),
-        Err(E::NonFiniteInput { what: "r1" })
-    );
-    assert_eq!(
-        single(r1, nan, 3000.0, MU, z),
-        Err(E::NonFiniteInput { what: "r2" })
-    );
-    assert_eq!(
-        single(r1, r2, f64::INFINITY, MU, z),
-        Err(E::NonFiniteInput { what: "tof" })
-    );
-    assert_eq!(
-        single(r1, r2, f64::NAN, MU, z),
-        Err(E::NonFiniteInput { what: "tof" })
-    );
-    assert_eq!(
-        single(r1, r2, 3000.0, f64::NAN, z),
-        Err(E::NonFiniteInput { what: "mu" })
-    );
-    assert_eq!(
-        single(r1, r2, 3000.0, MU, nan),
-        Err(E::NonFiniteInput { what: "direction" })
-    );
-    assert!(matches!(
-        single(r1, r2, 3000.0, MU, DVec3::ZERO),
-        Err(E::DirectionUndetermined { .. })
-    ));
-    // Direction in the transfer plane (r1 × r2 is along (0, -100, 7100)·7000; x is in-plane).
-    assert!(matches!(
-        single(r1, r2, 3000.0, MU, DVec3::X),
-        Err(E::DirectionUndetermined { .. })
-    ));
-    assert_eq!(
-        solve_lambert(r1, r2, 3000.0, MU, z, MAX_REVS + 1),
-        Err(E::MaxRevsTooLarge {
-            requested: MAX_REVS + 1,
-            max: MAX_REVS
-        })
-    );
-    // The multi-revolution entry validates in the same way.
-    assert!(matches!(
-        solve_lambert(r1, -r1, 3000.0, MU, z, 2),
-        Err(E::Collinear { .. })
-    ));
-    assert!(matches!(
-        solve_lambert(r1, r2, -1.0, MU, z, 2),
-        Err(E::NonPositiveTimeOfFlight { .. })
-    ));
+    type E = LambertSolveError;
+    const R1: DVec3 = DVec3::new(7000.0, 0.0, 0.0);
+    const R2: DVec3 = DVec3::new(0.0, 7100.0, 100.0);
+
+    fn single(r1: DVec3, r2: DVec3, tof: f64, mu: f64, d: DVec3) -> Result<LambertArc, E> {
+        solve_lambert_single(r1, r2, tof, mu, d)
+    }
+
+    #[test]
+    fn collinear_endpoints() {
+        let (r1, z) = (R1, DVec3::Z);
+        assert!(matches!(
+            single(r1, 2.0 * r1, 3000.0, MU, z),
+            Err(E::Collinear { .. })
+        ));
+        assert!(matches!(
+            single(r1, -r1, 3000.0, MU, z),
+            Err(E::Collinear { .. })
+        ));
+        assert!(matches!(
+            single(r1, r1, 3000.0, MU, z),
+            Err(E::Collinear { .. })
+        ));
+        // 1e-12 rad off collinear is still below the floor.
+        let almost = DVec3::new(7000.0, 7000.0 * 1e-12, 0.0);
+        assert!(matches!(
+            single(r1, almost, 3000.0, MU, z),
+            Err(E::Collinear { .. })
+        ));
+    }
+
+    #[test]
+    fn non_positive_time_of_flight_mu_or_radius() {
+        let (r1, r2, z) = (R1, R2, DVec3::Z);
+        assert_eq!(
+            single(r1, r2, 0.0, MU, z),
+            Err(E::NonPositiveTimeOfFlight { tof_s: 0.0 })
+        );
+        assert_eq!(
+            single(r1, r2, -5.0, MU, z),
+            Err(E::NonPositiveTimeOfFlight { tof_s: -5.0 })
+        );
+        assert_eq!(
+            single(r1, r2, 3000.0, 0.0, z),
+            Err(E::NonPositiveMu { mu_km3_s2: 0.0 })
+        );
+        assert_eq!(
+            single(DVec3::ZERO, r2, 3000.0, MU, z),
+            Err(E::ZeroPosition {
+                which: Endpoint::R1
+            })
+        );
+        assert_eq!(
+            single(r1, DVec3::ZERO, 3000.0, MU, z),
+            Err(E::ZeroPosition {
+                which: Endpoint::R2
+            })
+        );
+    }
+
+    #[test]
+    fn non_finite_inputs() {
+        let (r1, r2, z) = (R1, R2, DVec3::Z);
+        let nan = DVec3::new(f64::NAN, 0.0, 0.0);
+        assert_eq!(
+            single(nan, r2, 3000.0, MU, z),
+            Err(E::NonFiniteInput { what: "r1" })
+        );
+        assert_eq!(
+            single(r1, nan, 3000.0, MU, z),
+            Err(E::NonFiniteInput { what: "r2" })
+        );
+        assert_eq!(
+            single(r1, r2, f64::INFINITY, MU, z),
+            Err(E::NonFiniteInput { what: "tof" })
+        );
+        assert_eq!(
+            single(r1, r2, f64::NAN, MU, z),
+            Err(E::NonFiniteInput { what: "tof" })
+        );
+        assert_eq!(
+            single(r1, r2, 3000.0, f64::NAN, z),
+            Err(E::NonFiniteInput { what: "mu" })
+        );
+        assert_eq!(
+            single(r1, r2, 3000.0, MU, nan),
+            Err(E::NonFiniteInput { what: "direction" })
+        );
+    }
+
+    #[test]
+    fn undetermined_direction() {
+        let (r1, r2) = (R1, R2);
+        assert!(matches!(
+            single(r1, r2, 3000.0, MU, DVec3::ZERO),
+            Err(E::DirectionUndetermined { .. })
+        ));
+        // Direction in the transfer plane (r1 × r2 is along (0, -100, 7100)·7000; x is in-plane).
+        assert!(matches!(
+            single(r1, r2, 3000.0, MU, DVec3::X),
+            Err(E::DirectionUndetermined { .. })
+        ));
+    }
+
+    #[test]
+    fn multi_revolution_entry() {
+        let (r1, r2, z) = (R1, R2, DVec3::Z);
+        assert_eq!(
+            solve_lambert(r1, r2, 3000.0, MU, z, MAX_REVS + 1),
+            Err(E::MaxRevsTooLarge {
+                requested: MAX_REVS + 1,
+                max: MAX_REVS
+            })
+        );
+        // The multi-revolution entry validates in the same way.
+        assert!(matches!(
+            solve_lambert(r1, -r1, 3000.0, MU, z, 2),
+            Err(E::Collinear { .. })
+        ));
+        assert!(matches!(
+            solve_lambert(r1, r2, -1.0, MU, z, 2),
+            Err(E::NonPositiveTimeOfFlight { .. })
+        ));
+    }
 }
 
 #[test]
