@@ -40,20 +40,34 @@ fn grid_minimum(a: &dyn Track, b: &dyn Track, ready: f64, step_s: f64, m: &Phasi
     best
 }
 
+/// A chaser index, a target index and the time the chaser is ready, s after t0.
+type Pair = (usize, usize, f64);
+
 fn main() {
     // `cargo bench` passes --bench; a filter argument selects nothing here.
+    let tracks = load_tracks();
+    let model = PhasingModel::default();
+    let pairs = random_pairs(tracks.len());
+    let bounds = report_window_bound(&model, &tracks, &pairs);
+    let (kept, legs) = report_legs(&model, &tracks, &pairs, &bounds);
+    report_accuracy(&model, &tracks, &kept, &legs);
+}
+
+/// The tabulated tracks of the real Iridium 33 debris from 2021-10-02.
+fn load_tracks() -> Vec<TabulatedTrack> {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
         .join("../../testdata/data/iridium-33-debris-2021-10-02.tle");
     let cat = Catalog::load(&path, LoadOptions::default()).unwrap();
     let t0 = parse_utc("2021-10-02T00:00:00Z").unwrap();
-    let tracks: Vec<TabulatedTrack> = cat
-        .objects
+    cat.objects
         .iter()
         .map(|o| TabulatedTrack::new(Sgp4Track::new(o.ephemeris.clone(), &t0).unwrap()))
-        .collect();
-    let n = tracks.len();
-    let model = PhasingModel::default();
-    // Distinct pseudo-random pairs (splitmix64 of the index), ready within the first day.
+        .collect()
+}
+
+/// Distinct pseudo-random pairs of `n` objects (splitmix64 of the index), ready within the
+/// first day.
+fn random_pairs(n: usize) -> Vec<Pair> {
     let mix = |mut z: u64| {
         z = z.wrapping_add(0x9e37_79b9_7f4a_7c15);
         z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
@@ -61,7 +75,7 @@ fn main() {
         z ^ (z >> 31)
     };
     let mut seen = std::collections::HashSet::new();
-    let pairs: Vec<(usize, usize, f64)> = (0u64..)
+    (0u64..)
         .map(|k| {
             let z = mix(k);
             let i = (z % n as u64) as usize;
@@ -70,8 +84,15 @@ fn main() {
         })
         .filter(|&(i, j, _)| i != j && seen.insert((i, j)))
         .take(2000)
-        .collect();
+        .collect()
+}
 
+/// Times the window bound over `pairs` and reports how many it rejects; returns the bounds.
+fn report_window_bound(
+    model: &PhasingModel,
+    tracks: &[TabulatedTrack],
+    pairs: &[Pair],
+) -> Vec<f64> {
     let t = Instant::now();
     let bounds: Vec<f64> = pairs
         .iter()
@@ -90,11 +111,20 @@ fn main() {
             100.0 * rejected as f64 / pairs.len() as f64
         );
     }
+    bounds
+}
 
-    // Legs/s over pairs a 3 km/s budget keeps (the ones a campaign computes).
+/// Legs/s over pairs a 3 km/s budget keeps (the ones a campaign computes), and a check that
+/// no leg beats the window bound; returns the kept pairs and their legs' Δv.
+fn report_legs<'p>(
+    model: &PhasingModel,
+    tracks: &[TabulatedTrack],
+    pairs: &'p [Pair],
+    bounds: &[f64],
+) -> (Vec<&'p Pair>, Vec<f64>) {
     let kept: Vec<&(usize, usize, f64)> = pairs
         .iter()
-        .zip(&bounds)
+        .zip(bounds)
         .filter(|(_, b)| **b <= 3.0)
         .map(|(p, _)| p)
         .take(200)
@@ -125,9 +155,12 @@ fn main() {
         "  leg Δv − window bound: least {min_slack:.4} km/s (never negative: the bound is sound)"
     );
     assert!(min_slack >= 0.0);
+    (kept, legs)
+}
 
-    // Accuracy: against a grid ten times finer than the search's coarse one (360 s in both
-    // departure and time of flight), on the cheapest pairs (where phasing decides).
+/// Accuracy: against a grid ten times finer than the search's coarse one (360 s in both
+/// departure and time of flight), on the cheapest pairs (where phasing decides).
+fn report_accuracy(model: &PhasingModel, tracks: &[TabulatedTrack], kept: &[&Pair], legs: &[f64]) {
     let mut close: Vec<(&(usize, usize, f64), f64)> =
         kept.iter().copied().zip(legs.iter().copied()).collect();
     close.sort_by(|a, b| a.1.total_cmp(&b.1));
@@ -135,7 +168,7 @@ fn main() {
     let mut gaps = Vec::new();
     let t = Instant::now();
     for &(&(i, j, r), dv) in close.iter().take(12) {
-        let fine = grid_minimum(&tracks[i], &tracks[j], r, fine_step, &model);
+        let fine = grid_minimum(&tracks[i], &tracks[j], r, fine_step, model);
         gaps.push(dv - fine);
         println!(
             "  pair {i:>3} → {j:>3}: search {dv:.4} km/s, fine grid {fine:.4} km/s, search − fine {:+.4}",
