@@ -7,7 +7,9 @@
 use std::path::PathBuf;
 
 use kessler_orbits::{Catalog, LoadOptions};
-use kessler_synth::compare::{Quantity, compare_at_epoch_of, debris_only};
+use kessler_synth::compare::{CatalogComparison, Quantity, compare_at_epoch_of, debris_only};
+use kessler_synth::{BreakupEvent, SynthOptions};
+use plotters::coord::Shift;
 use plotters::prelude::*;
 
 const DATA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../testdata/data/");
@@ -61,6 +63,43 @@ fn steps(h: &[f64], lo: f64, hi: f64) -> Vec<(f64, f64)> {
     pts
 }
 
+/// The histogram panels: quantity, axis label, x range and whether the axis is log10.
+const HISTOGRAMS: [(Quantity, &str, f64, f64, bool); 4] = [
+    (
+        Quantity::InclinationDeg,
+        "inclination (deg)",
+        85.5,
+        87.3,
+        false,
+    ),
+    (
+        Quantity::MeanAltitudeKm,
+        "mean altitude a - Re (km)",
+        400.0,
+        1600.0,
+        false,
+    ),
+    (
+        Quantity::Eccentricity,
+        "log10 eccentricity",
+        -4.0,
+        -0.5,
+        true,
+    ),
+    (
+        Quantity::RaanDeviationDeg,
+        "RAAN - circular mean (deg)",
+        -180.0,
+        180.0,
+        false,
+    ),
+];
+
+type Panel<'a> = DrawingArea<BitMapBackend<'a>, Shift>;
+
+/// (year, objects in orbit) points.
+type Counts = Vec<(f64, f64)>;
+
 fn main() -> Result<(), Error> {
     let out = std::env::args()
         .nth(1)
@@ -94,101 +133,94 @@ fn main() -> Result<(), Error> {
         (FONT, 26),
     )?;
     let panels = body.split_evenly((2, 3));
-    let specs: [(Quantity, &str, f64, f64, bool); 4] = [
-        (
-            Quantity::InclinationDeg,
-            "inclination (deg)",
-            85.5,
-            87.3,
-            false,
-        ),
-        (
-            Quantity::MeanAltitudeKm,
-            "mean altitude a - Re (km)",
-            400.0,
-            1600.0,
-            false,
-        ),
-        (
-            Quantity::Eccentricity,
-            "log10 eccentricity",
-            -4.0,
-            -0.5,
-            true,
-        ),
-        (
-            Quantity::RaanDeviationDeg,
-            "RAAN - circular mean (deg)",
-            -180.0,
-            180.0,
-            false,
-        ),
-    ];
-    for (panel, (q, label, lo, hi, log)) in panels.iter().zip(specs) {
-        let transform = |v: Vec<f64>| -> Vec<f64> {
-            if log {
-                v.iter().map(|x| x.max(1e-7).log10()).collect()
-            } else {
-                v
-            }
-        };
-        let s = transform(q.values(&syn));
-        let r = transform(q.values(&real_debris));
-        let bins = 30;
-        let hs = histogram(&s, lo, hi, bins);
-        let hr = histogram(&r, lo, hi, bins);
-        let ymax = hs.iter().chain(&hr).fold(0.0f64, |m, &v| m.max(v)) * 1.15;
-        let ks = comparison
-            .rows
-            .iter()
-            .find(|row| row.quantity == q)
-            .map_or(f64::NAN, |row| row.ks.distance);
-        let mut chart = ChartBuilder::on(panel)
-            .caption(format!("{label}   KS D = {ks:.2}"), (FONT, 18))
-            .margin(12)
-            .x_label_area_size(32)
-            .y_label_area_size(48)
-            .build_cartesian_2d(lo..hi, 0.0..ymax)?;
-        chart
-            .configure_mesh()
-            .light_line_style(TRANSPARENT)
-            .y_desc("fraction of objects")
-            .draw()?;
-        let w = (hi - lo) / bins as f64;
-        chart
-            .draw_series(hr.iter().enumerate().map(|(i, &y)| {
-                Rectangle::new(
-                    [(lo + w * i as f64, 0.0), (lo + w * (i + 1) as f64, y)],
-                    RGBColor(150, 150, 150).mix(0.5).filled(),
-                )
-            }))?
-            .label(format!("real ({} objects)", r.len()))
-            .legend(|(x, y)| {
-                Rectangle::new(
-                    [(x, y - 5), (x + 18, y + 5)],
-                    RGBColor(150, 150, 150).mix(0.5).filled(),
-                )
-            });
-        chart
-            .draw_series(LineSeries::new(steps(&hs, lo, hi), BLUE.stroke_width(2)))?
-            .label(format!("synthetic ({} objects)", s.len()))
-            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], BLUE.stroke_width(2)));
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .position(SeriesLabelPosition::UpperRight)
-            .draw()?;
+    for (panel, spec) in panels.iter().zip(HISTOGRAMS) {
+        histogram_panel(panel, spec, &syn, &real_debris, &comparison)?;
     }
+    let (syn_counts, real_counts) = objects_in_orbit(&event, &options)?;
+    counts_panel(&panels[4], syn_counts, &real_counts)?;
+    notes_panel(&panels[5])?;
+    root.present()?;
+    eprintln!("wrote {}", out.display());
+    Ok(())
+}
 
-    // Objects in orbit over time: synthetic yearly, real at the five file epochs.
+/// One quantity's histograms, synthetic against real, titled with their KS distance.
+fn histogram_panel(
+    panel: &Panel<'_>,
+    (q, label, lo, hi, log): (Quantity, &str, f64, f64, bool),
+    syn: &[&sgp4::Elements],
+    real_debris: &[&sgp4::Elements],
+    comparison: &CatalogComparison,
+) -> Result<(), Error> {
+    let transform = |v: Vec<f64>| -> Vec<f64> {
+        if log {
+            v.iter().map(|x| x.max(1e-7).log10()).collect()
+        } else {
+            v
+        }
+    };
+    let s = transform(q.values(syn));
+    let r = transform(q.values(real_debris));
+    let bins = 30;
+    let hs = histogram(&s, lo, hi, bins);
+    let hr = histogram(&r, lo, hi, bins);
+    let ymax = hs.iter().chain(&hr).fold(0.0f64, |m, &v| m.max(v)) * 1.15;
+    let ks = comparison
+        .rows
+        .iter()
+        .find(|row| row.quantity == q)
+        .map_or(f64::NAN, |row| row.ks.distance);
+    let mut chart = ChartBuilder::on(panel)
+        .caption(format!("{label}   KS D = {ks:.2}"), (FONT, 18))
+        .margin(12)
+        .x_label_area_size(32)
+        .y_label_area_size(48)
+        .build_cartesian_2d(lo..hi, 0.0..ymax)?;
+    chart
+        .configure_mesh()
+        .light_line_style(TRANSPARENT)
+        .y_desc("fraction of objects")
+        .draw()?;
+    let w = (hi - lo) / bins as f64;
+    chart
+        .draw_series(hr.iter().enumerate().map(|(i, &y)| {
+            Rectangle::new(
+                [(lo + w * i as f64, 0.0), (lo + w * (i + 1) as f64, y)],
+                RGBColor(150, 150, 150).mix(0.5).filled(),
+            )
+        }))?
+        .label(format!("real ({} objects)", r.len()))
+        .legend(|(x, y)| {
+            Rectangle::new(
+                [(x, y - 5), (x + 18, y + 5)],
+                RGBColor(150, 150, 150).mix(0.5).filled(),
+            )
+        });
+    chart
+        .draw_series(LineSeries::new(steps(&hs, lo, hi), BLUE.stroke_width(2)))?
+        .label(format!("synthetic ({} objects)", s.len()))
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], BLUE.stroke_width(2)));
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .position(SeriesLabelPosition::UpperRight)
+        .draw()?;
+    Ok(())
+}
+
+/// Objects in orbit over time (year, count): synthetic yearly, real at the five file epochs.
+fn objects_in_orbit(
+    event: &BreakupEvent,
+    options: &SynthOptions,
+) -> Result<(Counts, Counts), Error> {
     let mut syn_counts = Vec::new();
     for year in 2010..=2026 {
         let mut o = options.clone();
         o.epoch = kessler_orbits::time::parse_utc(&format!("{year}-01-01"))?;
         syn_counts.push((
             f64::from(year),
-            kessler_synth::synthesize(&event, &o)?.objects.len() as f64,
+            kessler_synth::synthesize(event, &o)?.objects.len() as f64,
         ));
     }
     let mut real_counts = Vec::new();
@@ -198,7 +230,16 @@ fn main() -> Result<(), Error> {
         let year = 1970.0 + e.timestamp() as f64 / (365.2425 * 86_400.0);
         real_counts.push((year, debris_only(&c).len() as f64));
     }
-    let mut chart = ChartBuilder::on(&panels[4])
+    Ok((syn_counts, real_counts))
+}
+
+/// The objects-in-orbit panel: the synthetic curve and the real files as dots.
+fn counts_panel(
+    panel: &Panel<'_>,
+    syn_counts: Counts,
+    real_counts: &[(f64, f64)],
+) -> Result<(), Error> {
+    let mut chart = ChartBuilder::on(panel)
         .caption("Iridium 33 debris in orbit", (FONT, 18))
         .margin(12)
         .x_label_area_size(32)
@@ -230,7 +271,11 @@ fn main() -> Result<(), Error> {
         .border_style(BLACK)
         .position(SeriesLabelPosition::LowerLeft)
         .draw()?;
+    Ok(())
+}
 
+/// What the figure shows and where it is discussed.
+fn notes_panel(panel: &Panel<'_>) -> Result<(), Error> {
     let notes = [
         "Synthetic: Iridium 33 fragments >= 10 cm of the",
         "2009-02-10 collision (NASA Standard Breakup Model),",
@@ -241,9 +286,7 @@ fn main() -> Result<(), Error> {
         "docs/synthetic-data.md",
     ];
     for (i, line) in notes.iter().enumerate() {
-        panels[5].draw(&Text::new(*line, (20, 40 + 26 * i as i32), (FONT, 18)))?;
+        panel.draw(&Text::new(*line, (20, 40 + 26 * i as i32), (FONT, 18)))?;
     }
-    root.present()?;
-    eprintln!("wrote {}", out.display());
     Ok(())
 }
