@@ -4,10 +4,9 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::Result;
-use clap::Args;
+use clap::{Args, ValueEnum};
+use kessler_orbits::catalog::CatalogFormat;
 use kessler_orbits::{Catalog, LoadOptions};
-
-use crate::cmd_catalog::LoadArgs;
 
 /// `--catalog FILE` and how to read it.
 #[derive(Args, Debug, Clone)]
@@ -17,6 +16,37 @@ pub struct CatalogArgs {
     pub catalog: Option<PathBuf>,
     #[command(flatten)]
     pub load: LoadArgs,
+}
+
+#[derive(ValueEnum, Debug, Clone, Copy)]
+pub enum FormatArg {
+    Tle,
+    OmmJson,
+    OmmCsv,
+}
+
+/// How to read a catalog file.
+#[derive(Args, Debug, Clone)]
+pub struct LoadArgs {
+    /// Load the good records and report the bad ones instead of failing on the first.
+    #[arg(long)]
+    pub skip_bad: bool,
+    /// Catalog format (detected from the content when omitted).
+    #[arg(long, value_enum)]
+    pub format: Option<FormatArg>,
+}
+
+impl LoadArgs {
+    pub fn options(&self) -> LoadOptions {
+        LoadOptions {
+            skip_bad: self.skip_bad,
+            format: self.format.map(|f| match f {
+                FormatArg::Tle => CatalogFormat::Tle,
+                FormatArg::OmmJson => CatalogFormat::OmmJson,
+                FormatArg::OmmCsv => CatalogFormat::OmmCsv,
+            }),
+        }
+    }
 }
 
 /// Loads the catalog named by `--catalog`, or the built-in one.

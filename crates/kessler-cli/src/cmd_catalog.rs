@@ -3,15 +3,14 @@
 use std::path::PathBuf;
 
 use anyhow::Result;
-use clap::{Args, Subcommand, ValueEnum};
-use kessler_orbits::catalog::CatalogFormat;
+use clap::{Args, Subcommand};
 use kessler_orbits::constants::MU_EARTH_KM3_S2;
 use kessler_orbits::summary::{CatalogSummary, Distribution};
 use kessler_orbits::time::{format_utc, parse_utc};
-use kessler_orbits::{Catalog, KeplerElements, LoadOptions};
+use kessler_orbits::{Catalog, KeplerElements};
 use serde::Serialize;
 
-use crate::catalog_source::load_catalog_or_builtin;
+use crate::catalog_source::{LoadArgs, load_catalog_or_builtin};
 use crate::output::{emit, emit_json};
 
 #[derive(Subcommand, Debug)]
@@ -22,37 +21,6 @@ pub enum CatalogCommand {
     States(StatesArgs),
     /// Write a synthetic debris catalog (NASA Standard Breakup Model) as a TLE file.
     Synth(crate::cmd_synth::SynthArgs),
-}
-
-#[derive(ValueEnum, Debug, Clone, Copy)]
-pub enum FormatArg {
-    Tle,
-    OmmJson,
-    OmmCsv,
-}
-
-/// How to read a catalog file.
-#[derive(Args, Debug, Clone)]
-pub struct LoadArgs {
-    /// Load the good records and report the bad ones instead of failing on the first.
-    #[arg(long)]
-    pub skip_bad: bool,
-    /// Catalog format (detected from the content when omitted).
-    #[arg(long, value_enum)]
-    pub format: Option<FormatArg>,
-}
-
-impl LoadArgs {
-    pub fn options(&self) -> LoadOptions {
-        LoadOptions {
-            skip_bad: self.skip_bad,
-            format: self.format.map(|f| match f {
-                FormatArg::Tle => CatalogFormat::Tle,
-                FormatArg::OmmJson => CatalogFormat::OmmJson,
-                FormatArg::OmmCsv => CatalogFormat::OmmCsv,
-            }),
-        }
-    }
 }
 
 #[derive(Args, Debug)]
