@@ -3,6 +3,7 @@
 use std::path::PathBuf;
 
 use anyhow::Result;
+use chrono::{DateTime, Utc};
 use clap::{Args, Subcommand};
 use kessler_orbits::constants::MU_EARTH_KM3_S2;
 use kessler_orbits::summary::{CatalogSummary, Distribution};
@@ -181,26 +182,7 @@ struct StateJson {
 fn states(args: &StatesArgs) -> Result<()> {
     let at = parse_utc(&args.at)?;
     let catalog = load_catalog_or_builtin(args.file.as_deref(), args.load.options())?;
-    let rows: Vec<StateJson> = catalog
-        .objects
-        .iter()
-        .map(|o| {
-            let state = o.ephemeris.state_at(&at);
-            let (state, error) = match state {
-                Ok(s) => (Some(s), None),
-                Err(e) => (None, Some(e.to_string())),
-            };
-            let elements = state.and_then(|s| KeplerElements::from_state(&s, MU_EARTH_KM3_S2).ok());
-            StateJson {
-                norad: o.norad,
-                name: o.name.clone(),
-                position_km: state.map(|s| s.position_km.to_array()),
-                velocity_km_s: state.map(|s| s.velocity_km_s.to_array()),
-                elements: elements.as_ref().map(ElementsJson::from),
-                error,
-            }
-        })
-        .collect();
+    let rows = state_rows(&catalog, &at);
     let failed = rows.iter().filter(|r| r.error.is_some()).count();
     if args.json {
         #[derive(Serialize)]
@@ -222,68 +204,7 @@ fn states(args: &StatesArgs) -> Result<()> {
         };
         emit_json(&out)?;
     } else {
-        let mut text = format!(
-            "TEME states at {} from {}\n",
-            format_utc(&at),
-            catalog.source
-        );
-        text += &format!(
-            "{:>7} {:<24} {:>11} {:>11} {:>11} {:>9} {:>9} {:>9} {:>10} {:>8} {:>8} {:>8} {:>8} {:>8}",
-            "norad",
-            "name",
-            "x_km",
-            "y_km",
-            "z_km",
-            "vx_km_s",
-            "vy_km_s",
-            "vz_km_s",
-            "a_km",
-            "e",
-            "i_deg",
-            "raan_deg",
-            "argp_deg",
-            "nu_deg"
-        );
-        text.push('\n');
-        for r in &rows {
-            let name: String = r
-                .name
-                .clone()
-                .unwrap_or_default()
-                .chars()
-                .take(24)
-                .collect();
-            match (&r.position_km, &r.velocity_km_s, &r.elements) {
-                (Some(p), Some(v), Some(e)) => {
-                    text += &format!(
-                        "{:>7} {:<24} {:>11.3} {:>11.3} {:>11.3} {:>9.5} {:>9.5} {:>9.5} {:>10.3} {:>8.6} {:>8.4} {:>8.3} {:>8.3} {:>8.3}\n",
-                        r.norad,
-                        name,
-                        p[0],
-                        p[1],
-                        p[2],
-                        v[0],
-                        v[1],
-                        v[2],
-                        e.semi_major_axis_km,
-                        e.eccentricity,
-                        e.inclination_deg,
-                        e.raan_deg,
-                        e.arg_periapsis_deg,
-                        e.true_anomaly_deg
-                    )
-                }
-                _ => {
-                    text += &format!(
-                        "{:>7} {:<24} error: {}\n",
-                        r.norad,
-                        name,
-                        r.error.as_deref().unwrap_or("elements undefined")
-                    )
-                }
-            }
-        }
-        emit(&text)?;
+        emit(&states_table(&at, &catalog.source, &rows))?;
     }
     if failed > 0 {
         eprintln!(
@@ -292,4 +213,91 @@ fn states(args: &StatesArgs) -> Result<()> {
         );
     }
     Ok(())
+}
+
+/// Every object's state and osculating elements at `at`, or why it has none.
+fn state_rows(catalog: &Catalog, at: &DateTime<Utc>) -> Vec<StateJson> {
+    catalog
+        .objects
+        .iter()
+        .map(|o| {
+            let state = o.ephemeris.state_at(at);
+            let (state, error) = match state {
+                Ok(s) => (Some(s), None),
+                Err(e) => (None, Some(e.to_string())),
+            };
+            let elements = state.and_then(|s| KeplerElements::from_state(&s, MU_EARTH_KM3_S2).ok());
+            StateJson {
+                norad: o.norad,
+                name: o.name.clone(),
+                position_km: state.map(|s| s.position_km.to_array()),
+                velocity_km_s: state.map(|s| s.velocity_km_s.to_array()),
+                elements: elements.as_ref().map(ElementsJson::from),
+                error,
+            }
+        })
+        .collect()
+}
+
+/// The text form of `kessler catalog states`: a header, then one line per object.
+fn states_table(at: &DateTime<Utc>, source: &str, rows: &[StateJson]) -> String {
+    let mut text = format!("TEME states at {} from {}\n", format_utc(at), source);
+    text += &format!(
+        "{:>7} {:<24} {:>11} {:>11} {:>11} {:>9} {:>9} {:>9} {:>10} {:>8} {:>8} {:>8} {:>8} {:>8}",
+        "norad",
+        "name",
+        "x_km",
+        "y_km",
+        "z_km",
+        "vx_km_s",
+        "vy_km_s",
+        "vz_km_s",
+        "a_km",
+        "e",
+        "i_deg",
+        "raan_deg",
+        "argp_deg",
+        "nu_deg"
+    );
+    text.push('\n');
+    for r in rows {
+        text += &state_line(r);
+    }
+    text
+}
+
+/// One object's line of the states table (its error when it has no state).
+fn state_line(r: &StateJson) -> String {
+    let name: String = r
+        .name
+        .clone()
+        .unwrap_or_default()
+        .chars()
+        .take(24)
+        .collect();
+    match (&r.position_km, &r.velocity_km_s, &r.elements) {
+        (Some(p), Some(v), Some(e)) => format!(
+            "{:>7} {:<24} {:>11.3} {:>11.3} {:>11.3} {:>9.5} {:>9.5} {:>9.5} {:>10.3} {:>8.6} {:>8.4} {:>8.3} {:>8.3} {:>8.3}\n",
+            r.norad,
+            name,
+            p[0],
+            p[1],
+            p[2],
+            v[0],
+            v[1],
+            v[2],
+            e.semi_major_axis_km,
+            e.eccentricity,
+            e.inclination_deg,
+            e.raan_deg,
+            e.arg_periapsis_deg,
+            e.true_anomaly_deg
+        ),
+        _ => format!(
+            "{:>7} {:<24} error: {}\n",
+            r.norad,
+            name,
+            r.error.as_deref().unwrap_or("elements undefined")
+        ),
+    }
 }
