@@ -9,6 +9,8 @@ use std::sync::Once;
 
 use plotters::chart::{ChartContext, SeriesLabelPosition};
 use plotters::coord::Shift;
+use plotters::coord::ranged1d::ValueFormatter;
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use plotters::style::{FontStyle, RGBColor};
 
@@ -190,21 +192,7 @@ pub fn box_plot(
     if boxes.is_empty() {
         return Err(EvalError::plot(path, "no values to plot"));
     }
-    let (mut lo, mut hi) = data
-        .values()
-        .flatten()
-        .filter(|v| v.is_finite() && (!log_y || **v > 0.0))
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
-            (a.min(*v), b.max(*v))
-        });
-    if log_y {
-        lo = lo.max(1e-7) / 2.0;
-        hi = hi.max(lo * 10.0) * 2.0;
-    } else {
-        let pad = ((hi - lo) * 0.08).max(1.0);
-        lo -= pad;
-        hi += pad;
-    }
+    let (lo, hi) = box_plot_y_range(data, log_y);
     let n = planners.len();
     let names = planners.to_vec();
     let label = move |x: &f64| {
@@ -223,73 +211,113 @@ pub fn box_plot(
             .x_label_area_size(45)
             .y_label_area_size(80);
         let x = -0.6..(n as f64 - 0.4);
-        macro_rules! body {
-            ($chart:expr) => {{
-                let mut chart = $chart;
-                chart
-                    .configure_mesh()
-                    .disable_x_mesh()
-                    .x_labels(n.max(2) * 4 + 1)
-                    .x_label_formatter(&label)
-                    .y_label_formatter(&|v| {
-                        if v.abs() >= 100.0 {
-                            format!("{v:.0}")
-                        } else {
-                            format!("{v}")
-                        }
-                    })
-                    .y_desc(y_desc)
-                    .label_style((FONT, 15))
-                    .draw()
-                    .drawn()?;
-                for (k, _, b) in &boxes {
-                    let (c, x) = (color(*k), *k as f64);
-                    let w = 0.3;
-                    chart
-                        .draw_series([
-                            Rectangle::new([(x - w, b.q1), (x + w, b.q3)], c.mix(0.25).filled()),
-                            Rectangle::new([(x - w, b.q1), (x + w, b.q3)], c.stroke_width(2)),
-                        ])
-                        .drawn()?;
-                    chart
-                        .draw_series([
-                            PathElement::new(
-                                [(x - w, b.median), (x + w, b.median)],
-                                c.stroke_width(3),
-                            ),
-                            PathElement::new([(x, b.q3), (x, b.high)], c.stroke_width(2)),
-                            PathElement::new([(x, b.q1), (x, b.low)], c.stroke_width(2)),
-                            PathElement::new(
-                                [(x - w / 2.0, b.high), (x + w / 2.0, b.high)],
-                                c.stroke_width(2),
-                            ),
-                            PathElement::new(
-                                [(x - w / 2.0, b.low), (x + w / 2.0, b.low)],
-                                c.stroke_width(2),
-                            ),
-                        ])
-                        .drawn()?;
-                    chart
-                        .draw_series(
-                            b.outliers
-                                .iter()
-                                .map(|&y| Circle::new((x, y), 3, c.filled())),
-                        )
-                        .drawn()?;
-                }
-            }};
-        }
         if log_y {
-            body!(
-                builder
-                    .build_cartesian_2d(x, (lo..hi).log_scale())
-                    .drawn()?
-            );
+            let chart = builder
+                .build_cartesian_2d(x, (lo..hi).log_scale())
+                .drawn()?;
+            draw_boxes(chart, &boxes, n, &label, y_desc)
         } else {
-            body!(builder.build_cartesian_2d(x, lo..hi).drawn()?);
+            let chart = builder.build_cartesian_2d(x, lo..hi).drawn()?;
+            draw_boxes(chart, &boxes, n, &label, y_desc)
         }
-        Ok(())
     })
+}
+
+/// The y range of a box plot: every finite value (positive ones on a log scale), padded.
+fn box_plot_y_range(data: &BTreeMap<String, Vec<f64>>, log_y: bool) -> (f64, f64) {
+    let (mut lo, mut hi) = data
+        .values()
+        .flatten()
+        .filter(|v| v.is_finite() && (!log_y || **v > 0.0))
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+            (a.min(*v), b.max(*v))
+        });
+    if log_y {
+        lo = lo.max(1e-7) / 2.0;
+        hi = hi.max(lo * 10.0) * 2.0;
+    } else {
+        let pad = ((hi - lo) * 0.08).max(1.0);
+        lo -= pad;
+        hi += pad;
+    }
+    (lo, hi)
+}
+
+/// The mesh and the boxes of a box plot, on a linear or a log y axis; planner `k` is at x = k.
+fn draw_boxes<'a, DB, Y>(
+    mut chart: ChartContext<'a, DB, Cartesian2d<RangedCoordf64, Y>>,
+    boxes: &[(usize, &String, BoxStats)],
+    n: usize,
+    label: &dyn Fn(&f64) -> String,
+    y_desc: &str,
+) -> Result<(), String>
+where
+    DB: DrawingBackend + 'a,
+    Y: Ranged<ValueType = f64> + ValueFormatter<f64>,
+{
+    chart
+        .configure_mesh()
+        .disable_x_mesh()
+        .x_labels(n.max(2) * 4 + 1)
+        .x_label_formatter(label)
+        .y_label_formatter(&|v| {
+            if v.abs() >= 100.0 {
+                format!("{v:.0}")
+            } else {
+                format!("{v}")
+            }
+        })
+        .y_desc(y_desc)
+        .label_style((FONT, 15))
+        .draw()
+        .drawn()?;
+    for (k, _, b) in boxes {
+        draw_box(&mut chart, color(*k), *k as f64, b)?;
+    }
+    Ok(())
+}
+
+/// One box at `x`: the quartiles, the median, whiskers with caps and the outliers as dots.
+fn draw_box<'a, DB, Y>(
+    chart: &mut ChartContext<'a, DB, Cartesian2d<RangedCoordf64, Y>>,
+    c: RGBColor,
+    x: f64,
+    b: &BoxStats,
+) -> Result<(), String>
+where
+    DB: DrawingBackend + 'a,
+    Y: Ranged<ValueType = f64> + ValueFormatter<f64>,
+{
+    let w = 0.3;
+    chart
+        .draw_series([
+            Rectangle::new([(x - w, b.q1), (x + w, b.q3)], c.mix(0.25).filled()),
+            Rectangle::new([(x - w, b.q1), (x + w, b.q3)], c.stroke_width(2)),
+        ])
+        .drawn()?;
+    chart
+        .draw_series([
+            PathElement::new([(x - w, b.median), (x + w, b.median)], c.stroke_width(3)),
+            PathElement::new([(x, b.q3), (x, b.high)], c.stroke_width(2)),
+            PathElement::new([(x, b.q1), (x, b.low)], c.stroke_width(2)),
+            PathElement::new(
+                [(x - w / 2.0, b.high), (x + w / 2.0, b.high)],
+                c.stroke_width(2),
+            ),
+            PathElement::new(
+                [(x - w / 2.0, b.low), (x + w / 2.0, b.low)],
+                c.stroke_width(2),
+            ),
+        ])
+        .drawn()?;
+    chart
+        .draw_series(
+            b.outliers
+                .iter()
+                .map(|&y| Circle::new((x, y), 3, c.filled())),
+        )
+        .drawn()?;
+    Ok(())
 }
 
 /// Empirical distribution functions: for each planner, the share of scenarios with a value
@@ -358,7 +386,6 @@ pub fn porkchop_plot(
     let Some((best_d, best_tau, dvmin)) = grid.minimum() else {
         return Err(EvalError::plot(path, "no Lambert arc anywhere on the grid"));
     };
-    let nt = grid.tofs_s.len();
     let mut finite: Vec<f64> = grid
         .dv_km_s
         .iter()
@@ -369,108 +396,163 @@ pub fn porkchop_plot(
     // Colour scale from the minimum to the 90th percentile: the few huge Δv near 180°
     // transfers would otherwise wash out the structure.
     let vmax = finite[(finite.len() - 1) * 9 / 10].max(dvmin + 1e-6);
-    let last = |v: &[f64]| v.last().copied().unwrap_or(0.0);
-    let span_h = (last(&grid.departures_s) + depart_step_s) / 3600.0;
-    let tof_min_m = grid.tofs_s.first().copied().unwrap_or(0.0) / 60.0;
-    let tof_max_m = (last(&grid.tofs_s) + tof_step_s) / 60.0;
+    let figure = Porkchop {
+        grid,
+        depart_step_s,
+        tof_step_s,
+        title,
+        best_d,
+        best_tau,
+        dvmin,
+        vmax,
+    };
     let svg = path
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("svg"));
     let size = (1000, 720);
     kessler_io::produce_atomic(path, |tmp| {
         init_fonts();
-        let draw = || -> Result<(), String> {
-            macro_rules! render {
-                ($backend:expr) => {{
-                    let root = $backend.into_drawing_area();
-                    root.fill(&WHITE).drawn()?;
-                    let (main, bar) = root.split_horizontally(850);
-                    let mut chart = ChartBuilder::on(&main)
-                        .caption(title, (FONT, 22))
-                        .margin(12)
-                        .x_label_area_size(45)
-                        .y_label_area_size(65)
-                        .build_cartesian_2d(0.0..span_h, tof_min_m..tof_max_m)
-                        .drawn()?;
-                    chart
-                        .configure_mesh()
-                        .disable_mesh()
-                        .x_desc("departure after t0 [h]")
-                        .y_desc("time of flight [min]")
-                        .x_label_formatter(&|v| format!("{v:.1}"))
-                        .y_label_formatter(&|v| format!("{v:.0}"))
-                        .label_style((FONT, 15))
-                        .draw()
-                        .drawn()?;
-                    let (dh, tm) = (depart_step_s / 3600.0, tof_step_s / 60.0);
-                    chart
-                        .draw_series(grid.dv_km_s.iter().enumerate().map(|(k, v)| {
-                            let x = grid.departures_s[k / nt] / 3600.0;
-                            let y = grid.tofs_s[k % nt] / 60.0;
-                            let c = if v.is_finite() {
-                                viridis((v - dvmin) / (vmax - dvmin))
-                            } else {
-                                RGBColor(200, 200, 200)
-                            };
-                            Rectangle::new([(x, y), (x + dh, y + tm)], c.filled())
-                        }))
-                        .drawn()?;
-                    chart
-                        .draw_series(std::iter::once(Cross::new(
-                            (best_d / 3600.0 + dh / 2.0, best_tau / 60.0 + tm / 2.0),
-                            9,
-                            RED.stroke_width(3),
-                        )))
-                        .drawn()?
-                        .label(format!(
-                            "minimum {dvmin:.3} km/s: depart +{best_d:.0} s, τ {best_tau:.0} s"
-                        ))
-                        .legend(|(x, y)| Cross::new((x + 8, y), 6, RED.stroke_width(3)));
-                    chart
-                        .configure_series_labels()
-                        .background_style(WHITE.mix(0.85))
-                        .border_style(BLACK)
-                        .label_font((FONT, 15))
-                        .draw()
-                        .drawn()?;
-                    // Colour bar.
-                    let mut cb = ChartBuilder::on(&bar)
-                        .margin_top(50)
-                        .margin_bottom(57)
-                        .margin_right(10)
-                        .y_label_area_size(95)
-                        .build_cartesian_2d(0.0..1.0, dvmin..vmax)
-                        .drawn()?;
-                    cb.configure_mesh()
-                        .disable_mesh()
-                        .disable_x_axis()
-                        .y_desc("Δv [km/s]")
-                        .y_label_formatter(&|v| format!("{v:.0}"))
-                        .label_style((FONT, 14))
-                        .draw()
-                        .drawn()?;
-                    let steps = 100;
-                    cb.draw_series((0..steps).map(|i| {
-                        let a = dvmin + (vmax - dvmin) * i as f64 / steps as f64;
-                        let b = dvmin + (vmax - dvmin) * (i + 1) as f64 / steps as f64;
-                        Rectangle::new(
-                            [(0.0, a), (1.0, b)],
-                            viridis(i as f64 / steps as f64).filled(),
-                        )
-                    }))
-                    .drawn()?;
-                    root.present().drawn()?;
-                }};
-            }
-            if svg {
-                render!(SVGBackend::new(tmp, size));
-            } else {
-                render!(BitMapBackend::new(tmp, size));
-            }
-            Ok(())
+        let drawn = if svg {
+            figure.render(SVGBackend::new(tmp, size).into_drawing_area())
+        } else {
+            figure.render(BitMapBackend::new(tmp, size).into_drawing_area())
         };
-        draw().map_err(|e| EvalError::plot(path, e))
+        drawn.map_err(|e| EvalError::plot(path, e))
     })
+}
+
+/// A porkchop plot to draw: the grid, its spacings, its minimum and the top of the colour
+/// scale.
+struct Porkchop<'a> {
+    grid: &'a kessler_transfers::PorkchopGrid,
+    depart_step_s: f64,
+    tof_step_s: f64,
+    title: &'a str,
+    best_d: f64,
+    best_tau: f64,
+    dvmin: f64,
+    vmax: f64,
+}
+
+/// The porkchop's chart: departure [h] × time of flight [min].
+type PorkchopChart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+impl Porkchop<'_> {
+    /// The grid on the left, the colour bar on the right (on a PNG or an SVG backend).
+    fn render<DB: DrawingBackend>(&self, root: DrawingArea<DB, Shift>) -> Result<(), String> {
+        root.fill(&WHITE).drawn()?;
+        let (main, bar) = root.split_horizontally(850);
+        let mut chart = self.draw_grid(&main)?;
+        self.mark_minimum(&mut chart)?;
+        self.draw_colour_bar(&bar)?;
+        root.present().drawn()?;
+        Ok(())
+    }
+
+    /// Axes and one coloured cell per grid point (grey where no arc exists).
+    fn draw_grid<'a, DB: DrawingBackend>(
+        &self,
+        area: &'a DrawingArea<DB, Shift>,
+    ) -> Result<PorkchopChart<'a, DB>, String> {
+        let (grid, dvmin, vmax) = (self.grid, self.dvmin, self.vmax);
+        let nt = grid.tofs_s.len();
+        let last = |v: &[f64]| v.last().copied().unwrap_or(0.0);
+        let span_h = (last(&grid.departures_s) + self.depart_step_s) / 3600.0;
+        let tof_min_m = grid.tofs_s.first().copied().unwrap_or(0.0) / 60.0;
+        let tof_max_m = (last(&grid.tofs_s) + self.tof_step_s) / 60.0;
+        let mut chart = ChartBuilder::on(area)
+            .caption(self.title, (FONT, 22))
+            .margin(12)
+            .x_label_area_size(45)
+            .y_label_area_size(65)
+            .build_cartesian_2d(0.0..span_h, tof_min_m..tof_max_m)
+            .drawn()?;
+        chart
+            .configure_mesh()
+            .disable_mesh()
+            .x_desc("departure after t0 [h]")
+            .y_desc("time of flight [min]")
+            .x_label_formatter(&|v| format!("{v:.1}"))
+            .y_label_formatter(&|v| format!("{v:.0}"))
+            .label_style((FONT, 15))
+            .draw()
+            .drawn()?;
+        let (dh, tm) = (self.depart_step_s / 3600.0, self.tof_step_s / 60.0);
+        chart
+            .draw_series(grid.dv_km_s.iter().enumerate().map(|(k, v)| {
+                let x = grid.departures_s[k / nt] / 3600.0;
+                let y = grid.tofs_s[k % nt] / 60.0;
+                let c = if v.is_finite() {
+                    viridis((v - dvmin) / (vmax - dvmin))
+                } else {
+                    RGBColor(200, 200, 200)
+                };
+                Rectangle::new([(x, y), (x + dh, y + tm)], c.filled())
+            }))
+            .drawn()?;
+        Ok(chart)
+    }
+
+    /// A cross on the cheapest cell, named in the legend.
+    fn mark_minimum<'a, DB: DrawingBackend + 'a>(
+        &self,
+        chart: &mut PorkchopChart<'a, DB>,
+    ) -> Result<(), String> {
+        let (best_d, best_tau, dvmin) = (self.best_d, self.best_tau, self.dvmin);
+        let (dh, tm) = (self.depart_step_s / 3600.0, self.tof_step_s / 60.0);
+        chart
+            .draw_series(std::iter::once(Cross::new(
+                (best_d / 3600.0 + dh / 2.0, best_tau / 60.0 + tm / 2.0),
+                9,
+                RED.stroke_width(3),
+            )))
+            .drawn()?
+            .label(format!(
+                "minimum {dvmin:.3} km/s: depart +{best_d:.0} s, τ {best_tau:.0} s"
+            ))
+            .legend(|(x, y)| Cross::new((x + 8, y), 6, RED.stroke_width(3)));
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .label_font((FONT, 15))
+            .draw()
+            .drawn()
+    }
+
+    /// The Δv colour scale, from the minimum to the top of the scale.
+    fn draw_colour_bar<DB: DrawingBackend>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+    ) -> Result<(), String> {
+        let (dvmin, vmax) = (self.dvmin, self.vmax);
+        let mut cb = ChartBuilder::on(area)
+            .margin_top(50)
+            .margin_bottom(57)
+            .margin_right(10)
+            .y_label_area_size(95)
+            .build_cartesian_2d(0.0..1.0, dvmin..vmax)
+            .drawn()?;
+        cb.configure_mesh()
+            .disable_mesh()
+            .disable_x_axis()
+            .y_desc("Δv [km/s]")
+            .y_label_formatter(&|v| format!("{v:.0}"))
+            .label_style((FONT, 14))
+            .draw()
+            .drawn()?;
+        let steps = 100;
+        cb.draw_series((0..steps).map(|i| {
+            let a = dvmin + (vmax - dvmin) * i as f64 / steps as f64;
+            let b = dvmin + (vmax - dvmin) * (i + 1) as f64 / steps as f64;
+            Rectangle::new(
+                [(0.0, a), (1.0, b)],
+                viridis(i as f64 / steps as f64).filled(),
+            )
+        }))
+        .drawn()?;
+        Ok(())
+    }
 }
 
 /// File name of the learning curve in a training folder.
