@@ -190,10 +190,10 @@ pub fn run(args: &EvaluateArgs) -> Result<()> {
         let scenarios = load_scenarios(dir)?;
         note_migrated(&scenarios);
         objective = one_objective(&scenarios)?;
-        if !objective.visits_all() && (args.disturb.is_some() || args.shard.is_some()) {
+        if !objective.visits_all() && args.disturb.is_some() {
             bail!(
-                "--disturb and --shard apply to tours (every object visited); these scenarios \
-                 are campaigns (objective {objective})"
+                "--disturb applies to tours (every object visited, re-planned online); these \
+                 scenarios are campaigns (objective {objective})"
             );
         }
     }

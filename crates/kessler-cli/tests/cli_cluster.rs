@@ -475,3 +475,68 @@ fn bad_shard_values_are_errors() {
         stderr(&both)
     );
 }
+
+/// Campaigns go through the one evaluation loop too: their shards merge into what one
+/// unsharded run writes (the rows but for wall times, and the campaign summary).
+#[test]
+fn campaign_shards_merge_into_the_unsharded_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let sc = dir.path().join("sc");
+    succeeds(&kessler(&[
+        "scenario",
+        "sample",
+        "--catalog",
+        &testdata(IRIDIUM),
+        "--count",
+        "2",
+        "--objects",
+        "6",
+        "--seed",
+        "3",
+        "--model",
+        "phasing",
+        "--mission",
+        "max-visits",
+        "--horizon-days",
+        "1",
+        "--out",
+        p(&sc),
+    ]));
+    let run = |out: &Path, extra: &[&str]| {
+        let mut args = vec![
+            "evaluate",
+            "--scenarios",
+            p(&sc),
+            "--planners",
+            "greedy,beam[width=2]",
+        ];
+        args.extend_from_slice(&["--out", p(out)]);
+        args.extend_from_slice(extra);
+        succeeds(&kessler(&args));
+    };
+    let whole = dir.path().join("whole");
+    run(&whole, &[]);
+    let (a, b) = (dir.path().join("a"), dir.path().join("b"));
+    run(&a, &["--shard", "0/2"]);
+    run(&b, &["--shard", "1/2"]);
+    let merged = dir.path().join("merged");
+    succeeds(&merge(&[&a, &b], &merged, &["--scenarios", p(&sc)]));
+    // The rows but for the wall times (exec_s, column 4; oracle_s, column 9).
+    let rows = |d: &Path| -> Vec<String> {
+        std::fs::read_to_string(d.join("results.csv"))
+            .unwrap()
+            .lines()
+            .map(|l| {
+                let f: Vec<&str> = l.split(',').collect();
+                [&f[..4], &f[5..9], &f[10..]].concat().join(",")
+            })
+            .collect()
+    };
+    assert_eq!(rows(&merged), rows(&whole));
+    assert_eq!(rows(&whole).len(), 1 + 4);
+    let summary = std::fs::read_to_string(merged.join("summary.md")).unwrap();
+    assert!(
+        summary.contains("Campaign evaluation: 2 scenarios"),
+        "{summary}"
+    );
+}
