@@ -19,6 +19,7 @@
 use kessler_orbits::Catalog;
 pub use kessler_planners::disturb::Disturbance;
 use kessler_planners::scenario::{ModelSpec, Scenario, sample_scenarios};
+use kessler_planners::{Problem, Stop};
 use kessler_transfers::{Leg, LegOracle, Origin};
 
 use crate::error::EnvError;
@@ -66,9 +67,12 @@ pub struct EnvSnapshot {
 /// One environment.
 pub struct DebrisEnv {
     source: EpisodeSource,
-    oracle: Option<LegOracle>,
+    /// The episode's problem: its legs and its rules (the model's Δv budget and service time).
+    problem: Option<Problem>,
     origin: Origin,
     ready_s: f64,
+    /// Δv spent so far, km/s (what the problem's budget limits).
+    dv_km_s: f64,
     visited: Vec<bool>,
     actions: Vec<usize>,
     episodes: u64,
@@ -83,9 +87,10 @@ impl DebrisEnv {
     pub fn new(source: EpisodeSource, seed: u64) -> Self {
         Self {
             source,
-            oracle: None,
+            problem: None,
             origin: Origin::Parking,
             ready_s: 0.0,
+            dv_km_s: 0.0,
             visited: Vec::new(),
             actions: Vec::new(),
             episodes: 0,
@@ -199,7 +204,7 @@ impl DebrisEnv {
     }
 
     pub fn oracle(&self) -> Option<&LegOracle> {
-        self.oracle.as_ref()
+        self.problem.as_ref().map(Problem::oracle)
     }
 
     /// Starts an episode: the next sampled scenario (episode k uses stream k of the seed, so a
@@ -232,22 +237,33 @@ impl DebrisEnv {
             }
         };
         self.episodes += 1;
-        self.oracle = Some(scenario.oracle()?);
+        self.problem = Some(scenario.problem()?);
         self.origin = Origin::Parking;
         self.ready_s = 0.0;
+        self.dv_km_s = 0.0;
         self.visited = vec![false; scenario.objects().len()];
         self.actions.clear();
         self.observation()
     }
 
-    fn oracle_ref(&self) -> Result<&LegOracle, EnvError> {
-        self.oracle.as_ref().ok_or(EnvError::Done)
+    fn problem_ref(&self) -> Result<&Problem, EnvError> {
+        self.problem.as_ref().ok_or(EnvError::Done)
     }
 
-    /// Which actions are allowed now: not visited, and a feasible leg exists (one per slot:
-    /// padding slots are never allowed).
+    /// Where the chaser is: what the next leg starts from.
+    fn stop(&self) -> Stop {
+        Stop {
+            origin: self.origin,
+            ready_s: self.ready_s,
+            arrive_s: 0.0,
+            dv_km_s: self.dv_km_s,
+        }
+    }
+
+    /// Which actions are allowed now: not visited, and a leg the problem's rules admit (one
+    /// per slot: padding slots are never allowed).
     pub fn action_mask(&self) -> Result<Vec<bool>, EnvError> {
-        let mut mask = action_mask(self.oracle_ref()?, self.origin, self.ready_s, &self.visited);
+        let mut mask = action_mask(self.problem_ref()?, &self.stop(), &self.visited);
         mask.resize(self.n_objects().max(mask.len()), false);
         Ok(mask)
     }
@@ -255,7 +271,7 @@ impl DebrisEnv {
     /// Takes action `action` (the next object).
     pub fn step(&mut self, action: usize) -> Result<Step, EnvError> {
         let n = self.visited.len();
-        if self.oracle.is_none() || self.actions.len() >= n {
+        if self.problem.is_none() || self.actions.len() >= n {
             return Err(EnvError::Done);
         }
         if action >= n {
@@ -264,15 +280,21 @@ impl DebrisEnv {
         if self.visited[action] {
             return Err(EnvError::MaskedAction { action });
         }
-        let oracle = self.oracle_ref()?;
-        let leg = match oracle.leg(self.origin, action, self.ready_s) {
+        let problem = self.problem_ref()?;
+        let leg = match problem.leg(self.origin, action, self.ready_s) {
             Ok(Ok(leg)) => leg,
             _ => return Err(EnvError::MaskedAction { action }),
         };
-        let t_max = oracle.model().max_leg_duration_s();
-        let service = oracle.model().service_time_s();
+        // The problem's one rule: a leg over the Δv budget is as masked as one without a
+        // transfer.
+        let Ok(dv_km_s) = problem.rules().admit(self.dv_km_s, &leg) else {
+            return Err(EnvError::MaskedAction { action });
+        };
+        let t_max = problem.model().max_leg_duration_s();
+        let service = problem.rules().service_s;
         let extra_service_s = self.disturbance.draw_s(self.seed, self.episodes, action);
         self.visited[action] = true;
+        self.dv_km_s = dv_km_s;
         self.origin = Origin::Object(action);
         self.ready_s = leg.arrive_s + service + extra_service_s;
         self.actions.push(action);
@@ -296,11 +318,11 @@ impl DebrisEnv {
     /// The observation at the current time, in the environment's layout
     /// ([`DebrisEnv::with_observation`]; by default the one of the module docs).
     pub fn observation(&self) -> Result<Vec<f32>, EnvError> {
-        let oracle = self.oracle_ref()?;
-        let valid = action_mask(oracle, self.origin, self.ready_s, &self.visited);
+        let problem = self.problem_ref()?;
+        let valid = action_mask(problem, &self.stop(), &self.visited);
         crate::features::observe(
             self.observation,
-            oracle,
+            problem.oracle(),
             self.origin,
             self.ready_s,
             &self.visited,
@@ -310,18 +332,22 @@ impl DebrisEnv {
     }
 }
 
-/// Which actions are allowed at `origin`, ready at `ready_s`, with `visited` done: not
-/// visited, and a feasible leg exists (legs are only computed when the model can refuse one).
-pub fn action_mask(
-    oracle: &LegOracle,
-    origin: Origin,
-    ready_s: f64,
-    visited: &[bool],
-) -> Vec<bool> {
-    let check_legs = !oracle.model().legs_always_exist();
+/// Which actions are allowed from `stop` with `visited` done: not visited, and a leg the
+/// problem's rules admit (legs are only computed when the model can refuse one or the rules
+/// can: a Δv budget, a horizon).
+pub fn action_mask(problem: &Problem, stop: &Stop, visited: &[bool]) -> Vec<bool> {
+    let rules = problem.rules();
+    let check_legs = !problem.model().legs_always_exist()
+        || rules.dv_budget_km_s.is_finite()
+        || rules.horizon_s.is_finite();
     (0..visited.len())
         .map(|j| {
-            !visited[j] && (!check_legs || matches!(oracle.leg(origin, j, ready_s), Ok(Ok(_))))
+            !visited[j]
+                && (!check_legs
+                    || matches!(
+                        problem.leg(stop.origin, j, stop.ready_s),
+                        Ok(Ok(leg)) if rules.admit(stop.dv_km_s, &leg).is_ok()
+                    ))
         })
         .collect()
 }

@@ -188,7 +188,7 @@ fn replay(
     let mut out = Vec::with_capacity(n);
     let mut rewards = Vec::with_capacity(n);
     for (k, &j) in order.iter().enumerate() {
-        let valid = action_mask(oracle, stop.origin, stop.ready_s, &visited);
+        let valid = action_mask(oracle, &stop, &visited);
         let obs = observe(
             observation,
             oracle,

@@ -156,14 +156,7 @@ impl PpoPlanner {
         let rows = partials
             .par_iter()
             .map(|p| {
-                let mut mask = action_mask(oracle, p.stop.origin, p.stop.ready_s, &p.visited);
-                if ctx.has_budget() {
-                    for (j, valid) in mask.iter_mut().enumerate() {
-                        if *valid {
-                            *valid = ctx.step(&p.stop, j)?.is_some();
-                        }
-                    }
-                }
+                let mask = action_mask(ctx.problem, &p.stop, &p.visited);
                 let obs = observe(
                     kind,
                     oracle,
