@@ -22,7 +22,13 @@ fn bench(c: &mut Criterion) {
         .join("../../testdata/data/iridium-33-debris-2021-10-02.tle");
     let cat = Catalog::load(&path, LoadOptions::default()).unwrap();
     let split = split_objects(&cat, 2024);
+    bench_training(c, &cat, &split.train);
+    bench_pointer_plans(c, &cat, &split.eval);
+    bench_seed_mlp_plans(c, &cat, &split.eval);
+}
 
+/// One PPO update of each policy on 16 environments of 10-object scenarios from `pool`.
+fn bench_training(c: &mut Criterion, cat: &Catalog, pool: &[usize]) {
     let n_envs = 16;
     let make_envs = || -> Vec<DebrisEnv> {
         (0..n_envs)
@@ -30,7 +36,7 @@ fn bench(c: &mut Criterion) {
                 DebrisEnv::new(
                     EpisodeSource::Sampled {
                         catalog: Box::new(cat.clone()),
-                        pool: split.train.clone(),
+                        pool: pool.to_vec(),
                         sizes: 10..=10,
                         model: ModelSpec::default(),
                     },
@@ -71,12 +77,16 @@ fn bench(c: &mut Criterion) {
         b.iter(|| black_box(pointer_trainer.update().unwrap()))
     });
     g.finish();
+}
 
+/// The shipped pointer policy's plan per decode mode, beside greedy's, at 10, 20 and 50
+/// objects of `pool`.
+fn bench_pointer_plans(c: &mut Criterion, cat: &Catalog, pool: &[usize]) {
     let mut g = c.benchmark_group("pointer plan (legs included)");
     g.sample_size(10);
     let file = shipped_policy().unwrap();
     for n in [10usize, 20, 50] {
-        let scenario = sample_scenarios(&cat, &split.eval, 1, n, &ModelSpec::default(), 1)
+        let scenario = sample_scenarios(cat, pool, 1, n, &ModelSpec::default(), 1)
             .unwrap()
             .remove(0);
         let modes = [
@@ -104,9 +114,13 @@ fn bench(c: &mut Criterion) {
         });
     }
     g.finish();
+}
 
+/// The shipped seed-mlp policy's plan of a 10-object scenario of `pool`, with its legs
+/// cached and from scratch.
+fn bench_seed_mlp_plans(c: &mut Criterion, cat: &Catalog, pool: &[usize]) {
     let planner = PpoPlanner::new(&shipped_seed_policy().unwrap()).unwrap();
-    let scenario = sample_scenarios(&cat, &split.eval, 1, 10, &ModelSpec::default(), 1)
+    let scenario = sample_scenarios(cat, pool, 1, 10, &ModelSpec::default(), 1)
         .unwrap()
         .remove(0);
     let warm = scenario.oracle().unwrap();
