@@ -7,13 +7,18 @@
 //!
 //! ```json
 //! {
-//!   "version": 1,
+//!   "version": 2,
 //!   "t0": "2021-10-04T13:27:05Z",
 //!   "parking": {"alt_km": 700.0, "inc_deg": 86.4, "raan_deg": 297.3, "u_deg": 0.0},
 //!   "model": {"name": "paper"},
+//!   "mission": {"objective": "min-dv"},
 //!   "objects": [{"norad": 33858, "name": "IRIDIUM 33 DEB", "tle": ["1 33858U ...", "2 33858 ..."]}]
 //! }
 //! ```
+//!
+//! The `mission` block is optional: without it the scenario is the seed's tour of every object
+//! in least time (`min-time`). [`Scenario::problem`] turns a scenario into the one problem
+//! description every planner takes.
 //!
 //! [`sampling`] draws scenarios from a catalog as SPEC §5 prescribes.
 
