@@ -727,15 +727,6 @@ fn _evaluate(
             kessler_eval::disturbance(d).map_err(|e| value_error(format!("disturb_mean_s {e}")))
         })
         .transpose()?;
-    let objective = scenarios
-        .first()
-        .map_or(kessler_planners::Objective::MinTime, |s| {
-            s.scenario.objective()
-        });
-    let planners = registry(policy.as_deref())?
-        .build_list(planners, objective)
-        .map_err(value_error)?;
-    let labels: Vec<String> = planners.iter().map(|p| p.label.clone()).collect();
     let named: Vec<NamedScenario> = scenarios
         .iter()
         .zip(names)
@@ -744,6 +735,11 @@ fn _evaluate(
             scenario: (*s.scenario).clone(),
         })
         .collect();
+    let objective = kessler_eval::one_objective(&named).map_err(value_error)?;
+    let planners = registry(policy.as_deref())?
+        .build_list(planners, objective)
+        .map_err(value_error)?;
+    let labels: Vec<String> = planners.iter().map(|p| p.label.clone()).collect();
     py.detach(move || {
         let total = std::sync::atomic::AtomicUsize::new(0);
         let done = std::sync::atomic::AtomicUsize::new(0);

@@ -118,28 +118,6 @@ fn note_migrated(scenarios: &[kessler_eval::NamedScenario]) {
     }
 }
 
-/// The one objective of a set of scenarios: an evaluation compares planners on one problem
-/// kind, so a folder that mixes objectives is refused, naming two scenarios that differ.
-fn one_objective(scenarios: &[kessler_eval::NamedScenario]) -> Result<Objective> {
-    let Some(first) = scenarios.first() else {
-        return Ok(Objective::MinTime);
-    };
-    let objective = first.scenario.objective();
-    if let Some(other) = scenarios
-        .iter()
-        .find(|s| s.scenario.objective() != objective)
-    {
-        bail!(
-            "the scenarios mix objectives: {} is {objective} but {} is {}; evaluate each kind \
-             in its own folder",
-            first.name,
-            other.name,
-            other.scenario.objective()
-        );
-    }
-    Ok(objective)
-}
-
 /// The folder of the scenarios to evaluate: `--scenarios`, or the evaluation scenarios sampled
 /// into `OUT/scenarios` (then the catalogue goes into `provenance`).
 fn scenario_dir(
@@ -189,7 +167,7 @@ pub fn run(args: &EvaluateArgs) -> Result<()> {
     if let Some(dir) = &args.scenarios {
         let scenarios = load_scenarios(dir)?;
         note_migrated(&scenarios);
-        objective = one_objective(&scenarios)?;
+        objective = kessler_eval::one_objective(&scenarios)?;
         if !objective.visits_all() && args.disturb.is_some() {
             bail!(
                 "--disturb applies to tours (every object visited, re-planned online); these \

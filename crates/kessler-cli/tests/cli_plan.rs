@@ -623,4 +623,23 @@ fn tours_and_campaigns_print_one_plan_shape() {
     assert_eq!(keys(&s), keys(&t));
     assert_eq!(s["ttr_s"], t["ttr_s"]);
     assert!(s["planner"].is_null() && s["exec_s"].is_null());
+    // One evaluation compares planners on one kind of problem: a folder that mixes is refused.
+    std::fs::copy(&campaign, dir.path().join("scenario-009.json")).unwrap();
+    let out = kessler(&[
+        "evaluate",
+        "--scenarios",
+        dir.path().to_str().unwrap(),
+        "--planners",
+        "greedy",
+        "--out",
+        dir.path().join("mixed").to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    let e = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        e.contains(
+            "the scenarios mix objectives: scenario-000 is min-time but scenario-009 is max-visits"
+        ),
+        "{e}"
+    );
 }

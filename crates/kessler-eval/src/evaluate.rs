@@ -495,7 +495,30 @@ pub fn evaluate(
     })
 }
 
-/// Something to evaluate, and disturbed flights only of tours (they re-plan a tour of every
+/// The one objective of a set of scenarios (`min-time` for none): an evaluation compares
+/// planners on one kind of problem, so scenarios that mix objectives are refused, naming two
+/// that differ.
+pub fn one_objective(scenarios: &[NamedScenario]) -> Result<kessler_planners::Objective> {
+    let Some(first) = scenarios.first() else {
+        return Ok(kessler_planners::Objective::MinTime);
+    };
+    let objective = first.scenario.objective();
+    match scenarios
+        .iter()
+        .find(|s| s.scenario.objective() != objective)
+    {
+        Some(other) => Err(EvalError::Invalid(format!(
+            "the scenarios mix objectives: {} is {objective} but {} is {}; evaluate each kind \
+             in its own folder",
+            first.name,
+            other.name,
+            other.scenario.objective()
+        ))),
+        None => Ok(objective),
+    }
+}
+
+/// Something to evaluate, one kind of problem, and disturbed flights only of tours (they re-plan a tour of every
 /// object).
 fn check_inputs(
     scenarios: &[NamedScenario],
@@ -507,6 +530,7 @@ fn check_inputs(
             "an evaluation needs at least one scenario and one planner".into(),
         ));
     }
+    one_objective(scenarios)?;
     if options.disturb.is_some()
         && let Some(s) = scenarios
             .iter()

@@ -50,8 +50,8 @@ pub use error::{EvalError, Result};
 pub use evaluate::{
     DISTURBED_SUFFIX, EvalOptions, Evaluation, FAILURE_JOURNAL, FAILURES, FINGERPRINT, JOURNAL,
     MAX_DISTURB_MEAN_S, NamedScenario, Progress, RESULTS, SHARD, Timing, disturbance, evaluate,
-    fingerprint, load_scenarios, place_scenarios, run_disturbed, run_planner, scenario_files,
-    write_scenarios,
+    fingerprint, load_scenarios, one_objective, place_scenarios, run_disturbed, run_planner,
+    scenario_files, write_scenarios,
 };
 pub use merge::{MergeOptions, Merged, merge_shards};
 pub use plan_json::{LegFrom, LegJson, PlanJson, legs_json};
