@@ -608,8 +608,11 @@ fn _score(
 ) -> PyResult<String> {
     let scenario = scenario.scenario.clone();
     let ids = norad_ids(sequence)?;
-    // A campaign visits a subset by design; a tour only with `partial`.
+    // A campaign visits a subset by design (none at all, too); a tour only with `partial`.
     let partial = partial || !scenario.objective().visits_all();
+    if ids.is_empty() && !scenario.objective().visits_all() {
+        return py.detach(move || fly_json(&scenario, &[], true));
+    }
     let order = scenario.order_of(&ids, partial).map_err(|e| match e {
         SequenceError::Missing { .. } => value_error(format!(
             "the sequence {e}; pass partial=True to score an incomplete tour"

@@ -552,6 +552,32 @@ fn campaign_evaluations_resume_restart_and_refuse_changed_inputs() {
     ok(&run("greedy", &["--restart"]));
     let fresh = std::fs::read_to_string(out.join("results.csv")).unwrap();
     assert_eq!(fresh.lines().count(), 1 + 2, "{fresh}");
+    // A campaign row that its rules could not give is refused on resume, naming the figure.
+    let journal = out.join("results.partial.csv");
+    let good = std::fs::read_to_string(&journal).unwrap();
+    let header: Vec<&str> = good.lines().next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    for (name, value, needle) in [
+        ("weight", "99", "weight = 99 for"),
+        ("end_s", "1e9", "after the horizon"),
+        ("refuels", "3", "no depot"),
+        ("total_dv_km_s", "99.5", "refuel(s) of a 3 km/s budget"),
+        ("ttr_s", "5", "has no time to visit every object"),
+        ("visits", "", "visits is empty"),
+    ] {
+        let mut lines: Vec<String> = good.lines().map(String::from).collect();
+        let mut f: Vec<String> = lines[1].split(',').map(String::from).collect();
+        f[col(name)] = value.to_string();
+        lines[1] = f.join(",");
+        std::fs::write(&journal, lines.join("\n") + "\n").unwrap();
+        let e = run("greedy", &[]);
+        assert_eq!(e.status.code(), Some(1), "{name}");
+        let msg = String::from_utf8_lossy(&e.stderr);
+        assert!(
+            msg.contains(needle) && msg.contains("results.partial.csv"),
+            "{name}: {msg}"
+        );
+    }
 }
 
 /// One plan shape: `plan --json` of a tour and of a campaign have the same keys, plan and leg

@@ -213,7 +213,12 @@ impl PlanJson {
             weight: metrics.weight.then_some(outcome.weight),
             refuels: (mission.refuel.is_some() || !objective.visits_all()).then_some(refuels),
             total_dv_km_s: outcome.dv_km_s,
-            dv_budget_km_s: finite(mission.dv_budget_km_s),
+            // The budget the plan was held to: the mission's, or a tour's model's own.
+            dv_budget_km_s: finite(
+                mission
+                    .dv_budget_km_s
+                    .min(scenario.model().build().dv_budget_km_s()),
+            ),
             end_s: outcome.end_s,
             end_utc: add_seconds(&scenario.t0(), outcome.end_s)
                 .map(|t| format_utc(&t))

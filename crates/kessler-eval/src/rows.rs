@@ -89,8 +89,13 @@ impl ResultRow {
             ));
         }
         match (self.ttr_s, metrics.ttr) {
-            (Some(t), _) => finite("ttr_s", t)?,
+            (Some(t), true) => finite("ttr_s", t)?,
             (None, true) => return Err("ttr_s is empty".into()),
+            (Some(t), false) => {
+                return Err(format!(
+                    "ttr_s = {t}, but a campaign ({objective}) has no time to visit every object"
+                ));
+            }
             (None, false) => {}
         }
         finite("total_dv_km_s", self.total_dv_km_s)?;
@@ -125,12 +130,60 @@ impl ResultRow {
         if !norads.is_empty() || objective.visits_all() {
             self.check_sequence(scenario, &norads)?;
         }
+        if !objective.visits_all() {
+            self.check_campaign(scenario, norads.len())?;
+        }
         if let Some(v) = self.visits
             && v != norads.len()
         {
             return Err(format!(
                 "visits = {v}, but the sequence names {} objects",
                 norads.len()
+            ));
+        }
+        Ok(())
+    }
+
+    /// A campaign's row carries its figures, and they are possible under its rules: the weight
+    /// of its visits (their count for `max-visits`), the last arrival by the horizon, no depot
+    /// stop without a depot, no more Δv than a budget per refuel.
+    fn check_campaign(
+        &self,
+        scenario: &kessler_planners::scenario::Scenario,
+        visits: usize,
+    ) -> Result<(), String> {
+        let missing = |name: &str| format!("{name} is empty (a campaign's row carries it)");
+        let (Some(weight), Some(end_s), Some(refuels)) = (self.weight, self.end_s, self.refuels)
+        else {
+            return Err(missing("weight, end_s or refuels"));
+        };
+        if self.visits.is_none() {
+            return Err(missing("visits"));
+        }
+        let mission = scenario.mission();
+        if !mission.objective.weighted() && weight != visits as f64 {
+            return Err(format!(
+                "weight = {weight} for {visits} visits, but {} counts every object as 1",
+                mission.objective
+            ));
+        }
+        if end_s > mission.horizon_s {
+            return Err(format!(
+                "end_s = {end_s} is after the horizon of {} s",
+                mission.horizon_s
+            ));
+        }
+        if refuels > 0 && mission.refuel.is_none() {
+            return Err(format!(
+                "refuels = {refuels}, but the scenario has no depot"
+            ));
+        }
+        // Each refuel restores the budget: at most one budget per leg of refuels.
+        let most = mission.dv_budget_km_s * (refuels + 1) as f64;
+        if self.total_dv_km_s > most * (1.0 + 1e-12) {
+            return Err(format!(
+                "total_dv_km_s = {} is more than {} refuel(s) of a {} km/s budget allow",
+                self.total_dv_km_s, refuels, mission.dv_budget_km_s
             ));
         }
         Ok(())

@@ -41,8 +41,8 @@ pub struct CampaignStep {
     pub reward: f64,
     /// Nothing is reachable any more.
     pub done: bool,
-    /// The legs flown in this step: the depot's first when the chaser refuelled, then the
-    /// object's.
+    /// The legs flown in this step: the object's, then the depot's when the chaser had to
+    /// refuel to reach anything further.
     pub legs: Vec<(Dest, Leg)>,
 }
 

@@ -118,6 +118,14 @@ impl Mission {
             ));
         }
         if let Some(r) = &self.refuel {
+            // The tour planners never refuel: a depot is for the objectives that choose a
+            // subset, whose planners use it.
+            if self.objective.visits_all() {
+                return Err(format!(
+                    "refuel: a depot is for a campaign (max-visits, max-weight), not for {}",
+                    self.objective
+                ));
+            }
             finite("refuel.refuel_s", r.refuel_s)?;
             if r.refuel_s < 0.0 || r.refuel_s >= self.horizon_s {
                 return Err(format!(
