@@ -1160,11 +1160,12 @@ impl PyCampaignEnv {
         let (obs, reward, done, legs) = py.detach(|| {
             let mut env = lock(&self.env);
             let step = env.step(action).map_err(value_error)?;
+            // The episode's legs as the CLI names them (each from the stop before); this
+            // step's are the last.
             let legs = match env.problem() {
                 Some(p) => {
-                    let all = p.fly(&env.stops(), true).map_err(value_error)?;
-                    let scenario_legs = kessler_eval::plan_json::legs_json_of(p, &all.stops);
-                    let new = &scenario_legs[scenario_legs.len() - step.legs.len()..];
+                    let all = kessler_eval::plan_json::legs_json_of(p, env.flown());
+                    let new = &all[all.len().saturating_sub(step.legs.len())..];
                     serde_json::to_string(new).unwrap_or_else(|_| "[]".into())
                 }
                 None => "[]".into(),

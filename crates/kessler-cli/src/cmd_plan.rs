@@ -234,7 +234,8 @@ pub(crate) fn report_failures(failures: &[String], planners: usize) -> Result<()
 
 /// The scenario's header line: objects, epoch, objective and limits, model.
 fn header(path: &Path, scenario: &Scenario) -> String {
-    let m = scenario.mission();
+    // The rules the plans are held to (a tour's model's budget and service time included).
+    let m = scenario.rules();
     let mut limits = String::new();
     if m.dv_budget_km_s.is_finite() {
         limits += &format!(", budget {} km/s", m.dv_budget_km_s);

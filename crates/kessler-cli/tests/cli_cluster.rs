@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 mod common;
-use common::{IRIDIUM, fails_with, p, stderr, succeeds, testdata};
+use common::{IRIDIUM, fails_with, p, stderr, succeeds, testdata, without_wall_times};
 
 const PLANNERS: &str = "greedy,beam[width=2],random";
 
@@ -521,17 +521,9 @@ fn campaign_shards_merge_into_the_unsharded_run() {
     run(&b, &["--shard", "1/2"]);
     let merged = dir.path().join("merged");
     succeeds(&merge(&[&a, &b], &merged, &["--scenarios", p(&sc)]));
-    // The rows but for the wall times (exec_s, column 4; oracle_s, column 9).
-    let rows = |d: &Path| -> Vec<String> {
-        std::fs::read_to_string(d.join("results.csv"))
-            .unwrap()
-            .lines()
-            .map(|l| {
-                let f: Vec<&str> = l.split(',').collect();
-                [&f[..4], &f[5..9], &f[10..]].concat().join(",")
-            })
-            .collect()
-    };
+    // The rows but for the wall times.
+    let rows =
+        |d: &Path| without_wall_times(&std::fs::read_to_string(d.join("results.csv")).unwrap());
     assert_eq!(rows(&merged), rows(&whole));
     assert_eq!(rows(&whole).len(), 1 + 4);
     let summary = std::fs::read_to_string(merged.join("summary.md")).unwrap();

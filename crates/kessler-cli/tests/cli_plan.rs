@@ -4,7 +4,7 @@ use std::path::Path;
 use std::process::Output;
 
 mod common;
-use common::{kessler, testdata};
+use common::{kessler, testdata, without_wall_times};
 
 fn ok(out: &Output) -> serde_json::Value {
     assert!(
@@ -532,18 +532,9 @@ fn campaign_evaluations_resume_restart_and_refuse_changed_inputs() {
     let again = run("greedy,beam", &[]);
     ok(&again);
     assert!(String::from_utf8_lossy(&again.stderr).contains("4 of 4 runs already done"));
-    let strip = |t: &str| -> Vec<String> {
-        // exec_s and oracle_s are wall times; everything else must match.
-        t.lines()
-            .map(|l| {
-                let f: Vec<&str> = l.split(',').collect();
-                // The one results schema: exec_s is column 4, oracle_s column 9.
-                [&f[..4], &f[5..9], &f[10..]].concat().join(",")
-            })
-            .collect()
-    };
+    // exec_s and oracle_s are wall times; everything else must match.
     let resumed = std::fs::read_to_string(out.join("results.csv")).unwrap();
-    assert_eq!(strip(&resumed), strip(&table));
+    assert_eq!(without_wall_times(&resumed), without_wall_times(&table));
     // Other planners: a different run, refused with what changed, unless --restart.
     let refused = run("greedy", &[]);
     assert_eq!(refused.status.code(), Some(1));

@@ -187,8 +187,8 @@ impl PlanJson {
         outcome: Outcome,
         refuels: usize,
     ) -> Self {
-        let mission = scenario.mission();
-        let objective = mission.objective;
+        let rules = scenario.rules();
+        let objective = rules.objective;
         let metrics = objective.metrics();
         let sequence: Vec<NoradId> = stops
             .iter()
@@ -211,19 +211,15 @@ impl PlanJson {
             sequence,
             ttr_s: metrics.ttr.then_some(outcome.end_s),
             weight: metrics.weight.then_some(outcome.weight),
-            refuels: (mission.refuel.is_some() || !objective.visits_all()).then_some(refuels),
+            refuels: (rules.refuel.is_some() || !objective.visits_all()).then_some(refuels),
             total_dv_km_s: outcome.dv_km_s,
             // The budget the plan was held to: the mission's, or a tour's model's own.
-            dv_budget_km_s: finite(
-                mission
-                    .dv_budget_km_s
-                    .min(scenario.model().build().dv_budget_km_s()),
-            ),
+            dv_budget_km_s: finite(rules.dv_budget_km_s),
             end_s: outcome.end_s,
             end_utc: add_seconds(&scenario.t0(), outcome.end_s)
                 .map(|t| format_utc(&t))
                 .unwrap_or_default(),
-            horizon_s: finite(mission.horizon_s),
+            horizon_s: finite(rules.horizon_s),
             exec_s: None,
             oracle_s: None,
             proven: None,

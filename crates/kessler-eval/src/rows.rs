@@ -160,30 +160,30 @@ impl ResultRow {
         if self.visits.is_none() {
             return Err(missing("visits"));
         }
-        let mission = scenario.mission();
-        if !mission.objective.weighted() && weight != visits as f64 {
+        let rules = scenario.rules();
+        if !rules.objective.weighted() && weight != visits as f64 {
             return Err(format!(
                 "weight = {weight} for {visits} visits, but {} counts every object as 1",
-                mission.objective
+                rules.objective
             ));
         }
-        if end_s > mission.horizon_s {
+        if end_s > rules.horizon_s {
             return Err(format!(
                 "end_s = {end_s} is after the horizon of {} s",
-                mission.horizon_s
+                rules.horizon_s
             ));
         }
-        if refuels > 0 && mission.refuel.is_none() {
+        if refuels > 0 && rules.refuel.is_none() {
             return Err(format!(
                 "refuels = {refuels}, but the scenario has no depot"
             ));
         }
         // Each refuel restores the budget: at most one budget per leg of refuels.
-        let most = mission.dv_budget_km_s * (refuels + 1) as f64;
+        let most = rules.dv_budget_km_s * (refuels + 1) as f64;
         if self.total_dv_km_s > most * (1.0 + 1e-12) {
             return Err(format!(
                 "total_dv_km_s = {} is more than {} refuel(s) of a {} km/s budget allow",
-                self.total_dv_km_s, refuels, mission.dv_budget_km_s
+                self.total_dv_km_s, refuels, rules.dv_budget_km_s
             ));
         }
         Ok(())

@@ -336,7 +336,7 @@ impl Planner for CampaignPolicyPlanner {
         while dests.last() == Some(&Dest::Depot) {
             dests.pop();
         }
-        campaign.finish(&ctx, self.name(), &dests, None, stopped)
+        ctx.finish_stops(self.name(), &dests, None, stopped)
     }
 }
 

@@ -111,9 +111,14 @@ impl CampaignEnv {
         self.problem.as_ref()
     }
 
-    /// The stops flown so far: a plan `score` accepts.
+    /// The stops flown so far with their legs: a plan `score` accepts.
+    pub fn flown(&self) -> &[(Dest, Leg)] {
+        self.state.as_ref().map_or(&[], |s| s.stops.as_slice())
+    }
+
+    /// The stops flown so far, without their legs.
     pub fn stops(&self) -> Vec<Dest> {
-        self.state.as_ref().map(Flight::dests).unwrap_or_default()
+        self.flown().iter().map(|(d, _)| *d).collect()
     }
 
     /// Starts an episode; returns its first observation.

@@ -337,8 +337,6 @@ pub struct PlanContext<'a> {
     pub oracle: &'a LegOracle,
     /// Objects in the scenario.
     pub n: usize,
-    service_s: f64,
-    budget_km_s: f64,
     leg_queries: AtomicU64,
     tours: AtomicU64,
     cached_at_start: usize,
@@ -354,7 +352,6 @@ impl<'a> PlanContext<'a> {
     pub fn new(problem: &'a Problem, time_limit_s: Option<f64>) -> Self {
         let started = Instant::now();
         let oracle = problem.oracle();
-        let rules = problem.rules();
         let own = time_limit_s
             .and_then(|t| Duration::try_from_secs_f64(t.max(0.0)).ok())
             .and_then(|d| started.checked_add(d));
@@ -363,8 +360,6 @@ impl<'a> PlanContext<'a> {
             problem,
             oracle,
             n: oracle.len(),
-            service_s: rules.service_s,
-            budget_km_s: rules.dv_budget_km_s,
             leg_queries: AtomicU64::new(0),
             tours: AtomicU64::new(0),
             cached_at_start: oracle.cached_legs(),
@@ -391,12 +386,12 @@ impl<'a> PlanContext<'a> {
 
     /// Service time at each object, s.
     pub fn service_s(&self) -> f64 {
-        self.service_s
+        self.problem.rules().service_s
     }
 
     /// Whether the Δv budget is finite (then the state of a partial tour includes its Δv).
     pub fn has_budget(&self) -> bool {
-        self.budget_km_s.is_finite()
+        self.problem.rules().dv_budget_km_s.is_finite()
     }
 
     /// Whether the time limit is reached.
@@ -463,7 +458,7 @@ impl<'a> PlanContext<'a> {
         Ok(Some((
             Stop {
                 origin: Origin::Object(to),
-                ready_s: leg.arrive_s + self.service_s,
+                ready_s: leg.arrive_s + self.service_s(),
                 arrive_s: leg.arrive_s,
                 dv_km_s: dv,
             },
@@ -590,18 +585,5 @@ impl Problem {
     ) -> Result<Option<Flight>, PlanError> {
         ctx.count_leg_query();
         Ok(self.try_step(state, to)?.ok())
-    }
-
-    /// The finished plan of a subset planner: re-flies `dests` with [`Problem::fly`] (so a
-    /// plan is exactly what `score` would say of it), with the context's counters.
-    pub fn finish(
-        &self,
-        ctx: &PlanContext,
-        planner: String,
-        dests: &[Dest],
-        proven_optimal: Option<bool>,
-        stopped_by: Option<Limit>,
-    ) -> Result<Plan, PlanError> {
-        ctx.finish_stops(planner, dests, proven_optimal, stopped_by)
     }
 }

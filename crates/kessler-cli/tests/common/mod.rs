@@ -11,6 +11,18 @@ pub fn kessler(args: &[&str]) -> Output {
         .expect("run kessler")
 }
 
+/// The lines of a `results.csv` text without its wall times (`exec_s`, column 4, and
+/// `oracle_s`, column 9, of the one results schema): what two runs of one evaluation share.
+pub fn without_wall_times(results_csv: &str) -> Vec<String> {
+    results_csv
+        .lines()
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            [&f[..4], &f[5..9], &f[10..]].concat().join(",")
+        })
+        .collect()
+}
+
 /// A path under testdata/ at the repository root.
 pub fn testdata(rel: &str) -> String {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))

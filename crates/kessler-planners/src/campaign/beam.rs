@@ -159,6 +159,6 @@ impl Planner for CampaignBeam {
                 &mut best,
             );
         }
-        campaign.finish(&ctx, self.name(), &trim_depot(best.dests()), None, stopped)
+        ctx.finish_stops(self.name(), &trim_depot(best.dests()), None, stopped)
     }
 }

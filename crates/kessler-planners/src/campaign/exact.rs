@@ -255,13 +255,7 @@ impl Planner for CampaignExact {
         let (incumbent, _) = greedy_from(campaign, &ctx, campaign.start())?;
         let Some(bounds) = EntryBounds::new(campaign, &ctx, self.options.bound_step_s)? else {
             let dests = trim_depot(incumbent.dests());
-            return campaign.finish(
-                &ctx,
-                self.name(),
-                &dests,
-                Some(false),
-                Some(Limit::TimeLimit),
-            );
+            return ctx.finish_stops(self.name(), &dests, Some(false), Some(Limit::TimeLimit));
         };
         let mut search = Search {
             campaign,
@@ -274,6 +268,6 @@ impl Planner for CampaignExact {
         let proven = !search.timed_out;
         let stopped = search.timed_out.then_some(Limit::TimeLimit);
         let dests = trim_depot(search.best.dests());
-        campaign.finish(&ctx, self.name(), &dests, Some(proven), stopped)
+        ctx.finish_stops(self.name(), &dests, Some(proven), stopped)
     }
 }

@@ -100,6 +100,6 @@ impl Planner for CampaignGreedy {
         let ctx = PlanContext::new(campaign, None);
         let (state, stopped) = greedy_from(campaign, &ctx, campaign.start())?;
         ctx.count_tour();
-        campaign.finish(&ctx, self.name(), &trim_depot(state.dests()), None, stopped)
+        ctx.finish_stops(self.name(), &trim_depot(state.dests()), None, stopped)
     }
 }

@@ -2,7 +2,7 @@
 //! order, within a Δv budget and a horizon, with optional refuelling at a depot —
 //! `greedy`, `beam`, `ga`, `local` and `exact` for the objectives `max-visits` and
 //! `max-weight`. They plan a [`Problem`] like every planner, taking every move through
-//! [`Problem::step`] (the one rule) and ending with [`Problem::finish`].
+//! [`Problem::step`] (the one rule) and ending with [`crate::PlanContext::finish_stops`].
 
 mod beam;
 mod exact;

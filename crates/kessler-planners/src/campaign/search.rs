@@ -261,7 +261,7 @@ impl Planner for CampaignGa {
         } else {
             best
         };
-        campaign.finish(&ctx, self.name(), &trim_depot(best.dests()), None, stopped)
+        ctx.finish_stops(self.name(), &trim_depot(best.dests()), None, stopped)
     }
 }
 
@@ -359,12 +359,6 @@ impl Planner for CampaignLocal {
                 None => break,
             }
         }
-        campaign.finish(
-            &ctx,
-            self.name(),
-            &trim_depot(current.dests()),
-            None,
-            stopped,
-        )
+        ctx.finish_stops(self.name(), &trim_depot(current.dests()), None, stopped)
     }
 }

@@ -610,9 +610,18 @@ impl Scenario {
         if let Some(r) = &mission.refuel {
             oracle = oracle.with_depot(r.depot);
         }
-        let model = oracle.model();
-        let rules = Rules::new(&mission, model.dv_budget_km_s(), model.service_time_s());
-        Ok(Problem::new(oracle, rules, self.weights.clone()))
+        Ok(Problem::new(oracle, self.rules(), self.weights.clone()))
+    }
+
+    /// The rules a plan of this scenario is held to: its mission's, with the transfer model's
+    /// own budget and service time (a `min-time` tour's).
+    pub fn rules(&self) -> Rules {
+        let model = self.model.build();
+        Rules::new(
+            &self.mission,
+            model.dv_budget_km_s(),
+            model.service_time_s(),
+        )
     }
 
     /// The leg oracle of this scenario's objects, parking orbit and model (a fresh cache):
