@@ -55,6 +55,20 @@ fn bench(c: &mut Criterion) {
             paper.leg(&tracks[i], &tracks[j], black_box(ready)).unwrap()
         })
     });
+    // The exhaustive scan the model used before its search (kept as the test oracle), on the
+    // same pairs: the ratio of the two is the search's speed-up.
+    g.bench_function("tabulated SGP4, 380 pairs, full scan (before)", |bench| {
+        let mut k = 0usize;
+        bench.iter(|| {
+            k += 1;
+            let (i, j) = (k % 20, (k / 20 + k) % 20);
+            let j = if i == j { (j + 1) % 20 } else { j };
+            let ready = (k % 37) as f64 * 997.0;
+            paper
+                .leg_full_scan(&tracks[i], &tracks[j], black_box(ready))
+                .unwrap()
+        })
+    });
     g.finish();
 
     // A whole 10-object tour through a fresh oracle (tables built from cold each time).

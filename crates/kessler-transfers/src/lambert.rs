@@ -14,6 +14,8 @@
 //! Units: km, s, km/s, km³/s².
 
 use glam::DVec3;
+
+use crate::izzo::{BranchError, Geometry};
 use lambert_izzo::{
     BoundedRevs, LambertError, LambertInput, LambertSolution, RevolutionBudget, TransferWay,
     lambert,
@@ -114,6 +116,9 @@ pub enum LambertSolveError {
     /// The solver returned a NaN or infinite velocity (never passed on to the caller).
     #[error("Lambert solver returned a non-finite velocity on the {revs}-revolution branch")]
     NonFiniteSolution { revs: u32 },
+    /// The time of flight is shorter than the least one `revs` revolutions need.
+    #[error("no {revs}-revolution arc: the time of flight is shorter than its minimum")]
+    NotFeasible { revs: u32 },
     /// Any other solver error (the solver's error enum is non-exhaustive).
     #[error("Lambert solver error: {0}")]
     Solver(LambertError),
@@ -315,7 +320,8 @@ pub fn solve_lambert_each(
 }
 
 /// The single-revolution arc only (the `paper` model's hot path: no allocation, no
-/// multi-revolution work). Same conventions and errors as [`solve_lambert`].
+/// multi-revolution work). Same conventions and errors as [`solve_lambert`]; solved by this
+/// crate's own one-branch implementation of the same algorithm ([`LambertBranches`]).
 ///
 /// # Errors
 /// [`LambertSolveError`] for invalid or degenerate input or a solver failure.
@@ -326,15 +332,107 @@ pub fn solve_lambert_single(
     mu_km3_s2: f64,
     direction: DVec3,
 ) -> Result<LambertArc, LambertSolveError> {
-    let sols = solve_raw(
-        r1_km,
-        r2_km,
-        tof_s,
-        mu_km3_s2,
-        direction,
-        RevolutionBudget::SingleOnly,
-    )?;
-    to_arc(&sols.single, 0, Branch::Single)
+    LambertBranches::new(r1_km, r2_km, tof_s, mu_km3_s2, direction)?
+        .arc(0, Branch::Single, None)
+        .map(|(arc, _)| arc)
+}
+
+/// One Lambert problem (positions, time of flight, sense of motion) whose branches are solved
+/// one at a time: the searches over revolution counts and neighbouring times of flight use it
+/// to solve only the branches that can still win, each started from a neighbour's solution.
+#[derive(Debug, Clone, Copy)]
+pub struct LambertBranches {
+    geometry: Geometry,
+    tof_s: f64,
+}
+
+/// A starting point for [`LambertBranches::arc`]: Lancaster's x of a neighbouring solution on
+/// the same branch.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BranchStart(pub f64);
+
+impl LambertBranches {
+    /// Every arc of `revs` revolutions: the single arc for 0, else both branches (long
+    /// period first); none when the count does not fit, and a failed branch left out.
+    pub fn arcs_of(&self, revs: u32) -> Vec<LambertArc> {
+        if revs == 0 {
+            return self
+                .arc(0, Branch::Single, None)
+                .map(|(a, _)| a)
+                .into_iter()
+                .collect();
+        }
+        if !self.geometry.fits(self.tof_s, revs) {
+            return Vec::new();
+        }
+        [Branch::LongPeriod, Branch::ShortPeriod]
+            .into_iter()
+            .filter_map(|b| self.arc_of_fitting(revs, b, None).ok())
+            .map(|(a, _)| a)
+            .collect()
+    }
+
+    /// Validates the input and fixes the way that turns in `direction` (as [`solve_lambert`]).
+    ///
+    /// # Errors
+    /// [`LambertSolveError`] for invalid or degenerate input.
+    pub fn new(
+        r1_km: DVec3,
+        r2_km: DVec3,
+        tof_s: f64,
+        mu_km3_s2: f64,
+        direction: DVec3,
+    ) -> Result<Self, LambertSolveError> {
+        let way = prepare(r1_km, r2_km, tof_s, mu_km3_s2, direction)?;
+        Ok(Self {
+            geometry: Geometry::new(r1_km, r2_km, mu_km3_s2, way == TransferWay::Long),
+            tof_s,
+        })
+    }
+
+    /// The arc of `revs` complete revolutions on `branch` ([`Branch::Single`] for 0), and
+    /// where it converged (a start for a neighbouring problem).
+    ///
+    /// # Errors
+    /// [`LambertSolveError::NotFeasible`] when the time of flight is shorter than the count's
+    /// minimum, [`LambertSolveError::NoConvergence`] or
+    /// [`LambertSolveError::NonFiniteSolution`] when the iteration fails.
+    pub fn arc(
+        &self,
+        revs: u32,
+        branch: Branch,
+        start: Option<BranchStart>,
+    ) -> Result<(LambertArc, BranchStart), LambertSolveError> {
+        if revs > 0 && !self.geometry.fits(self.tof_s, revs) {
+            return Err(LambertSolveError::NotFeasible { revs });
+        }
+        self.arc_of_fitting(revs, branch, start)
+    }
+
+    /// [`Self::arc`] for a count known to fit.
+    fn arc_of_fitting(
+        &self,
+        revs: u32,
+        branch: Branch,
+        start: Option<BranchStart>,
+    ) -> Result<(LambertArc, BranchStart), LambertSolveError> {
+        let branch = if revs == 0 { Branch::Single } else { branch };
+        let solution = self
+            .geometry
+            .solve(self.tof_s, revs, branch, start.map(|s| s.0))
+            .map_err(|BranchError::NoConvergence| LambertSolveError::NoConvergence { revs })?;
+        let (v1, v2) = (solution.v1_km_s, solution.v2_km_s);
+        if !(v1.is_finite() && v2.is_finite()) {
+            return Err(LambertSolveError::NonFiniteSolution { revs });
+        }
+        let arc = LambertArc {
+            revs,
+            branch,
+            v1_km_s: v1,
+            v2_km_s: v2,
+        };
+        Ok((arc, BranchStart(solution.x)))
+    }
 }
 
 /// Validates the input, picks the way that turns in `direction`, and calls the solver.
@@ -415,5 +513,90 @@ mod tests {
         };
         let dv = two_impulse_dv(DVec3::new(1.0, 2.0, 0.0), &arc, DVec3::new(-1.0, 4.0, 0.0));
         assert!((dv - 7.0).abs() < 1e-15);
+    }
+}
+
+#[cfg(test)]
+mod branch_tests {
+    use super::*;
+    use kessler_orbits::constants::MU_EARTH_KM3_S2 as MU;
+
+    /// A fixed pseudo-random sequence in [0, 1).
+    fn uniform(seed: &mut u64) -> f64 {
+        *seed ^= *seed << 13;
+        *seed ^= *seed >> 7;
+        *seed ^= *seed << 17;
+        (*seed >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    /// This crate's one-branch solver against `lambert_izzo` (the oracle) on every branch of
+    /// 5,000 random LEO problems: single revolution and up to 8 revolutions, both ways.
+    #[test]
+    fn one_branch_solves_match_the_lambert_izzo_crate() {
+        let mut seed = 0x1a2b_3c4d_u64;
+        let (mut checked, mut worst) = (0, 0.0_f64);
+        for _ in 0..5_000 {
+            let mut point = |seed: &mut u64| {
+                let r = 6_700.0 + 1_500.0 * uniform(seed);
+                let (a, b) = (
+                    std::f64::consts::TAU * uniform(seed),
+                    uniform(seed) * 2.0 - 1.0,
+                );
+                r * DVec3::new(b.acos().sin() * a.cos(), b.acos().sin() * a.sin(), b)
+            };
+            let (r1, r2) = (point(&mut seed), point(&mut seed));
+            let tof = 300.0 + 60_000.0 * uniform(&mut seed);
+            let direction = if uniform(&mut seed) < 0.5 {
+                DVec3::Z
+            } else {
+                -DVec3::Z
+            };
+            let Ok(arcs) = solve_lambert(r1, r2, tof, MU, direction, 8) else {
+                continue;
+            };
+            let problem = LambertBranches::new(r1, r2, tof, MU, direction).unwrap();
+            for want in &arcs {
+                let (got, _) = problem.arc(want.revs, want.branch, None).unwrap();
+                let err = (got.v1_km_s - want.v1_km_s)
+                    .length()
+                    .max((got.v2_km_s - want.v2_km_s).length());
+                let scale = want.v1_km_s.length().max(1.0);
+                worst = worst.max(err / scale);
+                assert!(err < 1e-6 * scale, "{want:?} vs {got:?}");
+                checked += 1;
+            }
+            // Counts the crate finds infeasible are infeasible here too.
+            let top = arcs.iter().map(|a| a.revs).max().unwrap_or(0);
+            if top < 8 {
+                assert!(matches!(
+                    problem.arc(top + 1, Branch::LongPeriod, None),
+                    Err(LambertSolveError::NotFeasible { .. })
+                ));
+            }
+        }
+        assert!(checked > 20_000, "{checked}");
+        eprintln!("{checked} arcs, worst relative velocity difference {worst:.2e}");
+    }
+
+    /// A start from a neighbouring solution converges to the same arc.
+    #[test]
+    fn a_neighbours_start_gives_the_same_arc() {
+        let r1 = DVec3::new(7_000.0, 0.0, 0.0);
+        let r2 = DVec3::new(-1_000.0, 6_900.0, 300.0);
+        for (revs, branch) in [
+            (0, Branch::Single),
+            (3, Branch::LongPeriod),
+            (3, Branch::ShortPeriod),
+        ] {
+            let a = LambertBranches::new(r1, r2, 25_000.0, MU, DVec3::Z).unwrap();
+            let b = LambertBranches::new(r1, r2, 25_060.0, MU, DVec3::Z).unwrap();
+            let (_, start) = a.arc(revs, branch, None).unwrap();
+            let (cold, _) = b.arc(revs, branch, None).unwrap();
+            let (warm, _) = b.arc(revs, branch, Some(start)).unwrap();
+            assert!(
+                (cold.v1_km_s - warm.v1_km_s).length() < 1e-9,
+                "{revs} {branch:?}"
+            );
+        }
     }
 }

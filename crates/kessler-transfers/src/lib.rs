@@ -13,23 +13,27 @@
 //! - [`tour`]: flying a visiting order: TTR and Δv.
 
 pub mod bound;
+mod izzo;
 pub mod lambert;
 pub mod lambert_csv;
+mod minimise;
 pub mod model;
 pub mod oracle;
+mod paper_search;
 pub mod phasing;
 pub mod tour;
 pub mod track;
 
 pub use bound::dv_lower_bound_km_s;
 pub use lambert::{
-    Branch, LambertArc, LambertSolveError, solve_lambert, solve_lambert_each, solve_lambert_single,
-    two_impulse_dv,
+    Branch, BranchStart, LambertArc, LambertBranches, LambertSolveError, solve_lambert,
+    solve_lambert_each, solve_lambert_single, two_impulse_dv,
 };
 pub use model::{
     Leg, LegError, MAX_GRID_POINTS, MinTimeModel, ModelParamError, PaperModel, PorkchopGrid,
     TransferModel,
 };
 pub use oracle::{LegOracle, Origin};
+pub use paper_search::COARSE_STRIDE;
 pub use phasing::{DriftingOrbit, PhasingModel, span_lower_bound_km_s};
 pub use tour::{Tour, fly};

@@ -11,7 +11,11 @@ use kessler_orbits::propagate::propagate_two_body;
 use kessler_orbits::{PropagationError, StateVector};
 use serde::{Deserialize, Serialize};
 
-use crate::lambert::{Branch, LambertArc, solve_lambert, solve_lambert_single, two_impulse_dv};
+use crate::lambert::{
+    Branch, LambertArc, LambertBranches, solve_lambert, solve_lambert_single, two_impulse_dv,
+};
+use crate::minimise::golden_section;
+use crate::paper_search::{self, TauGrid};
 use crate::track::Track;
 
 /// One rendezvous leg. Times are seconds after the scenario's `t0`.
@@ -247,65 +251,6 @@ fn make_leg(
     }
 }
 
-/// The end of a golden-section search: the final bracket [a, b] and its two inner points with
-/// their values.
-pub(crate) struct GoldenBracket {
-    pub a: f64,
-    pub b: f64,
-    pub x1: f64,
-    pub f1: f64,
-    pub x2: f64,
-    pub f2: f64,
-}
-
-impl GoldenBracket {
-    /// The better inner point: (argument, value).
-    pub fn best(&self) -> (f64, f64) {
-        if self.f1 <= self.f2 {
-            (self.x1, self.f1)
-        } else {
-            (self.x2, self.f2)
-        }
-    }
-}
-
-/// Golden-section search for a minimum of `f` on [a, b], to a bracket narrower than `tol`.
-pub(crate) fn golden_section(
-    f: impl Fn(f64) -> f64,
-    mut a: f64,
-    mut b: f64,
-    tol: f64,
-) -> GoldenBracket {
-    let inv_phi = (5f64.sqrt() - 1.0) / 2.0;
-    let mut x1 = b - inv_phi * (b - a);
-    let mut x2 = a + inv_phi * (b - a);
-    let mut f1 = f(x1);
-    let mut f2 = f(x2);
-    while b - a > tol {
-        if f1 <= f2 {
-            b = x2;
-            x2 = x1;
-            f2 = f1;
-            x1 = b - inv_phi * (b - a);
-            f1 = f(x1);
-        } else {
-            a = x1;
-            x1 = x2;
-            f1 = f2;
-            x2 = a + inv_phi * (b - a);
-            f2 = f(x2);
-        }
-    }
-    GoldenBracket {
-        a,
-        b,
-        x1,
-        f1,
-        x2,
-        f2,
-    }
-}
-
 /// The single-revolution leg departing at `depart_s` with a given time of flight (no search):
 /// what a fixed plan flies, and how a reference τ is checked.
 pub fn fixed_single_rev_leg(
@@ -324,6 +269,89 @@ pub fn fixed_single_rev_leg(
     Ok(make_leg(
         depart_s, depart_s, tof_s, dep.v_km_s, &arc, target_v,
     ))
+}
+
+type GridSearch = fn(&StateVector, &dyn Track, f64, TauGrid) -> Option<(usize, f64)>;
+
+impl PaperModel {
+    /// The leg as the seed's exhaustive scan finds it: Lambert solved at every grid point,
+    /// then the same refinement. [`TransferModel::leg`] gives the same leg on all but about 1
+    /// in 2,000 random real pairs at a sixth of the solves; this is its test oracle.
+    pub fn leg_full_scan(
+        &self,
+        chaser: &dyn Track,
+        target: &dyn Track,
+        ready_s: f64,
+    ) -> Result<Leg, LegError> {
+        self.search(
+            chaser,
+            target,
+            ready_s,
+            paper_search::best_grid_point_full_scan,
+        )
+    }
+
+    fn grid(&self) -> TauGrid {
+        TauGrid {
+            first_s: self.tau_min_s,
+            step_s: self.tau_step_s,
+            last: ((self.tau_max_s - self.tau_min_s) / self.tau_step_s + 1e-9).floor() as usize,
+        }
+    }
+
+    /// The best grid point by `find`, then the golden-section refinement around it (SPEC §4).
+    fn search(
+        &self,
+        chaser: &dyn Track,
+        target: &dyn Track,
+        ready_s: f64,
+        find: GridSearch,
+    ) -> Result<Leg, LegError> {
+        if !ready_s.is_finite() {
+            return Err(LegError::BadReadyTime { ready_s });
+        }
+        let c = chaser.state_at(ready_s)?;
+        let grid = self.grid();
+        let (best_k, best_dv) = find(&c, target, ready_s, grid).ok_or(LegError::NoArc)?;
+        let best_tau = grid.tau(best_k);
+        let dep = Departure {
+            r_km: c.position_km,
+            v_km_s: c.velocity_km_s,
+            h: c.angular_momentum(),
+        };
+        // Each evaluation starts Lambert's iteration from the previous one's solution: the
+        // refinement moves τ by less than a grid step, so one or two iterations suffice.
+        let start = std::cell::Cell::new(None);
+        let cost = |tau: f64| {
+            let Ok(arrival) = target.state_at(ready_s + tau) else {
+                return f64::INFINITY;
+            };
+            let Ok((arc, x)) =
+                LambertBranches::new(dep.r_km, arrival.position_km, tau, MU_EARTH_KM3_S2, dep.h)
+                    .and_then(|p| p.arc(0, Branch::Single, start.get()))
+            else {
+                return f64::INFINITY;
+            };
+            start.set(Some(x));
+            let dv = two_impulse_dv(dep.v_km_s, &arc, arrival.velocity_km_s);
+            if dv.is_finite() { dv } else { f64::INFINITY }
+        };
+        // The bracket [τk − w, τk + w], inside the scan range.
+        let (lo, hi) = (
+            (best_tau - self.refine_half_width_s).max(self.tau_min_s),
+            (best_tau + self.refine_half_width_s).min(self.tau_max_s),
+        );
+        let bracket = golden_section(cost, lo, hi, self.refine_tolerance_s);
+        let refined = 0.5 * (bracket.a + bracket.b);
+        let tau = if cost(refined) < best_dv {
+            refined
+        } else {
+            best_tau
+        };
+        let (_, arc, target_v) =
+            single_rev_dv(&dep, target, ready_s, tau).ok_or(LegError::NoArc)?;
+        Ok(make_leg(ready_s, ready_s, tau, dep.v_km_s, &arc, target_v))
+    }
 }
 
 impl TransferModel for PaperModel {
@@ -382,80 +410,7 @@ impl TransferModel for PaperModel {
     }
 
     fn leg(&self, chaser: &dyn Track, target: &dyn Track, ready_s: f64) -> Result<Leg, LegError> {
-        if !ready_s.is_finite() {
-            return Err(LegError::BadReadyTime { ready_s });
-        }
-        let c = chaser.state_at(ready_s)?;
-        let dep = Departure {
-            r_km: c.position_km,
-            v_km_s: c.velocity_km_s,
-            h: c.angular_momentum(),
-        };
-        let cost =
-            |tau: f64| single_rev_dv(&dep, target, ready_s, tau).map_or(f64::INFINITY, |x| x.0);
-
-        // Scan, pruned without changing the result. Any arc from r1 to r2 lies in the plane of
-        // r1 and r2, so both burns must at least cancel the chaser's and the target's velocity
-        // components normal to that plane: Δv ≥ |v_c·n̂| + |v_t·n̂| (n̂ = r1 × r2 / |r1 × r2|).
-        // That bound costs a cross product; Lambert solves go to grid points in increasing
-        // order of it, and stop once the bound exceeds the best Δv found. Ties go to the
-        // shorter τ, exactly as the plain first-minimum scan would choose.
-        let n = ((self.tau_max_s - self.tau_min_s) / self.tau_step_s + 1e-9).floor() as usize;
-        let mut candidates: Vec<(f64, usize, StateVector)> = (0..=n)
-            .filter_map(|k| {
-                let tau = self.tau_min_s + k as f64 * self.tau_step_s;
-                let t = target.state_at(ready_s + tau).ok()?;
-                let normal = dep.r_km.cross(t.position_km);
-                let len = normal.length();
-                let bound = if len > 0.0 {
-                    let n_hat = normal / len;
-                    dep.v_km_s.dot(n_hat).abs() + t.velocity_km_s.dot(n_hat).abs()
-                } else {
-                    0.0
-                };
-                Some((bound, k, t))
-            })
-            .collect();
-        candidates.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-        let mut best_k = usize::MAX;
-        let mut best_dv = f64::INFINITY;
-        for (bound, k, arrival) in &candidates {
-            if *bound > best_dv {
-                break;
-            }
-            let tau = self.tau_min_s + *k as f64 * self.tau_step_s;
-            let Ok(arc) =
-                solve_lambert_single(dep.r_km, arrival.position_km, tau, MU_EARTH_KM3_S2, dep.h)
-            else {
-                continue;
-            };
-            let dv = two_impulse_dv(dep.v_km_s, &arc, arrival.velocity_km_s);
-            if dv < best_dv || (dv == best_dv && *k < best_k) {
-                best_dv = dv;
-                best_k = *k;
-            }
-        }
-        if !best_dv.is_finite() {
-            return Err(LegError::NoArc);
-        }
-        let best_tau = self.tau_min_s + best_k as f64 * self.tau_step_s;
-
-        // Golden-section refinement on [τk − w, τk + w] (inside the scan range).
-        let bracket = golden_section(
-            cost,
-            (best_tau - self.refine_half_width_s).max(self.tau_min_s),
-            (best_tau + self.refine_half_width_s).min(self.tau_max_s),
-            self.refine_tolerance_s,
-        );
-        let refined = 0.5 * (bracket.a + bracket.b);
-        let tau = if cost(refined) < best_dv {
-            refined
-        } else {
-            best_tau
-        };
-        let (_, arc, target_v) =
-            single_rev_dv(&dep, target, ready_s, tau).ok_or(LegError::NoArc)?;
-        Ok(make_leg(ready_s, ready_s, tau, dep.v_km_s, &arc, target_v))
+        self.search(chaser, target, ready_s, paper_search::best_grid_point)
     }
 
     fn max_leg_duration_s(&self) -> f64 {

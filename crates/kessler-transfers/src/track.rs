@@ -114,19 +114,28 @@ impl TabulatedTrack {
 }
 
 /// Six-point Lagrange weights for nodes at −2..=3 (in grid units) evaluated at `s` ∈ [0, 1).
+/// w_j = Π_{m≠j} d_m / Π_{m≠j} (x_j − x_m), the products from prefix and suffix products (no
+/// division: every state of every leg goes through here).
 fn lagrange6(s: f64) -> [f64; 6] {
     let d = [s + 2.0, s + 1.0, s, s - 1.0, s - 2.0, s - 3.0];
-    // w_j = Π_{m≠j} d_m / Π_{m≠j} (x_j − x_m)
-    const DENOM: [f64; 6] = [-120.0, 24.0, -12.0, 12.0, -24.0, 120.0];
+    /// 1 / Π_{m≠j} (x_j − x_m).
+    const INVERSE_DENOM: [f64; 6] = [
+        -1.0 / 120.0,
+        1.0 / 24.0,
+        -1.0 / 12.0,
+        1.0 / 12.0,
+        -1.0 / 24.0,
+        1.0 / 120.0,
+    ];
+    let mut prefix = [1.0; 6];
+    for j in 1..6 {
+        prefix[j] = prefix[j - 1] * d[j - 1];
+    }
     let mut w = [0.0; 6];
-    for (j, wj) in w.iter_mut().enumerate() {
-        let mut p = 1.0;
-        for (m, dm) in d.iter().enumerate() {
-            if m != j {
-                p *= dm;
-            }
-        }
-        *wj = p / DENOM[j];
+    let mut suffix = 1.0;
+    for j in (0..6).rev() {
+        w[j] = prefix[j] * suffix * INVERSE_DENOM[j];
+        suffix *= d[j];
     }
     w
 }

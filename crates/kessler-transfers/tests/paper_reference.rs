@@ -188,7 +188,7 @@ fn pruned_scan_finds_the_full_scan_minimum() {
                     (best_tau, best_dv) = (tau, l.dv_km_s);
                 }
             }
-            let leg = model.leg(&from, &to, ready).unwrap();
+            let leg = model.leg_full_scan(&from, &to, ready).unwrap();
             assert!(
                 leg.dv_km_s <= best_dv + 1e-12,
                 "{a}->{b}: {} > {best_dv}",
