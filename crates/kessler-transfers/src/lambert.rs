@@ -1,7 +1,8 @@
-//! Lambert arcs: a thin wrapper over the `lambert_izzo` crate (Izzo 2015, the solver SPEC §1
-//! names and that pykep implements).
+//! Lambert arcs by Izzo's algorithm (2015, the solver SPEC §1 names and that pykep implements),
+//! solved one branch at a time by this crate's `izzo` module; the `lambert_izzo` crate, which
+//! solves every branch up to a count together, is its test oracle (`branch_tests`).
 //!
-//! What the wrapper adds, and why:
+//! What this layer adds, and why:
 //! - **Sense of motion instead of short/long way.** SPEC §4 requires the arc to turn in the
 //!   chaser's sense, (r1 × v1)·h_chaser > 0. The caller passes the desired angular-momentum
 //!   direction and the wrapper picks [`TransferWay::Short`] or [`TransferWay::Long`] so that
@@ -16,10 +17,7 @@
 use glam::DVec3;
 
 use crate::izzo::{BranchError, Geometry};
-use lambert_izzo::{
-    BoundedRevs, LambertError, LambertInput, LambertSolution, RevolutionBudget, TransferWay,
-    lambert,
-};
+use lambert_izzo::{BoundedRevs, LambertError, TransferWay};
 
 /// Below this sin(transfer angle) r1 and r2 are treated as collinear. Positions carry ~1e-16
 /// relative round-off, so the plane normal r1 × r2 has a direction error of ~1e-16/sin θ; at
@@ -203,21 +201,6 @@ fn prepare(
     })
 }
 
-fn to_arc(s: &LambertSolution, revs: u32, branch: Branch) -> Result<LambertArc, LambertSolveError> {
-    let v1 = DVec3::from_array(s.v1);
-    let v2 = DVec3::from_array(s.v2);
-    if v1.is_finite() && v2.is_finite() {
-        Ok(LambertArc {
-            revs,
-            branch,
-            v1_km_s: v1,
-            v2_km_s: v2,
-        })
-    } else {
-        Err(LambertSolveError::NonFiniteSolution { revs })
-    }
-}
-
 /// Solves Lambert's problem from `r1_km` to `r2_km` in `tof_s`, for every solution with up to
 /// `max_revs` complete revolutions, turning so that (r1 × v1)·`direction` > 0.
 ///
@@ -237,37 +220,20 @@ pub fn solve_lambert(
     direction: DVec3,
     max_revs: u32,
 ) -> Result<Vec<LambertArc>, LambertSolveError> {
-    let revolutions = if max_revs == 0 {
-        RevolutionBudget::SingleOnly
-    } else {
-        RevolutionBudget::try_up_to(max_revs).map_err(|e| LambertSolveError::MaxRevsTooLarge {
-            requested: e.requested,
-            max: e.max,
-        })?
-    };
-    let sols = solve_raw(r1_km, r2_km, tof_s, mu_km3_s2, direction, revolutions)?;
-    let mut arcs = Vec::with_capacity(1 + 2 * sols.multi.len());
-    arcs.push(to_arc(&sols.single, 0, Branch::Single)?);
-    for pair in &sols.multi {
-        let revs = pair.n_revs.get();
-        let a = to_arc(&pair.long_period, revs, Branch::LongPeriod)?;
-        let b = to_arc(&pair.short_period, revs, Branch::ShortPeriod)?;
-        // Label by the physics, not by the crate's field names: its `long_period` field is
-        // Izzo's left root (smaller x), which in practice has the *shorter* period. Both arcs
-        // start at r1, so the larger |v1| is the larger energy, semi-major axis and period.
-        let (long, short) = if a.v1_km_s.length_squared() >= b.v1_km_s.length_squared() {
-            (a, b)
-        } else {
-            (b, a)
-        };
-        arcs.push(LambertArc {
-            branch: Branch::LongPeriod,
-            ..long
+    if max_revs > MAX_REVS {
+        return Err(LambertSolveError::MaxRevsTooLarge {
+            requested: max_revs,
+            max: MAX_REVS,
         });
-        arcs.push(LambertArc {
-            branch: Branch::ShortPeriod,
-            ..short
-        });
+    }
+    let problem = LambertBranches::new(r1_km, r2_km, tof_s, mu_km3_s2, direction)?;
+    let mut arcs = Vec::with_capacity(1 + 2 * max_revs as usize);
+    arcs.push(problem.arc(0, Branch::Single, None)?.0);
+    // T_min grows with the count: the first that does not fit ends the list.
+    for revs in (1..=max_revs).take_while(|&m| problem.geometry.fits(tof_s, m)) {
+        for branch in [Branch::LongPeriod, Branch::ShortPeriod] {
+            arcs.push(problem.arc_of_fitting(revs, branch, None)?.0);
+        }
     }
     Ok(arcs)
 }
@@ -435,26 +401,6 @@ impl LambertBranches {
     }
 }
 
-/// Validates the input, picks the way that turns in `direction`, and calls the solver.
-fn solve_raw(
-    r1_km: DVec3,
-    r2_km: DVec3,
-    tof_s: f64,
-    mu_km3_s2: f64,
-    direction: DVec3,
-    revolutions: RevolutionBudget,
-) -> Result<lambert_izzo::LambertSolutions, LambertSolveError> {
-    let way = prepare(r1_km, r2_km, tof_s, mu_km3_s2, direction)?;
-    Ok(lambert(&LambertInput {
-        r1: r1_km.to_array(),
-        r2: r2_km.to_array(),
-        tof: tof_s,
-        mu: mu_km3_s2,
-        way,
-        revolutions,
-    })?)
-}
-
 /// Total Δv (km/s) of a two-impulse rendezvous along `arc` (SPEC §4): the departure burn from
 /// the chaser's velocity onto the arc plus the arrival burn matching the target's velocity,
 /// |v1 − v_chaser| + |v_target − v2|.
@@ -520,6 +466,7 @@ mod tests {
 mod branch_tests {
     use super::*;
     use kessler_orbits::constants::MU_EARTH_KM3_S2 as MU;
+    use lambert_izzo::{LambertInput, LambertSolution, RevolutionBudget, lambert};
 
     /// A fixed pseudo-random sequence in [0, 1).
     fn uniform(seed: &mut u64) -> f64 {
@@ -529,6 +476,83 @@ mod branch_tests {
         (*seed >> 11) as f64 / (1u64 << 53) as f64
     }
 
+    fn to_arc(
+        s: &LambertSolution,
+        revs: u32,
+        branch: Branch,
+    ) -> Result<LambertArc, LambertSolveError> {
+        let v1 = DVec3::from_array(s.v1);
+        let v2 = DVec3::from_array(s.v2);
+        if v1.is_finite() && v2.is_finite() {
+            Ok(LambertArc {
+                revs,
+                branch,
+                v1_km_s: v1,
+                v2_km_s: v2,
+            })
+        } else {
+            Err(LambertSolveError::NonFiniteSolution { revs })
+        }
+    }
+
+    /// Validates the input, picks the way that turns in `direction`, and calls the solver.
+    fn solve_raw(
+        r1_km: DVec3,
+        r2_km: DVec3,
+        tof_s: f64,
+        mu_km3_s2: f64,
+        direction: DVec3,
+        revolutions: RevolutionBudget,
+    ) -> Result<lambert_izzo::LambertSolutions, LambertSolveError> {
+        let way = prepare(r1_km, r2_km, tof_s, mu_km3_s2, direction)?;
+        Ok(lambert(&LambertInput {
+            r1: r1_km.to_array(),
+            r2: r2_km.to_array(),
+            tof: tof_s,
+            mu: mu_km3_s2,
+            way,
+            revolutions,
+        })?)
+    }
+
+    /// The `lambert_izzo` crate's arcs (the oracle), labelled as `solve_lambert` labels them.
+    fn crate_solve_lambert(
+        r1_km: DVec3,
+        r2_km: DVec3,
+        tof_s: f64,
+        direction: DVec3,
+        max_revs: u32,
+    ) -> Result<Vec<LambertArc>, LambertSolveError> {
+        let revolutions = if max_revs == 0 {
+            RevolutionBudget::SingleOnly
+        } else {
+            RevolutionBudget::try_up_to(max_revs).unwrap()
+        };
+        let sols = solve_raw(r1_km, r2_km, tof_s, MU, direction, revolutions)?;
+        let mut arcs = vec![to_arc(&sols.single, 0, Branch::Single)?];
+        for pair in &sols.multi {
+            let revs = pair.n_revs.get();
+            let a = to_arc(&pair.long_period, revs, Branch::LongPeriod)?;
+            let b = to_arc(&pair.short_period, revs, Branch::ShortPeriod)?;
+            // The crate's `long_period` field is Izzo's left root (smaller x), which has the
+            // *shorter* period: label by energy (larger |v1|).
+            let (long, short) = if a.v1_km_s.length_squared() >= b.v1_km_s.length_squared() {
+                (a, b)
+            } else {
+                (b, a)
+            };
+            arcs.push(LambertArc {
+                branch: Branch::LongPeriod,
+                ..long
+            });
+            arcs.push(LambertArc {
+                branch: Branch::ShortPeriod,
+                ..short
+            });
+        }
+        Ok(arcs)
+    }
+
     /// This crate's one-branch solver against `lambert_izzo` (the oracle) on every branch of
     /// 5,000 random LEO problems: single revolution and up to 8 revolutions, both ways.
     #[test]
@@ -536,7 +560,7 @@ mod branch_tests {
         let mut seed = 0x1a2b_3c4d_u64;
         let (mut checked, mut worst) = (0, 0.0_f64);
         for _ in 0..5_000 {
-            let mut point = |seed: &mut u64| {
+            let point = |seed: &mut u64| {
                 let r = 6_700.0 + 1_500.0 * uniform(seed);
                 let (a, b) = (
                     std::f64::consts::TAU * uniform(seed),
@@ -551,7 +575,7 @@ mod branch_tests {
             } else {
                 -DVec3::Z
             };
-            let Ok(arcs) = solve_lambert(r1, r2, tof, MU, direction, 8) else {
+            let Ok(arcs) = crate_solve_lambert(r1, r2, tof, direction, 8) else {
                 continue;
             };
             let problem = LambertBranches::new(r1, r2, tof, MU, direction).unwrap();

@@ -239,7 +239,9 @@ impl PhasingModel {
             };
             for arc in problem.arcs_of(revs) {
                 let dv_km_s = two_impulse_dv(c.velocity_km_s, &arc, t.velocity_km_s);
-                if !(dv_km_s < threshold(&top))
+                // A NaN Δv never enters.
+                if dv_km_s.is_nan()
+                    || dv_km_s >= threshold(&top)
                     || (revs > 0 && !arc_reaches(c.position_km, &arc, cell.tof_s, t.position_km))
                 {
                     continue;
