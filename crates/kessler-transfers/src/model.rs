@@ -322,20 +322,22 @@ impl PaperModel {
         // Each evaluation starts Lambert's iteration from the previous one's solution: the
         // refinement moves τ by less than a grid step, so one or two iterations suffice.
         let start = std::cell::Cell::new(None);
-        let cost = |tau: f64| {
-            let Ok(arrival) = target.state_at(ready_s + tau) else {
-                return f64::INFINITY;
-            };
-            let Ok((arc, x)) =
+        let solve = |tau: f64| -> Option<(f64, LambertArc, DVec3)> {
+            let arrival = target.state_at(ready_s + tau).ok()?;
+            let problem =
                 LambertBranches::new(dep.r_km, arrival.position_km, tau, MU_EARTH_KM3_S2, dep.h)
-                    .and_then(|p| p.arc(0, Branch::Single, start.get()))
-            else {
-                return f64::INFINITY;
-            };
+                    .ok()?;
+            // A start that fails (it may be far off after a jump of the bracket) falls back to
+            // the paper's initial guess.
+            let (arc, x) = problem
+                .arc(0, Branch::Single, start.get())
+                .or_else(|_| problem.arc(0, Branch::Single, None))
+                .ok()?;
             start.set(Some(x));
             let dv = two_impulse_dv(dep.v_km_s, &arc, arrival.velocity_km_s);
-            if dv.is_finite() { dv } else { f64::INFINITY }
+            dv.is_finite().then_some((dv, arc, arrival.velocity_km_s))
         };
+        let cost = |tau: f64| solve(tau).map_or(f64::INFINITY, |x| x.0);
         // The bracket [τk − w, τk + w], inside the scan range.
         let (lo, hi) = (
             (best_tau - self.refine_half_width_s).max(self.tau_min_s),
@@ -348,8 +350,8 @@ impl PaperModel {
         } else {
             best_tau
         };
-        let (_, arc, target_v) =
-            single_rev_dv(&dep, target, ready_s, tau).ok_or(LegError::NoArc)?;
+        // Solved from the refinement's last start: a point it scored is a point it can fly.
+        let (_, arc, target_v) = solve(tau).ok_or(LegError::NoArc)?;
         Ok(make_leg(ready_s, ready_s, tau, dep.v_km_s, &arc, target_v))
     }
 }

@@ -96,7 +96,10 @@ fn grid_dv(
         MU_EARTH_KM3_S2,
         h,
     )
-    .and_then(|p| p.arc(0, Branch::Single, start));
+    .and_then(|p| {
+        p.arc(0, Branch::Single, start)
+            .or_else(|_| p.arc(0, Branch::Single, None))
+    });
     match solved {
         Ok((arc, x)) => {
             let dv = two_impulse_dv(dep.velocity_km_s, &arc, arrival.velocity_km_s);
