@@ -17,8 +17,6 @@ use std::f64::consts::PI;
 
 use glam::DVec3;
 
-use crate::lambert::Branch;
-
 /// Householder iterations stop when x moves by less than this (single revolution).
 const TOL_SINGLE: f64 = 1e-5;
 /// The same for multi-revolution branches (their T(x) is flatter).
@@ -103,18 +101,19 @@ impl Geometry {
         revs == 0 || self.feasible(self.t_per_s * tof_s, revs)
     }
 
-    /// The arc of `revs` complete revolutions on `branch` (Single for 0) taking `tof_s`, for
-    /// a count that [`Self::fits`], starting Householder's iteration from `start_x` if given
-    /// (else the paper's guess).
+    /// The arc of `revs` complete revolutions taking `tof_s`, for a count that
+    /// [`Self::fits`]: of the two roots of a count above 0, the longer-period one if
+    /// `long_period`. Householder's iteration starts from `start_x` if given (else the paper's
+    /// guess).
     pub fn solve(
         &self,
         tof_s: f64,
         revs: u32,
-        branch: Branch,
+        long_period: bool,
         start_x: Option<f64>,
     ) -> Result<Solution, BranchError> {
         let t = self.t_per_s * tof_s;
-        let x0 = start_x.unwrap_or_else(|| self.initial_guess(t, revs, branch));
+        let x0 = start_x.unwrap_or_else(|| self.initial_guess(t, revs, long_period));
         let x = self.householder(t, x0, revs)?;
         let (v1_km_s, v2_km_s) = self.velocities(x);
         Ok(Solution {
@@ -165,7 +164,7 @@ impl Geometry {
     }
 
     /// The paper's starting x (eq. 30 for one revolution, eq. 31 for more).
-    fn initial_guess(&self, t: f64, revs: u32, branch: Branch) -> f64 {
+    fn initial_guess(&self, t: f64, revs: u32, long_period: bool) -> f64 {
         let l = self.lambda;
         if revs == 0 {
             let t00 = self.t00();
@@ -180,9 +179,10 @@ impl Geometry {
         } else {
             let m_pi = f64::from(revs) * PI;
             // The larger x is the longer period (a = a_min / (1 − x²)).
-            let k = match branch {
-                Branch::LongPeriod => ((8.0 * t) / m_pi).powf(2.0 / 3.0),
-                _ => ((m_pi + PI) / (8.0 * t)).powf(2.0 / 3.0),
+            let k = if long_period {
+                ((8.0 * t) / m_pi).powf(2.0 / 3.0)
+            } else {
+                ((m_pi + PI) / (8.0 * t)).powf(2.0 / 3.0)
             };
             (k - 1.0) / (k + 1.0)
         }

@@ -385,7 +385,12 @@ impl LambertBranches {
         let branch = if revs == 0 { Branch::Single } else { branch };
         let solution = self
             .geometry
-            .solve(self.tof_s, revs, branch, start.map(|s| s.0))
+            .solve(
+                self.tof_s,
+                revs,
+                branch == Branch::LongPeriod,
+                start.map(|s| s.0),
+            )
             .map_err(|BranchError::NoConvergence| LambertSolveError::NoConvergence { revs })?;
         let (v1, v2) = (solution.v1_km_s, solution.v2_km_s);
         if !(v1.is_finite() && v2.is_finite()) {
