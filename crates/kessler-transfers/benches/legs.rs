@@ -45,14 +45,18 @@ fn bench(c: &mut Criterion) {
         .iter()
         .map(|o| TabulatedTrack::new(Sgp4Track::new(o.ephemeris.clone(), &t0).unwrap()))
         .collect();
+    // Pair k of the 380 (every ordered pair of the 20 objects) and its ready time.
+    let pair = |k: usize| {
+        let (i, j) = (k % 20, (k / 20 + k) % 20);
+        let j = if i == j { (j + 1) % 20 } else { j };
+        (&tracks[i], &tracks[j], (k % 37) as f64 * 997.0)
+    };
     g.bench_function("tabulated SGP4, 380 pairs", |bench| {
         let mut k = 0usize;
         bench.iter(|| {
             k += 1;
-            let (i, j) = (k % 20, (k / 20 + k) % 20);
-            let j = if i == j { (j + 1) % 20 } else { j };
-            let ready = (k % 37) as f64 * 997.0;
-            paper.leg(&tracks[i], &tracks[j], black_box(ready)).unwrap()
+            let (a, b, ready) = pair(k);
+            paper.leg(a, b, black_box(ready)).unwrap()
         })
     });
     // The exhaustive scan the model used before its search (kept as the test oracle), on the
@@ -61,12 +65,8 @@ fn bench(c: &mut Criterion) {
         let mut k = 0usize;
         bench.iter(|| {
             k += 1;
-            let (i, j) = (k % 20, (k / 20 + k) % 20);
-            let j = if i == j { (j + 1) % 20 } else { j };
-            let ready = (k % 37) as f64 * 997.0;
-            paper
-                .leg_full_scan(&tracks[i], &tracks[j], black_box(ready))
-                .unwrap()
+            let (a, b, ready) = pair(k);
+            paper.leg_full_scan(a, b, black_box(ready)).unwrap()
         })
     });
     g.finish();

@@ -130,47 +130,24 @@ impl PhasingModel {
         fit.min(self.max_revs)
     }
 
-    /// Δv of the arc with `revs` revolutions on `branch` departing at `depart_s` after
-    /// `tof_s` (∞ where there is none, it misses the target, or it arrives after the deadline).
-    fn arc_dv(
-        &self,
-        chaser: &dyn Track,
-        target: &dyn Track,
-        depart_s: f64,
-        tof_s: f64,
-        revs: u32,
-        branch: Branch,
-    ) -> f64 {
-        self.arc_leg(chaser, target, depart_s, tof_s, revs, branch)
-            .map_or(f64::INFINITY, |(dv, ..)| dv)
-    }
-
+    /// The arc `arc` names (its departure, time of flight, revolutions and branch; its Δv is
+    /// ignored): (Δv, the chaser's state, the arc, the target's state), and where Lambert's
+    /// iteration converged; started from `start` if given. None where there is no arc, it
+    /// misses the target, or it arrives after the deadline.
     fn arc_leg(
         &self,
         chaser: &dyn Track,
         target: &dyn Track,
-        depart_s: f64,
-        tof_s: f64,
-        revs: u32,
-        branch: Branch,
-    ) -> Option<(f64, StateVector, LambertArc, StateVector)> {
-        self.arc_leg_from(chaser, target, depart_s, tof_s, revs, branch, None)
-            .map(|(leg, _)| leg)
-    }
-
-    /// [`Self::arc_leg`] with Lambert's iteration started from `start` (a neighbour's), and
-    /// where it converged.
-    #[allow(clippy::too_many_arguments)]
-    fn arc_leg_from(
-        &self,
-        chaser: &dyn Track,
-        target: &dyn Track,
-        depart_s: f64,
-        tof_s: f64,
-        revs: u32,
-        branch: Branch,
+        arc: &Candidate,
         start: Option<BranchStart>,
     ) -> Option<((f64, StateVector, LambertArc, StateVector), BranchStart)> {
+        let Candidate {
+            depart_s,
+            tof_s,
+            revs,
+            branch,
+            ..
+        } = *arc;
         if depart_s + tof_s > self.deadline_s || tof_s < self.tau_min_s || tof_s > self.tau_max_s {
             return None;
         }
@@ -315,7 +292,7 @@ impl PhasingModel {
                 .min(self.deadline_s - c.depart_s);
             if lo < hi {
                 let (tof_s, dv) = minimum(
-                    |tau| self.warm_dv(&start, chaser, target, c.depart_s, tau, c),
+                    |tof_s| self.warm_dv(&start, chaser, target, &Candidate { tof_s, ..c }),
                     (lo, hi),
                     (c.tof_s, c.dv_km_s),
                     self.refine_tolerance_s,
@@ -331,7 +308,7 @@ impl PhasingModel {
                 .min(self.deadline_s - c.tof_s);
             if lo < hi {
                 let (depart_s, dv) = minimum(
-                    |td| self.warm_dv(&start, chaser, target, td, c.tof_s, c),
+                    |depart_s| self.warm_dv(&start, chaser, target, &Candidate { depart_s, ..c }),
                     (lo, hi),
                     (c.depart_s, c.dv_km_s),
                     self.refine_tolerance_s,
@@ -345,21 +322,19 @@ impl PhasingModel {
         c
     }
 
-    /// The Δv of `c`'s arc (its revolutions and branch) departing at `depart_s` after `tof_s`,
-    /// solved from the solution in `start`, which it then replaces (∞ where there is none).
+    /// The Δv of the arc `c` names, solved from the solution in `start`, which it then
+    /// replaces (∞ where there is none).
     fn warm_dv(
         &self,
         start: &std::cell::Cell<Option<BranchStart>>,
         chaser: &dyn Track,
         target: &dyn Track,
-        depart_s: f64,
-        tof_s: f64,
-        c: Candidate,
+        c: &Candidate,
     ) -> f64 {
         // A multi-revolution start may converge to the count's other root when τ moves far:
         // only single-revolution solves start from a neighbour.
         let from = if c.revs == 0 { start.get() } else { None };
-        match self.arc_leg_from(chaser, target, depart_s, tof_s, c.revs, c.branch, from) {
+        match self.arc_leg(chaser, target, c, from) {
             Some(((dv, ..), x)) => {
                 start.set(Some(x));
                 dv
@@ -541,26 +516,8 @@ impl TransferModel for PhasingModel {
         chaser.state_at(ready_s)?;
         let grid = self.coarse_grid(chaser, target, ready_s);
         let mut best: Option<Candidate> = None;
-        let mut refined = 0;
+        // The grid's arcs come checked, at most `refine_cells` of them.
         for cell in grid {
-            if refined == self.refine_cells {
-                break;
-            }
-            // Multi-revolution grid arcs are checked before they are refined.
-            if !self
-                .arc_dv(
-                    chaser,
-                    target,
-                    cell.depart_s,
-                    cell.tof_s,
-                    cell.revs,
-                    cell.branch,
-                )
-                .is_finite()
-            {
-                continue;
-            }
-            refined += 1;
             let c = self.refine(chaser, target, ready_s, cell);
             let better = best.is_none_or(|b| {
                 c.dv_km_s < b.dv_km_s
@@ -572,14 +529,8 @@ impl TransferModel for PhasingModel {
         }
         let best = best.ok_or(LegError::NoArc)?;
         let (_, c, arc, t) = self
-            .arc_leg(
-                chaser,
-                target,
-                best.depart_s,
-                best.tof_s,
-                best.revs,
-                best.branch,
-            )
+            .arc_leg(chaser, target, &best, None)
+            .map(|(leg, _)| leg)
             .ok_or(LegError::NoArc)?;
         let dv_depart = arc.v1_km_s - c.velocity_km_s;
         let dv_arrive = t.velocity_km_s - arc.v2_km_s;

@@ -1,106 +1,33 @@
 //! The `phasing` model's search against the legs its earlier search found on 2,000 stored
 //! random real pairs (testdata/reference/phasing-leg-pairs.csv, written by
-//! `examples/phasing_pairs.rs` with that search).
+//! `examples/stored_pairs.rs phasing` with that search).
 
-use std::collections::HashMap;
-use std::path::PathBuf;
+mod common;
 
-use kessler_orbits::time::parse_utc;
-use kessler_orbits::{Catalog, LoadOptions, ParkingOrbit};
-use kessler_transfers::track::{Sgp4Track, TabulatedTrack, Track};
-use kessler_transfers::{DriftingOrbit, PhasingModel, TransferModel};
-
-fn testdata(rel: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../testdata")
-        .join(rel)
-}
-
-struct Row {
-    catalog: String,
-    from: String,
-    ready_s: f64,
-    target: u32,
-    dv_km_s: f64,
-}
-
-fn rows() -> Vec<Row> {
-    let path = testdata("reference/phasing-leg-pairs.csv");
-    let mut r = csv::Reader::from_path(path).unwrap();
-    r.records()
-        .map(|x| {
-            let x = x.unwrap();
-            Row {
-                catalog: x[0].to_string(),
-                from: x[1].to_string(),
-                ready_s: x[2].parse().unwrap(),
-                target: x[3].parse().unwrap(),
-                dv_km_s: x[7].parse().unwrap(),
-            }
-        })
-        .collect()
-}
-
-/// Every object of the stored pairs' catalogues as the leg oracle tabulates it.
-fn tracks() -> HashMap<(String, u32), TabulatedTrack> {
-    let t0 = parse_utc("2021-10-02T00:00:00Z").unwrap();
-    let mut out = HashMap::new();
-    for file in [
-        "iridium-33-debris-2021-10-02.tle",
-        "cosmos-2251-debris-2021-10-02.tle",
-    ] {
-        let cat =
-            Catalog::load(&testdata(&format!("data/{file}")), LoadOptions::default()).unwrap();
-        for o in &cat.objects {
-            if let Ok(t) = Sgp4Track::new(o.ephemeris.clone(), &t0) {
-                out.insert((file.to_string(), o.norad), TabulatedTrack::new(t));
-            }
-        }
-    }
-    out
-}
-
-enum Chaser<'a> {
-    Object(&'a TabulatedTrack),
-    Parking(DriftingOrbit),
-}
-
-impl Chaser<'_> {
-    fn track(&self) -> &dyn Track {
-        match self {
-            Self::Object(t) => *t,
-            Self::Parking(p) => p,
-        }
-    }
-}
-
-fn chaser<'a>(tracks: &'a HashMap<(String, u32), TabulatedTrack>, row: &Row) -> Chaser<'a> {
-    if row.from.starts_with("parking:") {
-        Chaser::Parking(DriftingOrbit(ParkingOrbit::parse(&row.from).unwrap()))
-    } else {
-        Chaser::Object(&tracks[&(row.catalog.clone(), row.from.parse().unwrap())])
-    }
-}
+use common::pairs::{chaser, rows, target, testdata, tracks};
+use kessler_transfers::{PhasingModel, TransferModel};
 
 /// Issue 22's accuracy target: on the legs the earlier search kept under 3 km/s, Δv within
 /// +5 m/s of it on at least 99 %, and no worse on average.
 #[test]
 fn the_search_keeps_the_earlier_searchs_legs_on_random_real_pairs() {
-    let rows = rows();
+    let rows = rows(&testdata("reference/phasing-leg-pairs.csv"));
     assert_eq!(rows.len(), 2_000);
     let tracks = tracks();
     let model = PhasingModel::default();
     let (mut kept, mut within, mut sum_diff) = (0, 0, 0.0);
     let mut worst: f64 = 0.0;
     for row in &rows {
-        let c = chaser(&tracks, row);
-        let target = &tracks[&(row.catalog.clone(), row.target)];
+        let c = chaser(&tracks, row, true);
+        let target = target(&tracks, row);
+        // depart_s, tau_s, revs, dv_km_s
+        let stored_dv = row.leg[3];
         let leg = model.leg(c.track(), target, row.ready_s).unwrap();
-        if row.dv_km_s >= 3.0 {
+        if stored_dv >= 3.0 {
             continue;
         }
         kept += 1;
-        let diff = leg.dv_km_s - row.dv_km_s;
+        let diff = leg.dv_km_s - stored_dv;
         sum_diff += diff;
         worst = worst.max(diff);
         if diff <= 5e-3 {

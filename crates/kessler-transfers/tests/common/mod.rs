@@ -1,6 +1,8 @@
 //! Helpers shared by the transfer tests.
 #![allow(dead_code)]
 
+pub mod pairs;
+
 use std::path::PathBuf;
 use std::sync::OnceLock;
 
