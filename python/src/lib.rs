@@ -1098,7 +1098,7 @@ impl PyCampaignEnv {
                     pool,
                     objects,
                     mission,
-                    model: model_spec("phasing")?,
+                    model: Box::new(model_spec("phasing")?),
                 }
             }
         };

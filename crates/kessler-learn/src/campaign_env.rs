@@ -29,7 +29,8 @@ pub enum CampaignSource {
         pool: Vec<usize>,
         objects: usize,
         mission: Mission,
-        model: ModelSpec,
+        /// Boxed: the model's parameters would make this variant large.
+        model: Box<ModelSpec>,
     },
 }
 

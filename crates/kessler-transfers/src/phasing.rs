@@ -36,8 +36,11 @@ pub const APOAPSIS_MARGIN_KM: f64 = 50.0;
 ///    flight `τ = tau_min_s + k·tau_step_s` up to `tau_max_s`, plus the longest τ that still
 ///    arrives by `D`; arrivals after `D` are not considered. Every cell solves Lambert for all
 ///    revolution counts up to `min(max_revs, ⌊τ / P⌋ + 1)` (P: the circular period at the
-///    lower of the two radii; an arc with more revolutions would dip below both orbits) and
-///    both branches, and scores each arc by its Δv (SPEC §4).
+///    lower of the two radii; an arc with more revolutions would dip below both orbits) within
+///    `revs_window` of the cell's natural count (the revolutions of a circular arc at the mean
+///    radius sweeping the transfer angle in τ), both branches, and scores each arc by its Δv
+///    (SPEC §4). The cheapest of those arcs are found without solving them all (see
+///    `coarse_grid`).
 /// 2. **Refinement.** The `refine_cells` cheapest arcs of the grid (multi-revolution arcs
 ///    checked by propagation to land on the target) are refined with their revolution count
 ///    and branch fixed: `refine_passes` rounds of a golden-section search in τ over
@@ -59,6 +62,10 @@ pub struct PhasingModel {
     pub depart_step_s: f64,
     /// Spacing of the coarse time-of-flight grid, s.
     pub tau_step_s: f64,
+    /// Revolution counts searched per grid cell: those within this many of the cell's natural
+    /// count (`inf`: every count). An arc between two near-circular orbits that costs little
+    /// is near-circular, so its count is the natural one, give or take one.
+    pub revs_window: f64,
     /// Grid arcs refined.
     pub refine_cells: u32,
     /// Rounds of (τ, then departure) refinement per arc.
@@ -82,6 +89,7 @@ impl Default for PhasingModel {
             max_revs: 16,
             depart_step_s: 3_600.0,
             tau_step_s: 3_600.0,
+            revs_window: 1.5,
             refine_cells: 4,
             refine_passes: 2,
             refine_tolerance_s: 1.0,
@@ -184,7 +192,11 @@ impl PhasingModel {
         for (i, cell) in cells.iter().enumerate() {
             let plane = crate::bound::dv_lower_bound_km_s(&cell.c, &cell.t);
             let r_low = cell.c.position_km.length().min(cell.t.position_km.length());
+            let natural = natural_revs(&cell.c, &cell.t, cell.tof_s);
             for revs in 0..=self.revs_cap(r_low, cell.tof_s) {
+                if (f64::from(revs) - natural).abs() > self.revs_window {
+                    continue;
+                }
                 let energy = revolution_energy_bound_km_s(&cell.c, &cell.t, cell.tof_s, revs);
                 order.push((energy.max(plane), i as u32, revs));
             }
@@ -423,6 +435,21 @@ pub fn span_lower_bound_km_s(
     if bound.is_finite() { bound } else { 0.0 }
 }
 
+/// Revolutions of a circular arc at the mean radius that sweeps the transfer angle in `tof_s`.
+fn natural_revs(c: &StateVector, t: &StateVector, tof_s: f64) -> f64 {
+    use std::f64::consts::TAU;
+    let r = 0.5 * (c.position_km.length() + t.position_km.length());
+    let period = TAU * (r.powi(3) / MU_EARTH_KM3_S2).sqrt();
+    let normal = c.position_km.cross(t.position_km);
+    let angle = normal.length().atan2(c.position_km.dot(t.position_km));
+    let theta = if normal.dot(c.angular_momentum()) > 0.0 {
+        angle
+    } else {
+        TAU - angle
+    };
+    tof_s / period - theta / TAU
+}
+
 /// Ties of the grid's order: less Δv first, then the earlier arrival.
 fn cheaper(a: &Candidate, b: &Candidate) -> bool {
     a.dv_km_s
@@ -603,6 +630,12 @@ impl TransferModel for PhasingModel {
             m.bound_step_s,
             pairs <= 1e7,
             "gives more than 1e7 sample pairs for the window bound",
+        )?;
+        check(
+            "revs_window",
+            m.revs_window,
+            m.revs_window >= 0.5,
+            "must be at least 0.5 (one revolution count), or inf",
         )?;
         check(
             "refine_cells",

@@ -241,3 +241,38 @@ fn a_chaser_in_the_parking_orbit_drifts_under_the_phasing_model_only() {
     );
     assert!(paper.track(Origin::Depot).is_err());
 }
+
+/// The search's settings are checked: a revolution window that holds no count, or is not a
+/// number, is refused naming the field; `inf` searches every count, and the default window's
+/// leg is within 5 m/s of it.
+#[test]
+fn the_revolution_window_is_validated_and_inf_searches_every_count() {
+    for bad in [0.2, f64::NAN, -1.0] {
+        let m = PhasingModel {
+            revs_window: bad,
+            ..PhasingModel::default()
+        };
+        let e = m.validate().unwrap_err();
+        assert_eq!(e.field, "revs_window", "{bad}");
+    }
+    let every = PhasingModel {
+        revs_window: f64::INFINITY,
+        ..PhasingModel::default()
+    };
+    assert!(every.validate().is_ok());
+    let cat = common::catalog();
+    let t0 = kessler_orbits::time::parse_utc("2021-10-02T00:00:00Z").unwrap();
+    let track = |i: usize| {
+        kessler_transfers::track::TabulatedTrack::new(
+            kessler_transfers::track::Sgp4Track::new(cat.objects[i].ephemeris.clone(), &t0)
+                .unwrap(),
+        )
+    };
+    let (a, b) = (track(3), track(40));
+    let windowed = PhasingModel::default().leg(&a, &b, 1_000.0).unwrap();
+    let full = every.leg(&a, &b, 1_000.0).unwrap();
+    assert!(
+        windowed.dv_km_s <= full.dv_km_s + 5e-3,
+        "{windowed:?} vs {full:?}"
+    );
+}
