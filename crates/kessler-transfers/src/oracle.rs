@@ -260,8 +260,11 @@ impl LegOracle {
         if to == Origin::Parking {
             return Err(OracleError::ToParking);
         }
-        let target = self.track(to)?;
-        let chaser = self.track(origin)?;
+        // SGP4 itself, not the tables: the bound samples a track every quarter hour over two
+        // days, which would build every hour's table chunk (46 SGP4 calls each) for pairs it
+        // then rejects.
+        let target = self.direct_track(to)?;
+        let chaser = self.direct_track(origin)?;
         let key = (origin, to, ready_s.to_bits());
         let shard = &self.bounds[(self.hasher.hash_one(key) as usize) % SHARDS];
         if let Some(hit) = lock(shard).get(&key) {
