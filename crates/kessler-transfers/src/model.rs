@@ -275,8 +275,8 @@ type GridSearch = fn(&StateVector, &dyn Track, f64, TauGrid) -> Option<(usize, f
 
 impl PaperModel {
     /// The leg as the seed's exhaustive scan finds it: Lambert solved at every grid point,
-    /// then the same refinement. [`TransferModel::leg`] gives the same leg on all but about 1
-    /// in 2,000 random real pairs at a sixth of the solves; this is its test oracle.
+    /// then the same refinement. [`TransferModel::leg`] gives the same leg on all but 2 of
+    /// 20,000 stored random real pairs at a sixth of the solves; this is its test oracle.
     pub fn leg_full_scan(
         &self,
         chaser: &dyn Track,

@@ -3,8 +3,8 @@
 //!
 //! Two implementations of one answer:
 //! - [`best_grid_point`], the model's search. It solves Lambert on about a sixth of the grid
-//!   and finds the grid's best point on all but about 1 in 2,000 random real pairs (measured in
-//!   `tests/paper_search.rs` against stored full scans).
+//!   and gives the full scan's leg on all but 2 of 20,000 stored random real pairs
+//!   (`tests/paper_search.rs`).
 //! - [`best_grid_point_full_scan`], every point of the grid: the test oracle.
 //!
 //! Why a sixth of the grid suffices. Along the grid the chaser's departure state is fixed and
@@ -22,7 +22,8 @@
 //! the arc's way (where r₁ × r₂ turns against the chaser's angular momentum and the arc changes
 //! from the short to the long way, a jump in Δv). The points beside every feature are solved,
 //! in increasing order of b, while b is below the best Δv found: Δv ≥ b, so the others cannot
-//! win.
+//! win. Last, between solved points, b plus the linearly interpolated Δv − b estimates Δv, and
+//! the points whose estimate is below the best are solved too.
 
 use glam::DVec3;
 use kessler_orbits::StateVector;

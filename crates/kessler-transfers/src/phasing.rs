@@ -303,10 +303,10 @@ impl PhasingModel {
                 .min(self.tau_max_s)
                 .min(self.deadline_s - c.depart_s);
             if lo < hi {
-                let (tof_s, dv) = minimum(
+                let (tof_s, dv) = golden_section(
                     |tof_s| self.warm_dv(&start, chaser, target, &Candidate { tof_s, ..c }),
-                    (lo, hi),
-                    (c.tof_s, c.dv_km_s),
+                    lo,
+                    hi,
                     self.refine_tolerance_s,
                 );
                 if dv < c.dv_km_s {
@@ -319,10 +319,10 @@ impl PhasingModel {
                 .min(last_departure)
                 .min(self.deadline_s - c.tof_s);
             if lo < hi {
-                let (depart_s, dv) = minimum(
+                let (depart_s, dv) = golden_section(
                     |depart_s| self.warm_dv(&start, chaser, target, &Candidate { depart_s, ..c }),
-                    (lo, hi),
-                    (c.depart_s, c.dv_km_s),
+                    lo,
+                    hi,
                     self.refine_tolerance_s,
                 );
                 if dv < c.dv_km_s {
@@ -507,10 +507,10 @@ fn apoapsis_km(s: &StateVector) -> f64 {
     (a * (1.0 + e)).max(r)
 }
 
-/// Golden-section minimum of `f` on `bracket` to width `tol`: (argument, value). (Brent's
-/// method was tried here: no faster, and 8 % of the legs under 3 km/s came out more than
-/// 5 m/s worse; the refinement is not where the time goes.)
-fn minimum(f: impl Fn(f64) -> f64, (a, b): (f64, f64), _start: (f64, f64), tol: f64) -> (f64, f64) {
+/// Golden-section minimum of `f` on [a, b] to width `tol`: (argument, value). (Brent's method
+/// was tried here: no faster, and 8 % of the legs under 3 km/s came out more than 5 m/s worse;
+/// the refinement is not where the time goes.)
+fn golden_section(f: impl Fn(f64) -> f64, a: f64, b: f64, tol: f64) -> (f64, f64) {
     crate::minimise::golden_section(f, a, b, tol).best()
 }
 
