@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 mod common;
-use common::{IRIDIUM, fails_with, p, stderr, succeeds, testdata, without_wall_times};
+use common::{IRIDIUM, fails_with, p, sample_with, stderr, succeeds, testdata, without_wall_times};
 
 const PLANNERS: &str = "greedy,beam[width=2],random";
 
@@ -482,26 +482,23 @@ fn bad_shard_values_are_errors() {
 fn campaign_shards_merge_into_the_unsharded_run() {
     let dir = tempfile::tempdir().unwrap();
     let sc = dir.path().join("sc");
-    succeeds(&kessler(&[
-        "scenario",
-        "sample",
-        "--catalog",
-        &testdata(IRIDIUM),
-        "--count",
-        "2",
-        "--objects",
-        "6",
-        "--seed",
-        "3",
-        "--model",
-        "phasing",
-        "--mission",
-        "max-visits",
-        "--horizon-days",
-        "1",
-        "--out",
-        p(&sc),
-    ]));
+    sample_with(
+        &sc,
+        &[
+            "--count",
+            "2",
+            "--objects",
+            "6",
+            "--seed",
+            "3",
+            "--model",
+            "phasing",
+            "--mission",
+            "max-visits",
+            "--horizon-days",
+            "1",
+        ],
+    );
     let run = |out: &Path, extra: &[&str]| {
         let mut args = vec![
             "evaluate",

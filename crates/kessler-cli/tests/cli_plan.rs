@@ -4,7 +4,7 @@ use std::path::Path;
 use std::process::Output;
 
 mod common;
-use common::{kessler, testdata, without_wall_times};
+use common::{kessler, sample_with, testdata, without_wall_times};
 
 fn ok(out: &Output) -> serde_json::Value {
     assert!(
@@ -16,26 +16,18 @@ fn ok(out: &Output) -> serde_json::Value {
 }
 
 fn sample(dir: &Path, count: &str, size: &str) {
-    let out = kessler(&[
-        "scenario",
-        "sample",
-        "--catalog",
-        &testdata("data/iridium-33-debris-2021-10-02.tle"),
-        "--split",
-        "eval",
-        "--count",
-        count,
-        "--objects",
-        size,
-        "--seed",
-        "7",
-        "--out",
-        dir.to_str().unwrap(),
-    ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    sample_with(
+        dir,
+        &[
+            "--split",
+            "eval",
+            "--count",
+            count,
+            "--objects",
+            size,
+            "--seed",
+            "7",
+        ],
     );
 }
 
@@ -338,34 +330,30 @@ fn sample_writes_campaign_scenarios() {
 
 /// One campaign of 20 candidates, 1.5 km/s, 3 days, 600 s service, in `dir/c`.
 fn sample_campaign(dir: &Path) -> std::path::PathBuf {
-    let catalog = testdata("data/iridium-33-debris-2021-10-02.tle");
     let out_dir = dir.join("c");
-    ok(&kessler(&[
-        "scenario",
-        "sample",
-        "--catalog",
-        &catalog,
-        "--split",
-        "eval",
-        "--count",
-        "1",
-        "--objects",
-        "20",
-        "--seed",
-        "5",
-        "--model",
-        "phasing",
-        "--mission",
-        "max-visits",
-        "--dv-budget-km-s",
-        "1.5",
-        "--horizon-days",
-        "3",
-        "--service-s",
-        "600",
-        "--out",
-        out_dir.to_str().unwrap(),
-    ]));
+    sample_with(
+        &out_dir,
+        &[
+            "--split",
+            "eval",
+            "--count",
+            "1",
+            "--objects",
+            "20",
+            "--seed",
+            "5",
+            "--model",
+            "phasing",
+            "--mission",
+            "max-visits",
+            "--dv-budget-km-s",
+            "1.5",
+            "--horizon-days",
+            "3",
+            "--service-s",
+            "600",
+        ],
+    );
     out_dir.join("scenario-000.json")
 }
 
@@ -463,28 +451,24 @@ fn score_errors_name_the_stop(sc: &str) {
 #[test]
 fn campaign_evaluations_resume_restart_and_refuse_changed_inputs() {
     let dir = tempfile::tempdir().unwrap();
-    let catalog = testdata("data/iridium-33-debris-2021-10-02.tle");
     let sc = dir.path().join("sc");
-    ok(&kessler(&[
-        "scenario",
-        "sample",
-        "--catalog",
-        &catalog,
-        "--split",
-        "eval",
-        "--count",
-        "2",
-        "--objects",
-        "10",
-        "--seed",
-        "8",
-        "--model",
-        "phasing",
-        "--mission",
-        "max-visits",
-        "--out",
-        sc.to_str().unwrap(),
-    ]));
+    sample_with(
+        &sc,
+        &[
+            "--split",
+            "eval",
+            "--count",
+            "2",
+            "--objects",
+            "10",
+            "--seed",
+            "8",
+            "--model",
+            "phasing",
+            "--mission",
+            "max-visits",
+        ],
+    );
     let out = dir.path().join("eval");
     let run = |planners: &str, extra: &[&str]| {
         let mut args = vec![
@@ -579,24 +563,21 @@ fn tours_and_campaigns_print_one_plan_shape() {
     sample(dir.path(), "1", "5");
     let tour = dir.path().join("scenario-000.json");
     let campaigns = dir.path().join("c");
-    ok(&kessler(&[
-        "scenario",
-        "sample",
-        "--catalog",
-        &testdata("data/iridium-33-debris-2021-10-02.tle"),
-        "--count",
-        "1",
-        "--objects",
-        "6",
-        "--model",
-        "phasing",
-        "--mission",
-        "max-visits",
-        "--horizon-days",
-        "1",
-        "--out",
-        campaigns.to_str().unwrap(),
-    ]));
+    sample_with(
+        &campaigns,
+        &[
+            "--count",
+            "1",
+            "--objects",
+            "6",
+            "--model",
+            "phasing",
+            "--mission",
+            "max-visits",
+            "--horizon-days",
+            "1",
+        ],
+    );
     let campaign = campaigns.join("scenario-000.json");
     let plan = |sc: &Path| {
         let v = ok(&kessler(&[

@@ -61,18 +61,17 @@ pub const IRIDIUM: &str = "data/iridium-33-debris-2021-10-02.tle";
 
 /// `count` scenarios of `objects` objects from the Iridium 33 file's eval split into `dir`.
 pub fn sample(dir: &Path, count: &str, objects: &str, seed: &str) {
-    succeeds(&kessler(&[
-        "scenario",
-        "sample",
-        "--catalog",
-        &testdata(IRIDIUM),
-        "--count",
-        count,
-        "--objects",
-        objects,
-        "--seed",
-        seed,
-        "--out",
-        p(dir),
-    ]));
+    sample_with(
+        dir,
+        &["--count", count, "--objects", objects, "--seed", seed],
+    );
+}
+
+/// `kessler scenario sample --catalog <the Iridium 33 file> ARGS --out dir`, which must succeed.
+pub fn sample_with(dir: &Path, args: &[&str]) {
+    let catalog = testdata(IRIDIUM);
+    let mut all = vec!["scenario", "sample", "--catalog", &catalog];
+    all.extend_from_slice(args);
+    all.extend(["--out", p(dir)]);
+    succeeds(&kessler(&all));
 }
