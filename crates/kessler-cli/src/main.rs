@@ -17,6 +17,7 @@ mod cmd_reproduce;
 mod cmd_synth;
 mod cmd_train;
 mod cmd_train_campaign;
+mod cmd_train_guide;
 mod mission_args;
 mod model_args;
 mod output;
@@ -58,6 +59,8 @@ enum Command {
     Train(cmd_train::TrainArgs),
     /// Train the learned campaign planner (SPEC §10) by imitating a campaign planner (beam).
     TrainCampaign(cmd_train_campaign::TrainCampaignArgs),
+    /// Train the learned leg-time guide of `ppo` and `ppo-search` on exact legs of random pairs.
+    TrainGuide(cmd_train_guide::TrainGuideArgs),
     /// Re-run the seed paper's whole study (split, scenarios, every planner, PPO) and write
     /// results.csv, summary.md, figures and a self-contained report.html.
     Reproduce(cmd_reproduce::ReproduceArgs),
@@ -78,6 +81,7 @@ fn main() -> ExitCode {
         Command::Merge(a) => cmd_merge::run(a),
         Command::Train(a) => cmd_train::run(a),
         Command::TrainCampaign(a) => cmd_train_campaign::run(a),
+        Command::TrainGuide(a) => cmd_train_guide::run(a),
         Command::Reproduce(a) => cmd_reproduce::run(a),
     };
     match result {

@@ -23,7 +23,7 @@ fn planners_lists_every_planner_with_its_options() {
     }
     assert_eq!(
         names,
-        ["random", "greedy", "ga", "beam", "exact", "local", "ppo"]
+        ["random", "greedy", "ga", "beam", "exact", "local", "ppo", "ppo-search"]
     );
     // One name, one entry per kind of problem, for disjoint objectives.
     let objectives = |name: &str| -> Vec<Vec<String>> {
@@ -59,6 +59,10 @@ fn planners_lists_every_planner_with_its_options() {
     assert_eq!(get("exact")["options"]["time_limit_s"], 60.0);
     assert_eq!(get("local")["options"]["start"], "greedy");
     assert_eq!(get("ppo")["options"]["policy"], "default");
+    // Plain `ppo` is the guided fast mode; `ppo-search` the guided search.
+    assert_eq!(get("ppo")["options"]["decode"], "auto");
+    assert_eq!(get("ppo")["options"]["guide"], "default");
+    assert_eq!(get("ppo-search")["options"]["guide"], "default");
     assert!(get("greedy")["options"].as_object().unwrap().is_empty());
     for p in v.as_array().unwrap() {
         assert!(!p["about"].as_str().unwrap().is_empty());

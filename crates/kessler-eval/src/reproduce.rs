@@ -21,7 +21,7 @@ use kessler_learn::{TrainRun, TrainSpec};
 /// The planners of the study. `exact` gets a per-scenario time limit so that the whole run
 /// stays within minutes; it reports whether it proved its tour optimal.
 pub const DEFAULT_PLANNERS: &str =
-    "greedy,ga,ppo,ppo[policy=seed-mlp],beam,exact[time_limit_s=1],local";
+    "greedy,ga,ppo,ppo-search,ppo[policy=seed-mlp],beam,exact[time_limit_s=1],local";
 
 /// The seed paper's Tables I and II (its own data, Python on an M1): planner, mean TTR [s],
 /// mean execution time [s].
@@ -150,7 +150,7 @@ pub fn reproduce(
     let (policy_path, policy_name, curve) = match &study.policy {
         PolicySource::Shipped => (
             None,
-            "`ppo` is the shipped `pointer` policy, `ppo[policy=seed-mlp]` the shipped seed-faithful MLP (docs/ppo.md)".to_string(),
+            "`ppo` is the learned fast mode and `ppo-search` the learned guided search (the shipped leg-time guide steering a search, docs/guided-search.md); `ppo[policy=seed-mlp]` is the shipped seed-faithful MLP (docs/ppo.md)".to_string(),
             None,
         ),
         PolicySource::File(p) => (Some(p.clone()), p.display().to_string(), None),

@@ -3,19 +3,25 @@
 //! seed's actor-critic MLP is `seed-mlp`), masked PPO with sb3-contrib `MaskablePPO`
 //! semantics ([`ppo`]), the training loop with exact checkpoints ([`train`]), a training run
 //! in a directory with its logs, checkpoint, resume and policy file ([`run`]), the policy file
-//! and the architectures it can name ([`policy_file`]), and the trained policy as a planner
-//! ([`planner`]).
+//! and the architectures it can name ([`policy_file`]), the trained policy as a planner
+//! ([`planner`]), and the learned leg-time guide that steers search (`ppo`'s fast mode and
+//! `ppo-search`: [`guide`], [`guided`], [`guide_train`]).
 //!
 //! The modules are layered one way, each using only those before it: [`error`],
 //! [`features`], [`env`](mod@env), [`policy`], [`pointer`](mod@pointer), [`ppo`],
-//! [`policy_file`], [`imitation`], [`train`], [`run`], [`planner`], [`registry`](mod@registry),
-//! [`campaign`], [`campaign_env`] (the campaign environment, SPEC §10).
+//! [`policy_file`], [`guide`] (the learned leg-time guide), [`guided`] (guided beam search and
+//! `ppo-search`), [`guide_train`] (training a guide), [`imitation`], [`train`], [`run`],
+//! [`planner`], [`registry`](mod@registry), [`campaign`], [`campaign_env`] (the campaign
+//! environment, SPEC §10).
 
 pub mod campaign;
 pub mod campaign_env;
 pub mod env;
 pub mod error;
 pub mod features;
+pub mod guide;
+pub mod guide_train;
+pub mod guided;
 pub mod imitation;
 pub mod planner;
 pub mod pointer;

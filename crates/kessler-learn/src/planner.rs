@@ -15,6 +15,7 @@ use crate::features::{Observation, observe};
 use crate::policy::{
     Policy, PolicyInput, argmax_masked, masked_probabilities, sample_masked, to_f32_vec,
 };
+use crate::guided::{Guide, GuidedWidth, guided_search};
 use crate::policy_file::{PolicyFile, PolicyFileError};
 
 /// The default policy shipped with kessler: a `pointer` network trained on the train split of
@@ -46,6 +47,15 @@ pub enum Decode {
     /// Beam search over the policy (Kool et al.): at each depth, the `width` partial tours of
     /// highest log-probability; the shortest complete tour wins.
     Beam { width: usize },
+    /// The learned leg-time guide steering a search of `width` prefixes and `expand` exact
+    /// legs a step (for 10 objects, in proportion to the size when `scale`), with greedy's
+    /// tour as the incumbent when `incumbent` ([`crate::guided`]); the policy is not consulted.
+    Guided {
+        width: usize,
+        expand: usize,
+        incumbent: bool,
+        scale: bool,
+    },
 }
 
 /// A partial tour while decoding.
@@ -83,6 +93,8 @@ pub struct PpoPlanner {
     /// Divides the logits of the sampled rollouts of [`Decode::Sample`] (> 1: more diverse
     /// samples from a sharp policy).
     pub temperature: f64,
+    /// The guide of [`Decode::Guided`] (the shipped one when `None`).
+    pub guide: Option<Guide>,
 }
 
 impl PpoPlanner {
@@ -109,12 +121,20 @@ impl PpoPlanner {
             decode: Decode::Greedy,
             polish: false,
             temperature: 1.0,
+            guide: None,
         }
     }
 
     /// The policy's architecture.
     pub fn arch(&self) -> &'static str {
         self.policy.arch()
+    }
+
+    /// The guide of [`Decode::Guided`].
+    fn guide(&self) -> Result<&Guide, PlanError> {
+        self.guide
+            .as_ref()
+            .ok_or_else(|| self.error("decode=guided needs a guide (guide=default, plane or FILE)".into()))
     }
 
     fn error(&self, message: String) -> PlanError {
@@ -124,7 +144,11 @@ impl PpoPlanner {
         }
     }
 
-    fn check(&self, oracle: &LegOracle) -> Result<(), PlanError> {
+    fn check(&self, problem: &Problem) -> Result<(), PlanError> {
+        if let Decode::Guided { .. } = self.decode {
+            return self.guide()?.check(&self.name(), problem);
+        }
+        let oracle: &LegOracle = problem.oracle();
         if self.policy.observation() == Observation::Campaign {
             return Err(self.error(
                 "this policy plans campaigns (SPEC §10): use it on a campaign scenario".into(),
@@ -307,17 +331,38 @@ impl Planner for PpoPlanner {
     fn name(&self) -> String {
         let decode = match self.decode {
             Decode::Greedy if self.stochastic => "-sampled".to_string(),
-            Decode::Greedy => String::new(),
+            Decode::Greedy => "-greedy".to_string(),
             Decode::Sample { samples } => format!("-sample{samples}"),
             Decode::Beam { width } => format!("-beam{width}"),
+            Decode::Guided { .. } => match self.guide {
+                Some(Guide::PlaneAngle) => "-plane".to_string(),
+                _ => String::new(),
+            },
         };
         let polish = if self.polish { "+local" } else { "" };
         format!("ppo{decode}{polish}")
     }
 
     fn fingerprint(&self) -> String {
+        let guided = match (self.decode, &self.guide) {
+            (
+                Decode::Guided {
+                    width,
+                    expand,
+                    incumbent,
+                    scale,
+                },
+                Some(g),
+            ) => {
+                format!(
+                    " width={width} expand={expand} incumbent={incumbent} scale={scale} {}",
+                    g.fingerprint()
+                )
+            }
+            _ => String::new(),
+        };
         format!(
-            "{} temperature={} policy sha256={}",
+            "{} temperature={} policy sha256={}{guided}",
             self.name(),
             self.temperature,
             self.policy_digest
@@ -337,6 +382,34 @@ impl Planner for PpoPlanner {
             Decode::Greedy => self.rollouts(&ctx, 1, &mut rng)?,
             Decode::Sample { samples } => self.rollouts(&ctx, samples, &mut rng)?,
             Decode::Beam { width } => self.beam(&ctx, width)?,
+            Decode::Guided {
+                width,
+                expand,
+                incumbent,
+                scale,
+            } => {
+                let size = GuidedWidth {
+                    width,
+                    expand,
+                    incumbent,
+                    scale,
+                };
+                match guided_search(&ctx, self.guide()?, size, &[], Stop::START)? {
+                    Some((order, ttr)) => {
+                        let visited = vec![true; n];
+                        vec![Partial {
+                            stop: Stop {
+                                arrive_s: ttr,
+                                ..Stop::START
+                            },
+                            visited,
+                            order,
+                            log_prob: 0.0,
+                        }]
+                    }
+                    None => Vec::new(),
+                }
+            }
         };
         let best = tours
             .into_iter()
@@ -365,7 +438,8 @@ impl Planner for PpoPlanner {
         true
     }
 
-    /// Online re-planning takes the policy's own next choice (its greedy decoding).
+    /// Online re-planning takes the policy's own next choice (its greedy decoding), or, with
+    /// `decode=guided`, the first step of the guided search from there.
     fn next_from(
         &self,
         problem: &Problem,
@@ -374,6 +448,23 @@ impl Planner for PpoPlanner {
         seed: u64,
     ) -> Result<Option<usize>, PlanError> {
         self.check(problem)?;
+        if let Decode::Guided {
+            width,
+            expand,
+            incumbent,
+            scale,
+        } = self.decode
+        {
+            let ctx = PlanContext::new(problem, None);
+            let size = GuidedWidth {
+                width,
+                expand,
+                incumbent,
+                scale,
+            };
+            let found = guided_search(&ctx, self.guide()?, size, done, *stop)?;
+            return Ok(found.and_then(|(order, _)| order.get(done.len()).copied()));
+        }
         let mut visited = vec![false; problem.len()];
         for &j in done {
             if let Some(v) = visited.get_mut(j) {

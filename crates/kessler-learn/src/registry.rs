@@ -17,13 +17,27 @@ pub struct PpoOptions {
     /// `default` (the shipped `pointer` policy), `seed-mlp` (the shipped seed-faithful
     /// policy) or a policy file written by `kessler train`.
     pub policy: String,
-    /// `greedy` (the most probable object at each stop), `sample` (`samples` rollouts, the
-    /// best kept) or `beam` (beam search of `width` over the policy).
+    /// `auto` (`guided` with the shipped policy, `greedy` with any other), `guided` (the
+    /// learned leg-time guide steering a search of `width` prefixes and `expand` exact legs a
+    /// step: the fast mode), `greedy` (the policy's most probable object at each stop),
+    /// `sample` (`samples` rollouts of the policy, the best kept) or `beam` (beam search of
+    /// `width` over the policy).
     pub decode: String,
     /// Rollouts of `decode=sample`.
     pub samples: usize,
-    /// Beam width of `decode=beam`.
+    /// Beam width of `decode=beam` and prefixes kept by `decode=guided`.
     pub width: usize,
+    /// `decode=guided`: exact legs computed per step.
+    pub expand: usize,
+    /// `decode=guided`: follow greedy's tour beside the search and keep it as the incumbent
+    /// (never worse than greedy, at greedy's cost on top).
+    pub incumbent: bool,
+    /// `decode=guided`: `width` and `expand` are for 10 objects and grow with the scenario's
+    /// size (the exact legs in proportion, the beam as the square root).
+    pub scale: bool,
+    /// `decode=guided`: `default` (the shipped leg-time guide), `plane` (the hand-made
+    /// plane-angle rule) or a guide file from `kessler train-guide`.
+    pub guide: String,
     /// Local search (swap, 2-opt, or-opt) from the decoded tour.
     pub polish: bool,
     /// `decode=sample`: the logits of the sampled rollouts are divided by it.
@@ -35,8 +49,10 @@ pub struct PpoOptions {
 
 /// Default rollouts of `decode=sample`.
 pub const DEFAULT_SAMPLES: usize = 16;
-/// Default beam width of `decode=beam`.
+/// Default beam width of `decode=beam` and `decode=guided`.
 pub const DEFAULT_WIDTH: usize = 8;
+/// Default exact legs per step of `decode=guided`.
+pub const DEFAULT_EXPAND: usize = 8;
 /// Default sampling temperature of `decode=sample`.
 pub const DEFAULT_TEMPERATURE: f64 = 1.0;
 /// Most rollouts or beam width accepted (a bigger one is a typo, not a plan).
@@ -46,9 +62,13 @@ impl Default for PpoOptions {
     fn default() -> Self {
         Self {
             policy: "default".into(),
-            decode: "greedy".into(),
+            decode: "auto".into(),
             samples: DEFAULT_SAMPLES,
             width: DEFAULT_WIDTH,
+            expand: DEFAULT_EXPAND,
+            incumbent: false,
+            scale: true,
+            guide: "default".into(),
             polish: false,
             temperature: DEFAULT_TEMPERATURE,
             stochastic: false,
@@ -77,7 +97,19 @@ impl PpoOptions {
             }
         };
         let decode = match self.decode.as_str() {
-            "greedy" => Decode::Greedy,
+            "auto" if self.policy == "default" && !self.stochastic => Decode::Guided {
+                width: count("width", self.width)?,
+                expand: count("expand", self.expand)?,
+                incumbent: self.incumbent,
+                scale: self.scale,
+            },
+            "auto" | "greedy" => Decode::Greedy,
+            "guided" => Decode::Guided {
+                width: count("width", self.width)?,
+                expand: count("expand", self.expand)?,
+                incumbent: self.incumbent,
+                scale: self.scale,
+            },
             "sample" => Decode::Sample {
                 samples: count("samples", self.samples)?,
             },
@@ -86,7 +118,7 @@ impl PpoOptions {
             },
             other => {
                 return Err(format!(
-                    "decode must be greedy, sample or beam, got {other:?}"
+                    "decode must be auto, guided, greedy, sample or beam, got {other:?}"
                 ));
             }
         };
@@ -113,8 +145,10 @@ pub fn ppo_entry(default_policy: Option<&Path>) -> PlannerEntry {
     let defaults = kessler_planners::registry::options_of(&defaults);
     PlannerEntry::new(
         ("ppo", TOUR_OBJECTIVES),
-        "the learned policy (pointer network over leg features; seed-mlp: the seed's MLP), \
-         decoded greedily, by sampling or by beam search, optionally polished by local search",
+        "the learned planner's fast mode: the learned leg-time guide steering a narrow search \
+         (decode=guided, the default); or the policy (pointer network over leg features; \
+         seed-mlp: the seed's MLP) decoded greedily, by sampling or by beam search; optionally \
+         polished by local search",
         defaults,
         |opts, _, _| {
             let options: PpoOptions = from_options(opts)?;
@@ -125,6 +159,12 @@ pub fn ppo_entry(default_policy: Option<&Path>) -> PlannerEntry {
             planner.decode = decode;
             planner.polish = options.polish;
             planner.temperature = options.temperature;
+            if matches!(decode, Decode::Guided { .. }) {
+                planner.guide = Some(
+                    crate::guided::Guide::named(&options.guide)
+                        .map_err(|m| format!("ppo: option guide: {m}"))?,
+                );
+            }
             Ok(Box::new(planner) as Box<dyn kessler_planners::Planner>)
         },
     )
@@ -135,6 +175,7 @@ pub fn ppo_entry(default_policy: Option<&Path>) -> PlannerEntry {
 pub fn registry(default_policy: Option<&Path>) -> PlannerRegistry {
     let mut r = PlannerRegistry::builtin();
     r.register(ppo_entry(default_policy));
+    r.register(crate::guided::search_entry());
     r.register(crate::campaign::campaign_ppo_entry(default_policy));
     r
 }
@@ -149,13 +190,19 @@ mod tests {
         let r = registry(None);
         assert_eq!(
             r.names(),
-            ["random", "greedy", "ga", "beam", "exact", "local", "ppo"]
+            ["random", "greedy", "ga", "beam", "exact", "local", "ppo", "ppo-search"]
         );
         assert_eq!(
             r.get("ppo", Objective::MinTime).unwrap().defaults["policy"],
             "default"
         );
         assert_eq!(r.build("ppo", Objective::MinTime).unwrap().name(), "ppo");
+        assert_eq!(
+            r.build("ppo[decode=greedy]", Objective::MinTime)
+                .unwrap()
+                .name(),
+            "ppo-greedy"
+        );
         assert_eq!(
             r.build("ppo[stochastic=true]", Objective::MinTime)
                 .unwrap()

@@ -1,0 +1,168 @@
+//! `kessler train-guide`: the learned leg-time guide of `ppo` and `ppo-search`
+//! ([`kessler_learn::guide_train`]): exact legs of random pairs of the train split, then a
+//! regression fit, in an output directory with its logs, checkpoint and `--resume`.
+
+use std::path::PathBuf;
+
+use anyhow::{Result, anyhow};
+use clap::Args;
+use indicatif::{ProgressBar, ProgressStyle};
+use kessler_learn::guide_train::{GUIDE_FILE, GuideProgress, GuideSpec, train_guide};
+use kessler_planners::scenario::sampling::DEFAULT_SPLIT_SEED;
+
+use crate::catalog_source::{LoadArgs, load_catalog_or_builtin};
+use crate::model_args::ModelArgs;
+
+#[derive(Args, Debug)]
+pub struct TrainGuideArgs {
+    /// Training catalogue (repeat for several: scenarios alternate between them) [default:
+    /// the built-in synthetic cloud].
+    #[arg(long)]
+    pub catalog: Vec<PathBuf>,
+    #[command(flatten)]
+    pub load: LoadArgs,
+    /// Split the pairs are drawn from: train, test or eval.
+    #[arg(long, default_value = "train")]
+    pub split: String,
+    /// Seed of the 70/15/15 object split.
+    #[arg(long, default_value_t = DEFAULT_SPLIT_SEED)]
+    pub split_seed: u64,
+    #[command(flatten)]
+    pub model: ModelArgs,
+    /// Labelled pairs (exact legs) to compute.
+    #[arg(long, default_value_t = GuideSpec::default().pairs)]
+    pub pairs: usize,
+    /// Pairs drawn from each scenario of 10 objects.
+    #[arg(long, default_value_t = GuideSpec::default().pairs_per_scenario)]
+    pub pairs_per_scenario: usize,
+    /// Ready times are uniform in [0, this] after a scenario's start, s.
+    #[arg(long, default_value_t = GuideSpec::default().horizon_s)]
+    pub horizon_s: f64,
+    /// Share of pairs that start on the parking orbit (a tour's first leg).
+    #[arg(long, default_value_t = GuideSpec::default().parking_fraction)]
+    pub parking_fraction: f64,
+    /// Hidden layer widths, comma-separated.
+    #[arg(long, default_value = "32,32")]
+    pub hidden: String,
+    /// Passes over the pairs (a resumed run may raise it).
+    #[arg(long, default_value_t = GuideSpec::default().epochs)]
+    pub epochs: usize,
+    #[arg(long, default_value_t = GuideSpec::default().batch_size)]
+    pub batch_size: usize,
+    #[arg(long, default_value_t = GuideSpec::default().learning_rate)]
+    pub learning_rate: f64,
+    /// Share of the scenarios held out to measure the estimate.
+    #[arg(long, default_value_t = GuideSpec::default().validation_fraction)]
+    pub validation_fraction: f64,
+    /// Seed of the scenarios, pairs, weights and minibatches.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Output directory (the guide is DIR/guide.json).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Continue the run in --out (its pairs and epochs done are kept).
+    #[arg(long)]
+    pub resume: bool,
+}
+
+fn parse_hidden(s: &str) -> Result<Vec<usize>> {
+    s.split(',')
+        .map(|w| {
+            w.trim()
+                .parse::<usize>()
+                .ok()
+                .filter(|&w| w > 0)
+                .ok_or_else(|| anyhow!("--hidden: {w:?} is not a positive layer width"))
+        })
+        .collect()
+}
+
+pub fn run(args: &TrainGuideArgs) -> Result<()> {
+    let hidden = parse_hidden(&args.hidden)?;
+    let model = args.model.spec()?;
+    // Inputs are never outputs: no catalogue may sit where the run writes.
+    for c in &args.catalog {
+        if let (Ok(c), Ok(out)) = (c.canonicalize(), args.out.canonicalize()) {
+            if c == out || c.parent() == Some(out.as_path()) {
+                return Err(anyhow!(
+                    "--catalog {} is inside --out {}: the run writes there; choose another output directory",
+                    c.display(),
+                    out.display()
+                ));
+            }
+        }
+    }
+    let (names, catalogs) = if args.catalog.is_empty() {
+        let c = load_catalog_or_builtin(None, args.load.options())?;
+        (vec!["built-in".to_string()], vec![c])
+    } else {
+        let mut catalogs = Vec::new();
+        for path in &args.catalog {
+            catalogs.push(load_catalog_or_builtin(Some(path), args.load.options())?);
+        }
+        (
+            args.catalog.iter().map(|p| p.display().to_string()).collect(),
+            catalogs,
+        )
+    };
+    let spec = GuideSpec {
+        catalogs: names,
+        split: args.split.clone(),
+        split_seed: args.split_seed,
+        model,
+        pairs: args.pairs,
+        pairs_per_scenario: args.pairs_per_scenario,
+        horizon_s: args.horizon_s,
+        parking_fraction: args.parking_fraction,
+        hidden,
+        epochs: args.epochs,
+        batch_size: args.batch_size,
+        learning_rate: args.learning_rate,
+        validation_fraction: args.validation_fraction,
+        seed: args.seed,
+        ..GuideSpec::default()
+    };
+    let bar = ProgressBar::new(spec.scenarios() as u64);
+    bar.set_style(
+        ProgressStyle::with_template("{msg} {bar:32} {pos}/{len}, ETA {eta}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    let command: Vec<String> = std::env::args().collect();
+    let outcome = train_guide(
+        &args.out,
+        spec,
+        &catalogs,
+        args.resume,
+        &command.join(" "),
+        &|p| match p {
+            GuideProgress::Pairs { done, total } => {
+                bar.set_message("exact legs (scenarios)");
+                bar.set_length(total as u64);
+                bar.set_position(done as u64);
+            }
+            GuideProgress::Epoch { done, total, row } => {
+                let msg = match row {
+                    Some(r) => format!(
+                        "fitting: held-out error {:.0} s mean, {:.0} s rms; epochs",
+                        r.validation_mae_s, r.validation_rmse_s
+                    ),
+                    None => "fitting: epochs".into(),
+                };
+                bar.set_message(msg);
+                bar.set_length(total as u64);
+                bar.set_position(done as u64);
+            }
+        },
+    )?;
+    bar.finish_and_clear();
+    eprintln!(
+        "wrote {}: {} pairs, held-out leg-time error {:.0} s mean, {:.0} s rms, {:.0} s{}",
+        args.out.join(GUIDE_FILE).display(),
+        outcome.pairs,
+        outcome.validation_mae_s,
+        outcome.validation_rmse_s,
+        outcome.wall_time_s,
+        if outcome.resumed { " (resumed)" } else { "" }
+    );
+    Ok(())
+}

@@ -1,0 +1,706 @@
+//! Training a leg-time guide ([`crate::guide`]) in a directory: exact legs of random pairs of
+//! the training split as labels, then a regression fit, both resumable.
+//!
+//! 1. **Pairs.** Scenarios of [`PAIRS_SCENARIO_OBJECTS`] objects are drawn from each
+//!    catalogue's train split in turn; in each, `pairs_per_scenario` random (chaser, target,
+//!    time) triples — the chaser at an object or, with probability `parking_fraction`, on the
+//!    parking orbit; the time uniform over `horizon_s` — and the exact leg of each (the very
+//!    leg oracle the planners use). Scenarios are done in batches in parallel; each batch's
+//!    rows go to `pairs.csv` and then its scenario numbers to `chunks.csv`, so an interrupted
+//!    run keeps every finished batch and drops only rows of a batch it had not recorded.
+//! 2. **Fit.** A tanh MLP of widths `hidden` to leg time / `scale_s`, mean squared error,
+//!    Adam, seeded minibatches; the last `validation_fraction` of the scenarios are held out.
+//!    After every epoch a checkpoint (weights and Adam's moments) and a row of
+//!    `train_log.csv`; a resumed run continues from the last epoch exactly.
+//! 3. **Output**: `guide.json`, a [`GuideFile`].
+//!
+//! Everything is seeded: the same spec gives the same guide, resumed or not.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use burn::module::Module;
+use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
+use burn::store::ModuleRecord;
+use burn::tensor::{Bytes, Device, Tensor, TensorData};
+use kessler_io::{CsvJournal, Fingerprint, write_atomic};
+use kessler_orbits::Catalog;
+use kessler_planners::scenario::{ModelSpec, sample_scenarios, split_objects};
+use kessler_planners::scenario::sampling::{DEFAULT_SPLIT_SEED, SplitName};
+use kessler_transfers::Origin;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use crate::error::TrainError;
+use crate::guide::{GuideFile, GuideTraining, LegTimeGuide, PAIR_FEATURES, pair_features};
+use crate::policy::{Mlp, to_f32_vec};
+
+/// Objects of each scenario that pairs are drawn from.
+pub const PAIRS_SCENARIO_OBJECTS: usize = 10;
+/// Scenarios computed between two journal appends.
+const BATCH_SCENARIOS: usize = 64;
+const RUN: &str = "run.json";
+const FINGERPRINT: &str = "fingerprint.json";
+const PAIRS: &str = "pairs.csv";
+const CHUNKS: &str = "chunks.csv";
+const LOG: &str = "train_log.csv";
+const CHECKPOINT: &str = "checkpoint.bin";
+/// The guide file a finished run writes.
+pub const GUIDE_FILE: &str = "guide.json";
+const CHECKPOINT_MAGIC: &[u8] = b"kessler-guide-checkpoint-v1\n";
+
+/// Everything that decides a guide (recorded in `run.json`; a resumed run must match it, but
+/// for `epochs`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct GuideSpec {
+    /// The training catalogues, as given.
+    pub catalogs: Vec<String>,
+    /// SHA-256 of each (filled in when the run opens).
+    pub catalog_sha256: Vec<String>,
+    /// The split pairs are drawn from: `train`, `test` or `eval`.
+    pub split: String,
+    pub split_seed: u64,
+    pub model: ModelSpec,
+    /// Pairs to compute (rounded up to whole scenarios).
+    pub pairs: usize,
+    pub pairs_per_scenario: usize,
+    /// Ready times are uniform in [0, horizon_s] after a scenario's start.
+    pub horizon_s: f64,
+    /// Share of pairs whose chaser is on the parking orbit (a tour's first leg).
+    pub parking_fraction: f64,
+    pub hidden: Vec<usize>,
+    pub epochs: usize,
+    pub batch_size: usize,
+    pub learning_rate: f64,
+    /// Share of the scenarios held out for validation.
+    pub validation_fraction: f64,
+    /// The network's output unit, s.
+    pub scale_s: f64,
+    pub seed: u64,
+}
+
+impl Default for GuideSpec {
+    fn default() -> Self {
+        Self {
+            catalogs: Vec::new(),
+            catalog_sha256: Vec::new(),
+            split: "train".into(),
+            split_seed: DEFAULT_SPLIT_SEED,
+            model: ModelSpec::default(),
+            pairs: 200_000,
+            pairs_per_scenario: 100,
+            horizon_s: 86_400.0,
+            parking_fraction: 0.1,
+            hidden: vec![32, 32],
+            epochs: 20,
+            batch_size: 256,
+            learning_rate: 1e-3,
+            validation_fraction: 0.1,
+            scale_s: 3000.0,
+            seed: 0,
+        }
+    }
+}
+
+/// Largest number of pairs accepted (a bigger one is a typo: 10⁸ pairs take days).
+pub const MAX_GUIDE_PAIRS: usize = 100_000_000;
+
+impl GuideSpec {
+    pub fn validate(&self) -> Result<(), TrainError> {
+        let bad = |m: String| Err(TrainError::Config(m));
+        if self.catalogs.is_empty() {
+            return bad("at least one catalogue is needed".into());
+        }
+        self.split_name()?;
+        if !(1..=MAX_GUIDE_PAIRS).contains(&self.pairs) {
+            return bad(format!("pairs must be in 1..={MAX_GUIDE_PAIRS}, got {}", self.pairs));
+        }
+        if !(1..=100_000).contains(&self.pairs_per_scenario) {
+            return bad(format!(
+                "pairs per scenario must be in 1..=100000, got {}",
+                self.pairs_per_scenario
+            ));
+        }
+        if !(self.horizon_s.is_finite() && self.horizon_s > 0.0 && self.horizon_s <= 3.2e7) {
+            return bad(format!(
+                "horizon must be in (0, 3.2e7] s (a year), got {}",
+                self.horizon_s
+            ));
+        }
+        if !(0.0..=1.0).contains(&self.parking_fraction) {
+            return bad(format!(
+                "parking fraction must be in [0, 1], got {}",
+                self.parking_fraction
+            ));
+        }
+        if self.hidden.is_empty() || self.hidden.iter().any(|&h| !(1..=1024).contains(&h)) {
+            return bad(format!(
+                "hidden widths must be 1 to 8 layers of 1..=1024, got {:?}",
+                self.hidden
+            ));
+        }
+        if self.hidden.len() > 8 {
+            return bad(format!("at most 8 hidden layers, got {}", self.hidden.len()));
+        }
+        if !(1..=10_000).contains(&self.epochs) {
+            return bad(format!("epochs must be in 1..=10000, got {}", self.epochs));
+        }
+        if !(1..=1_000_000).contains(&self.batch_size) {
+            return bad(format!("batch size must be in 1..=1000000, got {}", self.batch_size));
+        }
+        if !(self.learning_rate.is_finite() && self.learning_rate > 0.0 && self.learning_rate <= 1.0)
+        {
+            return bad(format!(
+                "learning rate must be in (0, 1], got {}",
+                self.learning_rate
+            ));
+        }
+        if !(self.validation_fraction.is_finite()
+            && (0.0..1.0).contains(&self.validation_fraction))
+        {
+            return bad(format!(
+                "validation fraction must be in [0, 1), got {}",
+                self.validation_fraction
+            ));
+        }
+        if !(self.scale_s.is_finite() && self.scale_s > 0.0) {
+            return bad(format!("scale must be a positive number of s, got {}", self.scale_s));
+        }
+        self.model
+            .validate()
+            .map_err(|e| TrainError::Config(format!("model: {e}")))?;
+        Ok(())
+    }
+
+    fn split_name(&self) -> Result<SplitName, TrainError> {
+        self.split.parse().map_err(TrainError::Config)
+    }
+
+    /// Scenarios to draw: the pairs rounded up to whole scenarios.
+    pub fn scenarios(&self) -> usize {
+        self.pairs.div_ceil(self.pairs_per_scenario)
+    }
+
+    /// The first held-out scenario: scenarios from it on are the validation set.
+    fn first_validation(&self) -> usize {
+        let n = self.scenarios();
+        let held = (self.validation_fraction * n as f64).ceil() as usize;
+        n - held.min(n.saturating_sub(1))
+    }
+}
+
+/// One labelled pair (`pairs.csv`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PairRow {
+    pub scenario: usize,
+    pub f0: f32,
+    pub f1: f32,
+    pub f2: f32,
+    pub f3: f32,
+    pub f4: f32,
+    pub f5: f32,
+    pub f6: f32,
+    pub f7: f32,
+    pub f8: f32,
+    pub f9: f32,
+    pub f10: f32,
+    pub f11: f32,
+    pub f12: f32,
+    /// The exact leg's time, s.
+    pub tau_s: f64,
+}
+
+impl PairRow {
+    fn new(scenario: usize, f: [f32; PAIR_FEATURES], tau_s: f64) -> Self {
+        let [f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12] = f;
+        Self {
+            scenario,
+            f0,
+            f1,
+            f2,
+            f3,
+            f4,
+            f5,
+            f6,
+            f7,
+            f8,
+            f9,
+            f10,
+            f11,
+            f12,
+            tau_s,
+        }
+    }
+
+    fn features(&self) -> [f32; PAIR_FEATURES] {
+        [
+            self.f0, self.f1, self.f2, self.f3, self.f4, self.f5, self.f6, self.f7, self.f8,
+            self.f9, self.f10, self.f11, self.f12,
+        ]
+    }
+}
+
+/// A scenario whose pairs are all in `pairs.csv` (`chunks.csv`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ChunkRow {
+    pub scenario: usize,
+    pub pairs: usize,
+}
+
+/// One epoch of the fit (`train_log.csv`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct EpochRow {
+    pub epoch: usize,
+    /// Mean squared error on the training pairs, in (scale_s)².
+    pub train_mse: f64,
+    pub validation_mae_s: f64,
+    pub validation_rmse_s: f64,
+    /// Wall time of the run so far, all sessions, s.
+    pub elapsed_s: f64,
+}
+
+/// What the progress callback gets.
+#[derive(Debug, Clone, Copy)]
+pub enum GuideProgress {
+    /// Scenarios of pairs done of the total.
+    Pairs { done: usize, total: usize },
+    /// Epochs done of the total, with the last one's row.
+    Epoch {
+        done: usize,
+        total: usize,
+        row: Option<EpochRow>,
+    },
+}
+
+/// A finished run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GuideOutcome {
+    pub guide: PathBuf,
+    pub pairs: usize,
+    pub validation_mae_s: f64,
+    pub validation_rmse_s: f64,
+    pub wall_time_s: f64,
+    /// Whether it continued an earlier run.
+    pub resumed: bool,
+}
+
+/// Trains the guide of `spec` in `dir` (created if missing) on `catalogs` (loaded from
+/// `spec.catalogs`, in that order). Refused: a directory holding a run without `resume`, and
+/// resuming a run of other settings (the message says what changed; only `epochs` may).
+/// `command` is recorded in the guide file.
+pub fn train_guide(
+    dir: &Path,
+    mut spec: GuideSpec,
+    catalogs: &[Catalog],
+    resume: bool,
+    command: &str,
+    progress: &(dyn Fn(GuideProgress) + Sync),
+) -> Result<GuideOutcome, TrainError> {
+    spec.validate()?;
+    if catalogs.len() != spec.catalogs.len() {
+        return Err(TrainError::Config(format!(
+            "{} catalogues named, {} given",
+            spec.catalogs.len(),
+            catalogs.len()
+        )));
+    }
+    spec.catalog_sha256 = catalogs.iter().map(Catalog::content_digest).collect();
+    let split = spec.split_name()?;
+    let pools: Vec<Vec<usize>> = catalogs
+        .iter()
+        .zip(&spec.catalogs)
+        .map(|(c, name)| {
+            let pool = split_objects(c, spec.split_seed).get(split).to_vec();
+            if pool.len() < PAIRS_SCENARIO_OBJECTS {
+                Err(TrainError::Config(format!(
+                    "{name}: the {} split has {} objects, fewer than the {PAIRS_SCENARIO_OBJECTS} of a scenario",
+                    spec.split,
+                    pool.len()
+                )))
+            } else {
+                Ok(pool)
+            }
+        })
+        .collect::<Result<_, _>>()?;
+
+    let has_run = dir.join(RUN).exists();
+    if has_run && !resume {
+        return Err(TrainError::Exists {
+            dir: dir.display().to_string(),
+        });
+    }
+    std::fs::create_dir_all(dir).map_err(|e| kessler_io::IoError::Io { path: dir.display().to_string(), source: e })?;
+    // Everything but the epochs decides the pairs and the fit.
+    // One entry per setting, so that a refusal names what changed.
+    let mut fingerprint = Fingerprint::new();
+    if let Ok(serde_json::Value::Object(fields)) = serde_json::to_value(&spec) {
+        for (name, value) in fields {
+            if name != "epochs" && name != "catalogs" {
+                fingerprint = fingerprint.with(&name, value);
+            }
+        }
+    }
+    if has_run {
+        match Fingerprint::load(&dir.join(FINGERPRINT))? {
+            Some(earlier) => {
+                let changes = earlier.changes(&fingerprint);
+                if !changes.is_empty() {
+                    return Err(TrainError::Resume(format!(
+                        "{} holds a guide run of other settings ({}); only the epochs may change",
+                        dir.display(),
+                        changes.join(", ")
+                    )));
+                }
+            }
+            None => {
+                return Err(TrainError::Resume(format!(
+                    "{} has no {FINGERPRINT}: not a guide run",
+                    dir.display()
+                )));
+            }
+        }
+    }
+    fingerprint.store(&dir.join(FINGERPRINT))?;
+    let json = serde_json::to_string_pretty(&spec)
+        .map_err(|e| TrainError::Config(format!("cannot write the run file: {e}")))?;
+    write_atomic(&dir.join(RUN), json.as_bytes())?;
+
+    let session = Instant::now();
+    let (rows, earlier_s) = compute_pairs(dir, &spec, catalogs, &pools, progress)?;
+    let (guide, layers, last) = fit(dir, &spec, &rows, earlier_s, &session, progress)?;
+
+    let mut file = GuideFile::new(layers, spec.hidden.clone(), &guide);
+    let wall_time_s = last.elapsed_s;
+    file.training = GuideTraining {
+        command: command.into(),
+        catalog_sha256: spec.catalog_sha256.clone(),
+        pairs: rows.len(),
+        epochs: spec.epochs,
+        validation_mae_s: last.validation_mae_s,
+        validation_rmse_s: last.validation_rmse_s,
+        wall_time_s,
+    };
+    let out = dir.join(GUIDE_FILE);
+    write_atomic(&out, file.to_json().as_bytes())?;
+    Ok(GuideOutcome {
+        guide: out,
+        pairs: rows.len(),
+        validation_mae_s: last.validation_mae_s,
+        validation_rmse_s: last.validation_rmse_s,
+        wall_time_s,
+        resumed: has_run,
+    })
+}
+
+/// The labelled pairs of every scenario, computing those not yet journalled. Also returns
+/// the wall time earlier sessions spent (from the last log row, 0 when none).
+fn compute_pairs(
+    dir: &Path,
+    spec: &GuideSpec,
+    catalogs: &[Catalog],
+    pools: &[Vec<usize>],
+    progress: &(dyn Fn(GuideProgress) + Sync),
+) -> Result<(Vec<PairRow>, f64), TrainError> {
+    let (chunks, done_rows) = CsvJournal::<ChunkRow>::open(&dir.join(CHUNKS))?;
+    let (pairs, pair_rows) = CsvJournal::<PairRow>::open(&dir.join(PAIRS))?;
+    let total = spec.scenarios();
+    let mut done = vec![false; total];
+    for c in &done_rows {
+        if c.scenario >= total {
+            return Err(TrainError::Resume(format!(
+                "{}: scenario {} is beyond the run's {total}",
+                chunks.path().display(),
+                c.scenario
+            )));
+        }
+        done[c.scenario] = true;
+    }
+    // Rows of a batch whose scenarios were never recorded are dropped: that batch is redone.
+    let mut rows: Vec<PairRow> = pair_rows
+        .into_iter()
+        .filter(|r| done.get(r.scenario).copied().unwrap_or(false))
+        .collect();
+    let recorded: usize = done_rows.iter().map(|c| c.pairs).sum();
+    if rows.len() != recorded {
+        pairs.rewrite(&rows)?;
+        if rows.len() != recorded {
+            return Err(TrainError::Resume(format!(
+                "{} holds {} pairs of finished scenarios, {} recorded in {CHUNKS}",
+                pairs.path().display(),
+                rows.len(),
+                recorded
+            )));
+        }
+    }
+    // Scenario k of the run is scenario k / catalogues of catalogue k mod catalogues.
+    let per_catalog = total.div_ceil(catalogs.len());
+    let scenarios = catalogs
+        .iter()
+        .zip(pools)
+        .map(|(c, pool)| {
+            sample_scenarios(c, pool, per_catalog, PAIRS_SCENARIO_OBJECTS, &spec.model, spec.seed)
+                .map_err(|e| TrainError::Config(e.to_string()))
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let todo: Vec<usize> = (0..total).filter(|&k| !done[k]).collect();
+    let mut finished = total - todo.len();
+    progress(GuideProgress::Pairs {
+        done: finished,
+        total,
+    });
+    for batch in todo.chunks(BATCH_SCENARIOS) {
+        let computed = batch
+            .par_iter()
+            .map(|&k| {
+                let scenario = &scenarios[k % catalogs.len()][k / catalogs.len()];
+                pairs_of(scenario, k, spec)
+            })
+            .collect::<Result<Vec<_>, TrainError>>()?;
+        let new_rows: Vec<PairRow> = computed.iter().flatten().cloned().collect();
+        pairs.append(&new_rows)?;
+        let chunk_rows: Vec<ChunkRow> = batch
+            .iter()
+            .zip(&computed)
+            .map(|(&scenario, r)| ChunkRow {
+                scenario,
+                pairs: r.len(),
+            })
+            .collect();
+        chunks.append(&chunk_rows)?;
+        rows.extend(new_rows);
+        finished += batch.len();
+        progress(GuideProgress::Pairs {
+            done: finished,
+            total,
+        });
+    }
+    // Scenario order, whatever order the batches ran in.
+    rows.sort_by_key(|r| r.scenario);
+    let (_, log) = CsvJournal::<EpochRow>::open(&dir.join(LOG))?;
+    Ok((rows, log.last().map_or(0.0, |r| r.elapsed_s)))
+}
+
+/// The labelled pairs of scenario `k`.
+fn pairs_of(
+    scenario: &kessler_planners::scenario::Scenario,
+    k: usize,
+    spec: &GuideSpec,
+) -> Result<Vec<PairRow>, TrainError> {
+    let oracle = scenario
+        .oracle()
+        .map_err(|e| TrainError::Config(format!("pairs of scenario {k}: {e}")))?;
+    let n = oracle.len();
+    let mut rng = kessler_planners::rng::rng(spec.seed, 0x6A1D_0000 + k as u64);
+    let mut rows = Vec::with_capacity(spec.pairs_per_scenario);
+    for _ in 0..spec.pairs_per_scenario {
+        let parking = kessler_planners::rng::unit(&mut rng) < spec.parking_fraction;
+        let from = kessler_planners::rng::below(&mut rng, n);
+        let mut to = kessler_planners::rng::below(&mut rng, n);
+        let origin = if parking {
+            Origin::Parking
+        } else {
+            if to == from {
+                to = (to + 1) % n;
+            }
+            Origin::Object(from)
+        };
+        let t = kessler_planners::rng::unit(&mut rng) * spec.horizon_s;
+        let (Ok(chaser), Ok(target)) = (oracle.track(origin), oracle.track(Origin::Object(to)))
+        else {
+            continue;
+        };
+        let (Ok(c), Ok(s)) = (chaser.state_at(t), target.state_at(t)) else {
+            continue;
+        };
+        let Ok(Ok(leg)) = oracle.leg(origin, to, t) else {
+            continue;
+        };
+        let tau = leg.duration_s();
+        if tau.is_finite() {
+            rows.push(PairRow::new(k, pair_features(&c, &s), tau));
+        }
+    }
+    Ok(rows)
+}
+
+/// The features and targets of `rows` as tensors.
+fn tensors(rows: &[&PairRow], scale_s: f64, device: &Device) -> (Tensor<2>, Tensor<2>) {
+    let b = rows.len();
+    let x: Vec<f32> = rows.iter().flat_map(|r| r.features()).collect();
+    let y: Vec<f32> = rows.iter().map(|r| (r.tau_s / scale_s) as f32).collect();
+    (
+        Tensor::from_data(TensorData::new(x, [b, PAIR_FEATURES]), device),
+        Tensor::from_data(TensorData::new(y, [b, 1]), device),
+    )
+}
+
+/// Mean absolute and root-mean-square error of `model` on `rows`, s.
+fn errors(model: &Mlp, rows: &[&PairRow], scale_s: f64, device: &Device) -> (f64, f64) {
+    if rows.is_empty() {
+        return (f64::NAN, f64::NAN);
+    }
+    let (mut abs, mut sq) = (0.0, 0.0);
+    for chunk in rows.chunks(4096) {
+        let (x, _) = tensors(chunk, scale_s, device);
+        let out = to_f32_vec(model.forward(x));
+        for (r, &o) in chunk.iter().zip(&out) {
+            let e = f64::from(o) * scale_s - r.tau_s;
+            abs += e.abs();
+            sq += e * e;
+        }
+    }
+    let n = rows.len() as f64;
+    (abs / n, (sq / n).sqrt())
+}
+
+/// Fits the network, resuming from the checkpoint when there is one.
+fn fit(
+    dir: &Path,
+    spec: &GuideSpec,
+    rows: &[PairRow],
+    earlier_s: f64,
+    session: &Instant,
+    progress: &(dyn Fn(GuideProgress) + Sync),
+) -> Result<(LegTimeGuide, Vec<crate::policy::DenseLayer>, EpochRow), TrainError> {
+    let first_val = spec.first_validation();
+    let (train, val): (Vec<&PairRow>, Vec<&PairRow>) =
+        rows.iter().partition(|r| r.scenario < first_val);
+    if train.is_empty() {
+        return Err(TrainError::Config(
+            "no training pairs: every leg failed, or every scenario is held out".into(),
+        ));
+    }
+    let device = Device::flex().autodiff();
+    let mut init_rng = kessler_planners::rng::rng(spec.seed, 0x6A1D_F17);
+    let mut model = Mlp::orthogonal(PAIR_FEATURES, &spec.hidden, 1, 1.0, &mut init_rng, &device);
+    let mut optim: ModuleOptimizer = AdamConfig::new().init();
+    let (log, logged) = CsvJournal::<EpochRow>::open(&dir.join(LOG))?;
+    let mut epoch = 0;
+    let checkpoint = dir.join(CHECKPOINT);
+    if checkpoint.exists() {
+        let bytes = std::fs::read(&checkpoint).map_err(|e| kessler_io::IoError::Io { path: checkpoint.display().to_string(), source: e })?;
+        let (e, m, o) = restore(&bytes, model)?;
+        epoch = e;
+        model = m;
+        optim = o;
+    }
+    // The log keeps the epochs the checkpoint holds, no more (a kill between the two).
+    let logged: Vec<EpochRow> = logged.into_iter().filter(|r| r.epoch <= epoch).collect();
+    log.rewrite(&logged)?;
+    let mut last = logged.last().copied();
+    let base_s = earlier_s;
+    let plain_device = device.clone().inner();
+    let mut rng = kessler_planners::rng::rng(spec.seed, 0x6A1D_5EED + epoch as u64);
+    let mut order: Vec<usize> = Vec::with_capacity(train.len());
+    progress(GuideProgress::Epoch {
+        done: epoch,
+        total: spec.epochs,
+        row: last,
+    });
+    while epoch < spec.epochs {
+        // Each epoch's order depends on its number only, so a resumed run draws the same.
+        order.clear();
+        order.extend(0..train.len());
+        kessler_planners::rng::shuffle(&mut rng, &mut order);
+        let (mut sum, mut count) = (0.0, 0usize);
+        for chunk in order.chunks(spec.batch_size) {
+            let batch: Vec<&PairRow> = chunk.iter().map(|&i| train[i]).collect();
+            let (x, y) = tensors(&batch, spec.scale_s, &device);
+            let loss = (model.forward(x) - y).square().mean();
+            let scalar = f64::from(loss.clone().into_scalar::<f32>());
+            if !scalar.is_finite() {
+                return Err(TrainError::NonFinite("guide loss"));
+            }
+            sum += scalar * batch.len() as f64;
+            count += batch.len();
+            let grads = GradientsParams::from_grads(loss.backward(), &model);
+            model = optim.step(spec.learning_rate, model, grads);
+        }
+        epoch += 1;
+        let plain = model.valid();
+        let check: Vec<&PairRow> = if val.is_empty() { train.clone() } else { val.clone() };
+        let (mae, rmse) = errors(&plain, &check, spec.scale_s, &plain_device);
+        let row = EpochRow {
+            epoch,
+            train_mse: sum / count.max(1) as f64,
+            validation_mae_s: mae,
+            validation_rmse_s: rmse,
+            elapsed_s: base_s + session.elapsed().as_secs_f64(),
+        };
+        write_atomic(&checkpoint, &save(epoch, &model, &optim)?)?;
+        log.append(&[row])?;
+        last = Some(row);
+        // The next epoch's shuffle depends only on the seed and the epoch (resume-exact).
+        rng = kessler_planners::rng::rng(spec.seed, 0x6A1D_5EED + epoch as u64);
+        progress(GuideProgress::Epoch {
+            done: epoch,
+            total: spec.epochs,
+            row: last,
+        });
+    }
+    let plain = model.valid();
+    let layers = plain.to_dense();
+    let guide = LegTimeGuide::new(&layers, spec.scale_s, spec.model)
+        .map_err(|e| TrainError::Checkpoint(format!("the fitted network: {e}")))?;
+    let last = last.ok_or_else(|| TrainError::Checkpoint("no epoch was logged".into()))?;
+    Ok((guide, layers, last))
+}
+
+fn save(epoch: usize, model: &Mlp, optim: &ModuleOptimizer) -> Result<Vec<u8>, TrainError> {
+    let m = model
+        .clone()
+        .into_record()
+        .into_bytes()
+        .map_err(|e| TrainError::Checkpoint(e.to_string()))?;
+    let o = optim
+        .into_bytes()
+        .map_err(|e| TrainError::Checkpoint(e.to_string()))?;
+    let mut out = CHECKPOINT_MAGIC.to_vec();
+    out.extend_from_slice(&(epoch as u64).to_le_bytes());
+    for part in [&m[..], &o[..]] {
+        out.extend_from_slice(&(part.len() as u64).to_le_bytes());
+        out.extend_from_slice(part);
+    }
+    Ok(out)
+}
+
+fn restore(
+    bytes: &[u8],
+    model: Mlp,
+) -> Result<(usize, Mlp, ModuleOptimizer), TrainError> {
+    let bad = |m: &str| TrainError::Checkpoint(m.to_string());
+    let rest = bytes
+        .strip_prefix(CHECKPOINT_MAGIC)
+        .ok_or_else(|| bad("not a kessler guide checkpoint (wrong header)"))?;
+    let mut cursor = rest;
+    let read_u64 = |cursor: &mut &[u8]| -> Result<u64, TrainError> {
+        if cursor.len() < 8 {
+            return Err(bad("truncated"));
+        }
+        let (head, tail) = cursor.split_at(8);
+        *cursor = tail;
+        Ok(u64::from_le_bytes(head.try_into().map_err(|_| bad("truncated"))?))
+    };
+    let epoch = read_u64(&mut cursor)? as usize;
+    let mut parts = Vec::new();
+    for _ in 0..2 {
+        let len = read_u64(&mut cursor)? as usize;
+        if cursor.len() < len {
+            return Err(bad("truncated"));
+        }
+        let (part, tail) = cursor.split_at(len);
+        parts.push(part.to_vec());
+        cursor = tail;
+    }
+    let record = ModuleRecord::from_bytes(Bytes::from_bytes_vec(parts[0].clone()))
+        .map_err(|e| TrainError::Checkpoint(format!("model: {e}")))?;
+    let model = model
+        .try_load_record(record)
+        .map_err(|e| TrainError::Checkpoint(format!("model: {e}")))?;
+    let optim = AdamConfig::new()
+        .init()
+        .from_bytes(Bytes::from_bytes_vec(parts[1].clone()))
+        .map_err(|e| TrainError::Checkpoint(format!("optimizer: {e}")))?;
+    Ok((epoch, model, optim))
+}
