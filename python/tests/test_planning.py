@@ -131,6 +131,15 @@ def test_ppo_plans_with_the_shipped_policy(scenarios):
     assert sorted(p.sequence) == sorted(scenarios[0].norad.tolist())
 
 
+def test_the_guided_search_is_never_worse_than_greedy(scenarios):
+    for s in scenarios:
+        guided = k.plan(s, "ppo-search")
+        greedy = k.plan(s, "greedy")
+        assert guided.planner == "ppo-search"
+        assert sorted(guided.sequence) == sorted(s.norad.tolist())
+        assert guided.ttr_s <= greedy.ttr_s
+
+
 def test_objects_pickle(iridium, builtin, scenarios):
     for c in (iridium, builtin):
         c2 = pickle.loads(pickle.dumps(c))

@@ -82,14 +82,14 @@ pub fn run(args: &TrainGuideArgs) -> Result<()> {
     let model = args.model.spec()?;
     // Inputs are never outputs: no catalogue may sit where the run writes.
     for c in &args.catalog {
-        if let (Ok(c), Ok(out)) = (c.canonicalize(), args.out.canonicalize()) {
-            if c == out || c.parent() == Some(out.as_path()) {
-                return Err(anyhow!(
-                    "--catalog {} is inside --out {}: the run writes there; choose another output directory",
-                    c.display(),
-                    out.display()
-                ));
-            }
+        if let (Ok(c), Ok(out)) = (c.canonicalize(), args.out.canonicalize())
+            && (c == out || c.parent() == Some(out.as_path()))
+        {
+            return Err(anyhow!(
+                "--catalog {} is inside --out {}: the run writes there; choose another output directory",
+                c.display(),
+                out.display()
+            ));
         }
     }
     let (names, catalogs) = if args.catalog.is_empty() {
@@ -101,7 +101,10 @@ pub fn run(args: &TrainGuideArgs) -> Result<()> {
             catalogs.push(load_catalog_or_builtin(Some(path), args.load.options())?);
         }
         (
-            args.catalog.iter().map(|p| p.display().to_string()).collect(),
+            args.catalog
+                .iter()
+                .map(|p| p.display().to_string())
+                .collect(),
             catalogs,
         )
     };

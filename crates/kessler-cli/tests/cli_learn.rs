@@ -347,3 +347,98 @@ fn train_takes_an_architecture_and_mixed_sizes() {
         assert!(err.contains(needle), "{err}");
     }
 }
+
+fn guide_args(out: &str, extra: &[&str]) -> Vec<String> {
+    let mut args: Vec<String> = [
+        "train-guide",
+        "--catalog",
+        &testdata(TLE),
+        "--pairs",
+        "200",
+        "--pairs-per-scenario",
+        "40",
+        "--hidden",
+        "8",
+        "--epochs",
+        "2",
+        "--out",
+        out,
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    // A flag given in `extra` replaces the default one.
+    for pair in extra.chunks(2) {
+        if let Some(k) = args.iter().position(|a| a == pair[0]) {
+            args.drain(k..k + 2);
+        }
+    }
+    args.extend(extra.iter().map(|s| s.to_string()));
+    args
+}
+
+#[test]
+fn train_guide_writes_a_guide_that_ppo_search_plans_with_and_resumes() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("guide");
+    let o = run(&guide_args(out.to_str().unwrap(), &[]));
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let guide = out.join("guide.json");
+    let text = std::fs::read_to_string(&guide).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    assert_eq!(v["format"], "kessler-leg-guide");
+    assert_eq!(v["features"], "pair-v1");
+    assert_eq!(v["model"]["name"], "paper");
+    assert!(v["training"]["command"].as_str().unwrap().contains("train-guide"));
+    // Not silently replaced; resumed to more epochs; refused with other settings.
+    let again = run(&guide_args(out.to_str().unwrap(), &[]));
+    assert!(!again.status.success());
+    assert!(String::from_utf8_lossy(&again.stderr).contains("--resume"));
+    let more = run(&guide_args(out.to_str().unwrap(), &["--epochs", "3", "--resume"]));
+    assert!(more.status.success(), "{}", String::from_utf8_lossy(&more.stderr));
+    assert!(String::from_utf8_lossy(&more.stderr).contains("(resumed)"));
+    let other = run(&guide_args(out.to_str().unwrap(), &["--hidden", "4", "--resume"]));
+    assert!(!other.status.success());
+    assert!(String::from_utf8_lossy(&other.stderr).contains("hidden"));
+    // The guide plans.
+    let scen = tmp.path().join("scen");
+    let s = kessler(&[
+        "scenario",
+        "sample",
+        "--catalog",
+        &testdata(TLE),
+        "--count",
+        "1",
+        "--objects",
+        "5",
+        "--out",
+        scen.to_str().unwrap(),
+    ]);
+    assert!(s.status.success(), "{}", String::from_utf8_lossy(&s.stderr));
+    let spec = format!("ppo-search[guide={}]", guide.display());
+    let p = kessler(&[
+        "plan",
+        "--scenario",
+        scen.join("scenario-000.json").to_str().unwrap(),
+        "--planner",
+        &spec,
+        "--json",
+    ]);
+    assert!(p.status.success(), "{}", String::from_utf8_lossy(&p.stderr));
+    // Bad values are refused before any work, naming the flag.
+    for (flag, value, word) in [
+        ("--pairs", "0", "pairs"),
+        ("--hidden", "0", "hidden"),
+        ("--epochs", "0", "epochs"),
+        ("--learning-rate", "NaN", "learning rate"),
+        ("--horizon-s", "0", "horizon"),
+    ] {
+        let dir = tmp.path().join(format!("bad{word}"));
+        let o = run(&guide_args(dir.to_str().unwrap(), &[flag, value]));
+        assert!(!o.status.success(), "{flag} {value}");
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert!(e.contains(word), "{flag} {value}: {e}");
+        assert!(!e.contains("panicked"), "{e}");
+        assert!(!dir.exists(), "{flag} {value} wrote {}", dir.display());
+    }
+}

@@ -23,7 +23,16 @@ fn planners_lists_every_planner_with_its_options() {
     }
     assert_eq!(
         names,
-        ["random", "greedy", "ga", "beam", "exact", "local", "ppo", "ppo-search"]
+        [
+            "random",
+            "greedy",
+            "ga",
+            "beam",
+            "exact",
+            "local",
+            "ppo",
+            "ppo-search"
+        ]
     );
     // One name, one entry per kind of problem, for disjoint objectives.
     let objectives = |name: &str| -> Vec<Vec<String>> {

@@ -68,7 +68,11 @@ pub fn pair_features(chaser: &StateVector, target: &StateVector) -> [f32; PAIR_F
     // Angles as (sin, cos) straight from their two components: no trigonometry needed.
     let unit = |y: f64, x: f64| {
         let norm = x.hypot(y);
-        if norm > 0.0 { (y / norm, x / norm) } else { (0.0, 1.0) }
+        if norm > 0.0 {
+            (y / norm, x / norm)
+        } else {
+            (0.0, 1.0)
+        }
     };
     let (sin_ac, cos_ac) = unit(hc.cross(node).dot(rc), node.dot(rc));
     let (sin_at, cos_at) = unit(ht.cross(node).dot(rt), node.dot(rt));
@@ -302,7 +306,8 @@ impl GuideFile {
                 file.features
             )));
         }
-        let model = ModelSpec::from_json_value(&file.model).map_err(|e| bad(format!("model: {e}")))?;
+        let model =
+            ModelSpec::from_json_value(&file.model).map_err(|e| bad(format!("model: {e}")))?;
         let guide = LegTimeGuide::new(&file.layers, file.scale_s, model).map_err(bad)?;
         Ok((file, guide))
     }
@@ -364,7 +369,9 @@ mod tests {
     fn the_estimate_is_the_network() {
         let layers = vec![
             DenseLayer {
-                weight: (0..PAIR_FEATURES).map(|i| vec![0.1 * i as f32, -0.05]).collect(),
+                weight: (0..PAIR_FEATURES)
+                    .map(|i| vec![0.1 * i as f32, -0.05])
+                    .collect(),
                 bias: vec![0.2, 0.1],
             },
             DenseLayer {
@@ -377,7 +384,11 @@ mod tests {
         let h0 = (0.2f64 + (0..PAIR_FEATURES).map(|i| 0.1 * i as f64).sum::<f64>()).tanh();
         let h1 = (0.1f64 - 0.05 * PAIR_FEATURES as f64).tanh();
         let want = 3000.0 * (2.0 * h0 - h1 + 0.5);
-        assert!((guide.estimate_s(&x) - want).abs() < 1e-2, "{}", guide.estimate_s(&x));
+        assert!(
+            (guide.estimate_s(&x) - want).abs() < 1e-2,
+            "{}",
+            guide.estimate_s(&x)
+        );
         let mut bad = layers.clone();
         bad[1].weight[0][0] = f32::NAN;
         assert!(LegTimeGuide::new(&bad, 3000.0, ModelSpec::default()).is_err());
@@ -393,11 +404,15 @@ mod tests {
         assert_eq!(again, file);
         assert_eq!(same, guide);
         let policy = include_str!("../policies/ppo-pointer-iridium33.json");
-        let e = GuideFile::from_json(policy, "p.json").unwrap_err().to_string();
+        let e = GuideFile::from_json(policy, "p.json")
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("p.json") && e.contains("policy file"), "{e}");
         let mut v: Value = serde_json::from_str(&file.to_json()).unwrap();
         v["features"] = "pair-v0".into();
-        let e = GuideFile::from_json(&v.to_string(), "g.json").unwrap_err().to_string();
+        let e = GuideFile::from_json(&v.to_string(), "g.json")
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("pair-v0"), "{e}");
         assert!(GuideFile::from_json("{", "g.json").is_err());
     }

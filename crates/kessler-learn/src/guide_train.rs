@@ -25,8 +25,8 @@ use burn::store::ModuleRecord;
 use burn::tensor::{Bytes, Device, Tensor, TensorData};
 use kessler_io::{CsvJournal, Fingerprint, write_atomic};
 use kessler_orbits::Catalog;
-use kessler_planners::scenario::{ModelSpec, sample_scenarios, split_objects};
 use kessler_planners::scenario::sampling::{DEFAULT_SPLIT_SEED, SplitName};
+use kessler_planners::scenario::{ModelSpec, sample_scenarios, split_objects};
 use kessler_transfers::Origin;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -114,7 +114,10 @@ impl GuideSpec {
         }
         self.split_name()?;
         if !(1..=MAX_GUIDE_PAIRS).contains(&self.pairs) {
-            return bad(format!("pairs must be in 1..={MAX_GUIDE_PAIRS}, got {}", self.pairs));
+            return bad(format!(
+                "pairs must be in 1..={MAX_GUIDE_PAIRS}, got {}",
+                self.pairs
+            ));
         }
         if !(1..=100_000).contains(&self.pairs_per_scenario) {
             return bad(format!(
@@ -141,23 +144,30 @@ impl GuideSpec {
             ));
         }
         if self.hidden.len() > 8 {
-            return bad(format!("at most 8 hidden layers, got {}", self.hidden.len()));
+            return bad(format!(
+                "at most 8 hidden layers, got {}",
+                self.hidden.len()
+            ));
         }
         if !(1..=10_000).contains(&self.epochs) {
             return bad(format!("epochs must be in 1..=10000, got {}", self.epochs));
         }
         if !(1..=1_000_000).contains(&self.batch_size) {
-            return bad(format!("batch size must be in 1..=1000000, got {}", self.batch_size));
+            return bad(format!(
+                "batch size must be in 1..=1000000, got {}",
+                self.batch_size
+            ));
         }
-        if !(self.learning_rate.is_finite() && self.learning_rate > 0.0 && self.learning_rate <= 1.0)
+        if !(self.learning_rate.is_finite()
+            && self.learning_rate > 0.0
+            && self.learning_rate <= 1.0)
         {
             return bad(format!(
                 "learning rate must be in (0, 1], got {}",
                 self.learning_rate
             ));
         }
-        if !(self.validation_fraction.is_finite()
-            && (0.0..1.0).contains(&self.validation_fraction))
+        if !(self.validation_fraction.is_finite() && (0.0..1.0).contains(&self.validation_fraction))
         {
             return bad(format!(
                 "validation fraction must be in [0, 1), got {}",
@@ -165,7 +175,10 @@ impl GuideSpec {
             ));
         }
         if !(self.scale_s.is_finite() && self.scale_s > 0.0) {
-            return bad(format!("scale must be a positive number of s, got {}", self.scale_s));
+            return bad(format!(
+                "scale must be a positive number of s, got {}",
+                self.scale_s
+            ));
         }
         self.model
             .validate()
@@ -330,7 +343,10 @@ pub fn train_guide(
             dir: dir.display().to_string(),
         });
     }
-    std::fs::create_dir_all(dir).map_err(|e| kessler_io::IoError::Io { path: dir.display().to_string(), source: e })?;
+    std::fs::create_dir_all(dir).map_err(|e| kessler_io::IoError::Io {
+        path: dir.display().to_string(),
+        source: e,
+    })?;
     // Everything but the epochs decides the pairs and the fit.
     // One entry per setting, so that a refusal names what changed.
     let mut fingerprint = Fingerprint::new();
@@ -439,8 +455,15 @@ fn compute_pairs(
         .iter()
         .zip(pools)
         .map(|(c, pool)| {
-            sample_scenarios(c, pool, per_catalog, PAIRS_SCENARIO_OBJECTS, &spec.model, spec.seed)
-                .map_err(|e| TrainError::Config(e.to_string()))
+            sample_scenarios(
+                c,
+                pool,
+                per_catalog,
+                PAIRS_SCENARIO_OBJECTS,
+                &spec.model,
+                spec.seed,
+            )
+            .map_err(|e| TrainError::Config(e.to_string()))
         })
         .collect::<Result<Vec<_>, _>>()?;
     let todo: Vec<usize> = (0..total).filter(|&k| !done[k]).collect();
@@ -572,14 +595,17 @@ fn fit(
         ));
     }
     let device = Device::flex().autodiff();
-    let mut init_rng = kessler_planners::rng::rng(spec.seed, 0x6A1D_F17);
+    let mut init_rng = kessler_planners::rng::rng(spec.seed, 0x06A1_DF17);
     let mut model = Mlp::orthogonal(PAIR_FEATURES, &spec.hidden, 1, 1.0, &mut init_rng, &device);
     let mut optim: ModuleOptimizer = AdamConfig::new().init();
     let (log, logged) = CsvJournal::<EpochRow>::open(&dir.join(LOG))?;
     let mut epoch = 0;
     let checkpoint = dir.join(CHECKPOINT);
     if checkpoint.exists() {
-        let bytes = std::fs::read(&checkpoint).map_err(|e| kessler_io::IoError::Io { path: checkpoint.display().to_string(), source: e })?;
+        let bytes = std::fs::read(&checkpoint).map_err(|e| kessler_io::IoError::Io {
+            path: checkpoint.display().to_string(),
+            source: e,
+        })?;
         let (e, m, o) = restore(&bytes, model)?;
         epoch = e;
         model = m;
@@ -619,7 +645,11 @@ fn fit(
         }
         epoch += 1;
         let plain = model.valid();
-        let check: Vec<&PairRow> = if val.is_empty() { train.clone() } else { val.clone() };
+        let check: Vec<&PairRow> = if val.is_empty() {
+            train.clone()
+        } else {
+            val.clone()
+        };
         let (mae, rmse) = errors(&plain, &check, spec.scale_s, &plain_device);
         let row = EpochRow {
             epoch,
@@ -665,10 +695,7 @@ fn save(epoch: usize, model: &Mlp, optim: &ModuleOptimizer) -> Result<Vec<u8>, T
     Ok(out)
 }
 
-fn restore(
-    bytes: &[u8],
-    model: Mlp,
-) -> Result<(usize, Mlp, ModuleOptimizer), TrainError> {
+fn restore(bytes: &[u8], model: Mlp) -> Result<(usize, Mlp, ModuleOptimizer), TrainError> {
     let bad = |m: &str| TrainError::Checkpoint(m.to_string());
     let rest = bytes
         .strip_prefix(CHECKPOINT_MAGIC)
@@ -680,7 +707,9 @@ fn restore(
         }
         let (head, tail) = cursor.split_at(8);
         *cursor = tail;
-        Ok(u64::from_le_bytes(head.try_into().map_err(|_| bad("truncated"))?))
+        Ok(u64::from_le_bytes(
+            head.try_into().map_err(|_| bad("truncated"))?,
+        ))
     };
     let epoch = read_u64(&mut cursor)? as usize;
     let mut parts = Vec::new();

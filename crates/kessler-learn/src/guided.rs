@@ -74,25 +74,31 @@ impl Guide {
     /// Refuses a learned guide on a scenario of another transfer model than its own.
     pub fn check(&self, planner: &str, problem: &Problem) -> Result<(), PlanError> {
         let model_name = problem.oracle().model().name();
-        if let Self::Learned { guide, .. } = self {
-            if guide.model().name() != model_name {
-                return Err(PlanError::Other {
-                    planner: planner.into(),
-                    message: format!(
-                        "the guide was trained on the `{}` model and this scenario uses `{model_name}`: \
+        if let Self::Learned { guide, .. } = self
+            && guide.model().name() != model_name
+        {
+            return Err(PlanError::Other {
+                planner: planner.into(),
+                message: format!(
+                    "the guide was trained on the `{}` model and this scenario uses `{model_name}`: \
                          train one for it (`kessler train-guide --model {model_name} …`) and give it as \
                          guide=FILE, or use guide=plane",
-                        guide.model().name()
-                    ),
-                });
-            }
+                    guide.model().name()
+                ),
+            });
         }
         Ok(())
     }
 
     /// The estimated leg time from `origin` ready at `t_s` to object `to`, s; infinite when a
     /// state is unavailable (the exact leg will say why).
-    fn estimate_s(&self, oracle: &LegOracle, chaser: &Option<kessler_orbits::StateVector>, to: usize, t_s: f64) -> f64 {
+    fn estimate_s(
+        &self,
+        oracle: &LegOracle,
+        chaser: &Option<kessler_orbits::StateVector>,
+        to: usize,
+        t_s: f64,
+    ) -> f64 {
         let (Some(c), Ok(track)) = (chaser, oracle.track(Origin::Object(to))) else {
             return f64::INFINITY;
         };
@@ -103,7 +109,10 @@ impl Guide {
             Self::Learned { guide, .. } => guide.estimate_s(&pair_features(c, &target)),
             Self::PlaneAngle => {
                 let hc = c.position_km.cross(c.velocity_km_s).normalize_or_zero();
-                let ht = target.position_km.cross(target.velocity_km_s).normalize_or_zero();
+                let ht = target
+                    .position_km
+                    .cross(target.velocity_km_s)
+                    .normalize_or_zero();
                 let angle = hc.dot(ht).clamp(-1.0, 1.0).acos();
                 PLANE_GUIDE_BASE_S * (1.0 + angle / PLANE_GUIDE_ANGLE_RAD)
             }
@@ -194,7 +203,11 @@ pub fn guided_search(
                 .filter(|&j| !l.visited[j])
                 .collect::<Vec<_>>()
                 .par_iter()
-                .map(|&j| Ok(ctx.step(&l.stop, j)?.map(|(s, leg)| (leg.duration_s(), j, s))))
+                .map(|&j| {
+                    Ok(ctx
+                        .step(&l.stop, j)?
+                        .map(|(s, leg)| (leg.duration_s(), j, s)))
+                })
                 .collect::<Result<Vec<_>, PlanError>>()?
                 .into_iter()
                 .flatten()
@@ -378,8 +391,8 @@ impl GuidedSearchPlanner {
             options.scale,
         )?;
         kessler_planners::check_time_limit("ppo-search", options.time_limit_s)?;
-        let guide = Guide::named(&options.guide)
-            .map_err(|m| bad_option("ppo-search", "guide", m))?;
+        let guide =
+            Guide::named(&options.guide).map_err(|m| bad_option("ppo-search", "guide", m))?;
         Ok(Self {
             guide,
             size,

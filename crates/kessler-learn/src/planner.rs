@@ -12,10 +12,10 @@ use rayon::prelude::*;
 
 use crate::env::action_mask;
 use crate::features::{Observation, observe};
+use crate::guided::{Guide, GuidedWidth, guided_search};
 use crate::policy::{
     Policy, PolicyInput, argmax_masked, masked_probabilities, sample_masked, to_f32_vec,
 };
-use crate::guided::{Guide, GuidedWidth, guided_search};
 use crate::policy_file::{PolicyFile, PolicyFileError};
 
 /// The default policy shipped with kessler: a `pointer` network trained on the train split of
@@ -132,9 +132,9 @@ impl PpoPlanner {
 
     /// The guide of [`Decode::Guided`].
     fn guide(&self) -> Result<&Guide, PlanError> {
-        self.guide
-            .as_ref()
-            .ok_or_else(|| self.error("decode=guided needs a guide (guide=default, plane or FILE)".into()))
+        self.guide.as_ref().ok_or_else(|| {
+            self.error("decode=guided needs a guide (guide=default, plane or FILE)".into())
+        })
     }
 
     fn error(&self, message: String) -> PlanError {

@@ -190,7 +190,16 @@ mod tests {
         let r = registry(None);
         assert_eq!(
             r.names(),
-            ["random", "greedy", "ga", "beam", "exact", "local", "ppo", "ppo-search"]
+            [
+                "random",
+                "greedy",
+                "ga",
+                "beam",
+                "exact",
+                "local",
+                "ppo",
+                "ppo-search"
+            ]
         );
         assert_eq!(
             r.get("ppo", Objective::MinTime).unwrap().defaults["policy"],

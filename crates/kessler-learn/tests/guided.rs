@@ -9,7 +9,7 @@ use kessler_learn::guided::{Guide, GuidedWidth, guided_search};
 use kessler_learn::registry;
 use kessler_orbits::{Catalog, LoadOptions};
 use kessler_planners::scenario::{ModelSpec, Scenario, sample_scenarios, split_objects};
-use kessler_planners::{Objective, PlanContext, PlannerRegistry, Stop};
+use kessler_planners::{Objective, PlanContext, Planner, PlannerRegistry, Stop};
 use kessler_transfers::Origin;
 
 fn catalog_path() -> PathBuf {
@@ -38,10 +38,20 @@ fn the_shipped_guide_estimates_exact_legs_it_never_saw() {
         for i in 0..10 {
             for j in (0..10).filter(|&j| j != i) {
                 let t = 3_000.0 * (i + j) as f64;
-                let from = oracle.track(Origin::Object(i)).unwrap().state_at(t).unwrap();
-                let to = oracle.track(Origin::Object(j)).unwrap().state_at(t).unwrap();
+                let from = oracle
+                    .track(Origin::Object(i))
+                    .unwrap()
+                    .state_at(t)
+                    .unwrap();
+                let to = oracle
+                    .track(Origin::Object(j))
+                    .unwrap()
+                    .state_at(t)
+                    .unwrap();
                 let exact = oracle.leg(Origin::Object(i), j, t).unwrap().unwrap();
-                errors.push((guide.estimate_s(&pair_features(&from, &to)) - exact.duration_s()).abs());
+                errors.push(
+                    (guide.estimate_s(&pair_features(&from, &to)) - exact.duration_s()).abs(),
+                );
                 spread.push(exact.duration_s());
             }
         }
@@ -51,7 +61,10 @@ fn the_shipped_guide_estimates_exact_legs_it_never_saw() {
     let sd = (spread.iter().map(|x| (x - m).powi(2)).sum::<f64>() / spread.len() as f64).sqrt();
     let mae = mean(&errors);
     // Far better than knowing only the mean leg time (whose error is about the spread).
-    assert!(mae < 0.35 * sd, "mean error {mae:.0} s against a spread of {sd:.0} s");
+    assert!(
+        mae < 0.35 * sd,
+        "mean error {mae:.0} s against a spread of {sd:.0} s"
+    );
 }
 
 #[test]
@@ -93,13 +106,21 @@ fn the_learned_guide_beats_the_hand_made_one_and_plans_fly() {
     let (mut learned, mut plane, mut beam) = (0.0, 0.0, 0.0);
     for s in eval_scenarios(6, 10, &ModelSpec::default()) {
         let problem = s.problem().unwrap();
-        let a = reg.build("ppo-search", Objective::MinTime).unwrap().plan(&problem, 0).unwrap();
+        let a = reg
+            .build("ppo-search", Objective::MinTime)
+            .unwrap()
+            .plan(&problem, 0)
+            .unwrap();
         let b = reg
             .build("ppo-search[guide=plane]", Objective::MinTime)
             .unwrap()
             .plan(&s.problem().unwrap(), 0)
             .unwrap();
-        let c = reg.build("beam", Objective::MinTime).unwrap().plan(&s.problem().unwrap(), 0).unwrap();
+        let c = reg
+            .build("beam", Objective::MinTime)
+            .unwrap()
+            .plan(&s.problem().unwrap(), 0)
+            .unwrap();
         for plan in [&a, &b] {
             // Every plan is flown on exact legs: its TTR is what the scenario scores.
             let flown = problem.fly(&plan.dests(), false).unwrap();
@@ -114,9 +135,15 @@ fn the_learned_guide_beats_the_hand_made_one_and_plans_fly() {
         plane += b.ttr_s();
         beam += c.ttr_s();
     }
-    assert!(learned < plane, "learned {learned:.0} s, plane {plane:.0} s");
+    assert!(
+        learned < plane,
+        "learned {learned:.0} s, plane {plane:.0} s"
+    );
     // At its default size it is at least as good as beam 8 over these scenarios.
-    assert!(learned <= beam, "ppo-search {learned:.0} s, beam {beam:.0} s");
+    assert!(
+        learned <= beam,
+        "ppo-search {learned:.0} s, beam {beam:.0} s"
+    );
 }
 
 #[test]
@@ -135,9 +162,13 @@ fn guided_planners_refuse_what_they_cannot_plan() {
         assert!(reg.build(bad, Objective::MinTime).is_err(), "{bad}");
     }
     // A policy file is not a guide, and says so.
-    let policy = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("policies/ppo-pointer-iridium33.json");
+    let policy =
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("policies/ppo-pointer-iridium33.json");
     let e = reg
-        .build(&format!("ppo-search[guide={}]", policy.display()), Objective::MinTime)
+        .build(
+            &format!("ppo-search[guide={}]", policy.display()),
+            Objective::MinTime,
+        )
         .err()
         .unwrap()
         .to_string();
@@ -157,7 +188,10 @@ fn guided_planners_refuse_what_they_cannot_plan() {
             .err()
             .unwrap()
             .to_string();
-        assert!(e.contains("paper") && e.contains("train-guide") && e.contains("guide=plane"), "{e}");
+        assert!(
+            e.contains("paper") && e.contains("train-guide") && e.contains("guide=plane"),
+            "{e}"
+        );
     }
     // The hand-made guide needs no training, so it plans any model.
     let plan = reg
@@ -183,15 +217,21 @@ fn plain_ppo_is_the_guided_fast_mode_and_other_policies_decode_greedily() {
     let reg = registry(None);
     assert_eq!(reg.build("ppo", Objective::MinTime).unwrap().name(), "ppo");
     assert_eq!(
-        reg.build("ppo[decode=greedy]", Objective::MinTime).unwrap().name(),
+        reg.build("ppo[decode=greedy]", Objective::MinTime)
+            .unwrap()
+            .name(),
         "ppo-greedy"
     );
     assert_eq!(
-        reg.build("ppo[policy=seed-mlp]", Objective::MinTime).unwrap().name(),
+        reg.build("ppo[policy=seed-mlp]", Objective::MinTime)
+            .unwrap()
+            .name(),
         "ppo-greedy"
     );
     assert_eq!(
-        reg.build("ppo[guide=plane]", Objective::MinTime).unwrap().name(),
+        reg.build("ppo[guide=plane]", Objective::MinTime)
+            .unwrap()
+            .name(),
         "ppo-plane"
     );
     let s = &eval_scenarios(1, 10, &ModelSpec::default())[0];
@@ -228,25 +268,63 @@ fn training_is_seeded_and_resumes_exactly() {
     let tmp = tempfile::tempdir().unwrap();
     let (a, b) = (tmp.path().join("a"), tmp.path().join("b"));
     let quiet = |_| {};
-    let straight = train_guide(&a, spec(400, 4), std::slice::from_ref(&cat), false, "test", &quiet).unwrap();
+    let straight = train_guide(
+        &a,
+        spec(400, 4),
+        std::slice::from_ref(&cat),
+        false,
+        "test",
+        &quiet,
+    )
+    .unwrap();
     assert!(straight.pairs > 300, "{} pairs", straight.pairs);
     assert!(straight.validation_mae_s.is_finite());
     // Two epochs, then resumed to four: the same guide, to the bit.
-    train_guide(&b, spec(400, 2), std::slice::from_ref(&cat), false, "test", &quiet).unwrap();
-    let resumed = train_guide(&b, spec(400, 4), std::slice::from_ref(&cat), true, "test", &quiet).unwrap();
+    train_guide(
+        &b,
+        spec(400, 2),
+        std::slice::from_ref(&cat),
+        false,
+        "test",
+        &quiet,
+    )
+    .unwrap();
+    let resumed = train_guide(
+        &b,
+        spec(400, 4),
+        std::slice::from_ref(&cat),
+        true,
+        "test",
+        &quiet,
+    )
+    .unwrap();
     assert!(resumed.resumed);
     let read = |d: &std::path::Path| GuideFile::load(&d.join(GUIDE_FILE)).unwrap().0;
     assert_eq!(read(&a).layers, read(&b).layers);
     let log = std::fs::read_to_string(b.join("train_log.csv")).unwrap();
     assert_eq!(log.lines().count(), 5, "{log}");
     // A run is never silently replaced, nor resumed with other inputs.
-    let e = train_guide(&a, spec(400, 4), std::slice::from_ref(&cat), false, "test", &quiet)
-        .unwrap_err()
-        .to_string();
+    let e = train_guide(
+        &a,
+        spec(400, 4),
+        std::slice::from_ref(&cat),
+        false,
+        "test",
+        &quiet,
+    )
+    .unwrap_err()
+    .to_string();
     assert!(e.contains("--resume"), "{e}");
-    let e = train_guide(&a, spec(800, 4), std::slice::from_ref(&cat), true, "test", &quiet)
-        .unwrap_err()
-        .to_string();
+    let e = train_guide(
+        &a,
+        spec(800, 4),
+        std::slice::from_ref(&cat),
+        true,
+        "test",
+        &quiet,
+    )
+    .unwrap_err()
+    .to_string();
     assert!(e.contains("pairs"), "{e}");
     // A batch of pairs cut short by a kill is redone, and the result is unchanged.
     let chunks = b.join("chunks.csv");
@@ -255,7 +333,15 @@ fn training_is_seeded_and_resumes_exactly() {
     std::fs::write(&chunks, format!("{}\n", kept.join("\n"))).unwrap();
     std::fs::remove_file(b.join("checkpoint.bin")).unwrap();
     std::fs::remove_file(b.join("train_log.csv")).unwrap();
-    train_guide(&b, spec(400, 4), std::slice::from_ref(&cat), true, "test", &quiet).unwrap();
+    train_guide(
+        &b,
+        spec(400, 4),
+        std::slice::from_ref(&cat),
+        true,
+        "test",
+        &quiet,
+    )
+    .unwrap();
     assert_eq!(read(&a).layers, read(&b).layers);
 }
 
@@ -265,15 +351,69 @@ fn bad_training_settings_are_refused_before_any_work() {
     let tmp = tempfile::tempdir().unwrap();
     let quiet = |_| {};
     for (bad, word) in [
-        (GuideSpec { pairs: 0, ..spec(10, 1) }, "pairs"),
-        (GuideSpec { epochs: 0, ..spec(10, 1) }, "epochs"),
-        (GuideSpec { batch_size: 0, ..spec(10, 1) }, "batch"),
-        (GuideSpec { learning_rate: f64::NAN, ..spec(10, 1) }, "learning rate"),
-        (GuideSpec { horizon_s: -1.0, ..spec(10, 1) }, "horizon"),
-        (GuideSpec { hidden: vec![], ..spec(10, 1) }, "hidden"),
-        (GuideSpec { parking_fraction: 2.0, ..spec(10, 1) }, "parking"),
-        (GuideSpec { validation_fraction: 1.0, ..spec(10, 1) }, "validation"),
-        (GuideSpec { split: "trian".into(), ..spec(10, 1) }, "split"),
+        (
+            GuideSpec {
+                pairs: 0,
+                ..spec(10, 1)
+            },
+            "pairs",
+        ),
+        (
+            GuideSpec {
+                epochs: 0,
+                ..spec(10, 1)
+            },
+            "epochs",
+        ),
+        (
+            GuideSpec {
+                batch_size: 0,
+                ..spec(10, 1)
+            },
+            "batch",
+        ),
+        (
+            GuideSpec {
+                learning_rate: f64::NAN,
+                ..spec(10, 1)
+            },
+            "learning rate",
+        ),
+        (
+            GuideSpec {
+                horizon_s: -1.0,
+                ..spec(10, 1)
+            },
+            "horizon",
+        ),
+        (
+            GuideSpec {
+                hidden: vec![],
+                ..spec(10, 1)
+            },
+            "hidden",
+        ),
+        (
+            GuideSpec {
+                parking_fraction: 2.0,
+                ..spec(10, 1)
+            },
+            "parking",
+        ),
+        (
+            GuideSpec {
+                validation_fraction: 1.0,
+                ..spec(10, 1)
+            },
+            "validation",
+        ),
+        (
+            GuideSpec {
+                split: "trian".into(),
+                ..spec(10, 1)
+            },
+            "split",
+        ),
     ] {
         let dir = tmp.path().join(word.replace(' ', "-"));
         let e = train_guide(&dir, bad, std::slice::from_ref(&cat), false, "t", &quiet)
@@ -309,7 +449,11 @@ fn the_guided_search_keeps_greedy_as_its_incumbent_at_any_size() {
                 .unwrap()
                 .plan(&s.problem().unwrap(), 0)
                 .unwrap();
-            for spec in ["ppo-search", "ppo-search[width=2;expand=2]", "ppo[incumbent=true;expand=1;width=1]"] {
+            for spec in [
+                "ppo-search",
+                "ppo-search[width=2;expand=2]",
+                "ppo[incumbent=true;expand=1;width=1]",
+            ] {
                 let plan = reg
                     .build(spec, Objective::MinTime)
                     .unwrap()
@@ -330,7 +474,10 @@ fn the_guided_search_keeps_greedy_as_its_incumbent_at_any_size() {
 #[test]
 fn guided_plans_are_deterministic_and_do_not_depend_on_object_order() {
     let reg = registry(None);
-    for (k, s) in eval_scenarios(3, 10, &ModelSpec::default()).into_iter().enumerate() {
+    for (k, s) in eval_scenarios(3, 10, &ModelSpec::default())
+        .into_iter()
+        .enumerate()
+    {
         let objects = s.objects().to_vec();
         let perm: Vec<usize> = (0..objects.len())
             .map(|i| (i * 7 + 3 + k) % objects.len())
