@@ -35,11 +35,13 @@ fn bench(c: &mut Criterion) {
             black_box(guide.estimate_s(&pair_features(&s, &d)))
         })
     });
-    g.bench_function("exact paper leg", |bench| {
+    // The model itself: the oracle would answer a repeated leg from its cache.
+    let (from, to) = (oracle.track(a).unwrap(), oracle.track(b).unwrap());
+    g.bench_function("exact paper leg (tabulated SGP4)", |bench| {
         let mut t = 0.0;
         bench.iter(|| {
             t += 17.0;
-            black_box(oracle.leg(a, 1, t).unwrap().unwrap())
+            black_box(oracle.model().leg(from, to, t).unwrap())
         })
     });
     g.finish();
