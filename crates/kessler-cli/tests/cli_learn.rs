@@ -389,15 +389,30 @@ fn train_guide_writes_a_guide_that_ppo_search_plans_with_and_resumes() {
     assert_eq!(v["format"], "kessler-leg-guide");
     assert_eq!(v["features"], "pair-v1");
     assert_eq!(v["model"]["name"], "paper");
-    assert!(v["training"]["command"].as_str().unwrap().contains("train-guide"));
+    assert!(
+        v["training"]["command"]
+            .as_str()
+            .unwrap()
+            .contains("train-guide")
+    );
     // Not silently replaced; resumed to more epochs; refused with other settings.
     let again = run(&guide_args(out.to_str().unwrap(), &[]));
     assert!(!again.status.success());
     assert!(String::from_utf8_lossy(&again.stderr).contains("--resume"));
-    let more = run(&guide_args(out.to_str().unwrap(), &["--epochs", "3", "--resume"]));
-    assert!(more.status.success(), "{}", String::from_utf8_lossy(&more.stderr));
+    let more = run(&guide_args(
+        out.to_str().unwrap(),
+        &["--epochs", "3", "--resume"],
+    ));
+    assert!(
+        more.status.success(),
+        "{}",
+        String::from_utf8_lossy(&more.stderr)
+    );
     assert!(String::from_utf8_lossy(&more.stderr).contains("(resumed)"));
-    let other = run(&guide_args(out.to_str().unwrap(), &["--hidden", "4", "--resume"]));
+    let other = run(&guide_args(
+        out.to_str().unwrap(),
+        &["--hidden", "4", "--resume"],
+    ));
     assert!(!other.status.success());
     assert!(String::from_utf8_lossy(&other.stderr).contains("hidden"));
     // The guide plans.

@@ -28,6 +28,7 @@ fn planners_lists_every_planner_with_its_options() {
             "greedy",
             "ga",
             "beam",
+            "mcts",
             "exact",
             "local",
             "ppo",

@@ -195,6 +195,7 @@ mod tests {
                 "greedy",
                 "ga",
                 "beam",
+                "mcts",
                 "exact",
                 "local",
                 "ppo",

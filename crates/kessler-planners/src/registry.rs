@@ -38,7 +38,8 @@ use crate::campaign::{
 use crate::objective::Objective;
 use crate::plan::{PlanError, Planner, SUBSET_OBJECTIVES, TOUR_OBJECTIVES};
 use crate::planners::{
-    BeamPlanner, ExactPlanner, GaPlanner, GreedyPlanner, LocalOptions, LocalSearch, RandomPlanner,
+    BeamPlanner, ExactPlanner, GaPlanner, GreedyPlanner, LocalOptions, LocalSearch, MctsPlanner,
+    RandomPlanner,
 };
 
 /// Builds a planner from complete options (the entry's defaults with the spec's keys merged
@@ -290,6 +291,12 @@ fn register_tour_planners(r: &mut PlannerRegistry) {
         ("beam", tours),
         "beam search over partial tours, keeping the `width` earliest-arriving",
         BeamPlanner::validate,
+        |p| Box::new(p),
+    ));
+    r.register(PlannerEntry::from_options::<MctsPlanner>(
+        ("mcts", tours),
+        "Monte Carlo tree search (UCT) over visiting orders, greedy or random rollouts, greedy's tour as the first incumbent",
+        MctsPlanner::validate,
         |p| Box::new(p),
     ));
     r.register(PlannerEntry::from_options::<ExactPlanner>(
@@ -643,7 +650,7 @@ mod tests {
         let all = r.build_list("all", Objective::MinTime).unwrap();
         assert_eq!(
             all.iter().map(|p| p.label.as_str()).collect::<Vec<_>>(),
-            ["random", "greedy", "ga", "beam", "exact", "local"]
+            ["random", "greedy", "ga", "beam", "mcts", "exact", "local"]
         );
         assert!(r.build_list(" , ", Objective::MinTime).is_err());
         let all = r.build_list("all", Objective::MaxVisits).unwrap();

@@ -5,7 +5,7 @@ mod common;
 use common::{assert_valid, brute_force, scenarios, ttr_range};
 use kessler_planners::planners::{
     BeamPlanner, ExactMethod, ExactPlanner, FixedOrder, GaPlanner, GreedyPlanner, LocalOptions,
-    LocalSearch, RandomPlanner, Strategy,
+    LocalSearch, MctsPlanner, RandomPlanner, Rollout, Strategy,
 };
 use kessler_planners::scenario::ModelSpec;
 use kessler_planners::{Objective, Plan, PlanError, Planner, PlannerRegistry, Problem};
@@ -32,6 +32,10 @@ fn heuristics() -> Vec<Box<dyn Planner>> {
             merge: false,
         }),
         Box::new(LocalSearch::new(Box::new(GreedyPlanner))),
+        Box::new(MctsPlanner {
+            iterations: 30,
+            ..MctsPlanner::default()
+        }),
         Box::new(LocalSearch {
             start: Box::new(RandomPlanner::default()),
             options: LocalOptions {
@@ -565,4 +569,98 @@ fn min_dv_is_planned_by_the_planners_that_declare_it() {
     let beam = registry.build("beam", Objective::MinTime).unwrap();
     let e = kessler_planners::check_supports(beam.as_ref(), &problem).unwrap_err();
     assert!(e.to_string().contains("(it plans for: min-time)"), "{e}");
+}
+
+#[test]
+fn mcts_finds_the_optimum_of_small_tours_and_never_loses_to_greedy() {
+    for (k, s) in scenarios(ModelSpec::default(), 6, 3, 5)
+        .into_iter()
+        .enumerate()
+    {
+        let problem = s.problem().unwrap();
+        let (_, best) = brute_force(problem.oracle()).unwrap();
+        let greedy = GreedyPlanner.plan(&s.problem().unwrap(), 0).unwrap();
+        for rollout in [Rollout::Greedy, Rollout::Random] {
+            let mcts = MctsPlanner {
+                iterations: 3000,
+                rollout,
+                ..MctsPlanner::default()
+            };
+            let plan = mcts.plan(&s.problem().unwrap(), 7).unwrap();
+            assert_valid(problem.oracle(), &plan);
+            assert!(plan.ttr_s() <= greedy.ttr_s(), "scenario {k} {rollout:?}");
+            // 3,000 iterations over 720 orders: the tree finds the optimum.
+            assert!(
+                (plan.ttr_s() - best).abs() <= 1e-9 * best,
+                "scenario {k} {rollout:?}: {} s, optimum {best} s",
+                plan.ttr_s()
+            );
+            // Seeded: the same seed, the same plan.
+            let again = mcts.plan(&s.problem().unwrap(), 7).unwrap();
+            assert_eq!(again.order, plan.order);
+        }
+    }
+}
+
+#[test]
+fn mcts_that_searches_the_whole_tree_proves_its_tour() {
+    let s = &scenarios(ModelSpec::default(), 5, 1, 9)[0];
+    let problem = s.problem().unwrap();
+    let (_, best) = brute_force(problem.oracle()).unwrap();
+    let plan = MctsPlanner {
+        iterations: 100_000,
+        ..MctsPlanner::default()
+    }
+    .plan(&s.problem().unwrap(), 0)
+    .unwrap();
+    assert_eq!(plan.proven_optimal, Some(true));
+    assert!((plan.ttr_s() - best).abs() <= 1e-9 * best);
+    // 325 nodes in the tree of 5 objects: it stopped long before its 100,000 iterations.
+    assert!(plan.stats.tours_evaluated < 2_000, "{}", plan.stats.tours_evaluated);
+    // Fewer iterations than nodes: no proof claimed.
+    let short = MctsPlanner {
+        iterations: 50,
+        ..MctsPlanner::default()
+    }
+    .plan(&s.problem().unwrap(), 0)
+    .unwrap();
+    assert_eq!(short.proven_optimal, None);
+}
+
+#[test]
+fn mcts_keeps_its_time_limit_and_refuses_bad_options() {
+    let s = &scenarios(ModelSpec::default(), 10, 1, 3)[0];
+    let mcts = MctsPlanner {
+        iterations: 1_000_000,
+        time_limit_s: Some(0.3),
+        ..MctsPlanner::default()
+    };
+    let plan = mcts.plan(&s.problem().unwrap(), 0).unwrap();
+    assert_eq!(
+        plan.stats.stopped_by,
+        Some(kessler_planners::Limit::TimeLimit)
+    );
+    assert!(
+        plan.stats.elapsed_s < 0.3 * 1.1 + 0.2,
+        "{} s",
+        plan.stats.elapsed_s
+    );
+    let reg = PlannerRegistry::builtin();
+    for bad in [
+        "mcts[iterations=0]",
+        "mcts[exploration=-1]",
+        "mcts[rollout=smart]",
+        "mcts[time_limit_s=-2]",
+        "mcts[iteration=5]",
+    ] {
+        assert!(reg.build(bad, Objective::MinTime).is_err(), "{bad}");
+    }
+    assert_eq!(
+        reg.build("mcts[rollout=random]", Objective::MinTime)
+            .unwrap()
+            .name(),
+        "mcts-random"
+    );
+    // A tour planner: refused on a campaign.
+    assert!(reg.build("mcts", Objective::MaxVisits).is_err());
 }

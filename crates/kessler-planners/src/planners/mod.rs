@@ -7,6 +7,7 @@ pub mod fixed;
 pub mod ga;
 pub mod greedy;
 pub mod local;
+pub mod mcts;
 pub mod random;
 
 pub use beam::BeamPlanner;
@@ -15,4 +16,5 @@ pub use fixed::FixedOrder;
 pub use ga::GaPlanner;
 pub use greedy::GreedyPlanner;
 pub use local::{LocalOptions, LocalSearch, Strategy};
+pub use mcts::{MctsPlanner, Rollout};
 pub use random::RandomPlanner;
