@@ -106,7 +106,7 @@ pub struct TrainArgs {
 
 pub use kessler_eval::plot::LEARNING_CURVE;
 
-fn parse_hidden(s: &str) -> Result<Vec<usize>> {
+pub(crate) fn parse_hidden(s: &str) -> Result<Vec<usize>> {
     s.split(',')
         .map(|w| {
             w.trim()

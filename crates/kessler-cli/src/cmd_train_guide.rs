@@ -65,20 +65,8 @@ pub struct TrainGuideArgs {
     pub resume: bool,
 }
 
-fn parse_hidden(s: &str) -> Result<Vec<usize>> {
-    s.split(',')
-        .map(|w| {
-            w.trim()
-                .parse::<usize>()
-                .ok()
-                .filter(|&w| w > 0)
-                .ok_or_else(|| anyhow!("--hidden: {w:?} is not a positive layer width"))
-        })
-        .collect()
-}
-
 pub fn run(args: &TrainGuideArgs) -> Result<()> {
-    let hidden = parse_hidden(&args.hidden)?;
+    let hidden = crate::cmd_train::parse_hidden(&args.hidden)?;
     let model = args.model.spec()?;
     // Inputs are never outputs: no catalogue may sit where the run writes.
     for c in &args.catalog {

@@ -134,15 +134,7 @@ impl LegTimeGuide {
         let mut out = Vec::with_capacity(layers.len());
         for (k, l) in layers.iter().enumerate() {
             let cols = l.bias.len();
-            if l.weight.len() != width || l.weight.iter().any(|r| r.len() != cols) {
-                return Err(format!(
-                    "layer {k}: weight must be {width} rows of {cols} values (the bias length)"
-                ));
-            }
-            let weight: Vec<f32> = l.weight.concat();
-            if weight.iter().chain(&l.bias).any(|x| !x.is_finite()) {
-                return Err(format!("layer {k}: non-finite weight"));
-            }
+            let weight = l.checked_flat(k, width)?;
             out.push(Dense {
                 weight,
                 bias: l.bias.clone(),

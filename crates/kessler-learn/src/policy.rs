@@ -283,15 +283,7 @@ impl Mlp {
         let mut out = Vec::with_capacity(layers.len());
         for (k, l) in layers.iter().enumerate() {
             let cols = l.bias.len();
-            if l.weight.len() != width || l.weight.iter().any(|r| r.len() != cols) {
-                return Err(format!(
-                    "layer {k}: weight must be {width} rows of {cols} values (the bias length)"
-                ));
-            }
-            let flat: Vec<f32> = l.weight.concat();
-            if flat.iter().chain(&l.bias).any(|x| !x.is_finite()) {
-                return Err(format!("layer {k}: non-finite weight"));
-            }
+            let flat = l.checked_flat(k, width)?;
             out.push(Linear {
                 weight: Param::from_tensor(Tensor::from_data(
                     TensorData::new(flat, [width, cols]),
@@ -341,6 +333,22 @@ pub struct DenseLayer {
 }
 
 impl DenseLayer {
+    /// The weights row-major, checked to be layer `k` of a network: `inputs` rows of the
+    /// bias's length, every number finite.
+    pub fn checked_flat(&self, k: usize, inputs: usize) -> Result<Vec<f32>, String> {
+        let cols = self.bias.len();
+        if self.weight.len() != inputs || self.weight.iter().any(|r| r.len() != cols) {
+            return Err(format!(
+                "layer {k}: weight must be {inputs} rows of {cols} values (the bias length)"
+            ));
+        }
+        let flat: Vec<f32> = self.weight.concat();
+        if flat.iter().chain(&self.bias).any(|x| !x.is_finite()) {
+            return Err(format!("layer {k}: non-finite weight"));
+        }
+        Ok(flat)
+    }
+
     fn with_rows(mut self, rows: usize) -> Self {
         self.weight.resize(rows, vec![0.0; self.bias.len()]);
         self

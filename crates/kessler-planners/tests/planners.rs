@@ -616,7 +616,11 @@ fn mcts_that_searches_the_whole_tree_proves_its_tour() {
     assert_eq!(plan.proven_optimal, Some(true));
     assert!((plan.ttr_s() - best).abs() <= 1e-9 * best);
     // 325 nodes in the tree of 5 objects: it stopped long before its 100,000 iterations.
-    assert!(plan.stats.tours_evaluated < 2_000, "{}", plan.stats.tours_evaluated);
+    assert!(
+        plan.stats.tours_evaluated < 2_000,
+        "{}",
+        plan.stats.tours_evaluated
+    );
     // Fewer iterations than nodes: no proof claimed.
     let short = MctsPlanner {
         iterations: 50,
