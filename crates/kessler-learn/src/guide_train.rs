@@ -430,24 +430,34 @@ fn compute_pairs(
                 c.scenario
             )));
         }
+        if done[c.scenario] {
+            return Err(TrainError::Resume(format!(
+                "{}: scenario {} is recorded twice",
+                chunks.path().display(),
+                c.scenario
+            )));
+        }
         done[c.scenario] = true;
     }
-    // Rows of a batch whose scenarios were never recorded are dropped: that batch is redone.
+    // Rows of a batch whose scenarios were never recorded (a kill between the two appends)
+    // are dropped from the journal: that batch is redone.
+    let journalled = pair_rows.len();
     let mut rows: Vec<PairRow> = pair_rows
         .into_iter()
         .filter(|r| done.get(r.scenario).copied().unwrap_or(false))
         .collect();
     let recorded: usize = done_rows.iter().map(|c| c.pairs).sum();
     if rows.len() != recorded {
+        return Err(TrainError::Resume(format!(
+            "{} holds {} pairs of finished scenarios, {} recorded in {CHUNKS}: the files were \
+             edited or mixed; start another output directory",
+            pairs.path().display(),
+            rows.len(),
+            recorded
+        )));
+    }
+    if rows.len() != journalled {
         pairs.rewrite(&rows)?;
-        if rows.len() != recorded {
-            return Err(TrainError::Resume(format!(
-                "{} holds {} pairs of finished scenarios, {} recorded in {CHUNKS}",
-                pairs.path().display(),
-                rows.len(),
-                recorded
-            )));
-        }
     }
     // Scenario k of the run is scenario k / catalogues of catalogue k mod catalogues.
     let per_catalog = total.div_ceil(catalogs.len());

@@ -343,6 +343,33 @@ fn training_is_seeded_and_resumes_exactly() {
     )
     .unwrap();
     assert_eq!(read(&a).layers, read(&b).layers);
+    // The dropped rows are gone from the journal, so it resumes again, and the same.
+    let pairs = |d: &std::path::Path| std::fs::read_to_string(d.join("pairs.csv")).unwrap();
+    assert_eq!(pairs(&b).lines().count(), pairs(&a).lines().count());
+    train_guide(
+        &b,
+        spec(400, 5),
+        std::slice::from_ref(&cat),
+        true,
+        "test",
+        &quiet,
+    )
+    .unwrap();
+    // An edited journal is refused, not silently used.
+    let text = std::fs::read_to_string(&chunks).unwrap();
+    let first = text.lines().nth(1).unwrap().to_string();
+    std::fs::write(&chunks, format!("{text}{first}\n")).unwrap();
+    let e = train_guide(
+        &b,
+        spec(400, 5),
+        std::slice::from_ref(&cat),
+        true,
+        "test",
+        &quiet,
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("twice"), "{e}");
 }
 
 #[test]
