@@ -343,6 +343,18 @@ pub fn train_guide(
             dir: dir.display().to_string(),
         });
     }
+    // Files of a run without its settings cannot be trusted, resumed or not.
+    if !has_run {
+        for name in [FINGERPRINT, PAIRS, CHUNKS, LOG, CHECKPOINT] {
+            if dir.join(name).exists() {
+                return Err(TrainError::Resume(format!(
+                    "{} holds {name} but no {RUN}: files of another or broken run; choose another \
+                     output directory",
+                    dir.display()
+                )));
+            }
+        }
+    }
     std::fs::create_dir_all(dir).map_err(|e| kessler_io::IoError::Io {
         path: dir.display().to_string(),
         source: e,
@@ -617,6 +629,12 @@ fn fit(
             source: e,
         })?;
         let (e, m, o) = restore(&bytes, model)?;
+        if e > spec.epochs {
+            return Err(TrainError::Resume(format!(
+                "the run has done {e} epochs, more than the {} asked for: ask for at least {e}",
+                spec.epochs
+            )));
+        }
         epoch = e;
         model = m;
         optim = o;
@@ -668,8 +686,13 @@ fn fit(
             validation_rmse_s: rmse,
             elapsed_s: base_s + session.elapsed().as_secs_f64(),
         };
-        write_atomic(&checkpoint, &save(epoch, &model, &optim)?)?;
+        if !(mae.is_finite() && rmse.is_finite()) {
+            return Err(TrainError::NonFinite("guide validation error"));
+        }
+        // The log row first: a kill before the checkpoint leaves the log one epoch ahead,
+        // which the resume cuts back to the checkpoint's epochs.
         log.append(&[row])?;
+        write_atomic(&checkpoint, &save(epoch, &model, &optim)?)?;
         last = Some(row);
         // The next epoch's shuffle depends only on the seed and the epoch (resume-exact).
         rng = kessler_planners::rng::rng(spec.seed, 0x6A1D_5EED + epoch as u64);

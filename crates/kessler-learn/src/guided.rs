@@ -10,8 +10,9 @@
 //! is infeasible (a Δv budget, the horizon), the next `expand` are tried, so a guide never
 //! turns a feasible step into a dead end.
 //!
-//! Planners: `ppo-search` (the guided search sized to `beam`'s time) and `ppo`'s default
-//! `decode=guided` (a narrow one at about greedy's time). The guide is the learned leg-time
+//! Planners: `ppo-search` (the guided search sized to `beam`'s time) and `ppo`'s
+//! `decode=guided` (a narrow one at about greedy's time; what `decode=auto`, the default, means
+//! with the shipped policy). The guide is the learned leg-time
 //! network ([`crate::guide`]) or, for comparison, the hand-made plane-angle rule
 //! ([`Guide::PlaneAngle`]).
 
@@ -38,7 +39,7 @@ pub const PLANE_GUIDE_ANGLE_RAD: f64 = 0.1;
 /// What ranks the children of a search step.
 #[derive(Debug, Clone)]
 pub enum Guide {
-    /// A trained leg-time network, with the SHA-256 of its file.
+    /// A trained leg-time network, with the SHA-256 of its JSON as kessler writes it.
     Learned {
         guide: Arc<LegTimeGuide>,
         digest: String,
@@ -228,7 +229,13 @@ pub fn guided_search(
                 (0..n)
                     .filter(|&j| !prefix.visited[j])
                     .map(|j| {
-                        let tau = guide.estimate_s(oracle, &chaser, j, t).max(lower);
+                        // A non-finite estimate ranks last, never first.
+                        let tau = guide.estimate_s(oracle, &chaser, j, t);
+                        let tau = if tau.is_finite() {
+                            tau.max(lower)
+                        } else {
+                            f64::INFINITY
+                        };
                         (prefix.stop.ready_s + tau, p, j)
                     })
                     .collect::<Vec<_>>()
@@ -287,12 +294,9 @@ pub fn guided_search(
             next.stop = *s;
             Some(next)
         });
+        // Greedy's lane, when alive, put its children in the first batch.
         if kept.is_empty() {
-            // Only greedy's lane goes on (or nothing: a dead end everywhere).
-            match &lane {
-                Some(l) => kept.push(l.clone()),
-                None => return Ok(None),
-            }
+            return Ok(None);
         }
         beam = kept;
     }

@@ -370,6 +370,31 @@ fn training_is_seeded_and_resumes_exactly() {
     .unwrap_err()
     .to_string();
     assert!(e.contains("twice"), "{e}");
+    // Fewer epochs than the run has done: refused, naming both.
+    let e = train_guide(
+        &a,
+        spec(400, 2),
+        std::slice::from_ref(&cat),
+        true,
+        "test",
+        &quiet,
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("4 epochs") && e.contains("the 2"), "{e}");
+    // Journals without their run.json are never picked up by a new run.
+    std::fs::remove_file(a.join("run.json")).unwrap();
+    let e = train_guide(
+        &a,
+        spec(400, 4),
+        std::slice::from_ref(&cat),
+        false,
+        "test",
+        &quiet,
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("no run.json"), "{e}");
 }
 
 #[test]

@@ -16,8 +16,9 @@ use crate::rng;
 pub const DEFAULT_MCTS_ITERATIONS: usize = 200;
 /// Default for [`MctsPlanner::exploration`].
 pub const DEFAULT_MCTS_EXPLORATION: f64 = 0.1;
-/// Most iterations accepted (a bigger number is a typo: 10⁷ iterations take days).
-pub const MAX_MCTS_ITERATIONS: usize = 10_000_000;
+/// Most iterations accepted: each adds a node of about 10 × n bytes, so 10⁶ iterations at 50
+/// objects hold about half a gigabyte.
+pub const MAX_MCTS_ITERATIONS: usize = 1_000_000;
 
 /// How a leaf is completed to a whole tour for its value.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -32,8 +33,9 @@ pub enum Rollout {
 /// Monte Carlo tree search: each iteration descends the tree of partial tours by UCT
 /// (mean value + `exploration` × √(ln N / n)), adds one child (its exact leg), completes it by
 /// a `rollout` and backs the value up; the value of a tour is greedy's TTR divided by its TTR
-/// (about 1; above 1 is better than greedy). Greedy's own tour is the first incumbent, so the
-/// result — the best complete tour any rollout found — is never worse than greedy's. Subtrees
+/// (about 1; above 1 is better than greedy; when greedy dead-ends, the first complete
+/// rollout's TTR is the unit). Greedy's own tour is the first incumbent, so the result — the
+/// best complete tour any rollout found — is never worse than greedy's. Subtrees
 /// searched to the end are passed by; when the whole tree is, the search stops early and the
 /// plan is proven optimal.
 /// Deterministic for a seed, except where `time_limit_s` stops it.
@@ -167,15 +169,16 @@ impl Planner for MctsPlanner {
         let ctx = PlanContext::new(problem, self.time_limit_s);
         let n = ctx.n;
         let mut r = rng::rng(seed, 0x3C75);
-        // Greedy's tour: the first incumbent and the value's unit.
+        // Greedy's tour, when it flies: the first incumbent and the value's unit (else the
+        // first complete rollout's TTR is the unit).
         let mut greedy = Vec::with_capacity(n);
         let mut unvisited = remaining(n, &[]);
-        if !complete_greedily(&ctx, Stop::START, &mut greedy, &mut unvisited)? {
-            return Err(ctx.infeasible("mcts", "greedy's tour reached a dead end"));
+        let mut best: Option<(Vec<usize>, f64)> = None;
+        if complete_greedily(&ctx, Stop::START, &mut greedy, &mut unvisited)? {
+            let walk = ctx.walk(Stop::START, &greedy, 0, f64::INFINITY)?;
+            best = Some((greedy, walk.stop.arrive_s));
         }
-        let walk = ctx.walk(Stop::START, &greedy, 0, f64::INFINITY)?;
-        let unit = walk.stop.arrive_s.max(1.0);
-        let mut best = (greedy, walk.stop.arrive_s);
+        let mut unit = best.as_ref().map(|b| b.1.max(1.0));
         let mut tree = vec![Node {
             parent: None,
             object: None,
@@ -252,12 +255,12 @@ impl Planner for MctsPlanner {
             let value = match complete(&ctx, self.rollout, &tree[k].visited, tree[k].stop, &mut r)?
             {
                 Some((tail, ttr)) => {
-                    if ttr < best.1 {
+                    if best.as_ref().is_none_or(|b| ttr < b.1) {
                         let mut order = Node::order(&tree, k);
                         order.extend(tail);
-                        best = (order, ttr);
+                        best = Some((order, ttr));
                     }
-                    unit / ttr.max(1.0)
+                    *unit.get_or_insert(ttr.max(1.0)) / ttr.max(1.0)
                 }
                 None => 0.0,
             };
@@ -279,8 +282,17 @@ impl Planner for MctsPlanner {
                 up = tree[u].parent;
             }
         }
+        let Some((order, _)) = best else {
+            return Err(ctx.infeasible(
+                "mcts",
+                format!(
+                    "greedy's tour and every rollout of {} iterations reached a dead end",
+                    self.iterations
+                ),
+            ));
+        };
         // A tree searched to the end tried every order: its best is the optimum.
         let proven = tree[0].exhausted.then_some(true);
-        ctx.finish(self.name(), best.0, proven, stopped_by)
+        ctx.finish(self.name(), order, proven, stopped_by)
     }
 }
