@@ -55,9 +55,8 @@ const SHIPPED_GUIDE: &str = include_str!("../policies/guide-leg-time-iridium33.j
 pub fn pair_features(chaser: &StateVector, target: &StateVector) -> [f32; PAIR_FEATURES] {
     let (rc, vc) = (chaser.position_km, chaser.velocity_km_s);
     let (rt, vt) = (target.position_km, target.velocity_km_s);
-    let hc = rc.cross(vc).normalize_or_zero();
-    let ht = rt.cross(vt).normalize_or_zero();
-    let plane = hc.dot(ht).clamp(-1.0, 1.0).acos();
+    let (hc, ht) = (unit_normal(chaser), unit_normal(target));
+    let plane = plane_angle_rad(chaser, target);
     // Coplanar orbits have no line of nodes: measure both from the chaser's position then.
     let node = hc.cross(ht);
     let node = if node.length() > 1e-9 {
@@ -98,6 +97,16 @@ pub fn pair_features(chaser: &StateVector, target: &StateVector) -> [f32; PAIR_F
     ];
     // A degenerate state (a NaN from a zero vector) must not poison the network.
     row.map(|x| if x.is_finite() { x as f32 } else { 0.0 })
+}
+
+/// The unit normal of a state's orbit plane (zero for a degenerate state).
+fn unit_normal(s: &StateVector) -> DVec3 {
+    s.position_km.cross(s.velocity_km_s).normalize_or_zero()
+}
+
+/// The angle between the orbit planes of two states, rad.
+pub fn plane_angle_rad(a: &StateVector, b: &StateVector) -> f64 {
+    unit_normal(a).dot(unit_normal(b)).clamp(-1.0, 1.0).acos()
 }
 
 fn semi_major_and_eccentricity(r: DVec3, v: DVec3) -> (f64, f64) {

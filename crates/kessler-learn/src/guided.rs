@@ -28,7 +28,7 @@ use kessler_transfers::{LegOracle, Origin};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::guide::{GuideFile, LegTimeGuide, pair_features, shipped_guide};
+use crate::guide::{GuideFile, LegTimeGuide, pair_features, plane_angle_rad, shipped_guide};
 
 /// Leg time of the hand-made plane-angle guide for coplanar orbits, s: a typical
 /// Δv-optimal leg between Iridium 33 fragments (SPEC §4: 4,900–5,700 s).
@@ -109,13 +109,7 @@ impl Guide {
         match self {
             Self::Learned { guide, .. } => guide.estimate_s(&pair_features(c, &target)),
             Self::PlaneAngle => {
-                let hc = c.position_km.cross(c.velocity_km_s).normalize_or_zero();
-                let ht = target
-                    .position_km
-                    .cross(target.velocity_km_s)
-                    .normalize_or_zero();
-                let angle = hc.dot(ht).clamp(-1.0, 1.0).acos();
-                PLANE_GUIDE_BASE_S * (1.0 + angle / PLANE_GUIDE_ANGLE_RAD)
+                PLANE_GUIDE_BASE_S * (1.0 + plane_angle_rad(c, &target) / PLANE_GUIDE_ANGLE_RAD)
             }
         }
     }
@@ -312,6 +306,19 @@ pub fn guided_search(
         .map(|p| (p.order, p.stop.arrive_s)))
 }
 
+/// Online re-planning by guided search: the next object of the best tour completing `done`
+/// from `stop` (`None` at a dead end).
+pub fn guided_next(
+    ctx: &PlanContext<'_>,
+    guide: &Guide,
+    size: GuidedWidth,
+    done: &[usize],
+    stop: &Stop,
+) -> Result<Option<usize>, PlanError> {
+    let found = guided_search(ctx, guide, size, done, *stop)?;
+    Ok(found.and_then(|(order, _)| order.get(done.len()).copied()))
+}
+
 /// Default width of `ppo-search`.
 pub const DEFAULT_SEARCH_WIDTH: usize = 24;
 /// Default exact legs per step of `ppo-search`.
@@ -459,8 +466,7 @@ impl Planner for GuidedSearchPlanner {
     ) -> Result<Option<usize>, PlanError> {
         self.guide.check(&self.name(), problem)?;
         let ctx = PlanContext::new(problem, self.time_limit_s);
-        let found = guided_search(&ctx, &self.guide, self.size, done, *stop)?;
-        Ok(found.and_then(|(order, _)| order.get(done.len()).copied()))
+        guided_next(&ctx, &self.guide, self.size, done, stop)
     }
 }
 

@@ -12,7 +12,7 @@ use rayon::prelude::*;
 
 use crate::env::action_mask;
 use crate::features::{Observation, observe};
-use crate::guided::{Guide, GuidedWidth, guided_search};
+use crate::guided::{Guide, GuidedWidth, guided_next, guided_search};
 use crate::policy::{
     Policy, PolicyInput, argmax_masked, masked_probabilities, sample_masked, to_f32_vec,
 };
@@ -50,12 +50,7 @@ pub enum Decode {
     /// The learned leg-time guide steering a search of `width` prefixes and `expand` exact
     /// legs a step (for 10 objects, in proportion to the size when `scale`), with greedy's
     /// tour as the incumbent when `incumbent` ([`crate::guided`]); the policy is not consulted.
-    Guided {
-        width: usize,
-        expand: usize,
-        incumbent: bool,
-        scale: bool,
-    },
+    Guided(GuidedWidth),
 }
 
 /// A partial tour while decoding.
@@ -345,20 +340,14 @@ impl Planner for PpoPlanner {
 
     fn fingerprint(&self) -> String {
         let guided = match (self.decode, &self.guide) {
-            (
-                Decode::Guided {
-                    width,
-                    expand,
-                    incumbent,
-                    scale,
-                },
-                Some(g),
-            ) => {
-                format!(
-                    " width={width} expand={expand} incumbent={incumbent} scale={scale} {}",
-                    g.fingerprint()
-                )
-            }
+            (Decode::Guided(size), Some(g)) => format!(
+                " width={} expand={} incumbent={} scale={} {}",
+                size.width,
+                size.expand,
+                size.incumbent,
+                size.scale,
+                g.fingerprint()
+            ),
             _ => String::new(),
         };
         format!(
@@ -382,34 +371,18 @@ impl Planner for PpoPlanner {
             Decode::Greedy => self.rollouts(&ctx, 1, &mut rng)?,
             Decode::Sample { samples } => self.rollouts(&ctx, samples, &mut rng)?,
             Decode::Beam { width } => self.beam(&ctx, width)?,
-            Decode::Guided {
-                width,
-                expand,
-                incumbent,
-                scale,
-            } => {
-                let size = GuidedWidth {
-                    width,
-                    expand,
-                    incumbent,
-                    scale,
-                };
-                match guided_search(&ctx, self.guide()?, size, &[], Stop::START)? {
-                    Some((order, ttr)) => {
-                        let visited = vec![true; n];
-                        vec![Partial {
-                            stop: Stop {
-                                arrive_s: ttr,
-                                ..Stop::START
-                            },
-                            visited,
-                            order,
-                            log_prob: 0.0,
-                        }]
-                    }
-                    None => Vec::new(),
-                }
-            }
+            Decode::Guided(size) => guided_search(&ctx, self.guide()?, size, &[], Stop::START)?
+                .map(|(order, ttr)| Partial {
+                    stop: Stop {
+                        arrive_s: ttr,
+                        ..Stop::START
+                    },
+                    visited: vec![true; n],
+                    order,
+                    log_prob: 0.0,
+                })
+                .into_iter()
+                .collect(),
         };
         let best = tours
             .into_iter()
@@ -448,22 +421,9 @@ impl Planner for PpoPlanner {
         seed: u64,
     ) -> Result<Option<usize>, PlanError> {
         self.check(problem)?;
-        if let Decode::Guided {
-            width,
-            expand,
-            incumbent,
-            scale,
-        } = self.decode
-        {
+        if let Decode::Guided(size) = self.decode {
             let ctx = PlanContext::new(problem, None);
-            let size = GuidedWidth {
-                width,
-                expand,
-                incumbent,
-                scale,
-            };
-            let found = guided_search(&ctx, self.guide()?, size, done, *stop)?;
-            return Ok(found.and_then(|(order, _)| order.get(done.len()).copied()));
+            return guided_next(&ctx, self.guide()?, size, done, stop);
         }
         let mut visited = vec![false; problem.len()];
         for &j in done {

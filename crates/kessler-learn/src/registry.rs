@@ -96,20 +96,15 @@ impl PpoOptions {
                 Err(format!("{name} must be in 1..={MAX_DECODE_WIDTH}, got {k}"))
             }
         };
+        let guided = || {
+            crate::guided::check_size("ppo", self.width, self.expand, self.incumbent, self.scale)
+                .map(Decode::Guided)
+                .map_err(|e| e.to_string())
+        };
         let decode = match self.decode.as_str() {
-            "auto" if self.policy == "default" && !self.stochastic => Decode::Guided {
-                width: count("width", self.width)?,
-                expand: count("expand", self.expand)?,
-                incumbent: self.incumbent,
-                scale: self.scale,
-            },
+            "auto" if self.policy == "default" && !self.stochastic => guided()?,
             "auto" | "greedy" => Decode::Greedy,
-            "guided" => Decode::Guided {
-                width: count("width", self.width)?,
-                expand: count("expand", self.expand)?,
-                incumbent: self.incumbent,
-                scale: self.scale,
-            },
+            "guided" => guided()?,
             "sample" => Decode::Sample {
                 samples: count("samples", self.samples)?,
             },
@@ -159,7 +154,7 @@ pub fn ppo_entry(default_policy: Option<&Path>) -> PlannerEntry {
             planner.decode = decode;
             planner.polish = options.polish;
             planner.temperature = options.temperature;
-            if matches!(decode, Decode::Guided { .. }) {
+            if matches!(decode, Decode::Guided(_)) {
                 planner.guide = Some(
                     crate::guided::Guide::named(&options.guide)
                         .map_err(|m| format!("ppo: option guide: {m}"))?,
