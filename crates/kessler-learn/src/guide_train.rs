@@ -31,6 +31,7 @@ use kessler_transfers::Origin;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
+use crate::checkpoint;
 use crate::error::TrainError;
 use crate::guide::{GuideFile, GuideTraining, LegTimeGuide, PAIR_FEATURES, pair_features};
 use crate::policy::{Mlp, to_f32_vec};
@@ -719,50 +720,24 @@ fn save(epoch: usize, model: &Mlp, optim: &ModuleOptimizer) -> Result<Vec<u8>, T
     let o = optim
         .into_bytes()
         .map_err(|e| TrainError::Checkpoint(e.to_string()))?;
-    let mut out = CHECKPOINT_MAGIC.to_vec();
-    out.extend_from_slice(&(epoch as u64).to_le_bytes());
-    for part in [&m[..], &o[..]] {
-        out.extend_from_slice(&(part.len() as u64).to_le_bytes());
-        out.extend_from_slice(part);
-    }
-    Ok(out)
+    let epoch = (epoch as u64).to_le_bytes();
+    Ok(checkpoint::pack(CHECKPOINT_MAGIC, &[&epoch, &m, &o]))
 }
 
 fn restore(bytes: &[u8], model: Mlp) -> Result<(usize, Mlp, ModuleOptimizer), TrainError> {
-    let bad = |m: &str| TrainError::Checkpoint(m.to_string());
-    let rest = bytes
-        .strip_prefix(CHECKPOINT_MAGIC)
-        .ok_or_else(|| bad("not a kessler guide checkpoint (wrong header)"))?;
-    let mut cursor = rest;
-    let read_u64 = |cursor: &mut &[u8]| -> Result<u64, TrainError> {
-        if cursor.len() < 8 {
-            return Err(bad("truncated"));
-        }
-        let (head, tail) = cursor.split_at(8);
-        *cursor = tail;
-        Ok(u64::from_le_bytes(
-            head.try_into().map_err(|_| bad("truncated"))?,
-        ))
-    };
-    let epoch = read_u64(&mut cursor)? as usize;
-    let mut parts = Vec::new();
-    for _ in 0..2 {
-        let len = read_u64(&mut cursor)? as usize;
-        if cursor.len() < len {
-            return Err(bad("truncated"));
-        }
-        let (part, tail) = cursor.split_at(len);
-        parts.push(part.to_vec());
-        cursor = tail;
-    }
-    let record = ModuleRecord::from_bytes(Bytes::from_bytes_vec(parts[0].clone()))
+    let parts = checkpoint::unpack(bytes, CHECKPOINT_MAGIC, 3, "guide")?;
+    let epoch: [u8; 8] = parts[0]
+        .try_into()
+        .map_err(|_| TrainError::Checkpoint("epoch: not 8 bytes".into()))?;
+    let epoch = u64::from_le_bytes(epoch) as usize;
+    let record = ModuleRecord::from_bytes(Bytes::from_bytes_vec(parts[1].to_vec()))
         .map_err(|e| TrainError::Checkpoint(format!("model: {e}")))?;
     let model = model
         .try_load_record(record)
         .map_err(|e| TrainError::Checkpoint(format!("model: {e}")))?;
     let optim = AdamConfig::new()
         .init()
-        .from_bytes(Bytes::from_bytes_vec(parts[1].clone()))
+        .from_bytes(Bytes::from_bytes_vec(parts[2].to_vec()))
         .map_err(|e| TrainError::Checkpoint(format!("optimizer: {e}")))?;
     Ok((epoch, model, optim))
 }

@@ -7,8 +7,8 @@
 //! ([`planner`]), and the learned leg-time guide that steers search (`ppo`'s fast mode and
 //! `ppo-search`: [`guide`], [`guided`], [`guide_train`]).
 //!
-//! The modules are layered one way, each using only those before it: [`error`],
-//! [`features`], [`env`](mod@env), [`policy`], [`pointer`](mod@pointer), [`ppo`],
+//! The modules are layered one way, each using only those before it: [`error`], `checkpoint`
+//! (the checkpoint files' framing), [`features`], [`env`](mod@env), [`policy`], [`pointer`](mod@pointer), [`ppo`],
 //! [`policy_file`], [`guide`] (the learned leg-time guide), [`guided`] (guided beam search and
 //! `ppo-search`), [`guide_train`] (training a guide), [`imitation`], [`train`], [`run`],
 //! [`planner`], [`registry`](mod@registry), [`campaign`], [`campaign_env`] (the campaign
@@ -16,6 +16,7 @@
 
 pub mod campaign;
 pub mod campaign_env;
+mod checkpoint;
 pub mod env;
 pub mod error;
 pub mod features;

@@ -20,6 +20,7 @@ use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
+use crate::checkpoint;
 use crate::env::{DebrisEnv, EnvSnapshot, Step};
 use crate::error::{EnvError, TrainError};
 use crate::policy::{
@@ -549,36 +550,14 @@ impl<A: Architecture> Trainer<A> {
             .optim
             .into_bytes()
             .map_err(|e| TrainError::Checkpoint(e.to_string()))?;
-        let mut out = CHECKPOINT_MAGIC.to_vec();
-        for part in [&json[..], &model[..], &optim[..]] {
-            out.extend_from_slice(&(part.len() as u64).to_le_bytes());
-            out.extend_from_slice(part);
-        }
-        Ok(out)
+        Ok(checkpoint::pack(CHECKPOINT_MAGIC, &[&json, &model, &optim]))
     }
 
     /// Rebuilds a trainer from [`Trainer::checkpoint`] bytes over freshly built `envs` (the
     /// same sources and seeds as the original run). A checkpoint of another architecture is
     /// an error naming it.
     pub fn restore(bytes: &[u8], envs: Vec<DebrisEnv>) -> Result<Self, TrainError> {
-        let bad = |m: &str| TrainError::Checkpoint(m.to_string());
-        let mut rest = bytes
-            .strip_prefix(CHECKPOINT_MAGIC)
-            .ok_or_else(|| bad("not a kessler PPO checkpoint (wrong header)"))?;
-        let mut parts = Vec::new();
-        for _ in 0..3 {
-            if rest.len() < 8 {
-                return Err(bad("truncated"));
-            }
-            let (len, tail) = rest.split_at(8);
-            let len = u64::from_le_bytes(len.try_into().map_err(|_| bad("truncated"))?) as usize;
-            if tail.len() < len {
-                return Err(bad("truncated"));
-            }
-            let (part, tail) = tail.split_at(len);
-            parts.push(part);
-            rest = tail;
-        }
+        let parts = checkpoint::unpack(bytes, CHECKPOINT_MAGIC, 3, "PPO")?;
         let arch: ArchOnly = serde_json::from_slice(parts[0])
             .map_err(|e| TrainError::Checkpoint(format!("state: {e}")))?;
         if arch.arch != A::NAME {
