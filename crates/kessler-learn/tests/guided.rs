@@ -9,7 +9,7 @@ use kessler_learn::guided::{Guide, GuidedWidth, guided_search};
 use kessler_learn::registry;
 use kessler_orbits::{Catalog, LoadOptions};
 use kessler_planners::scenario::{ModelSpec, Scenario, sample_scenarios, split_objects};
-use kessler_planners::{Objective, PlanContext, Planner, PlannerRegistry, Stop};
+use kessler_planners::{Objective, Plan, PlanContext, Planner, PlannerRegistry, Stop};
 use kessler_transfers::Origin;
 
 fn catalog_path() -> PathBuf {
@@ -26,6 +26,14 @@ fn eval_scenarios(count: usize, size: usize, model: &ModelSpec) -> Vec<Scenario>
     let cat = catalog();
     let pool = split_objects(&cat, 2024).eval;
     sample_scenarios(&cat, &pool, count, size, model, 1).unwrap()
+}
+
+/// The plan of `spec` (a planner of `reg`) for `s`, on a fresh problem.
+fn plan_with(reg: &PlannerRegistry, spec: &str, s: &Scenario) -> Plan {
+    reg.build(spec, Objective::MinTime)
+        .unwrap()
+        .plan(&s.problem().unwrap(), 0)
+        .unwrap()
 }
 
 #[test]
@@ -89,11 +97,7 @@ fn an_unpruned_guided_search_is_beam_search() {
             let (order, ttr) = guided_search(&ctx, &guide, size, &[], Stop::START)
                 .unwrap()
                 .unwrap();
-            let beam = reg
-                .build(&format!("beam[width={width}]"), Objective::MinTime)
-                .unwrap()
-                .plan(&s.problem().unwrap(), 0)
-                .unwrap();
+            let beam = plan_with(&reg, &format!("beam[width={width}]"), &s);
             assert_eq!(order, beam.order, "width {width}");
             assert_eq!(ttr, beam.ttr_s());
         }
@@ -111,16 +115,8 @@ fn the_learned_guide_beats_the_hand_made_one_and_plans_fly() {
             .unwrap()
             .plan(&problem, 0)
             .unwrap();
-        let b = reg
-            .build("ppo-search[guide=plane]", Objective::MinTime)
-            .unwrap()
-            .plan(&s.problem().unwrap(), 0)
-            .unwrap();
-        let c = reg
-            .build("beam", Objective::MinTime)
-            .unwrap()
-            .plan(&s.problem().unwrap(), 0)
-            .unwrap();
+        let b = plan_with(&reg, "ppo-search[guide=plane]", &s);
+        let c = plan_with(&reg, "beam", &s);
         for plan in [&a, &b] {
             // Every plan is flown on exact legs: its TTR is what the scenario scores.
             let flown = problem.fly(&plan.dests(), false).unwrap();
@@ -194,11 +190,7 @@ fn guided_planners_refuse_what_they_cannot_plan() {
         );
     }
     // The hand-made guide needs no training, so it plans any model.
-    let plan = reg
-        .build("ppo-search[guide=plane]", Objective::MinTime)
-        .unwrap()
-        .plan(&s.problem().unwrap(), 0)
-        .unwrap();
+    let plan = plan_with(&reg, "ppo-search[guide=plane]", &s);
     assert_eq!(plan.order.len(), 5);
     // A time limit of zero stops it, and it says so.
     let s = &eval_scenarios(1, 10, &ModelSpec::default())[0];
@@ -496,21 +488,13 @@ fn the_guided_search_keeps_greedy_as_its_incumbent_at_any_size() {
     sets.push(("cosmos 10", cosmos_scenarios(4, 10)));
     for (name, scenarios) in sets {
         for (k, s) in scenarios.iter().enumerate() {
-            let greedy = reg
-                .build("greedy", Objective::MinTime)
-                .unwrap()
-                .plan(&s.problem().unwrap(), 0)
-                .unwrap();
+            let greedy = plan_with(&reg, "greedy", &s);
             for spec in [
                 "ppo-search",
                 "ppo-search[width=2;expand=2]",
                 "ppo[incumbent=true;expand=1;width=1]",
             ] {
-                let plan = reg
-                    .build(spec, Objective::MinTime)
-                    .unwrap()
-                    .plan(&s.problem().unwrap(), 0)
-                    .unwrap();
+                let plan = plan_with(&reg, &spec, &s);
                 assert_eq!(plan.order.len(), s.objects().len(), "{name} {k} {spec}");
                 assert!(
                     plan.ttr_s() <= greedy.ttr_s(),
@@ -566,11 +550,7 @@ fn seed_mlp_still_plans_by_its_own_greedy_decoding() {
     let mut own = kessler_learn::PpoPlanner::new(&file).unwrap();
     own.decode = kessler_learn::Decode::Greedy;
     for s in eval_scenarios(3, 10, &ModelSpec::default()) {
-        let via_registry = reg
-            .build("ppo[policy=seed-mlp]", Objective::MinTime)
-            .unwrap()
-            .plan(&s.problem().unwrap(), 0)
-            .unwrap();
+        let via_registry = plan_with(&reg, "ppo[policy=seed-mlp]", &s);
         let direct = own.plan(&s.problem().unwrap(), 0).unwrap();
         assert_eq!(via_registry.order, direct.order);
         assert_eq!(via_registry.ttr_s(), direct.ttr_s());
