@@ -20,18 +20,9 @@ import statistics
 import sys
 from collections import defaultdict
 
+from ppo_tables import t_quantile_975  # the same Student t quantile as docs/ppo.md's tables
+
 LEARNED = ("ppo",)
-
-
-def t_quantile_975(dof: int) -> float:
-    z = 1.959963984540054
-    v = float(dof)
-    return (
-        z
-        + (z**3 + z) / (4 * v)
-        + (5 * z**5 + 16 * z**3 + 3 * z) / (96 * v**2)
-        + (3 * z**7 + 19 * z**5 + 17 * z**3 - 15 * z) / (384 * v**3)
-    )
 
 
 def read(folder):
