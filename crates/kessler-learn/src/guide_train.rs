@@ -396,8 +396,8 @@ pub fn train_guide(
     write_atomic(&dir.join(RUN), json.as_bytes())?;
 
     let session = Instant::now();
-    let (rows, earlier_s) = compute_pairs(dir, &spec, catalogs, &pools, progress)?;
-    let (guide, layers, last) = fit(dir, &spec, &rows, earlier_s, &session, progress)?;
+    let rows = compute_pairs(dir, &spec, catalogs, &pools, progress)?;
+    let (guide, layers, last) = fit(dir, &spec, &rows, &session, progress)?;
 
     let mut file = GuideFile::new(layers, spec.hidden.clone(), &guide);
     let wall_time_s = last.elapsed_s;
@@ -422,15 +422,14 @@ pub fn train_guide(
     })
 }
 
-/// The labelled pairs of every scenario, computing those not yet journalled. Also returns
-/// the wall time earlier sessions spent (from the last log row, 0 when none).
+/// The labelled pairs of every scenario, computing those not yet journalled.
 fn compute_pairs(
     dir: &Path,
     spec: &GuideSpec,
     catalogs: &[Catalog],
     pools: &[Vec<usize>],
     progress: &(dyn Fn(GuideProgress) + Sync),
-) -> Result<(Vec<PairRow>, f64), TrainError> {
+) -> Result<Vec<PairRow>, TrainError> {
     let (chunks, done_rows) = CsvJournal::<ChunkRow>::open(&dir.join(CHUNKS))?;
     let (pairs, pair_rows) = CsvJournal::<PairRow>::open(&dir.join(PAIRS))?;
     let total = spec.scenarios();
@@ -523,8 +522,7 @@ fn compute_pairs(
     }
     // Scenario order, whatever order the batches ran in.
     rows.sort_by_key(|r| r.scenario);
-    let (_, log) = CsvJournal::<EpochRow>::open(&dir.join(LOG))?;
-    Ok((rows, log.last().map_or(0.0, |r| r.elapsed_s)))
+    Ok(rows)
 }
 
 /// The labelled pairs of scenario `k`.
@@ -605,7 +603,6 @@ fn fit(
     dir: &Path,
     spec: &GuideSpec,
     rows: &[PairRow],
-    earlier_s: f64,
     session: &Instant,
     progress: &(dyn Fn(GuideProgress) + Sync),
 ) -> Result<(LegTimeGuide, Vec<crate::policy::DenseLayer>, EpochRow), TrainError> {
@@ -640,11 +637,12 @@ fn fit(
         model = m;
         optim = o;
     }
+    // The wall time of earlier sessions: the last log row's (0 when none).
+    let base_s = logged.last().map_or(0.0, |r| r.elapsed_s);
     // The log keeps the epochs the checkpoint holds, no more (a kill between the two).
     let logged: Vec<EpochRow> = logged.into_iter().filter(|r| r.epoch <= epoch).collect();
     log.rewrite(&logged)?;
     let mut last = logged.last().copied();
-    let base_s = earlier_s;
     let plain_device = device.clone().inner();
     let mut rng = kessler_planners::rng::rng(spec.seed, 0x6A1D_5EED + epoch as u64);
     let mut order: Vec<usize> = Vec::with_capacity(train.len());
