@@ -9,6 +9,7 @@ use crate::plan::{
     check_time_limit,
 };
 use crate::planners::greedy::{best_next, complete_greedily, remaining};
+use crate::planners::random::random_next;
 use crate::problem::Problem;
 use crate::rng;
 
@@ -128,18 +129,7 @@ fn complete(
     while !left.is_empty() {
         let next = match rollout {
             Rollout::Greedy => best_next(ctx, &stop, &left)?,
-            Rollout::Random => {
-                let mut candidates = left.clone();
-                let mut found = None;
-                while !candidates.is_empty() {
-                    let to = candidates.swap_remove(rng::below(r, candidates.len()));
-                    if let Some((s, _)) = ctx.step(&stop, to)? {
-                        found = Some((to, s));
-                        break;
-                    }
-                }
-                found
-            }
+            Rollout::Random => random_next(ctx, &stop, &left, r)?,
         };
         let Some((j, s)) = next else {
             return Ok(None);

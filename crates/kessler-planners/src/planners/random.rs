@@ -1,9 +1,10 @@
 //! The random baseline: a uniformly random visiting order.
 
+use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use crate::objective::Objective;
-use crate::plan::{Plan, PlanContext, PlanError, Planner, bad_option};
+use crate::plan::{Plan, PlanContext, PlanError, Planner, Stop, bad_option};
 use crate::problem::Problem;
 use crate::rng;
 
@@ -44,6 +45,24 @@ impl Default for RandomPlanner {
     }
 }
 
+/// A uniformly random feasible next object from `stop` among `unvisited`, and where it leaves
+/// the chaser: objects are drawn without replacement until one's leg flies (`None`: none does).
+pub(crate) fn random_next(
+    ctx: &PlanContext<'_>,
+    stop: &Stop,
+    unvisited: &[usize],
+    r: &mut ChaCha8Rng,
+) -> Result<Option<(usize, Stop)>, PlanError> {
+    let mut candidates = unvisited.to_vec();
+    while !candidates.is_empty() {
+        let to = candidates.swap_remove(rng::below(r, candidates.len()));
+        if let Some((next, _)) = ctx.step(stop, to)? {
+            return Ok(Some((to, next)));
+        }
+    }
+    Ok(None)
+}
+
 impl Planner for RandomPlanner {
     fn name(&self) -> String {
         "random".into()
@@ -64,29 +83,18 @@ impl Planner for RandomPlanner {
             ctx.count_tour();
             let mut order = Vec::with_capacity(n);
             let mut unvisited: Vec<usize> = (0..n).collect();
-            let mut stop = crate::plan::Stop::START;
+            let mut stop = Stop::START;
             loop {
                 if unvisited.is_empty() {
                     return ctx.finish(self.name(), order, None, None);
                 }
-                // Candidates of this step; infeasible draws are removed from it only.
-                let mut candidates = unvisited.clone();
-                let mut moved = false;
-                while !candidates.is_empty() {
-                    let k = rng::below(&mut r, candidates.len());
-                    let to = candidates.swap_remove(k);
-                    if let Some((next, _)) = ctx.step(&stop, to)? {
-                        stop = next;
-                        order.push(to);
-                        unvisited.retain(|&u| u != to);
-                        moved = true;
-                        break;
-                    }
-                }
-                if !moved {
+                let Some((to, next)) = random_next(&ctx, &stop, &unvisited, &mut r)? else {
                     deepest = deepest.max(order.len());
                     break;
-                }
+                };
+                stop = next;
+                order.push(to);
+                unvisited.retain(|&u| u != to);
             }
         }
         Err(ctx.infeasible(
