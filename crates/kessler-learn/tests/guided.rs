@@ -190,7 +190,7 @@ fn guided_planners_refuse_what_they_cannot_plan() {
         );
     }
     // The hand-made guide needs no training, so it plans any model.
-    let plan = plan_with(&reg, "ppo-search[guide=plane]", &s);
+    let plan = plan_with(&reg, "ppo-search[guide=plane]", s);
     assert_eq!(plan.order.len(), 5);
     // A time limit of zero stops it, and it says so.
     let s = &eval_scenarios(1, 10, &ModelSpec::default())[0];
@@ -488,13 +488,13 @@ fn the_guided_search_keeps_greedy_as_its_incumbent_at_any_size() {
     sets.push(("cosmos 10", cosmos_scenarios(4, 10)));
     for (name, scenarios) in sets {
         for (k, s) in scenarios.iter().enumerate() {
-            let greedy = plan_with(&reg, "greedy", &s);
+            let greedy = plan_with(&reg, "greedy", s);
             for spec in [
                 "ppo-search",
                 "ppo-search[width=2;expand=2]",
                 "ppo[incumbent=true;expand=1;width=1]",
             ] {
-                let plan = plan_with(&reg, &spec, &s);
+                let plan = plan_with(&reg, spec, s);
                 assert_eq!(plan.order.len(), s.objects().len(), "{name} {k} {spec}");
                 assert!(
                     plan.ttr_s() <= greedy.ttr_s(),
