@@ -1,4 +1,5 @@
-//! `kessler train-guide`: the learned leg-time guide of `ppo` and `ppo-search`
+//! `kessler train-guide`: the learned leg guides of `ppo` and `ppo-search` (leg time for
+//! tours, leg Δv for campaigns)
 //! ([`kessler_learn::guide_train`]): exact legs of random pairs of the train split, then a
 //! regression fit, in an output directory with its logs, checkpoint and `--resume`.
 
@@ -54,6 +55,19 @@ pub struct TrainGuideArgs {
     /// Share of the scenarios held out to measure the estimate.
     #[arg(long, default_value_t = GuideSpec::default().validation_fraction)]
     pub validation_fraction: f64,
+    /// What the guide estimates: leg-time (tours' searches) or leg-dv (campaigns').
+    #[arg(long, default_value = "leg-time")]
+    pub estimates: String,
+    /// leg-dv: labels are clamped to this, km/s (a search ranks legs within a budget).
+    #[arg(long, default_value_t = GuideSpec::default().max_dv_km_s)]
+    pub max_dv_km_s: f64,
+    /// leg-time: the network's output unit, s (about a typical leg: 3000 for `paper`, a day
+    /// window's 30000 for `phasing`).
+    #[arg(long, default_value_t = GuideSpec::default().scale_s)]
+    pub scale_s: f64,
+    /// leg-dv: the network's output unit, km/s.
+    #[arg(long, default_value_t = GuideSpec::default().scale_km_s)]
+    pub scale_km_s: f64,
     /// Seed of the scenarios, pairs, weights and minibatches.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
@@ -110,9 +124,15 @@ pub fn run(args: &TrainGuideArgs) -> Result<()> {
         batch_size: args.batch_size,
         learning_rate: args.learning_rate,
         validation_fraction: args.validation_fraction,
+        estimates: args.estimates.clone(),
+        max_dv_km_s: args.max_dv_km_s,
+        scale_s: args.scale_s,
+        scale_km_s: args.scale_km_s,
         seed: args.seed,
         ..GuideSpec::default()
     };
+    spec.validate()?;
+    let unit = spec.estimate()?.unit();
     let bar = ProgressBar::new(spec.scenarios() as u64);
     bar.set_style(
         ProgressStyle::with_template("{msg} {bar:32} {pos}/{len}, ETA {eta}")
@@ -134,8 +154,8 @@ pub fn run(args: &TrainGuideArgs) -> Result<()> {
             GuideProgress::Epoch { done, total, row } => {
                 let msg = match row {
                     Some(r) => format!(
-                        "fitting: held-out error {:.0} s mean, {:.0} s rms; epochs",
-                        r.validation_mae_s, r.validation_rmse_s
+                        "fitting: held-out error {:.3} {unit} mean, {:.3} {unit} rms; epochs",
+                        r.validation_mae, r.validation_rmse
                     ),
                     None => "fitting: epochs".into(),
                 };
@@ -147,11 +167,12 @@ pub fn run(args: &TrainGuideArgs) -> Result<()> {
     )?;
     bar.finish_and_clear();
     eprintln!(
-        "wrote {}: {} pairs, held-out leg-time error {:.0} s mean, {:.0} s rms, {:.0} s{}",
+        "wrote {}: {} pairs, held-out {} error {:.3} {unit} mean, {:.3} {unit} rms, {:.0} s{}",
         args.out.join(GUIDE_FILE).display(),
         outcome.pairs,
-        outcome.validation_mae_s,
-        outcome.validation_rmse_s,
+        args.estimates,
+        outcome.validation_mae,
+        outcome.validation_rmse,
         outcome.wall_time_s,
         if outcome.resumed { " (resumed)" } else { "" }
     );

@@ -32,7 +32,7 @@ fn bench(c: &mut Criterion) {
             t += 17.0;
             let s = oracle.track(a).unwrap().state_at(t).unwrap();
             let d = oracle.track(b).unwrap().state_at(t).unwrap();
-            black_box(guide.estimate_s(&pair_features(&s, &d)))
+            black_box(guide.estimate(&pair_features(&s, &d)))
         })
     });
     // The model itself: the oracle would answer a repeated leg from its cache.

@@ -1,6 +1,7 @@
-//! The learned leg-time guide: a small network that estimates, from the two orbits alone, how
-//! long the leg from the chaser to a candidate takes, in about a microsecond instead of the
-//! tens of microseconds of the exact leg (docs/guided-search.md).
+//! The learned leg guides: small networks that estimate, from the two orbits alone, how long
+//! the leg from the chaser to a candidate takes (`leg-time`, for tours) or how much Δv it
+//! costs (`leg-dv`, for campaigns), in about a microsecond instead of the tens of microseconds
+//! to milliseconds of the exact leg (docs/guided-search.md).
 //!
 //! Search spends most of its time computing legs, and most of those legs lose. The guide
 //! ranks every child of a search step by its estimated arrival, so that the exact leg is
@@ -21,7 +22,8 @@
 //! | 9, 10 | eccentricities × 10 (chaser, candidate; clamped to 10) |
 //! | 11, 12 | sin, cos of (feature 2's angle − feature 0's) |
 //!
-//! The network is a tanh MLP with a linear output; the estimate is `scale_s × output`. A guide
+//! The network is a tanh MLP with a linear output; the estimate is `scale × output` (`scale_s`
+//! for a leg-time guide, `scale_km_s` for a leg-dv guide). A guide
 //! file is JSON (format `kessler-leg-guide`) with every weight as a plain number
 //! (`weight[input][output]`, NumPy: `h = np.tanh(x @ W + b)`), the transfer model it was
 //! trained on (a guide is refused on a scenario of another model), and how it was trained.
@@ -116,6 +118,44 @@ fn semi_major_and_eccentricity(r: DVec3, v: DVec3) -> (f64, f64) {
     (a.clamp(0.0, 1e6), e)
 }
 
+/// What a guide estimates.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Estimate {
+    /// The leg's duration (wait + flight), s.
+    LegTime,
+    /// The leg's Δv, km/s.
+    LegDv,
+}
+
+impl Estimate {
+    /// The name a guide file gives it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::LegTime => "leg-time",
+            Self::LegDv => "leg-dv",
+        }
+    }
+
+    /// The unit of its estimates.
+    pub fn unit(self) -> &'static str {
+        match self {
+            Self::LegTime => "s",
+            Self::LegDv => "km/s",
+        }
+    }
+
+    /// The estimate named `name` (`leg-time`, `leg-dv`).
+    pub fn parse(name: &str) -> Result<Self, String> {
+        match name {
+            "leg-time" => Ok(Self::LegTime),
+            "leg-dv" => Ok(Self::LegDv),
+            other => Err(format!(
+                "it estimates {other:?}; this kessler knows \"leg-time\" and \"leg-dv\""
+            )),
+        }
+    }
+}
+
 /// One dense layer, row-major `inputs × outputs`, for the estimate's hot path.
 #[derive(Debug, Clone, PartialEq)]
 struct Dense {
@@ -123,21 +163,28 @@ struct Dense {
     bias: Vec<f32>,
 }
 
-/// A trained leg-time estimator (see the module docs).
+/// A trained leg estimator (see the module docs).
 #[derive(Debug, Clone, PartialEq)]
-pub struct LegTimeGuide {
+pub struct LegGuide {
     layers: Vec<Dense>,
-    scale_s: f64,
+    estimates: Estimate,
+    scale: f64,
     model: ModelSpec,
     widest: usize,
 }
 
-impl LegTimeGuide {
+impl LegGuide {
     /// A guide from plain layers (`weight[input][output]`), checked: the shapes must chain
-    /// from [`PAIR_FEATURES`] inputs to one output, every number finite, `scale_s` > 0.
-    pub fn new(layers: &[DenseLayer], scale_s: f64, model: ModelSpec) -> Result<Self, String> {
-        if !(scale_s.is_finite() && scale_s > 0.0) {
-            return Err(format!("scale_s must be a positive number, got {scale_s}"));
+    /// from [`PAIR_FEATURES`] inputs to one output, every number finite, `scale` (in the unit
+    /// of what it estimates) > 0.
+    pub fn new(
+        layers: &[DenseLayer],
+        estimates: Estimate,
+        scale: f64,
+        model: ModelSpec,
+    ) -> Result<Self, String> {
+        if !(scale.is_finite() && scale > 0.0) {
+            return Err(format!("the scale must be a positive number, got {scale}"));
         }
         let mut width = PAIR_FEATURES;
         let mut out = Vec::with_capacity(layers.len());
@@ -156,10 +203,21 @@ impl LegTimeGuide {
         let widest = out.iter().map(|d| d.bias.len()).max().unwrap_or(1);
         Ok(Self {
             layers: out,
-            scale_s,
+            estimates,
+            scale,
             model,
             widest,
         })
+    }
+
+    /// What it estimates.
+    pub fn estimates(&self) -> Estimate {
+        self.estimates
+    }
+
+    /// The output unit, in the unit of what it estimates.
+    pub fn scale(&self) -> f64 {
+        self.scale
     }
 
     /// The transfer model the guide was trained on.
@@ -167,9 +225,9 @@ impl LegTimeGuide {
         &self.model
     }
 
-    /// The estimated leg time from these features, s (not clamped: the caller knows the
-    /// model's window).
-    pub fn estimate_s(&self, x: &[f32; PAIR_FEATURES]) -> f64 {
+    /// The estimate from these features, in the unit of what it estimates: s for a leg time,
+    /// km/s for a Δv (not clamped: the caller knows the model's window and budget).
+    pub fn estimate(&self, x: &[f32; PAIR_FEATURES]) -> f64 {
         const STACK: usize = 64;
         if self.widest <= STACK {
             let (mut h, mut next) = ([0f32; STACK], [0f32; STACK]);
@@ -203,7 +261,7 @@ impl LegTimeGuide {
             std::mem::swap(&mut h, &mut next);
             width = cols;
         }
-        self.scale_s * f64::from(h[0])
+        self.scale * f64::from(h[0])
     }
 }
 
@@ -217,9 +275,16 @@ pub struct GuideTraining {
     pub catalog_sha256: Vec<String>,
     pub pairs: usize,
     pub epochs: usize,
-    /// On the held-out pairs: mean and root-mean-square error of the estimate, s.
-    pub validation_mae_s: f64,
-    pub validation_rmse_s: f64,
+    /// On the held-out pairs: mean and root-mean-square error of the estimate, in the unit of
+    /// what it estimates (s, km/s).
+    #[serde(alias = "validation_mae_s")]
+    pub validation_mae: f64,
+    #[serde(alias = "validation_rmse_s")]
+    pub validation_rmse: f64,
+    /// A leg-dv guide's labels were clamped to this, km/s (what is above it is "at least
+    /// this"); none for a leg time.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub max_dv_km_s: Option<f64>,
     /// Wall time of the whole run, s.
     pub wall_time_s: f64,
 }
@@ -230,14 +295,19 @@ pub struct GuideTraining {
 pub struct GuideFile {
     pub format: String,
     pub version: u32,
-    /// What it estimates: `leg-time`.
+    /// What it estimates: `leg-time` or `leg-dv` ([`Estimate`]).
     pub estimates: String,
     /// [`PAIR_FEATURES_VERSION`].
     pub features: String,
     /// The transfer model it was trained on, as a scenario writes it.
     pub model: Value,
     pub hidden: Vec<usize>,
-    pub scale_s: f64,
+    /// The output unit of a leg-time guide, s.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub scale_s: Option<f64>,
+    /// The output unit of a leg-dv guide, km/s.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub scale_km_s: Option<f64>,
     pub layers: Vec<DenseLayer>,
     pub training: GuideTraining,
 }
@@ -253,15 +323,17 @@ pub enum GuideFileError {
 
 impl GuideFile {
     /// The file of a trained `guide`.
-    pub fn new(layers: Vec<DenseLayer>, hidden: Vec<usize>, guide: &LegTimeGuide) -> Self {
+    pub fn new(layers: Vec<DenseLayer>, hidden: Vec<usize>, guide: &LegGuide) -> Self {
+        let time = guide.estimates == Estimate::LegTime;
         Self {
             format: GUIDE_FORMAT.into(),
             version: GUIDE_VERSION,
-            estimates: "leg-time".into(),
+            estimates: guide.estimates.name().into(),
             features: PAIR_FEATURES_VERSION.into(),
             model: guide.model.to_json_value(),
             hidden,
-            scale_s: guide.scale_s,
+            scale_s: time.then_some(guide.scale),
+            scale_km_s: (!time).then_some(guide.scale),
             layers,
             training: GuideTraining::default(),
         }
@@ -273,7 +345,7 @@ impl GuideFile {
     }
 
     /// Parses and checks a guide file; `path` names it in errors.
-    pub fn from_json(text: &str, path: &str) -> Result<(Self, LegTimeGuide), GuideFileError> {
+    pub fn from_json(text: &str, path: &str) -> Result<(Self, LegGuide), GuideFileError> {
         let bad = |message: String| GuideFileError::Format {
             path: path.into(),
             message,
@@ -295,12 +367,7 @@ impl GuideFile {
                 file.version
             )));
         }
-        if file.estimates != "leg-time" {
-            return Err(bad(format!(
-                "it estimates {:?}; this kessler knows \"leg-time\"",
-                file.estimates
-            )));
-        }
+        let estimates = Estimate::parse(&file.estimates).map_err(bad)?;
         if file.features != PAIR_FEATURES_VERSION {
             return Err(bad(format!(
                 "features {:?}; this kessler computes {PAIR_FEATURES_VERSION:?}",
@@ -309,11 +376,16 @@ impl GuideFile {
         }
         let model =
             ModelSpec::from_json_value(&file.model).map_err(|e| bad(format!("model: {e}")))?;
-        let guide = LegTimeGuide::new(&file.layers, file.scale_s, model).map_err(bad)?;
+        let scale = match (estimates, file.scale_s, file.scale_km_s) {
+            (Estimate::LegTime, Some(s), None) | (Estimate::LegDv, None, Some(s)) => s,
+            (Estimate::LegTime, ..) => return Err(bad("a leg-time guide has scale_s only".into())),
+            (Estimate::LegDv, ..) => return Err(bad("a leg-dv guide has scale_km_s only".into())),
+        };
+        let guide = LegGuide::new(&file.layers, estimates, scale, model).map_err(bad)?;
         Ok((file, guide))
     }
 
-    pub fn load(path: &Path) -> Result<(Self, LegTimeGuide), GuideFileError> {
+    pub fn load(path: &Path) -> Result<(Self, LegGuide), GuideFileError> {
         let text = std::fs::read_to_string(path).map_err(|e| GuideFileError::Read {
             path: path.display().to_string(),
             message: e.to_string(),
@@ -323,7 +395,7 @@ impl GuideFile {
 }
 
 /// The shipped guide, parsed and checked.
-pub fn shipped_guide() -> Result<(GuideFile, LegTimeGuide), GuideFileError> {
+pub fn shipped_guide() -> Result<(GuideFile, LegGuide), GuideFileError> {
     GuideFile::from_json(SHIPPED_GUIDE, "the shipped guide")
 }
 
@@ -380,21 +452,30 @@ mod tests {
                 bias: vec![0.5],
             },
         ];
-        let guide = LegTimeGuide::new(&layers, 3000.0, ModelSpec::default()).unwrap();
+        let guide =
+            LegGuide::new(&layers, Estimate::LegTime, 3000.0, ModelSpec::default()).unwrap();
         let x = [1.0f32; PAIR_FEATURES];
         let h0 = (0.2f64 + (0..PAIR_FEATURES).map(|i| 0.1 * i as f64).sum::<f64>()).tanh();
         let h1 = (0.1f64 - 0.05 * PAIR_FEATURES as f64).tanh();
         let want = 3000.0 * (2.0 * h0 - h1 + 0.5);
         assert!(
-            (guide.estimate_s(&x) - want).abs() < 1e-2,
+            (guide.estimate(&x) - want).abs() < 1e-2,
             "{}",
-            guide.estimate_s(&x)
+            guide.estimate(&x)
         );
         let mut bad = layers.clone();
         bad[1].weight[0][0] = f32::NAN;
-        assert!(LegTimeGuide::new(&bad, 3000.0, ModelSpec::default()).is_err());
-        assert!(LegTimeGuide::new(&layers[..1], 3000.0, ModelSpec::default()).is_err());
-        assert!(LegTimeGuide::new(&layers, 0.0, ModelSpec::default()).is_err());
+        assert!(LegGuide::new(&bad, Estimate::LegTime, 3000.0, ModelSpec::default()).is_err());
+        assert!(
+            LegGuide::new(
+                &layers[..1],
+                Estimate::LegTime,
+                3000.0,
+                ModelSpec::default()
+            )
+            .is_err()
+        );
+        assert!(LegGuide::new(&layers, Estimate::LegTime, 0.0, ModelSpec::default()).is_err());
     }
 
     #[test]

@@ -8,7 +8,8 @@
 //!    leg oracle the planners use). Scenarios are done in batches in parallel; each batch's
 //!    rows go to `pairs.csv` and then its scenario numbers to `chunks.csv`, so an interrupted
 //!    run keeps every finished batch and drops only rows of a batch it had not recorded.
-//! 2. **Fit.** A tanh MLP of widths `hidden` to leg time / `scale_s`, mean squared error,
+//! 2. **Fit.** A tanh MLP of widths `hidden` to leg time / `scale_s` (`estimates = leg-time`)
+//!    or to the leg's Δv, clamped to `max_dv_km_s`, / `scale_km_s` (`leg-dv`), mean squared error,
 //!    Adam, seeded minibatches; the last `validation_fraction` of the scenarios are held out.
 //!    After every epoch a checkpoint (weights and Adam's moments) and a row of
 //!    `train_log.csv`; a resumed run continues from the last epoch exactly.
@@ -33,7 +34,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::checkpoint;
 use crate::error::TrainError;
-use crate::guide::{GuideFile, GuideTraining, LegTimeGuide, PAIR_FEATURES, pair_features};
+use crate::guide::{Estimate, GuideFile, GuideTraining, LegGuide, PAIR_FEATURES, pair_features};
 use crate::policy::{Mlp, to_f32_vec};
 
 /// Objects of each scenario that pairs are drawn from.
@@ -76,8 +77,15 @@ pub struct GuideSpec {
     pub learning_rate: f64,
     /// Share of the scenarios held out for validation.
     pub validation_fraction: f64,
-    /// The network's output unit, s.
+    /// What the guide estimates: `leg-time` or `leg-dv`.
+    pub estimates: String,
+    /// The network's output unit of a leg-time guide, s.
     pub scale_s: f64,
+    /// The network's output unit of a leg-dv guide, km/s.
+    pub scale_km_s: f64,
+    /// A leg-dv guide's labels are clamped to this, km/s: a search ranks legs within a
+    /// budget, and the error on a 12 km/s leg would otherwise outweigh the legs that matter.
+    pub max_dv_km_s: f64,
     pub seed: u64,
 }
 
@@ -98,7 +106,10 @@ impl Default for GuideSpec {
             batch_size: 256,
             learning_rate: 1e-3,
             validation_fraction: 0.1,
+            estimates: "leg-time".into(),
             scale_s: 3000.0,
+            scale_km_s: 1.0,
+            max_dv_km_s: 5.0,
             seed: 0,
         }
     }
@@ -175,16 +186,55 @@ impl GuideSpec {
                 self.validation_fraction
             ));
         }
+        self.estimate()?;
         if !(self.scale_s.is_finite() && self.scale_s > 0.0) {
             return bad(format!(
                 "scale must be a positive number of s, got {}",
                 self.scale_s
             ));
         }
+        if !(self.scale_km_s.is_finite() && self.scale_km_s > 0.0 && self.scale_km_s <= 50.0) {
+            return bad(format!(
+                "the Δv scale must be in (0, 50] km/s, got {}",
+                self.scale_km_s
+            ));
+        }
+        if !(self.max_dv_km_s.is_finite() && self.max_dv_km_s > 0.0 && self.max_dv_km_s <= 100.0) {
+            return bad(format!(
+                "the largest Δv label must be in (0, 100] km/s, got {}",
+                self.max_dv_km_s
+            ));
+        }
         self.model
             .validate()
             .map_err(|e| TrainError::Config(format!("model: {e}")))?;
         Ok(())
+    }
+
+    /// What the guide estimates.
+    pub fn estimate(&self) -> Result<Estimate, TrainError> {
+        Estimate::parse(&self.estimates).map_err(|e| {
+            TrainError::Config(format!(
+                "estimates: {}",
+                e.replace("it estimates", "").trim_start()
+            ))
+        })
+    }
+
+    /// The network's output unit, in the unit of what it estimates.
+    fn scale(&self) -> f64 {
+        match self.estimate() {
+            Ok(Estimate::LegDv) => self.scale_km_s,
+            _ => self.scale_s,
+        }
+    }
+
+    /// The training label of a row, in the unit of what the guide estimates.
+    fn label(&self, row: &PairRow) -> f64 {
+        match self.estimate() {
+            Ok(Estimate::LegDv) => row.dv_km_s.min(self.max_dv_km_s),
+            _ => row.tau_s,
+        }
     }
 
     fn split_name(&self) -> Result<SplitName, TrainError> {
@@ -223,10 +273,12 @@ pub struct PairRow {
     pub f12: f32,
     /// The exact leg's time, s.
     pub tau_s: f64,
+    /// The exact leg's Δv, km/s.
+    pub dv_km_s: f64,
 }
 
 impl PairRow {
-    fn new(scenario: usize, f: [f32; PAIR_FEATURES], tau_s: f64) -> Self {
+    fn new(scenario: usize, f: [f32; PAIR_FEATURES], tau_s: f64, dv_km_s: f64) -> Self {
         let [f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12] = f;
         Self {
             scenario,
@@ -244,6 +296,7 @@ impl PairRow {
             f11,
             f12,
             tau_s,
+            dv_km_s,
         }
     }
 
@@ -266,10 +319,10 @@ pub struct ChunkRow {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct EpochRow {
     pub epoch: usize,
-    /// Mean squared error on the training pairs, in (scale_s)².
+    /// Mean squared error on the training pairs, in units of the output scale, squared.
     pub train_mse: f64,
-    pub validation_mae_s: f64,
-    pub validation_rmse_s: f64,
+    pub validation_mae: f64,
+    pub validation_rmse: f64,
     /// Wall time of the run so far, all sessions, s.
     pub elapsed_s: f64,
 }
@@ -292,8 +345,8 @@ pub enum GuideProgress {
 pub struct GuideOutcome {
     pub guide: PathBuf,
     pub pairs: usize,
-    pub validation_mae_s: f64,
-    pub validation_rmse_s: f64,
+    pub validation_mae: f64,
+    pub validation_rmse: f64,
     pub wall_time_s: f64,
     /// Whether it continued an earlier run.
     pub resumed: bool,
@@ -406,8 +459,9 @@ pub fn train_guide(
         catalog_sha256: spec.catalog_sha256.clone(),
         pairs: rows.len(),
         epochs: spec.epochs,
-        validation_mae_s: last.validation_mae_s,
-        validation_rmse_s: last.validation_rmse_s,
+        validation_mae: last.validation_mae,
+        validation_rmse: last.validation_rmse,
+        max_dv_km_s: (spec.estimate()? == Estimate::LegDv).then_some(spec.max_dv_km_s),
         wall_time_s,
     };
     let out = dir.join(GUIDE_FILE);
@@ -415,8 +469,8 @@ pub fn train_guide(
     Ok(GuideOutcome {
         guide: out,
         pairs: rows.len(),
-        validation_mae_s: last.validation_mae_s,
-        validation_rmse_s: last.validation_rmse_s,
+        validation_mae: last.validation_mae,
+        validation_rmse: last.validation_rmse,
         wall_time_s,
         resumed: has_run,
     })
@@ -561,35 +615,40 @@ fn pairs_of(
             continue;
         };
         let tau = leg.duration_s();
-        if tau.is_finite() {
-            rows.push(PairRow::new(k, pair_features(&c, &s), tau));
+        if tau.is_finite() && leg.dv_km_s.is_finite() {
+            rows.push(PairRow::new(k, pair_features(&c, &s), tau, leg.dv_km_s));
         }
     }
     Ok(rows)
 }
 
 /// The features and targets of `rows` as tensors.
-fn tensors(rows: &[&PairRow], scale_s: f64, device: &Device) -> (Tensor<2>, Tensor<2>) {
+fn tensors(rows: &[&PairRow], spec: &GuideSpec, device: &Device) -> (Tensor<2>, Tensor<2>) {
     let b = rows.len();
+    let scale = spec.scale();
     let x: Vec<f32> = rows.iter().flat_map(|r| r.features()).collect();
-    let y: Vec<f32> = rows.iter().map(|r| (r.tau_s / scale_s) as f32).collect();
+    let y: Vec<f32> = rows
+        .iter()
+        .map(|r| (spec.label(r) / scale) as f32)
+        .collect();
     (
         Tensor::from_data(TensorData::new(x, [b, PAIR_FEATURES]), device),
         Tensor::from_data(TensorData::new(y, [b, 1]), device),
     )
 }
 
-/// Mean absolute and root-mean-square error of `model` on `rows`, s.
-fn errors(model: &Mlp, rows: &[&PairRow], scale_s: f64, device: &Device) -> (f64, f64) {
+/// Mean absolute and root-mean-square error of `model` on `rows`, in the unit of what it
+/// estimates.
+fn errors(model: &Mlp, rows: &[&PairRow], spec: &GuideSpec, device: &Device) -> (f64, f64) {
     if rows.is_empty() {
         return (f64::NAN, f64::NAN);
     }
     let (mut abs, mut sq) = (0.0, 0.0);
     for chunk in rows.chunks(4096) {
-        let (x, _) = tensors(chunk, scale_s, device);
+        let (x, _) = tensors(chunk, spec, device);
         let out = to_f32_vec(model.forward(x));
         for (r, &o) in chunk.iter().zip(&out) {
-            let e = f64::from(o) * scale_s - r.tau_s;
+            let e = f64::from(o) * spec.scale() - spec.label(r);
             abs += e.abs();
             sq += e * e;
         }
@@ -605,7 +664,7 @@ fn fit(
     rows: &[PairRow],
     session: &Instant,
     progress: &(dyn Fn(GuideProgress) + Sync),
-) -> Result<(LegTimeGuide, Vec<crate::policy::DenseLayer>, EpochRow), TrainError> {
+) -> Result<(LegGuide, Vec<crate::policy::DenseLayer>, EpochRow), TrainError> {
     let first_val = spec.first_validation();
     let (train, val): (Vec<&PairRow>, Vec<&PairRow>) =
         rows.iter().partition(|r| r.scenario < first_val);
@@ -659,7 +718,7 @@ fn fit(
         let (mut sum, mut count) = (0.0, 0usize);
         for chunk in order.chunks(spec.batch_size) {
             let batch: Vec<&PairRow> = chunk.iter().map(|&i| train[i]).collect();
-            let (x, y) = tensors(&batch, spec.scale_s, &device);
+            let (x, y) = tensors(&batch, spec, &device);
             let loss = (model.forward(x) - y).square().mean();
             let scalar = f64::from(loss.clone().into_scalar::<f32>());
             if !scalar.is_finite() {
@@ -677,12 +736,12 @@ fn fit(
         } else {
             val.clone()
         };
-        let (mae, rmse) = errors(&plain, &check, spec.scale_s, &plain_device);
+        let (mae, rmse) = errors(&plain, &check, spec, &plain_device);
         let row = EpochRow {
             epoch,
             train_mse: sum / count.max(1) as f64,
-            validation_mae_s: mae,
-            validation_rmse_s: rmse,
+            validation_mae: mae,
+            validation_rmse: rmse,
             elapsed_s: base_s + session.elapsed().as_secs_f64(),
         };
         if !(mae.is_finite() && rmse.is_finite()) {
@@ -703,7 +762,7 @@ fn fit(
     }
     let plain = model.valid();
     let layers = plain.to_dense();
-    let guide = LegTimeGuide::new(&layers, spec.scale_s, spec.model)
+    let guide = LegGuide::new(&layers, spec.estimate()?, spec.scale(), spec.model)
         .map_err(|e| TrainError::Checkpoint(format!("the fitted network: {e}")))?;
     let last = last.ok_or_else(|| TrainError::Checkpoint("no epoch was logged".into()))?;
     Ok((guide, layers, last))

@@ -28,7 +28,7 @@ use kessler_transfers::{LegOracle, Origin};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::guide::{GuideFile, LegTimeGuide, pair_features, plane_angle_rad, shipped_guide};
+use crate::guide::{Estimate, GuideFile, LegGuide, pair_features, plane_angle_rad, shipped_guide};
 
 /// Leg time of the hand-made plane-angle guide for coplanar orbits, s: a typical
 /// Δv-optimal leg between Iridium 33 fragments (SPEC §4: 4,900–5,700 s).
@@ -41,7 +41,7 @@ pub const PLANE_GUIDE_ANGLE_RAD: f64 = 0.1;
 pub enum Guide {
     /// A trained leg-time network, with the SHA-256 of its JSON as kessler writes it.
     Learned {
-        guide: Arc<LegTimeGuide>,
+        guide: Arc<LegGuide>,
         digest: String,
     },
     /// Hand-made: leg time = [`PLANE_GUIDE_BASE_S`] × (1 + plane angle /
@@ -58,6 +58,13 @@ impl Guide {
             path => GuideFile::load(Path::new(path)),
         }
         .map_err(|e| e.to_string())?;
+        if guide.estimates() != Estimate::LegTime {
+            return Err(format!(
+                "{name}: a {} guide ranks campaign legs; a tour's search needs a leg-time guide \
+                 (`kessler train-guide` without --estimates leg-dv)",
+                guide.estimates().name()
+            ));
+        }
         Ok(Self::Learned {
             guide: Arc::new(guide),
             digest: kessler_io::digest_hex(file.to_json().as_bytes()),
@@ -93,7 +100,7 @@ impl Guide {
 
     /// The estimated leg time from `origin` ready at `t_s` to object `to`, s; infinite when a
     /// state is unavailable (the exact leg will say why).
-    fn estimate_s(
+    fn estimate(
         &self,
         oracle: &LegOracle,
         chaser: &Option<kessler_orbits::StateVector>,
@@ -107,7 +114,7 @@ impl Guide {
             return f64::INFINITY;
         };
         match self {
-            Self::Learned { guide, .. } => guide.estimate_s(&pair_features(c, &target)),
+            Self::Learned { guide, .. } => guide.estimate(&pair_features(c, &target)),
             Self::PlaneAngle => {
                 PLANE_GUIDE_BASE_S * (1.0 + plane_angle_rad(c, &target) / PLANE_GUIDE_ANGLE_RAD)
             }
@@ -224,7 +231,7 @@ pub fn guided_search(
                     .filter(|&j| !prefix.visited[j])
                     .map(|j| {
                         // A non-finite estimate ranks last, never first.
-                        let tau = guide.estimate_s(oracle, &chaser, j, t);
+                        let tau = guide.estimate(oracle, &chaser, j, t);
                         let tau = if tau.is_finite() {
                             tau.max(lower)
                         } else {

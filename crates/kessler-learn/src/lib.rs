@@ -16,6 +16,7 @@
 
 pub mod campaign;
 pub mod campaign_env;
+pub mod campaign_guided;
 mod checkpoint;
 pub mod env;
 pub mod error;

@@ -172,6 +172,7 @@ pub fn registry(default_policy: Option<&Path>) -> PlannerRegistry {
     r.register(ppo_entry(default_policy));
     r.register(crate::guided::search_entry());
     r.register(crate::campaign::campaign_ppo_entry(default_policy));
+    r.register(crate::campaign_guided::campaign_search_entry());
     r
 }
 

@@ -57,9 +57,8 @@ fn the_shipped_guide_estimates_exact_legs_it_never_saw() {
                     .state_at(t)
                     .unwrap();
                 let exact = oracle.leg(Origin::Object(i), j, t).unwrap().unwrap();
-                errors.push(
-                    (guide.estimate_s(&pair_features(&from, &to)) - exact.duration_s()).abs(),
-                );
+                errors
+                    .push((guide.estimate(&pair_features(&from, &to)) - exact.duration_s()).abs());
                 spread.push(exact.duration_s());
             }
         }
@@ -270,7 +269,7 @@ fn training_is_seeded_and_resumes_exactly() {
     )
     .unwrap();
     assert!(straight.pairs > 300, "{} pairs", straight.pairs);
-    assert!(straight.validation_mae_s.is_finite());
+    assert!(straight.validation_mae.is_finite());
     // Two epochs, then resumed to four: the same guide, to the bit.
     train_guide(
         &b,

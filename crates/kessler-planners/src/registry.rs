@@ -33,7 +33,8 @@ use serde_json::{Map, Value};
 
 use crate::campaign::{
     CampaignBeam, CampaignBeamOptions, CampaignExact, CampaignExactOptions, CampaignGa,
-    CampaignGaOptions, CampaignGreedy, CampaignLocal, CampaignLocalOptions,
+    CampaignGaOptions, CampaignGreedy, CampaignLocal, CampaignLocalOptions, CampaignMcts,
+    CampaignMctsOptions,
 };
 use crate::objective::Objective;
 use crate::plan::{PlanError, Planner, SUBSET_OBJECTIVES, TOUR_OBJECTIVES};
@@ -344,6 +345,12 @@ fn register_subset_planners(r: &mut PlannerRegistry) {
         "beam search over partial campaigns, ranked by weight, then budget and time used",
         CampaignBeamOptions::validate,
         |options| boxed(CampaignBeam { options }),
+    ));
+    r.register(PlannerEntry::from_options::<CampaignMctsOptions>(
+        ("mcts", subsets),
+        "Monte Carlo tree search (UCT) over partial campaigns, greedy or random rollouts, greedy's campaign as the first incumbent",
+        CampaignMctsOptions::validate,
+        |options| boxed(CampaignMcts { options }),
     ));
     r.register(PlannerEntry::from_options::<CampaignGaOptions>(
         ("ga", subsets),

@@ -61,8 +61,9 @@ pub(crate) fn best_next(
     Ok(best.map(|(_, s, _)| s))
 }
 
-/// Greedy's walk from `state` (shared with the searches that start from it).
-pub(crate) fn greedy_from(
+/// Greedy's walk from `state` (shared with the searches that start from it), and the limit
+/// that stopped it, if one did.
+pub fn greedy_from(
     campaign: &Campaign,
     ctx: &PlanContext,
     mut state: CampaignState,

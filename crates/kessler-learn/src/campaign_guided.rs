@@ -1,0 +1,393 @@
+//! Guided campaign search: the campaign beam (SPEC §10) in which a guide's estimate of each
+//! child's leg decides which exact legs are computed (docs/guided-search.md, "Campaigns").
+//!
+//! Campaign beam search computes, for every kept state, the window bound of every unvisited
+//! candidate (a quarter of a millisecond each) and the exact `phasing` leg of every one the
+//! bound lets through (about a millisecond and a half). Here every (state, candidate) child
+//! is first ranked by its estimate — more weight first, then less of the two resources,
+//! `(Δv since refuel + estimated Δv) / B + (ready + estimated leg time) / H` — and only the
+//! `expand` best are flown exactly; when fewer than `width` of them fly (the budget, the
+//! horizon), the next `expand` are, and so on. The exact children (and one depot stop per
+//! state when refuelling helps) then compete for the `width` places as in `beam`. Greedy's
+//! plan is the incumbent: the result is never worse than greedy's.
+//!
+//! Guides ([`CampaignGuide`]): the learned leg-Δv network ([`crate::guide`], `leg-dv`), with
+//! or without the learned leg-time one; or, for comparison, two hand-made ones: the plane
+//! angle's Δv (`plane`) and the model's own window lower bound (`bound`: exact as a bound,
+//! but it costs what it costs `beam`).
+
+use std::collections::HashSet;
+use std::path::Path;
+use std::sync::Arc;
+
+use kessler_planners::campaign::{
+    Campaign, CampaignPlan, CampaignState, Dest, greedy_from, next_beam, trim_depot,
+};
+use kessler_planners::registry::{PlannerEntry, from_options};
+use kessler_planners::{
+    Limit, Objective, PlanContext, PlanError, Planner, SUBSET_OBJECTIVES, bad_option,
+};
+use kessler_transfers::Origin;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use crate::guide::{Estimate, GuideFile, LegGuide, pair_features, plane_angle_rad};
+
+/// The leg-Δv guide shipped with kessler: `phasing` legs of the train splits of the real
+/// Iridium 33 and Cosmos 2251 files (docs/guided-search.md says how).
+const SHIPPED_DV_GUIDE: &str = include_str!("../policies/guide-leg-dv-phasing.json");
+
+/// The shipped leg-Δv guide, parsed and checked.
+pub fn shipped_dv_guide() -> Result<(GuideFile, LegGuide), crate::guide::GuideFileError> {
+    GuideFile::from_json(SHIPPED_DV_GUIDE, "the shipped leg-dv guide")
+}
+
+/// What ranks a campaign step's children.
+#[derive(Debug, Clone)]
+pub enum CampaignGuide {
+    /// A trained leg-Δv network (and optionally a leg-time one), with the SHA-256 of their
+    /// JSON as kessler writes it.
+    Learned {
+        dv: Arc<LegGuide>,
+        time: Option<Arc<LegGuide>>,
+        digest: String,
+    },
+    /// Hand-made: the Δv of the plane change alone at the chaser's speed, 2 v sin(θ/2).
+    PlaneAngle,
+    /// Hand-made: the transfer model's window lower bound on the leg's Δv.
+    Bound,
+}
+
+fn load_guide(name: &str, want: Estimate) -> Result<(GuideFile, LegGuide), String> {
+    let (file, guide) = match name {
+        "default" if want == Estimate::LegDv => shipped_dv_guide(),
+        path => GuideFile::load(Path::new(path)),
+    }
+    .map_err(|e| e.to_string())?;
+    if guide.estimates() != want {
+        return Err(format!(
+            "{name}: a {} guide, where a {} guide is needed",
+            guide.estimates().name(),
+            want.name()
+        ));
+    }
+    Ok((file, guide))
+}
+
+impl CampaignGuide {
+    /// `guide`: `default` (the shipped leg-Δv guide), `plane`, `bound` or a leg-dv guide file;
+    /// `time_guide`: `none` or a leg-time guide file (learned guides only).
+    pub fn named(guide: &str, time_guide: &str) -> Result<Self, String> {
+        let hand_made = match guide {
+            "plane" => Some(Self::PlaneAngle),
+            "bound" => Some(Self::Bound),
+            _ => None,
+        };
+        if let Some(g) = hand_made {
+            if time_guide != "none" {
+                return Err("time_guide goes with a learned guide only".into());
+            }
+            return Ok(g);
+        }
+        let (dv_file, dv) = load_guide(guide, Estimate::LegDv)?;
+        let mut text = dv_file.to_json();
+        let time = match time_guide {
+            "none" => None,
+            path => {
+                let (file, g) = load_guide(path, Estimate::LegTime)?;
+                text.push_str(&file.to_json());
+                Some(Arc::new(g))
+            }
+        };
+        Ok(Self::Learned {
+            dv: Arc::new(dv),
+            time,
+            digest: kessler_io::digest_hex(text.as_bytes()),
+        })
+    }
+
+    /// Refuses a learned guide on a scenario of another transfer model than its own.
+    pub fn check(&self, planner: &str, campaign: &Campaign) -> Result<(), PlanError> {
+        let model_name = campaign.oracle().model().name();
+        let Self::Learned { dv, time, .. } = self else {
+            return Ok(());
+        };
+        for g in std::iter::once(dv).chain(time) {
+            if g.model().name() != model_name {
+                return Err(PlanError::Other {
+                    planner: planner.into(),
+                    message: format!(
+                        "the guide was trained on the `{}` model and this campaign uses \
+                         `{model_name}`: train one for it (`kessler train-guide --estimates \
+                         leg-dv --model {model_name} …`) and give it as guide=FILE, or use \
+                         guide=bound",
+                        g.model().name()
+                    ),
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// Estimated (Δv km/s, leg time s) of the leg from `state` to object `to`; infinite
+    /// when a state is unavailable (the exact leg will say why).
+    fn estimate(
+        &self,
+        campaign: &Campaign,
+        state: &CampaignState,
+        chaser: Option<&kessler_orbits::StateVector>,
+        to: usize,
+    ) -> Result<(f64, f64), PlanError> {
+        if let Self::Bound = self {
+            return Ok((campaign.dv_lower_bound_km_s(state, Dest::Object(to))?, 0.0));
+        }
+        let oracle = campaign.oracle();
+        let target = oracle
+            .track(Origin::Object(to))
+            .ok()
+            .and_then(|t| t.state_at(state.ready_s).ok());
+        let (Some(c), Some(t)) = (chaser, target) else {
+            return Ok((f64::INFINITY, f64::INFINITY));
+        };
+        Ok(match self {
+            Self::Learned { dv, time, .. } => {
+                let x = pair_features(c, &t);
+                let dv = dv.estimate(&x).max(0.0);
+                (dv, time.as_ref().map_or(0.0, |g| g.estimate(&x).max(0.0)))
+            }
+            _ => {
+                let v = c.velocity_km_s.length();
+                (2.0 * v * (0.5 * plane_angle_rad(c, &t)).sin(), 0.0)
+            }
+        })
+    }
+
+    /// What decides its estimates, for a planner's name and fingerprint.
+    pub fn fingerprint(&self) -> String {
+        match self {
+            Self::Learned { digest, .. } => format!("guide sha256={digest}"),
+            Self::PlaneAngle => "guide=plane".into(),
+            Self::Bound => "guide=bound".into(),
+        }
+    }
+}
+
+/// Most states kept or exact legs per batch accepted.
+pub const MAX_CAMPAIGN_GUIDED_WIDTH: usize = 1024;
+
+/// Options of the campaign `ppo-search`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct CampaignGuidedOptions {
+    /// States kept per depth.
+    pub width: usize,
+    /// Exact legs computed per batch (batches go on until `width` children fly).
+    pub expand: usize,
+    /// Follow greedy's plan and keep it as the incumbent (never worse than greedy).
+    pub incumbent: bool,
+    /// `default` (the shipped leg-Δv guide), `plane`, `bound` or a leg-dv guide file.
+    pub guide: String,
+    /// `none` or a leg-time guide file from `kessler train-guide` (learned guides only).
+    pub time_guide: String,
+    /// Wall-clock limit, s (`null`: none); the plan says when it stopped the search.
+    pub time_limit_s: Option<f64>,
+}
+
+impl Default for CampaignGuidedOptions {
+    fn default() -> Self {
+        Self {
+            width: 8,
+            expand: 16,
+            incumbent: true,
+            guide: "default".into(),
+            time_guide: "none".into(),
+            time_limit_s: None,
+        }
+    }
+}
+
+/// The guided campaign search as a planner.
+#[derive(Debug, Clone)]
+pub struct CampaignGuidedPlanner {
+    pub width: usize,
+    pub expand: usize,
+    pub incumbent: bool,
+    pub guide: CampaignGuide,
+    pub time_limit_s: Option<f64>,
+    /// The name it plans under.
+    pub name: String,
+}
+
+impl CampaignGuidedPlanner {
+    pub fn new(options: &CampaignGuidedOptions, name: &str) -> Result<Self, PlanError> {
+        for (field, v) in [("width", options.width), ("expand", options.expand)] {
+            if !(1..=MAX_CAMPAIGN_GUIDED_WIDTH).contains(&v) {
+                return Err(bad_option(
+                    name,
+                    field,
+                    format!("{v} must be in 1..={MAX_CAMPAIGN_GUIDED_WIDTH}"),
+                ));
+            }
+        }
+        kessler_planners::check_time_limit(name, options.time_limit_s)?;
+        let guide = CampaignGuide::named(&options.guide, &options.time_guide)
+            .map_err(|e| bad_option(name, "guide", e))?;
+        Ok(Self {
+            width: options.width,
+            expand: options.expand,
+            incumbent: options.incumbent,
+            guide,
+            time_limit_s: options.time_limit_s,
+            name: name.into(),
+        })
+    }
+}
+
+/// A child not flown yet: its parent, where it goes and its estimated rank key.
+struct Estimated {
+    parent: usize,
+    to: usize,
+    weight: f64,
+    used: f64,
+}
+
+/// The guided search from the campaign's start: the best state found (SPEC §10's order) and
+/// the limit that stopped it, if one did.
+pub fn campaign_guided_search(
+    campaign: &Campaign,
+    ctx: &PlanContext,
+    guide: &CampaignGuide,
+    width: usize,
+    expand: usize,
+    incumbent: bool,
+) -> Result<(CampaignState, Option<Limit>), PlanError> {
+    let (mut best, mut stopped) = if incumbent {
+        greedy_from(campaign, ctx, campaign.start())?
+    } else {
+        (campaign.start(), None)
+    };
+    let weights = campaign.weights();
+    let (budget, horizon) = (campaign.budget_km_s(), campaign.horizon_s());
+    let mut beam = vec![campaign.start()];
+    while !beam.is_empty() && stopped.is_none() {
+        if ctx.out_of_time() {
+            stopped = Some(Limit::TimeLimit);
+            break;
+        }
+        // Every (state, candidate) child, estimated.
+        let per_parent: Vec<Vec<Estimated>> = beam
+            .par_iter()
+            .enumerate()
+            .map(|(p, s)| {
+                let chaser = campaign
+                    .oracle()
+                    .track(s.at)
+                    .ok()
+                    .and_then(|t| t.state_at(s.ready_s).ok());
+                let mut out = Vec::new();
+                for (j, &w) in weights.iter().enumerate() {
+                    if s.visited[j] || w <= 0.0 {
+                        continue;
+                    }
+                    let (dv, tau) = guide.estimate(campaign, s, chaser.as_ref(), j)?;
+                    let left = campaign.budget_left_km_s(s);
+                    // Only a learned or hand-made *estimate* above the budget left is kept:
+                    // the exact leg decides. The bound is a bound: what it rules out cannot fly.
+                    if matches!(guide, CampaignGuide::Bound) && dv > left {
+                        continue;
+                    }
+                    out.push(Estimated {
+                        parent: p,
+                        to: j,
+                        weight: s.weight + w,
+                        used: (s.dv_since_refuel_km_s + dv) / budget + (s.ready_s + tau) / horizon,
+                    });
+                }
+                Ok(out)
+            })
+            .collect::<Result<_, PlanError>>()?;
+        let mut ranked: Vec<Estimated> = per_parent.into_iter().flatten().collect();
+        ranked.sort_by(|a, b| {
+            b.weight
+                .total_cmp(&a.weight)
+                .then(a.used.total_cmp(&b.used))
+                .then((a.parent, a.to).cmp(&(b.parent, b.to)))
+        });
+        // One child per (visited set, position): the best-estimated stands for the others.
+        let mut seen = HashSet::new();
+        ranked.retain(|e| {
+            let mut visited = beam[e.parent].visited.clone();
+            visited[e.to] = true;
+            seen.insert((visited, e.to))
+        });
+        let mut children: Vec<CampaignState> = Vec::new();
+        // The depot from every state where refuelling can help, exactly.
+        if campaign.refuels() {
+            let depot: Vec<Option<CampaignState>> = beam
+                .par_iter()
+                .filter(|s| {
+                    (s.dv_since_refuel_km_s > 0.0 || s.stops.is_empty())
+                        && campaign.allowed(s, Dest::Depot).is_ok()
+                })
+                .map(|s| campaign.step(ctx, s, Dest::Depot))
+                .collect::<Result<_, _>>()?;
+            children.extend(depot.into_iter().flatten());
+        }
+        let mut flown = 0;
+        for batch in ranked.chunks(expand) {
+            if flown >= width || ctx.out_of_time() {
+                break;
+            }
+            let exact: Vec<Option<CampaignState>> = batch
+                .par_iter()
+                .map(|e| campaign.step(ctx, &beam[e.parent], Dest::Object(e.to)))
+                .collect::<Result<_, _>>()?;
+            for c in exact.into_iter().flatten() {
+                flown += 1;
+                children.push(c);
+            }
+        }
+        beam = next_beam(campaign, ctx, children, width, &mut best);
+    }
+    Ok((best, stopped))
+}
+
+impl Planner for CampaignGuidedPlanner {
+    fn name(&self) -> String {
+        self.name.clone()
+    }
+
+    fn objectives(&self) -> &'static [Objective] {
+        SUBSET_OBJECTIVES
+    }
+
+    fn plan(&self, campaign: &Campaign, _seed: u64) -> Result<CampaignPlan, PlanError> {
+        self.guide.check(&self.name, campaign)?;
+        let ctx = PlanContext::new(campaign, self.time_limit_s);
+        let (best, stopped) = campaign_guided_search(
+            campaign,
+            &ctx,
+            &self.guide,
+            self.width,
+            self.expand,
+            self.incumbent,
+        )?;
+        ctx.finish_stops(self.name(), &trim_depot(best.dests()), None, stopped)
+    }
+}
+
+/// The campaign `ppo-search` entry (objectives `max-visits`, `max-weight`).
+pub fn campaign_search_entry() -> PlannerEntry {
+    PlannerEntry::new(
+        ("ppo-search", SUBSET_OBJECTIVES),
+        "guided campaign beam search: the learned leg-Δv guide ranks every child, exact legs \
+         only for the best (`expand` a batch, until `width` fly), the `width` best kept; greedy's \
+         plan the incumbent (guide=plane|bound: hand-made guides, for comparison)",
+        kessler_planners::registry::options_of(&CampaignGuidedOptions::default()),
+        |opts, _, _| {
+            let o: CampaignGuidedOptions = from_options(opts)?;
+            let p = CampaignGuidedPlanner::new(&o, "ppo-search").map_err(|e| e.to_string())?;
+            Ok(Box::new(p) as Box<dyn Planner>)
+        },
+    )
+}
