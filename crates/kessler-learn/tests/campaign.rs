@@ -131,3 +131,94 @@ fn the_campaign_environment_flies_by_the_campaign_rules() {
     let tour = s.with_mission(Mission::tour(), &[]).unwrap();
     assert!(CampaignEnv::new(CampaignSource::Fixed(Box::new(tour)), 0).is_err());
 }
+
+/// The guided campaign search (`ppo-search`) with each guide: never behind greedy (its
+/// incumbent), every plan flies as `score` flies it, the same seed gives the same plan.
+#[test]
+fn the_guided_campaign_search_never_loses_to_greedy() {
+    let reg = registry(None);
+    let greedy = reg.build("greedy", Objective::MaxVisits).unwrap();
+    let specs = [
+        "ppo-search",
+        "ppo-search[guide=plane]",
+        "ppo-search[guide=bound]",
+        "ppo-search[incumbent=false;width=2;expand=4]",
+        "mcts[iterations=10]",
+    ];
+    let mut gained = 0;
+    for s in campaigns(3, 30, 12) {
+        let g = greedy.plan(&s.problem().unwrap(), 0).unwrap();
+        for spec in specs {
+            let planner = reg.build(spec, Objective::MaxVisits).unwrap();
+            let c = s.problem().unwrap();
+            let plan = planner.plan(&c, 0).unwrap();
+            assert!(plan.dv_km_s <= c.budget_km_s() && plan.end_s <= c.horizon_s());
+            assert_eq!(c.fly(&plan.dests(), false).unwrap().stops, plan.stops);
+            if !spec.contains("incumbent=false") {
+                assert!(
+                    !Objective::MaxVisits.beats(&g.outcome(), &plan.outcome()),
+                    "{spec}: greedy {:?} beats {:?}",
+                    g.outcome(),
+                    plan.outcome()
+                );
+            }
+            if spec == "ppo-search" && plan.visits > g.visits {
+                gained += 1;
+            }
+            let again = planner.plan(&s.problem().unwrap(), 0).unwrap();
+            assert_eq!(again.stops, plan.stops, "{spec}");
+        }
+    }
+    assert!(
+        gained >= 1,
+        "ppo-search visited more than greedy on none of 3"
+    );
+}
+
+/// A guide of the wrong kind or model is refused, naming what is wrong.
+#[test]
+fn a_guide_of_the_wrong_kind_or_model_is_refused() {
+    let policies = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("policies");
+    let time = policies.join("guide-leg-time-iridium33.json");
+    let dv = policies.join("guide-leg-dv-phasing.json");
+    let reg = registry(None);
+    let e = reg
+        .build(
+            &format!("ppo-search[guide={}]", time.display()),
+            Objective::MaxVisits,
+        )
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(e.contains("leg-time") && e.contains("leg-dv"), "{e}");
+    let e = reg
+        .build(
+            &format!("ppo-search[guide={}]", dv.display()),
+            Objective::MinTime,
+        )
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(e.contains("leg-dv") && e.contains("leg-time"), "{e}");
+    assert!(
+        reg.build("ppo-search[guide=plane;time_guide=x]", Objective::MaxVisits)
+            .is_err()
+    );
+    // The shipped leg-Δv guide knows `phasing` legs only.
+    let s = campaigns(1, 10, 3).pop().unwrap();
+    let paper = s
+        .with_model(ModelSpec::default())
+        .unwrap()
+        .problem()
+        .unwrap();
+    let e = reg
+        .build("ppo-search", Objective::MaxVisits)
+        .unwrap()
+        .plan(&paper, 0)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("phasing") && e.contains("train-guide --estimates leg-dv"),
+        "{e}"
+    );
+}

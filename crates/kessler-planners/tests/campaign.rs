@@ -91,7 +91,7 @@ proptest! {
         }
         let scenario = campaign_scenario(10, seed, mission);
         let planners = PlannerRegistry::builtin()
-            .build_list("greedy,beam[width=4],ga[population=6;generations=3],local[max_rounds=1],exact[time_limit_s=20]", Objective::MaxVisits)
+            .build_list("greedy,beam[width=4],mcts[iterations=20],mcts[rollout=random;iterations=20],ga[population=6;generations=3],local[max_rounds=1],exact[time_limit_s=20]", Objective::MaxVisits)
             .unwrap();
         for p in &planners {
             let c = scenario.problem().unwrap();
@@ -152,7 +152,7 @@ fn exact_is_never_beaten_where_it_proves_the_optimum() {
         proven += 1;
         let c = scenario.problem().unwrap();
         assert_flies(&c, &best);
-        for spec in ["greedy", "beam[width=16]", "ga", "local"] {
+        for spec in ["greedy", "beam[width=16]", "mcts", "ga", "local"] {
             let other = PlannerRegistry::builtin()
                 .build(spec, Objective::MaxVisits)
                 .unwrap()
@@ -167,6 +167,47 @@ fn exact_is_never_beaten_where_it_proves_the_optimum() {
         }
     }
     assert!(proven >= 3, "exact proved only {proven} of 4");
+}
+
+#[test]
+fn mcts_searched_to_the_end_finds_the_proven_optimum_and_never_loses_to_greedy() {
+    let registry = PlannerRegistry::builtin();
+    let build = |spec: &str| registry.build(spec, Objective::MaxVisits).unwrap();
+    let mut proven = 0;
+    for seed in 0..3 {
+        let scenario = campaign_scenario(7, 300 + seed, Mission::default());
+        let c = scenario.problem().unwrap();
+        let exact = build("exact").plan(&c, 0).unwrap();
+        let greedy = build("greedy")
+            .plan(&scenario.problem().unwrap(), 0)
+            .unwrap();
+        for spec in [
+            "mcts[iterations=20000]",
+            "mcts[rollout=random;iterations=20000]",
+        ] {
+            let c = scenario.problem().unwrap();
+            let plan = build(spec).plan(&c, 3).unwrap();
+            assert_flies(&c, &plan);
+            assert!(
+                !Objective::MaxVisits.beats(&greedy.outcome(), &plan.outcome()),
+                "seed {seed}: greedy {:?} beats {spec} {:?}",
+                greedy.outcome(),
+                plan.outcome()
+            );
+            // The same seed, the same campaign.
+            let again = build(spec).plan(&scenario.problem().unwrap(), 3).unwrap();
+            assert_eq!(again.stops, plan.stops, "{spec}");
+            if plan.proven_optimal == Some(true) {
+                proven += 1;
+                assert_eq!(exact.proven_optimal, Some(true));
+                assert_eq!(plan.visits, exact.visits, "seed {seed}: {spec}");
+            }
+        }
+    }
+    assert!(
+        proven >= 4,
+        "mcts searched only {proven} of 6 trees to the end"
+    );
 }
 
 #[test]
