@@ -43,16 +43,17 @@ def read(folder):
     return ttr, exe, objs, order
 
 
-def svg(points, path, title):
-    """points: (label, time_s, gap_pct, learned)."""
+def svg(points, path, title, ylabel="mean gap to best known [%]"):
+    """points: (label, time_s, y, learned); y from min(0, lowest) to the highest, in steps of 5."""
     w, h, l, r, t, b = 720, 440, 70, 230, 40, 50
     xs = [math.log10(p[1]) for p in points]
     x0, x1 = math.floor(min(xs)), math.ceil(max(xs))
     if x1 == x0:
         x1 += 1
     y1 = max(5.0, math.ceil(max(p[2] for p in points) / 5) * 5)
+    y0 = min(0.0, math.floor(min(p[2] for p in points) / 5) * 5)
     fx = lambda x: l + (math.log10(x) - x0) / (x1 - x0) * (w - l - r)
-    fy = lambda y: t + (1 - y / y1) * (h - t - b)
+    fy = lambda y: t + (1 - (y - y0) / (y1 - y0)) * (h - t - b)
     out = [
         f'<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" font-family="sans-serif" font-size="12">',
         f'<rect width="{w}" height="{h}" fill="white"/>',
@@ -60,13 +61,13 @@ def svg(points, path, title):
         f'<line x1="{l}" y1="{h-b}" x2="{w-r}" y2="{h-b}" stroke="black"/>',
         f'<line x1="{l}" y1="{t}" x2="{l}" y2="{h-b}" stroke="black"/>',
         f'<text x="{(l+w-r)/2}" y="{h-12}" text-anchor="middle">mean plan time [s] (log)</text>',
-        f'<text x="16" y="{(t+h-b)/2}" transform="rotate(-90 16 {(t+h-b)/2})" text-anchor="middle">mean gap to best known [%]</text>',
+        f'<text x="16" y="{(t+h-b)/2}" transform="rotate(-90 16 {(t+h-b)/2})" text-anchor="middle">{ylabel}</text>',
     ]
     for e in range(x0, x1 + 1):
         x = l + (e - x0) / (x1 - x0) * (w - l - r)
         out.append(f'<line x1="{x}" y1="{h-b}" x2="{x}" y2="{h-b+5}" stroke="black"/>')
         out.append(f'<text x="{x}" y="{h-b+18}" text-anchor="middle">1e{e}</text>')
-    for k in range(0, int(y1) + 1, 5):
+    for k in range(int(y0), int(y1) + 1, 5):
         y = fy(k)
         out.append(f'<line x1="{l-5}" y1="{y}" x2="{l}" y2="{y}" stroke="black"/>')
         out.append(f'<text x="{l-8}" y="{y+4}" text-anchor="end">{k}</text>')

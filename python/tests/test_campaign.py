@@ -25,7 +25,7 @@ def test_campaign_plans_keep_the_budget_and_match_the_cli(iridium, cli, tmp_path
     sc, d = _campaign(iridium)
     assert sc.mission["dv_budget_km_s"] == 2.0
     names = [p["name"] for p in k.campaign_planners()]
-    assert names == ["greedy", "beam", "ga", "local", "exact", "ppo"]
+    assert names == ["greedy", "beam", "mcts", "ga", "local", "exact", "ppo", "ppo-search"]
     plans = {p: k.plan_campaign(sc, p) for p in ("greedy", "beam", "exact")}
     for p in plans.values():
         assert p["total_dv_km_s"] <= 2.0

@@ -312,8 +312,10 @@ fn plans_table(plans: &[PlanJson], scenario: &Scenario) -> String {
 
 pub fn run_plan(args: &PlanArgs) -> Result<()> {
     if let Some(plot) = &args.plot {
+        let named = crate::planner_spec::option_files(&args.planner);
         let mut inputs: Vec<&Path> = vec![&args.scenario];
         inputs.extend(args.policy.as_deref());
+        inputs.extend(named.iter().map(PathBuf::as_path));
         kessler_io::check_output(plot, args.force, &inputs)?;
     }
     let scenario = load_scenario(&args.scenario)?;

@@ -45,7 +45,7 @@ pub struct ReproduceArgs {
     /// The campaign study instead (SPEC §10, docs/campaigns.md): --scenarios scenarios of
     /// --objects candidates (say 50), half from the real Iridium 33 and half from the Cosmos 2251
     /// debris file of 2021-10-02 (built in; --catalog FILE samples all from FILE), phasing
-    /// model, the mission below; campaign planners [default greedy,beam,ga,local,ppo].
+    /// model, the mission below; campaign planners [default greedy,beam,mcts,ga,local,ppo,ppo-search].
     #[arg(long)]
     pub campaign: bool,
     #[command(flatten)]

@@ -52,7 +52,9 @@ pub struct TrainCampaignArgs {
 }
 
 pub fn run(args: &TrainCampaignArgs) -> Result<()> {
-    kessler_io::check_output(&args.out, args.force, &[])?;
+    // Inputs are never outputs, with --force or without.
+    let inputs: Vec<&std::path::Path> = args.catalog.catalog.iter().map(|p| p.as_path()).collect();
+    kessler_io::check_output(&args.out, args.force, &inputs)?;
     let hidden = args
         .hidden
         .split(',')

@@ -124,7 +124,7 @@ pub fn campaign_catalogs() -> Result<Vec<(String, kessler_orbits::Catalog)>> {
 }
 
 /// The planners `reproduce --campaign` compares by default.
-pub const CAMPAIGN_PLANNERS: &str = "greedy,beam,ga,local,ppo";
+pub const CAMPAIGN_PLANNERS: &str = "greedy,beam,mcts,ga,local,ppo,ppo-search";
 
 /// `reproduce --campaign`: the campaign study of SPEC §10 end to end.
 #[derive(Debug, Clone)]

@@ -628,22 +628,39 @@ pub fn shipped_campaign_policy() -> Result<PolicyFile, PolicyFileError> {
 pub struct CampaignPpoOptions {
     /// Policy file, or `default` (the shipped campaign policy).
     pub policy: String,
-    /// Beam width of the decoding: 1 follows the most probable object; more keeps that many
-    /// states per depth, each expanded by its that-many most probable objects.
+    /// `auto` (`guided` with the shipped policy; with another, `greedy` at width 1 and `beam`
+    /// wider), `guided` (the learned leg-Δv guide steering a narrow search of `width` states
+    /// and `expand` exact legs a batch, no incumbent: the fast mode), `greedy` (the policy's
+    /// most probable object at each stop) or `beam` (a beam of `width` over the policy).
+    pub decode: String,
+    /// States kept per depth (`guided`, `beam`).
     pub width: usize,
+    /// `guided`: exact legs a batch.
+    pub expand: usize,
+    /// `guided`: `default` (the shipped leg-Δv guide), `plane`, `bound` or a leg-dv guide file.
+    pub guide: String,
 }
+
+/// The campaign `ppo`'s defaults: the fast mode, at about greedy's time.
+pub const CAMPAIGN_PPO_WIDTH: usize = 4;
+/// Exact legs a batch of the campaign `ppo`'s guided decoding.
+pub const CAMPAIGN_PPO_EXPAND: usize = 4;
 
 impl Default for CampaignPpoOptions {
     fn default() -> Self {
         Self {
             policy: "default".into(),
-            width: 1,
+            decode: "auto".into(),
+            width: CAMPAIGN_PPO_WIDTH,
+            expand: CAMPAIGN_PPO_EXPAND,
+            guide: "default".into(),
         }
     }
 }
 
-/// The campaign `ppo` entry (objectives `max-visits`, `max-weight`): the learned campaign
-/// policy, `default_policy` (or the shipped one) the default of its `policy` option.
+/// The campaign `ppo` entry (objectives `max-visits`, `max-weight`): the fast mode (the
+/// learned leg-Δv guide steering a narrow search) or the learned campaign policy,
+/// `default_policy` (or the shipped one) the default of its `policy` option.
 pub fn campaign_ppo_entry(default_policy: Option<&std::path::Path>) -> PlannerEntry {
     let defaults = CampaignPpoOptions {
         policy: default_policy.map_or_else(|| "default".into(), |p| p.display().to_string()),
@@ -651,20 +668,45 @@ pub fn campaign_ppo_entry(default_policy: Option<&std::path::Path>) -> PlannerEn
     };
     PlannerEntry::new(
         ("ppo", SUBSET_OBJECTIVES),
-        "the learned campaign policy (pointer over budget- and time-aware leg features), decoded greedily",
+        "the learned campaign planner's fast mode: the learned leg-Δv guide steering a narrow \
+         search (decode=guided, the default); or the learned campaign policy (pointer over \
+         budget- and time-aware leg features) decoded greedily or as a beam",
         kessler_planners::registry::options_of(&defaults),
         |opts, _, _| {
             let o: CampaignPpoOptions = kessler_planners::registry::from_options(opts)?;
+            if !(1..=64).contains(&o.width) {
+                return Err(format!("width: {} must be in 1..=64", o.width));
+            }
+            let decode = match o.decode.as_str() {
+                "auto" if o.policy == "default" => "guided",
+                "auto" if o.width == 1 => "greedy",
+                "auto" => "beam",
+                d @ ("guided" | "greedy" | "beam") => d,
+                other => {
+                    return Err(format!(
+                        "decode must be auto, guided, greedy or beam, got {other:?}"
+                    ));
+                }
+            };
+            if decode == "guided" {
+                let guided = crate::campaign_guided::CampaignGuidedOptions {
+                    width: o.width,
+                    expand: o.expand,
+                    incumbent: false,
+                    guide: o.guide.clone(),
+                    time_limit_s: None,
+                };
+                let p = crate::campaign_guided::CampaignGuidedPlanner::new(&guided, "ppo")
+                    .map_err(|e| e.to_string())?;
+                return Ok(Box::new(p) as Box<dyn Planner>);
+            }
             let file = if o.policy == "default" {
                 shipped_campaign_policy().map_err(|e| e.to_string())?
             } else {
                 PolicyFile::load(std::path::Path::new(&o.policy)).map_err(|e| e.to_string())?
             };
-            if !(1..=64).contains(&o.width) {
-                return Err(format!("width: {} must be in 1..=64", o.width));
-            }
             let mut planner = CampaignPolicyPlanner::new(&file).map_err(|e| e.to_string())?;
-            planner.width = o.width;
+            planner.width = if decode == "greedy" { 1 } else { o.width };
             Ok(Box::new(planner) as Box<dyn Planner>)
         },
     )

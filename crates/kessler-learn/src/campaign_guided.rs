@@ -5,16 +5,19 @@
 //! candidate (a quarter of a millisecond each) and the exact `phasing` leg of every one the
 //! bound lets through (about a millisecond and a half). Here every (state, candidate) child
 //! is first ranked by its estimate — more weight first, then less of the two resources,
-//! `(Δv since refuel + estimated Δv) / B + (ready + estimated leg time) / H` — and only the
+//! `(Δv since refuel + estimated Δv) / B + ready time / H` — and only the
 //! `expand` best are flown exactly; when fewer than `width` of them fly (the budget, the
 //! horizon), the next `expand` are, and so on. The exact children (and one depot stop per
 //! state when refuelling helps) then compete for the `width` places as in `beam`. Greedy's
 //! plan is the incumbent: the result is never worse than greedy's.
 //!
-//! Guides ([`CampaignGuide`]): the learned leg-Δv network ([`crate::guide`], `leg-dv`), with
-//! or without the learned leg-time one; or, for comparison, two hand-made ones: the plane
-//! angle's Δv (`plane`) and the model's own window lower bound (`bound`: exact as a bound,
-//! but it costs what it costs `beam`).
+//! Guides ([`CampaignGuide`]): the learned leg-Δv network ([`crate::guide`], `leg-dv`); or,
+//! for comparison, two hand-made ones: the plane angle's Δv (`plane`) and the model's own
+//! window lower bound (`bound`: exact as a bound, but it costs what it costs `beam`). No guide
+//! estimates a `phasing` leg's time: the departure that minimises Δv in a day's window is not
+//! predictable from the two orbits (a leg-time network trained on 200,000 `phasing` legs
+//! missed by 31,700 s on average, the spread of the labels themselves), so the rank uses the
+//! parent's ready time.
 
 use std::collections::HashSet;
 use std::path::Path;
@@ -45,101 +48,67 @@ pub fn shipped_dv_guide() -> Result<(GuideFile, LegGuide), crate::guide::GuideFi
 /// What ranks a campaign step's children.
 #[derive(Debug, Clone)]
 pub enum CampaignGuide {
-    /// A trained leg-Δv network (and optionally a leg-time one), with the SHA-256 of their
-    /// JSON as kessler writes it.
-    Learned {
-        dv: Arc<LegGuide>,
-        time: Option<Arc<LegGuide>>,
-        digest: String,
-    },
+    /// A trained leg-Δv network, with the SHA-256 of its JSON as kessler writes it.
+    Learned { dv: Arc<LegGuide>, digest: String },
     /// Hand-made: the Δv of the plane change alone at the chaser's speed, 2 v sin(θ/2).
     PlaneAngle,
     /// Hand-made: the transfer model's window lower bound on the leg's Δv.
     Bound,
 }
 
-fn load_guide(name: &str, want: Estimate) -> Result<(GuideFile, LegGuide), String> {
-    let (file, guide) = match name {
-        "default" if want == Estimate::LegDv => shipped_dv_guide(),
-        path => GuideFile::load(Path::new(path)),
-    }
-    .map_err(|e| e.to_string())?;
-    if guide.estimates() != want {
-        return Err(format!(
-            "{name}: a {} guide, where a {} guide is needed",
-            guide.estimates().name(),
-            want.name()
-        ));
-    }
-    Ok((file, guide))
-}
-
 impl CampaignGuide {
-    /// `guide`: `default` (the shipped leg-Δv guide), `plane`, `bound` or a leg-dv guide file;
-    /// `time_guide`: `none` or a leg-time guide file (learned guides only).
-    pub fn named(guide: &str, time_guide: &str) -> Result<Self, String> {
-        let hand_made = match guide {
-            "plane" => Some(Self::PlaneAngle),
-            "bound" => Some(Self::Bound),
-            _ => None,
-        };
-        if let Some(g) = hand_made {
-            if time_guide != "none" {
-                return Err("time_guide goes with a learned guide only".into());
-            }
-            return Ok(g);
+    /// `default` (the shipped leg-Δv guide), `plane`, `bound` or a leg-dv guide file.
+    pub fn named(name: &str) -> Result<Self, String> {
+        let (file, guide) = match name {
+            "plane" => return Ok(Self::PlaneAngle),
+            "bound" => return Ok(Self::Bound),
+            "default" => shipped_dv_guide(),
+            path => GuideFile::load(Path::new(path)),
         }
-        let (dv_file, dv) = load_guide(guide, Estimate::LegDv)?;
-        let mut text = dv_file.to_json();
-        let time = match time_guide {
-            "none" => None,
-            path => {
-                let (file, g) = load_guide(path, Estimate::LegTime)?;
-                text.push_str(&file.to_json());
-                Some(Arc::new(g))
-            }
-        };
+        .map_err(|e| e.to_string())?;
+        if guide.estimates() != Estimate::LegDv {
+            return Err(format!(
+                "{name}: a {} guide ranks tour legs; a campaign's search needs a leg-dv guide \
+                 (`kessler train-guide --estimates leg-dv`)",
+                guide.estimates().name()
+            ));
+        }
         Ok(Self::Learned {
-            dv: Arc::new(dv),
-            time,
-            digest: kessler_io::digest_hex(text.as_bytes()),
+            dv: Arc::new(guide),
+            digest: kessler_io::digest_hex(file.to_json().as_bytes()),
         })
     }
 
     /// Refuses a learned guide on a scenario of another transfer model than its own.
     pub fn check(&self, planner: &str, campaign: &Campaign) -> Result<(), PlanError> {
         let model_name = campaign.oracle().model().name();
-        let Self::Learned { dv, time, .. } = self else {
-            return Ok(());
-        };
-        for g in std::iter::once(dv).chain(time) {
-            if g.model().name() != model_name {
-                return Err(PlanError::Other {
-                    planner: planner.into(),
-                    message: format!(
-                        "the guide was trained on the `{}` model and this campaign uses \
-                         `{model_name}`: train one for it (`kessler train-guide --estimates \
-                         leg-dv --model {model_name} …`) and give it as guide=FILE, or use \
-                         guide=bound",
-                        g.model().name()
-                    ),
-                });
-            }
+        if let Self::Learned { dv, .. } = self
+            && dv.model().name() != model_name
+        {
+            return Err(PlanError::Other {
+                planner: planner.into(),
+                message: format!(
+                    "the guide was trained on the `{}` model and this campaign uses \
+                     `{model_name}`: train one for it (`kessler train-guide --estimates leg-dv \
+                     --model {model_name} …`) and give it as guide=FILE, or use guide=bound",
+                    dv.model().name()
+                ),
+            });
         }
         Ok(())
     }
 
-    /// Estimated (Δv km/s, leg time s) of the leg from `state` to object `to`; infinite
-    /// when a state is unavailable (the exact leg will say why).
+    /// Estimated Δv of the leg from `state` to object `to`, km/s; infinite when a state is
+    /// unavailable (the exact leg will say why).
     fn estimate(
         &self,
         campaign: &Campaign,
         state: &CampaignState,
         chaser: Option<&kessler_orbits::StateVector>,
         to: usize,
-    ) -> Result<(f64, f64), PlanError> {
+    ) -> Result<f64, PlanError> {
         if let Self::Bound = self {
-            return Ok((campaign.dv_lower_bound_km_s(state, Dest::Object(to))?, 0.0));
+            return Ok(campaign.dv_lower_bound_km_s(state, Dest::Object(to))?);
         }
         let oracle = campaign.oracle();
         let target = oracle
@@ -147,18 +116,11 @@ impl CampaignGuide {
             .ok()
             .and_then(|t| t.state_at(state.ready_s).ok());
         let (Some(c), Some(t)) = (chaser, target) else {
-            return Ok((f64::INFINITY, f64::INFINITY));
+            return Ok(f64::INFINITY);
         };
         Ok(match self {
-            Self::Learned { dv, time, .. } => {
-                let x = pair_features(c, &t);
-                let dv = dv.estimate(&x).max(0.0);
-                (dv, time.as_ref().map_or(0.0, |g| g.estimate(&x).max(0.0)))
-            }
-            _ => {
-                let v = c.velocity_km_s.length();
-                (2.0 * v * (0.5 * plane_angle_rad(c, &t)).sin(), 0.0)
-            }
+            Self::Learned { dv, .. } => dv.estimate(&pair_features(c, &t)).max(0.0),
+            _ => 2.0 * c.velocity_km_s.length() * (0.5 * plane_angle_rad(c, &t)).sin(),
         })
     }
 
@@ -175,6 +137,12 @@ impl CampaignGuide {
 /// Most states kept or exact legs per batch accepted.
 pub const MAX_CAMPAIGN_GUIDED_WIDTH: usize = 1024;
 
+/// The campaign `ppo-search`'s default width: sized to `beam`'s (width 8) time at 50
+/// candidates (docs/campaigns.md: 1.01× beam's time, +20.1 % visits over greedy).
+pub const CAMPAIGN_SEARCH_WIDTH: usize = 40;
+/// The campaign `ppo-search`'s default exact legs a batch.
+pub const CAMPAIGN_SEARCH_EXPAND: usize = 64;
+
 /// Options of the campaign `ppo-search`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -187,8 +155,6 @@ pub struct CampaignGuidedOptions {
     pub incumbent: bool,
     /// `default` (the shipped leg-Δv guide), `plane`, `bound` or a leg-dv guide file.
     pub guide: String,
-    /// `none` or a leg-time guide file from `kessler train-guide` (learned guides only).
-    pub time_guide: String,
     /// Wall-clock limit, s (`null`: none); the plan says when it stopped the search.
     pub time_limit_s: Option<f64>,
 }
@@ -196,11 +162,10 @@ pub struct CampaignGuidedOptions {
 impl Default for CampaignGuidedOptions {
     fn default() -> Self {
         Self {
-            width: 8,
-            expand: 16,
+            width: CAMPAIGN_SEARCH_WIDTH,
+            expand: CAMPAIGN_SEARCH_EXPAND,
             incumbent: true,
             guide: "default".into(),
-            time_guide: "none".into(),
             time_limit_s: None,
         }
     }
@@ -230,8 +195,8 @@ impl CampaignGuidedPlanner {
             }
         }
         kessler_planners::check_time_limit(name, options.time_limit_s)?;
-        let guide = CampaignGuide::named(&options.guide, &options.time_guide)
-            .map_err(|e| bad_option(name, "guide", e))?;
+        let guide =
+            CampaignGuide::named(&options.guide).map_err(|e| bad_option(name, "guide", e))?;
         Ok(Self {
             width: options.width,
             expand: options.expand,
@@ -289,7 +254,7 @@ pub fn campaign_guided_search(
                     if s.visited[j] || w <= 0.0 {
                         continue;
                     }
-                    let (dv, tau) = guide.estimate(campaign, s, chaser.as_ref(), j)?;
+                    let dv = guide.estimate(campaign, s, chaser.as_ref(), j)?;
                     let left = campaign.budget_left_km_s(s);
                     // Only a learned or hand-made *estimate* above the budget left is kept:
                     // the exact leg decides. The bound is a bound: what it rules out cannot fly.
@@ -300,7 +265,7 @@ pub fn campaign_guided_search(
                         parent: p,
                         to: j,
                         weight: s.weight + w,
-                        used: (s.dv_since_refuel_km_s + dv) / budget + (s.ready_s + tau) / horizon,
+                        used: (s.dv_since_refuel_km_s + dv) / budget + s.ready_s / horizon,
                     });
                 }
                 Ok(out)

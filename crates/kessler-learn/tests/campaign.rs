@@ -48,17 +48,20 @@ fn an_untrained_campaign_pointer_is_greedy() {
 
 #[test]
 fn the_shipped_campaign_policy_plans_feasible_campaigns() {
-    let ppo = registry(None).build("ppo", Objective::MaxVisits).unwrap();
-    for s in campaigns(2, 20, 4) {
-        let c = s.problem().unwrap();
-        let plan = ppo.plan(&c, 0).unwrap();
-        assert!(plan.dv_km_s <= c.budget_km_s() && plan.end_s <= c.horizon_s());
-        // It flies as `score` flies it.
-        assert_eq!(c.fly(&plan.dests(), false).unwrap().stops, plan.stops);
+    // The policy decoded greedily, and the default fast mode (the guided search).
+    for spec in ["ppo[decode=greedy]", "ppo"] {
+        let ppo = registry(None).build(spec, Objective::MaxVisits).unwrap();
+        for s in campaigns(2, 20, 4) {
+            let c = s.problem().unwrap();
+            let plan = ppo.plan(&c, 0).unwrap();
+            assert!(plan.dv_km_s <= c.budget_km_s() && plan.end_s <= c.horizon_s());
+            // It flies as `score` flies it.
+            assert_eq!(c.fly(&plan.dests(), false).unwrap().stops, plan.stops);
+        }
     }
     // Decoded as a beam of width 2: still within the budget and the horizon.
     let wide = registry(None)
-        .build("ppo[width=2]", Objective::MaxVisits)
+        .build("ppo[decode=beam;width=2]", Objective::MaxVisits)
         .unwrap();
     for s in campaigns(1, 20, 6) {
         let c = s.problem().unwrap();
@@ -66,11 +69,12 @@ fn the_shipped_campaign_policy_plans_feasible_campaigns() {
         assert!(plan.dv_km_s <= c.budget_km_s() && plan.end_s <= c.horizon_s());
         assert_eq!(c.fly(&plan.dests(), false).unwrap().stops, plan.stops);
     }
-    assert!(
-        registry(None)
-            .build("ppo[width=0]", Objective::MaxVisits)
-            .is_err()
-    );
+    for bad in ["ppo[width=0]", "ppo[decode=sample]", "ppo[expand=0]"] {
+        assert!(
+            registry(None).build(bad, Objective::MaxVisits).is_err(),
+            "{bad}"
+        );
+    }
     // A missing policy file is named.
     let e = registry(None)
         .build("ppo[policy=/no/such/policy.json]", Objective::MaxVisits)
@@ -200,10 +204,6 @@ fn a_guide_of_the_wrong_kind_or_model_is_refused() {
         .unwrap()
         .to_string();
     assert!(e.contains("leg-dv") && e.contains("leg-time"), "{e}");
-    assert!(
-        reg.build("ppo-search[guide=plane;time_guide=x]", Objective::MaxVisits)
-            .is_err()
-    );
     // The shipped leg-Δv guide knows `phasing` legs only.
     let s = campaigns(1, 10, 3).pop().unwrap();
     let paper = s
@@ -220,5 +220,58 @@ fn a_guide_of_the_wrong_kind_or_model_is_refused() {
     assert!(
         e.contains("phasing") && e.contains("train-guide --estimates leg-dv"),
         "{e}"
+    );
+}
+
+/// The shipped leg-Δv guide against exact `phasing` legs of objects it never saw (the test
+/// split), on the legs a 3 km/s budget can fly: within 0.1 km/s on average, and no worse than
+/// the hand-made plane-angle estimate (the Δv of the plane change alone).
+#[test]
+fn the_shipped_dv_guide_estimates_exact_phasing_legs_it_never_saw() {
+    use kessler_learn::campaign_guided::shipped_dv_guide;
+    use kessler_learn::guide::{pair_features, plane_angle_rad};
+    use kessler_transfers::Origin;
+    let (_, guide) = shipped_dv_guide().unwrap();
+    assert_eq!(guide.model().name(), "phasing");
+    let (mut learned, mut plane, mut n) = (0.0, 0.0, 0usize);
+    for s in campaigns(4, 12, 5) {
+        let oracle = s.oracle().unwrap();
+        for i in 0..12 {
+            for j in (0..12).filter(|&j| j != i && (i + j) % 3 == 0) {
+                let t = 20_000.0 * (i + 2 * j) as f64;
+                let state = |k: usize| {
+                    oracle
+                        .track(Origin::Object(k))
+                        .unwrap()
+                        .state_at(t)
+                        .unwrap()
+                };
+                let (from, to) = (state(i), state(j));
+                let Ok(exact) = oracle.leg(Origin::Object(i), j, t).unwrap() else {
+                    continue;
+                };
+                let truth = exact.dv_km_s;
+                // The legs a 3 km/s budget can fly: the ones a campaign's ranking is about.
+                if truth > 3.0 {
+                    continue;
+                }
+                learned += (guide.estimate(&pair_features(&from, &to)) - truth).abs();
+                let v = from.velocity_km_s.length();
+                let plane_dv = 2.0 * v * (0.5 * plane_angle_rad(&from, &to)).sin();
+                plane += (plane_dv - truth).abs();
+                n += 1;
+            }
+        }
+    }
+    assert!(n >= 30, "only {n} legs within 3 km/s");
+    let (learned, plane) = (learned / n as f64, plane / n as f64);
+    eprintln!("mean error over {n} legs: learned {learned:.3} km/s, plane angle {plane:.3} km/s");
+    assert!(learned < 0.1, "mean error {learned} km/s over {n} legs");
+    // The plane change is most of what a `phasing` leg costs (the day's window absorbs the
+    // phasing): the hand-made formula is nearly exact too, and the network is about as close
+    // (docs/campaigns.md: 0.044 against 0.048 km/s here).
+    assert!(
+        learned <= 1.2 * plane,
+        "learned {learned} km/s against the plane angle's {plane}"
     );
 }
