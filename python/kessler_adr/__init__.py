@@ -47,6 +47,13 @@ __all__ = [
     "__version__",
 ]
 
+
+
+def __dir__() -> list[str]:
+    """The package's API only (PEP 562): not the modules and names its code imports."""
+    return sorted(set(__all__) | {"gym"})
+
+
 __version__: str = _rust.__version__
 MU_EARTH_KM3_S2 = 398600.4418
 """Earth's gravitational parameter, km³/s² (the value of SPEC §2 and ``kessler lambert``)."""

@@ -20,6 +20,7 @@ Both are registered as ``kessler_adr/DebrisTour-v0`` when this module is importe
 from __future__ import annotations
 
 import json
+import os
 from typing import Any
 
 import gymnasium
@@ -27,6 +28,14 @@ import numpy as np
 from gymnasium import spaces
 
 from . import _rust
+
+
+def _catalog(catalog: _rust.Catalog | str | os.PathLike[str] | None) -> _rust.Catalog | None:
+    """A catalogue, or the path of one (str or ``os.PathLike``): gymnasium's keyword arguments
+    and subprocess vector environments pass plain values."""
+    if isinstance(catalog, (str, os.PathLike)):
+        return _rust.Catalog.load(catalog)
+    return catalog
 
 ENV_ID = "kessler_adr/DebrisTour-v0"
 CAMPAIGN_ENV_ID = "kessler_adr/DebrisCampaign-v0"
@@ -84,7 +93,8 @@ class DebrisTourEnv(_MaskedEnv):
     """One spacecraft, ``objects`` debris: pick the next one until all are visited.
 
     Args:
-        catalog: a ``kessler_adr.Catalog`` (default: the built-in synthetic Iridium 33 cloud).
+        catalog: a ``kessler_adr.Catalog`` or the path of a catalogue file (default: the built-in
+            synthetic Iridium 33 cloud).
         split: ``train``, ``test`` or ``eval`` (SPEC §5's 70/15/15 split of the catalogue).
         objects: objects per episode.
         model: transfer model, ``paper`` (SPEC §4.1) or ``min-time`` (§4.2, with its Δv cap:
@@ -102,7 +112,7 @@ class DebrisTourEnv(_MaskedEnv):
 
     def __init__(
         self,
-        catalog: _rust.Catalog | None = None,
+        catalog: _rust.Catalog | str | os.PathLike[str] | None = None,
         split: str = "train",
         objects: int = 10,
         model: str = "paper",
@@ -111,7 +121,7 @@ class DebrisTourEnv(_MaskedEnv):
     ) -> None:
         super().__init__()
         self._seed = seed
-        self._env = _rust.Env(catalog, split, objects, model, 0 if seed is None else seed, scenario)
+        self._env = _rust.Env(_catalog(catalog), split, objects, model, 0 if seed is None else seed, scenario)
         n = self._env.n_objects
         self.observation_space = _observation_space(self._env.obs_dim)
         self.action_space = spaces.Discrete(n)
@@ -139,14 +149,14 @@ class DebrisTourVecEnv(gymnasium.vector.VectorEnv):
     def __init__(
         self,
         num_envs: int = 8,
-        catalog: _rust.Catalog | None = None,
+        catalog: _rust.Catalog | str | os.PathLike[str] | None = None,
         split: str = "train",
         objects: int = 10,
         model: str = "paper",
         seed: int | None = None,
     ) -> None:
         self._seed = seed
-        self._envs = _rust.VecEnv(num_envs, catalog, split, objects, model, 0 if seed is None else seed)
+        self._envs = _rust.VecEnv(num_envs, _catalog(catalog), split, objects, model, 0 if seed is None else seed)
         self.num_envs = num_envs
         n, dim = self._envs.n_objects, self._envs.obs_dim
         self.single_observation_space = _observation_space(dim)
@@ -193,7 +203,8 @@ class DebrisCampaignEnv(_MaskedEnv):
     :class:`DebrisTourEnv` over the same problem model and rules.
 
     Args:
-        catalog: a ``kessler_adr.Catalog`` (default: the built-in synthetic Iridium 33 cloud).
+        catalog: a ``kessler_adr.Catalog`` or the path of a catalogue file (default: the built-in
+            synthetic Iridium 33 cloud).
         split: ``train``, ``test`` or ``eval``.
         objects: candidates per episode.
         dv_budget_km_s, horizon_s: the campaign's limits (SPEC §10's defaults: 3 km/s, 7 days);
@@ -216,7 +227,7 @@ class DebrisCampaignEnv(_MaskedEnv):
 
     def __init__(
         self,
-        catalog: _rust.Catalog | None = None,
+        catalog: _rust.Catalog | str | os.PathLike[str] | None = None,
         split: str = "train",
         objects: int = 50,
         dv_budget_km_s: float = 3.0,
@@ -227,7 +238,7 @@ class DebrisCampaignEnv(_MaskedEnv):
         super().__init__()
         self._seed = seed
         self._env = _rust.CampaignEnv(
-            catalog, split, objects, dv_budget_km_s, horizon_s, 0 if seed is None else seed, scenario
+            _catalog(catalog), split, objects, dv_budget_km_s, horizon_s, 0 if seed is None else seed, scenario
         )
         # Features are ratios, logarithms of ratios and angles' sines: finite, not boxed.
         self.observation_space = spaces.Box(-np.inf, np.inf, shape=(self._env.obs_dim,), dtype=np.float32)

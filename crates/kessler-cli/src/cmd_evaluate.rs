@@ -125,7 +125,20 @@ fn scenario_dir(
     provenance: &mut Vec<(String, serde_json::Value)>,
 ) -> Result<PathBuf> {
     let dir = match &args.scenarios {
-        Some(d) => d.clone(),
+        Some(d) => {
+            // The scenarios are an input: the run's files never go into their folder (a later
+            // `merge --force` of that folder would delete them).
+            if let (Ok(a), Ok(b)) = (d.canonicalize(), args.out.canonicalize())
+                && a == b
+            {
+                anyhow::bail!(
+                    "--out {} is the --scenarios folder: an input folder is never written into; \
+                     choose another --out",
+                    args.out.display()
+                );
+            }
+            d.clone()
+        }
         None => {
             // Sampled afresh every time (it is cheap and deterministic), so that a changed
             // option is noticed instead of an earlier run's scenarios being reused.

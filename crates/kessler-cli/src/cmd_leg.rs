@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 use std::sync::Arc;
 
-use anyhow::{Context, Result, anyhow, bail};
+use anyhow::{Result, anyhow, bail};
 use clap::Args;
 use kessler_eval::{LegFrom, LegJson};
 use kessler_orbits::time::{format_utc, parse_utc};
@@ -38,6 +38,29 @@ pub struct LegArgs {
     #[arg(long)]
     pub json: bool,
 }
+
+/// Warns on stderr, as `plan` does, when t0 is far from an object's element epoch: SGP4 is no
+/// longer accurate there (a leg in 1900 from 2021 elements is kilometres a second off).
+fn warn_stale(t0: &chrono::DateTime<chrono::Utc>, objects: &[&CatalogObject]) {
+    let days = crate::cmd_plan::STALE_EPOCH_DAYS;
+    let stale: Vec<String> = objects
+        .iter()
+        .filter_map(|o| {
+            let d = (*t0 - o.ephemeris.epoch()).num_seconds() as f64 / 86_400.0;
+            (d.abs() > days).then(|| format!("{} ({d:+.0} d)", o.norad))
+        })
+        .collect();
+    if !stale.is_empty() {
+        eprintln!(
+            "warning: t0 is more than {days} days from the element epoch of {}, where SGP4 is no \
+             longer accurate",
+            stale.join(", ")
+        );
+    }
+}
+
+/// The latest `--ready` accepted, s after t0 (a year).
+const MAX_READY_S: f64 = 3.2e7;
 
 fn find(catalog: &Catalog, norad: NoradId) -> Result<&CatalogObject> {
     catalog.find(norad).ok_or_else(|| {
@@ -81,10 +104,12 @@ struct SingleLegJson {
 }
 
 pub fn run_leg(args: &LegArgs) -> Result<()> {
-    if !args.ready.is_finite() || args.ready < 0.0 {
+    // Within a year of t0: SGP4 elements are kilometres off long before, and past it the
+    // propagation itself fails with a message about the elements, not about --ready.
+    if !(args.ready.is_finite() && (0.0..=MAX_READY_S).contains(&args.ready)) {
         bail!(
-            "--ready must be a finite number of seconds ≥ 0, got {}",
-            args.ready
+            "--ready must be a number of seconds in [0, {MAX_READY_S:e}] (a year after t0), got {}",
+            kessler_orbits::display::shown(args.ready)
         );
     }
     let t0 = parse_utc(&args.t0)?;
@@ -100,10 +125,32 @@ pub fn run_leg(args: &LegArgs) -> Result<()> {
             (vec![target, chaser], parking, Origin::Object(1))
         }
     };
+    warn_stale(&t0, &objects);
     let oracle = LegOracle::new(t0, parking, &objects, model.clone())?;
-    let leg = oracle
-        .leg(origin, 0, args.ready)?
-        .with_context(|| format!("no {} leg from {} to {}", model.name(), args.from, args.to))?;
+    let leg = match oracle.leg(origin, 0, args.ready)? {
+        Ok(leg) => leg,
+        Err(e) => {
+            // A leg "without an arc" is often an object without a state: say which, and why.
+            let horizon = args.ready + model.max_leg_duration_s();
+            let dead: Vec<String> = [args.ready, horizon]
+                .iter()
+                .flat_map(|&t| oracle.unavailable_at(t))
+                .map(|(n, why)| {
+                    format!("object {n} has no valid state ({why}): decayed or invalid elements")
+                })
+                .collect();
+            let mut message = format!(
+                "no {} leg from {} to {}: {e}",
+                model.name(),
+                args.from,
+                args.to
+            );
+            if let Some(first) = dead.first() {
+                message = format!("{message}; {first}");
+            }
+            bail!(message);
+        }
+    };
     let j = SingleLegJson {
         model: model.name(),
         t0: format_utc(&t0),
@@ -147,6 +194,19 @@ pub fn run_leg(args: &LegArgs) -> Result<()> {
     ))
 }
 
+/// A porkchop's end: an object's NORAD id (a parking orbit is `leg`'s, not the plot's).
+fn porkchop_object(text: &str) -> Result<NoradId, String> {
+    if text.trim().starts_with("parking") {
+        return Err(format!(
+            "{text:?}: a porkchop plot is drawn between two objects (NORAD ids); a leg from a \
+             parking orbit is `kessler leg --from parking:…`"
+        ));
+    }
+    text.trim()
+        .parse()
+        .map_err(|_| format!("{text:?} is not a NORAD id"))
+}
+
 #[derive(Args, Debug)]
 pub struct PorkchopArgs {
     #[command(flatten)]
@@ -155,10 +215,10 @@ pub struct PorkchopArgs {
     #[arg(long)]
     pub t0: String,
     /// Chaser (departure) object, NORAD id.
-    #[arg(long)]
+    #[arg(long, value_parser = porkchop_object)]
     pub from: NoradId,
     /// Target object, NORAD id.
-    #[arg(long)]
+    #[arg(long, value_parser = porkchop_object)]
     pub to: NoradId,
     /// Transfer model whose legs the plot shows: `paper` (single-revolution arcs) or
     /// `phasing` (each cell the cheapest arc of up to --max-revs revolutions; the model's own
@@ -269,6 +329,7 @@ pub fn run_porkchop(args: &PorkchopArgs) -> Result<()> {
     let catalog = resolve_catalog(&args.catalog)?;
     let chaser = find(&catalog, args.from)?;
     let target = find(&catalog, args.to)?;
+    warn_stale(&t0, &[chaser, target]);
     let parking = ParkingOrbit::default_for([chaser, target])?;
     let model: Arc<dyn kessler_transfers::TransferModel> = match args.model {
         PorkchopModel::Paper => Arc::new(PaperModel::default()),

@@ -42,8 +42,9 @@ pub fn run(args: &MergeArgs) -> Result<()> {
     )?;
     if merged.checked_against.is_none() {
         eprintln!(
-            "note: rows checked against the grid only (the shards read their scenarios from \
-             --scenarios); give --scenarios DIR to check every tour against its scenario too"
+            "note: the plans were not re-flown: rows checked against the grid and their own \
+             figures only (the shards read their scenarios from --scenarios); give --scenarios \
+             DIR to re-fly every plan on its scenario"
         );
     }
     eprintln!(

@@ -64,6 +64,16 @@ pub fn run_scenario(command: &ScenarioCommand) -> Result<()> {
 }
 
 fn sample(args: &SampleArgs) -> Result<()> {
+    if args.count == 0 {
+        bail!("--count must be at least 1 (0 scenarios would write nothing)");
+    }
+    if args.out.exists() && !args.out.is_dir() {
+        bail!(
+            "--out {} is a file: scenario sample writes a folder of scenario files; choose a \
+             folder",
+            args.out.display()
+        );
+    }
     let model = args.model.spec()?;
     let mission = args.mission.mission()?;
     if !args.force
@@ -312,6 +322,16 @@ fn plans_table(plans: &[PlanJson], scenario: &Scenario) -> String {
 
 pub fn run_plan(args: &PlanArgs) -> Result<()> {
     if let Some(plot) = &args.plot {
+        // Checked before any planning: the picture is drawn last.
+        let png = plot
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("png"));
+        if !png {
+            bail!(
+                "--plot {}: kessler draws PNG images; give a file name ending in .png",
+                plot.display()
+            );
+        }
         let named = crate::planner_spec::option_files(&args.planner);
         let mut inputs: Vec<&Path> = vec![&args.scenario];
         inputs.extend(args.policy.as_deref());

@@ -67,7 +67,10 @@ impl MissionArgs {
         if let Some(d) = self.horizon_days {
             let max_days = MAX_HORIZON_S / 86_400.0;
             if !(d > 0.0 && d <= max_days) {
-                bail!("--horizon-days: must be above 0 and at most {max_days} days, got {d}");
+                bail!(
+                    "--horizon-days: must be above 0 and at most {max_days} days, got {}",
+                    kessler_orbits::display::shown(d)
+                );
             }
             m.horizon_s = d * 86_400.0;
         }

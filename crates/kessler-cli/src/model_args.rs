@@ -83,14 +83,17 @@ impl ModelArgs {
                 }
                 if let Some(w) = self.wait_max_s {
                     if !w.is_finite() || w < 0.0 {
-                        bail!("--wait-max-s must be a finite number ≥ 0, got {w}");
+                        bail!(
+                            "--wait-max-s must be a finite number ≥ 0, got {}",
+                            kessler_orbits::display::shown(w)
+                        );
                     }
                     m.window_s = w;
                 }
                 if let Some(r) = self.max_revs {
                     m.max_revs = r;
                 }
-                m.validate().map_err(|e| anyhow::anyhow!("{e}"))?;
+                m.validate().map_err(|e| self.blame_wait(e))?;
                 Ok(ModelSpec::Phasing(m))
             }
             ModelName::MinTime => {
@@ -103,7 +106,10 @@ impl ModelArgs {
                 }
                 if let Some(w) = self.wait_max_s {
                     if !w.is_finite() || w < 0.0 {
-                        bail!("--wait-max-s must be a finite number ≥ 0, got {w}");
+                        bail!(
+                            "--wait-max-s must be a finite number ≥ 0, got {}",
+                            kessler_orbits::display::shown(w)
+                        );
                     }
                     m.wait_max_s = w;
                 }
@@ -116,8 +122,21 @@ impl ModelArgs {
                     }
                     m.max_revs = r;
                 }
+                m.validate().map_err(|e| self.blame_wait(e))?;
                 Ok(ModelSpec::MinTime(m))
             }
+        }
+    }
+
+    /// A model error that the waiting window caused says so: a huge `--wait-max-s` makes the
+    /// departure grid too fine for its step, and the model names the step, not the flag.
+    fn blame_wait(&self, e: impl std::fmt::Display) -> anyhow::Error {
+        match self.wait_max_s {
+            Some(w) => anyhow::anyhow!(
+                "--wait-max-s {}: the departure window is too long for the model's grid ({e})",
+                kessler_orbits::display::shown(w)
+            ),
+            None => anyhow::anyhow!("{e}"),
         }
     }
 }

@@ -205,7 +205,7 @@ fn sampled_shards_carry_their_scenarios_into_the_merge() {
     let e = succeeds(&merge(&[&parts[0], &parts[1]], &merged, &[]));
     assert!(e.contains("sampled scenarios"), "{e}");
     assert!(
-        !e.contains("grid only"),
+        !e.contains("not re-flown"),
         "checked against the scenarios: {e}"
     );
     assert_eq!(

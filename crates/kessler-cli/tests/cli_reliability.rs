@@ -286,7 +286,7 @@ fn outputs_need_force_and_inputs_are_never_replaced() {
     assert_eq!(std::fs::read(&plot).unwrap(), b"keep");
     fails_with(
         &kessler(&["plan", "--scenario", p(&s), "--plot", p(&s), "--force"]),
-        &["is also an input"],
+        &["PNG", ".png"],
     );
     let chop = dir.path().join("chop.png");
     std::fs::write(&chop, b"keep").unwrap();

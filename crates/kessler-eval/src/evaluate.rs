@@ -123,6 +123,21 @@ pub fn scenario_files(dir: &Path) -> Result<Vec<PathBuf>> {
 
 /// Every scenario of a directory, named by file stem. A bad file stops here, before any work.
 pub fn load_scenarios(dir: &Path) -> Result<Vec<NamedScenario>> {
+    // An evaluation's own folder is a common mistake for its scenarios' folder.
+    if dir.join(FINGERPRINT).exists() && (dir.join(RESULTS).exists() || dir.join(JOURNAL).exists())
+    {
+        let sub = dir.join("scenarios");
+        let hint = if sub.is_dir() {
+            format!(": its scenarios are in {}", sub.display())
+        } else {
+            String::new()
+        };
+        return Err(EvalError::Invalid(format!(
+            "{} holds the outputs of an evaluation ({FINGERPRINT}, {RESULTS}), not scenario \
+             files{hint}",
+            dir.display()
+        )));
+    }
     scenario_files(dir)?
         .iter()
         .map(|f| {
@@ -151,20 +166,18 @@ pub fn write_scenarios(dir: &Path, scenarios: &[Scenario]) -> Result<()> {
 /// it is an error unless `restart`, which replaces it. Returns whether files were written.
 pub fn place_scenarios(dir: &Path, scenarios: &[Scenario], restart: bool) -> Result<bool> {
     if dir.exists() {
-        let same = load_scenarios(dir).is_ok_and(|old| {
-            old.len() == scenarios.len()
-                && old
-                    .iter()
-                    .zip(scenarios)
-                    .all(|(a, b)| a.scenario.to_json() == b.to_json())
-        });
-        if same {
+        let old = load_scenarios(dir);
+        let change = match &old {
+            Err(e) => Some(format!("its files do not read as scenarios: {e}")),
+            Ok(old) => scenario_change(old, scenarios),
+        };
+        let Some(change) = change else {
             return Ok(false);
-        }
+        };
         if !restart {
             return Err(EvalError::Invalid(format!(
-                "{} holds other scenarios than these options sample (another catalogue, count, size \
-                 or seed); give --restart to replace them, or another output folder",
+                "{} holds other scenarios than these options sample ({change}); give --restart \
+                 to replace them, or another output folder",
                 dir.display()
             )));
         }
@@ -172,6 +185,41 @@ pub fn place_scenarios(dir: &Path, scenarios: &[Scenario], restart: bool) -> Res
     }
     write_scenarios(dir, scenarios)?;
     Ok(true)
+}
+
+/// What differs between the scenarios in a folder and those sampled now (`None`: nothing),
+/// named as the options that decide it: count, size, objects (catalogue, split or seed), t0,
+/// transfer model, mission.
+fn scenario_change(old: &[NamedScenario], new: &[Scenario]) -> Option<String> {
+    if old.len() != new.len() {
+        return Some(format!("count: was {}, now {}", old.len(), new.len()));
+    }
+    for (a, b) in old.iter().map(|o| &o.scenario).zip(new) {
+        if a.to_json() == b.to_json() {
+            continue;
+        }
+        let (na, nb) = (a.objects().len(), b.objects().len());
+        let norads = |s: &Scenario| s.objects().iter().map(|o| o.norad).collect::<Vec<_>>();
+        let change = if na != nb {
+            format!("objects per scenario: was {na}, now {nb}")
+        } else if norads(a) != norads(b) {
+            "the objects drawn (another catalogue, split or seed)".to_string()
+        } else if a.t0() != b.t0() {
+            "t0 (another catalogue epoch)".to_string()
+        } else if a.model().to_json_value() != b.model().to_json_value() {
+            format!(
+                "transfer model: was {}, now {}",
+                a.model().name(),
+                b.model().name()
+            )
+        } else if a.mission() != b.mission() {
+            "the mission (objective, budget, horizon, service time or depot)".to_string()
+        } else {
+            "the scenario files' contents".to_string()
+        };
+        return Some(change);
+    }
+    None
 }
 
 /// How long a run took: `exec_s` from start to complete sequence, legs included (the seed's
@@ -241,10 +289,10 @@ fn result_row(
         ttr_s: metrics.ttr.then_some(plan.ttr_s()),
         total_dv_km_s: plan.dv_km_s,
         exec_s: timing.exec_s,
-        sequence: plan
-            .norad
+        // The stops as flown: a depot stop is part of what flies.
+        sequence: crate::plan_json::stop_ids(&named.scenario, &plan.stops)
             .iter()
-            .map(|n| n.to_string())
+            .map(ToString::to_string)
             .collect::<Vec<_>>()
             .join(" "),
         disturbed_ttr_s: disturbed.map(|r| r.ttr_s),
@@ -359,6 +407,8 @@ impl Journals<ResultRow> {
                 .map(|k| format!("this cell is not in shard {k}"))
         };
         let mut seen = HashSet::new();
+        let mut problems: std::collections::HashMap<usize, kessler_planners::Problem> =
+            std::collections::HashMap::new();
         for (i, r) in self.rows.iter().enumerate() {
             let path = self.results.path();
             let Some(si) = scenario(&r.scenario) else {
@@ -379,6 +429,32 @@ impl Journals<ResultRow> {
             }
             r.check(&scenarios[si].scenario)
                 .map_err(|m| bad(path, i, m))?;
+            if r.proven.is_some() && !planners[pj].planner.proves_optimality() {
+                return Err(bad(
+                    path,
+                    i,
+                    format!(
+                        "proven = {}, but {} never proves an optimum",
+                        r.proven.unwrap_or_default(),
+                        planners[pj].label
+                    ),
+                ));
+            }
+            // Re-flown: a row reused on resume is the flight of its sequence, whatever was
+            // edited (a disturbed flight is not its sequence's plain flight).
+            if r.planner == undisturbed(&r.planner) {
+                let problem = match problems.entry(si) {
+                    std::collections::hash_map::Entry::Occupied(e) => e.into_mut(),
+                    std::collections::hash_map::Entry::Vacant(e) => e.insert(
+                        scenarios[si]
+                            .scenario
+                            .problem()
+                            .map_err(|e| bad(path, i, e.to_string()))?,
+                    ),
+                };
+                r.refly(&scenarios[si].scenario, problem)
+                    .map_err(|m| bad(path, i, m))?;
+            }
         }
         for (i, r) in self.failed.iter().enumerate() {
             let path = self.failures.path();

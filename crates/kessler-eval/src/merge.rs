@@ -224,6 +224,20 @@ fn check_out(out: &Path, dirs: &[PathBuf], force: bool) -> Result<PathBuf> {
                      --force replaces only an earlier evaluation; merge elsewhere"
                 )));
             }
+            // An evaluation writes no JSON beside its fingerprint: any other is a scenario (or
+            // something else of the user's) that replacing the folder would delete.
+            let foreign = std::fs::read_dir(&out_abs)
+                .map_err(|e| invalid(format!("cannot read {o}: {e}")))?
+                .filter_map(|e| e.ok())
+                .map(|e| e.file_name().to_string_lossy().into_owned())
+                .filter(|n| n.ends_with(".json") && n != FINGERPRINT)
+                .min();
+            if let Some(name) = foreign {
+                return Err(invalid(format!(
+                    "--out {o} holds {name}, which no evaluation writes (scenario files?): \
+                     --force would delete it; merge elsewhere"
+                )));
+            }
         }
     }
     Ok(out_abs)
@@ -287,7 +301,9 @@ pub fn merge_shards(
     if dirs.is_empty() {
         return Err(invalid("merge needs the shard folders of one run".into()));
     }
-    let out_abs = check_out(out, dirs, options.force)?;
+    let mut inputs = dirs.to_vec();
+    inputs.extend(options.scenarios.clone());
+    let out_abs = check_out(out, &inputs, options.force)?;
     let parts = dirs
         .iter()
         .map(|d| read_part(d))
@@ -448,6 +464,8 @@ impl Grid {
         let mut owner: Vec<Option<usize>> = vec![None; cells];
         let mut rows: Vec<((usize, usize), ResultRow)> = Vec::new();
         let mut failures: Vec<((usize, usize), FailureRow)> = Vec::new();
+        let mut problems: std::collections::HashMap<usize, kessler_planners::Problem> =
+            std::collections::HashMap::new();
         for (k, part) in parts.iter().enumerate() {
             let path = part.dir.join(RESULTS);
             for (line, r) in read_csv_rows::<ResultRow>(&path)? {
@@ -459,8 +477,21 @@ impl Grid {
                 if owner[c].is_some() {
                     return Err(bad(format!("{} / {} appears twice", r.scenario, r.planner)));
                 }
-                if let Some(s) = scenarios {
-                    r.check(&s[i].scenario).map_err(bad)?;
+                match scenarios {
+                    Some(s) => {
+                        r.check(&s[i].scenario).map_err(bad)?;
+                        // Re-flown, as evaluate re-flies a journal it resumes.
+                        if undisturbed(&r.planner) == r.planner {
+                            let p = match problems.entry(i) {
+                                std::collections::hash_map::Entry::Occupied(e) => e.into_mut(),
+                                std::collections::hash_map::Entry::Vacant(e) => e.insert(
+                                    s[i].scenario.problem().map_err(|e| bad(e.to_string()))?,
+                                ),
+                            };
+                            r.refly(&s[i].scenario, p).map_err(bad)?;
+                        }
+                    }
+                    None => r.check_alone().map_err(bad)?,
                 }
                 owner[c] = Some(k);
                 rows.push(((i, j), r));

@@ -22,6 +22,43 @@ pub enum LegFrom {
     Parking(String),
 }
 
+/// A stop of a plan's `sequence`: an object's NORAD id (a JSON number) or the string `depot`
+/// (a refuelling stop, where it was flown).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StopId {
+    Object(NoradId),
+    Depot,
+}
+
+impl Serialize for StopId {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        match self {
+            Self::Object(n) => n.serialize(s),
+            Self::Depot => s.serialize_str("depot"),
+        }
+    }
+}
+
+impl std::fmt::Display for StopId {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::Object(n) => write!(f, "{n}"),
+            Self::Depot => f.write_str("depot"),
+        }
+    }
+}
+
+/// The stops as flown, depot stops included.
+pub fn stop_ids(scenario: &Scenario, stops: &[(Dest, Leg)]) -> Vec<StopId> {
+    stops
+        .iter()
+        .map(|(d, _)| match d {
+            Dest::Object(i) => StopId::Object(scenario.objects()[*i].norad),
+            Dest::Depot => StopId::Depot,
+        })
+        .collect()
+}
+
 impl From<NoradId> for LegFrom {
     fn from(n: NoradId) -> Self {
         Self::Object(n)
@@ -125,8 +162,8 @@ pub struct PlanJson {
     /// `score`.
     pub planner: Option<String>,
     pub objective: &'static str,
-    /// The visited objects in order (NORAD ids).
-    pub sequence: Vec<NoradId>,
+    /// The stops in order as flown: NORAD ids, and `"depot"` for each refuelling stop.
+    pub sequence: Vec<StopId>,
     /// Objects visited.
     pub visits: usize,
     /// The same as `visits` (the name `score --json` has always used).
@@ -190,14 +227,11 @@ impl PlanJson {
         let rules = scenario.rules();
         let objective = rules.objective;
         let metrics = objective.metrics();
-        let sequence: Vec<NoradId> = stops
+        let sequence = stop_ids(scenario, stops);
+        let visits = sequence
             .iter()
-            .filter_map(|(d, _)| match d {
-                Dest::Object(i) => Some(scenario.objects()[*i].norad),
-                Dest::Depot => None,
-            })
-            .collect();
-        let visits = sequence.len();
+            .filter(|s| matches!(s, StopId::Object(_)))
+            .count();
         let objects = scenario.objects().len();
         let finite = |x: f64| Some(x).filter(|x| x.is_finite());
         Self {

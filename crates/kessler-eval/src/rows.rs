@@ -67,18 +67,136 @@ impl std::fmt::Display for FailureRow {
     }
 }
 
+/// `x` as a figure of a result: finite and non-negative.
+fn finite(name: &str, x: f64) -> Result<(), String> {
+    if x.is_finite() && x >= 0.0 {
+        Ok(())
+    } else {
+        Err(format!("{name} = {x} is not a finite, non-negative number"))
+    }
+}
+
+/// Whether two figures of the same flight agree (they are computed by the same code, so only
+/// a text round trip separates them).
+fn same(a: f64, b: f64) -> bool {
+    (a - b).abs() <= 1e-9 * a.abs().max(b.abs()) + 1e-9
+}
+
 impl ResultRow {
-    /// Whether the row is a complete, possible result on `scenario`: finite, non-negative
-    /// numbers and a sequence that visits each of its objects once. The message says what is
+    /// What can be checked of a row without its scenario: every figure finite and
+    /// non-negative, the sequence NORAD ids and `depot`s, `visits` and `refuels` its counts, a
+    /// tour's TTR its last arrival, a `max-visits` weight its visits. The message says what is
     /// wrong.
-    pub fn check(&self, scenario: &kessler_planners::scenario::Scenario) -> Result<(), String> {
-        let finite = |name: &str, x: f64| {
-            if x.is_finite() && x >= 0.0 {
-                Ok(())
-            } else {
-                Err(format!("{name} = {x} is not a finite, non-negative number"))
+    pub fn check_alone(&self) -> Result<(), String> {
+        for (name, x) in [
+            ("ttr_s", self.ttr_s),
+            ("total_dv_km_s", Some(self.total_dv_km_s)),
+            ("exec_s", Some(self.exec_s)),
+            ("oracle_s", self.oracle_s),
+            ("disturbed_ttr_s", self.disturbed_ttr_s),
+            ("weight", self.weight),
+            ("end_s", self.end_s),
+        ] {
+            if let Some(x) = x {
+                finite(name, x)?;
             }
+        }
+        let (mut objects, mut depots) = (0, 0);
+        for t in self.sequence.split_whitespace() {
+            if t == "depot" {
+                depots += 1;
+            } else if t.parse::<kessler_orbits::NoradId>().is_ok() {
+                objects += 1;
+            } else {
+                return Err(format!("sequence: {t:?} is neither a NORAD id nor `depot`"));
+            }
+        }
+        if let Some(v) = self.visits
+            && v != objects
+        {
+            return Err(format!(
+                "visits = {v}, but the sequence names {objects} objects"
+            ));
+        }
+        if let Some(r) = self.refuels
+            && r != depots
+        {
+            return Err(format!(
+                "refuels = {r}, but the sequence has {depots} depot stop(s)"
+            ));
+        }
+        if let (Some(t), Some(e)) = (self.ttr_s, self.end_s)
+            && !same(t, e)
+        {
+            return Err(format!(
+                "ttr_s = {t}, but the last arrival (end_s) is {e}: a tour's TTR is its last arrival"
+            ));
+        }
+        if self.objective.as_deref() == Some("max-visits")
+            && let Some(w) = self.weight
+            && w != objects as f64
+        {
+            return Err(format!(
+                "weight = {w} for {objects} visits, but max-visits counts every object as 1"
+            ));
+        }
+        Ok(())
+    }
+
+    /// Flies the row's stops on `problem` (its scenario's) and checks that the row's figures
+    /// are the flight's: TTR, Δv, last arrival, visits, weight, refuels. A sequence that does
+    /// not fly, or figures edited after the run, are an error naming the difference.
+    pub fn refly(
+        &self,
+        scenario: &kessler_planners::scenario::Scenario,
+        problem: &kessler_planners::Problem,
+    ) -> Result<(), String> {
+        let mut stops = Vec::new();
+        for t in self.sequence.split_whitespace() {
+            if t == "depot" {
+                stops.push(kessler_planners::Dest::Depot);
+                continue;
+            }
+            let n: kessler_orbits::NoradId = t
+                .parse()
+                .map_err(|_| format!("sequence: {t:?} is neither a NORAD id nor `depot`"))?;
+            let i = scenario
+                .objects()
+                .iter()
+                .position(|o| o.norad == n)
+                .ok_or_else(|| {
+                    format!("sequence: NORAD {n} is not in scenario {}", self.scenario)
+                })?;
+            stops.push(kessler_planners::Dest::Object(i));
+        }
+        let flight = problem
+            .fly(&stops, !problem.objective().visits_all())
+            .map_err(|e| format!("the sequence does not fly: {e}"))?;
+        let differs = |name: &str, row: f64, flown: f64| {
+            (!same(row, flown))
+                .then(|| format!("{name} = {row}, but the sequence flies to {flown}"))
         };
+        let checks = [
+            self.ttr_s.and_then(|t| differs("ttr_s", t, flight.end_s)),
+            differs("total_dv_km_s", self.total_dv_km_s, flight.dv_km_s),
+            self.end_s.and_then(|e| differs("end_s", e, flight.end_s)),
+            self.weight
+                .and_then(|w| differs("weight", w, flight.weight)),
+            self.visits
+                .and_then(|v| differs("visits", v as f64, flight.visits as f64)),
+            self.refuels
+                .and_then(|r| differs("refuels", r as f64, flight.refuels as f64)),
+        ];
+        match checks.into_iter().flatten().next() {
+            Some(m) => Err(m),
+            None => Ok(()),
+        }
+    }
+
+    /// Whether the row is a complete, possible result on `scenario`: [`ResultRow::check_alone`]
+    /// and a sequence that visits each of its objects once (every one for a tour), within the
+    /// campaign's rules. The message says what is wrong.
+    pub fn check(&self, scenario: &kessler_planners::scenario::Scenario) -> Result<(), String> {
         let objective = scenario.objective();
         let metrics = objective.metrics();
         if let Some(o) = &self.objective
@@ -98,26 +216,25 @@ impl ResultRow {
             }
             (None, false) => {}
         }
-        finite("total_dv_km_s", self.total_dv_km_s)?;
-        finite("exec_s", self.exec_s)?;
-        for (name, x) in [
-            ("oracle_s", self.oracle_s),
-            ("disturbed_ttr_s", self.disturbed_ttr_s),
-            ("weight", self.weight),
-            ("end_s", self.end_s),
-        ] {
-            if let Some(x) = x {
-                finite(name, x)?;
-            }
-        }
+        let depots = self
+            .sequence
+            .split_whitespace()
+            .filter(|t| *t == "depot")
+            .count();
         let norads: Vec<kessler_orbits::NoradId> = self
             .sequence
             .split_whitespace()
+            .filter(|t| *t != "depot")
             .map(|t| {
                 t.parse()
-                    .map_err(|_| format!("sequence: {t:?} is not a NORAD id"))
+                    .map_err(|_| format!("sequence: {t:?} is neither a NORAD id nor `depot`"))
             })
             .collect::<Result<_, _>>()?;
+        if depots > 0 && scenario.rules().refuel.is_none() {
+            return Err(format!(
+                "sequence has {depots} depot stop(s), but the scenario has no depot"
+            ));
+        }
         let objects = scenario.objects().len();
         if let Some(c) = self.candidates
             && c != objects
@@ -133,15 +250,8 @@ impl ResultRow {
         if !objective.visits_all() {
             self.check_campaign(scenario, norads.len())?;
         }
-        if let Some(v) = self.visits
-            && v != norads.len()
-        {
-            return Err(format!(
-                "visits = {v}, but the sequence names {} objects",
-                norads.len()
-            ));
-        }
-        Ok(())
+        // What holds of any row, after what names the scenario (the clearer message).
+        self.check_alone()
     }
 
     /// A campaign's row carries its figures, and they are possible under its rules: the weight

@@ -404,6 +404,61 @@ impl Default for CampaignTraining {
     }
 }
 
+/// Most training campaigns accepted (a bigger number is a typo: each is an expert plan).
+pub const MAX_CAMPAIGN_SCENARIOS: usize = 100_000;
+/// Fewest candidates of a training campaign: with fewer there is no choice to learn.
+pub const MIN_CAMPAIGN_OBJECTS: usize = 3;
+/// Most candidates of a training campaign.
+pub const MAX_CAMPAIGN_OBJECTS: usize = 1_000;
+
+impl CampaignTraining {
+    /// Refuses settings it cannot train with, naming the option and its range, before the
+    /// expert plans anything.
+    pub fn validate(&self) -> Result<(), TrainError> {
+        let bad = |m: String| Err(config(m));
+        if !(1..=MAX_CAMPAIGN_SCENARIOS).contains(&self.scenarios) {
+            return bad(format!(
+                "scenarios must be in 1..={MAX_CAMPAIGN_SCENARIOS}, got {}",
+                self.scenarios
+            ));
+        }
+        if !(MIN_CAMPAIGN_OBJECTS..=MAX_CAMPAIGN_OBJECTS).contains(&self.objects) {
+            return bad(format!(
+                "objects must be in {MIN_CAMPAIGN_OBJECTS}..={MAX_CAMPAIGN_OBJECTS}, got {}",
+                self.objects
+            ));
+        }
+        if !(1..=10_000).contains(&self.epochs) {
+            return bad(format!("epochs must be in 1..=10000, got {}", self.epochs));
+        }
+        if !(1..=1_000_000).contains(&self.batch_size) {
+            return bad(format!(
+                "batch size must be in 1..=1000000, got {}",
+                self.batch_size
+            ));
+        }
+        if !(self.learning_rate.is_finite()
+            && self.learning_rate > 0.0
+            && self.learning_rate <= 1.0)
+        {
+            return bad(format!(
+                "learning rate must be in (0, 1], got {}",
+                self.learning_rate
+            ));
+        }
+        if self.hidden.is_empty()
+            || self.hidden.len() > 8
+            || self.hidden.iter().any(|&h| !(1..=1024).contains(&h))
+        {
+            return bad(format!(
+                "hidden widths must be 1 to 8 layers of 1..=1024, got {:?}",
+                self.hidden
+            ));
+        }
+        Ok(())
+    }
+}
+
 /// What a campaign training did.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CampaignTrainingReport {
@@ -426,6 +481,7 @@ pub fn train_campaign_policy(
     progress: &(dyn Fn(WarmProgress) + Sync),
 ) -> Result<(PolicyFile, CampaignTrainingReport), TrainError> {
     let started = Instant::now();
+    opts.validate()?;
     let expert = kessler_planners::PlannerRegistry::builtin()
         .build(&opts.expert, mission.objective)
         .map_err(|e| config(format!("expert: {e}")))?;

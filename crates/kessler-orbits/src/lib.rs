@@ -13,6 +13,7 @@
 
 pub mod catalog;
 pub mod constants;
+pub mod display;
 pub mod elements;
 pub mod ephemeris;
 pub mod omm;

@@ -34,6 +34,12 @@ pub trait Planner: Send + Sync {
         self.name()
     }
 
+    /// Whether its plans may say `proven_optimal: Some(_)` (the planners that can prove an
+    /// optimum: `exact`, `mcts`); a result that claims a proof from any other is not its own.
+    fn proves_optimality(&self) -> bool {
+        false
+    }
+
     /// Whether [`Planner::next_from`] re-plans from a mid-tour state (online planners).
     fn replans_online(&self) -> bool {
         false

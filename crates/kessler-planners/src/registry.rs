@@ -456,6 +456,17 @@ impl<P: ?Sized + 'static> PlannerRegistry<P> {
         })?;
         let mut options = entry.defaults.clone();
         for (k, v) in &spec.options {
+            // `local:START` is the spelling of a start option: say so where there is none.
+            if k == "start" && !options.contains_key(k) && spec.text.contains(':') {
+                return Err(PlanError::BadSpec {
+                    spec: spec.text.clone(),
+                    message: format!(
+                        "{} for {objective} starts from greedy's plan and takes no start planner \
+                         (`local:START` is for tours)",
+                        entry.name
+                    ),
+                });
+            }
             if !options.contains_key(k) {
                 let known: Vec<&str> = entry.defaults.keys().map(String::as_str).collect();
                 return Err(PlanError::BadSpec {
@@ -663,7 +674,7 @@ mod tests {
         let all = r.build_list("all", Objective::MaxVisits).unwrap();
         assert_eq!(
             all.iter().map(|p| p.label.as_str()).collect::<Vec<_>>(),
-            ["greedy", "beam", "ga", "local", "exact"]
+            ["greedy", "beam", "mcts", "ga", "local", "exact"]
         );
     }
 
@@ -695,7 +706,7 @@ mod tests {
         assert!(
             e.contains("planner random does not plan for the objective max-visits")
                 && e.contains("it plans for: min-time")
-                && e.contains("the planners for max-visits: greedy, beam, ga, local, exact"),
+                && e.contains("the planners for max-visits: greedy, beam, mcts, ga, local, exact"),
             "{e}"
         );
         // The same name means the planner of the problem's kind, with that kind's options.

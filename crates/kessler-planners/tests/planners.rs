@@ -665,6 +665,12 @@ fn mcts_keeps_its_time_limit_and_refuses_bad_options() {
             .name(),
         "mcts-random"
     );
-    // A tour planner: refused on a campaign.
-    assert!(reg.build("mcts", Objective::MaxVisits).is_err());
+    // On a campaign the campaign search of the same name, with its own options.
+    assert_eq!(
+        reg.build("mcts[rollout=random]", Objective::MaxVisits)
+            .unwrap()
+            .name(),
+        "mcts-random"
+    );
+    assert!(reg.build("mcts[width=3]", Objective::MaxVisits).is_err());
 }

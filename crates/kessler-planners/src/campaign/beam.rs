@@ -120,9 +120,16 @@ pub(crate) fn children(
     if worth_refuelling && campaign.allowed(state, Dest::Depot).is_ok() {
         dests.push(Dest::Depot);
     }
+    // Past the time limit the rest are skipped: a wide depth takes seconds, and the limit is
+    // kept to about one leg (the caller stops after this depth).
     let out: Vec<Option<CampaignState>> = dests
         .par_iter()
-        .map(|&d| campaign.step(ctx, state, d))
+        .map(|&d| {
+            if ctx.out_of_time() {
+                return Ok(None);
+            }
+            campaign.step(ctx, state, d)
+        })
         .collect::<Result<_, _>>()?;
     Ok(out.into_iter().flatten().collect())
 }
@@ -158,6 +165,10 @@ impl Planner for CampaignBeam {
                 self.options.width,
                 &mut best,
             );
+            if ctx.out_of_time() && !beam.is_empty() {
+                stopped = Some(Limit::TimeLimit);
+                break;
+            }
         }
         ctx.finish_stops(self.name(), &trim_depot(best.dests()), None, stopped)
     }

@@ -235,6 +235,10 @@ impl Search<'_> {
 }
 
 impl Planner for CampaignExact {
+    fn proves_optimality(&self) -> bool {
+        true
+    }
+
     fn name(&self) -> String {
         "exact".into()
     }

@@ -126,6 +126,10 @@ fn random_rollout(
 }
 
 impl Planner for CampaignMcts {
+    fn proves_optimality(&self) -> bool {
+        true
+    }
+
     fn name(&self) -> String {
         match self.options.rollout {
             Rollout::Greedy => "mcts".into(),
@@ -254,7 +258,8 @@ impl Planner for CampaignMcts {
                 up = tree[u].parent;
             }
         }
-        let proven = (tree[0].exhausted && stopped.is_none()).then_some(true);
+        // Past the time limit a node's children may have been listed in part: no proof then.
+        let proven = (tree[0].exhausted && stopped.is_none() && !ctx.out_of_time()).then_some(true);
         ctx.finish_stops(self.name(), &trim_depot(best.dests()), proven, stopped)
     }
 }

@@ -121,6 +121,10 @@ struct Outcome {
 }
 
 impl Planner for ExactPlanner {
+    fn proves_optimality(&self) -> bool {
+        true
+    }
+
     fn name(&self) -> String {
         "exact".into()
     }

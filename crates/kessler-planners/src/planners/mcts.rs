@@ -143,6 +143,10 @@ fn complete(
 }
 
 impl Planner for MctsPlanner {
+    fn proves_optimality(&self) -> bool {
+        true
+    }
+
     fn name(&self) -> String {
         match self.rollout {
             Rollout::Greedy => "mcts".into(),

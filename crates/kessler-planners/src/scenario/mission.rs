@@ -18,6 +18,7 @@
 //! of SPEC §1 ([`Mission::tour`]).
 
 use kessler_orbits::ParkingOrbit;
+use kessler_orbits::display::shown;
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
@@ -91,7 +92,7 @@ impl Mission {
             if v.is_finite() || (v == f64::INFINITY && self.objective.visits_all()) {
                 Ok(())
             } else {
-                Err(format!("{name}: must be a finite number, got {v}"))
+                Err(format!("{name}: must be a finite number, got {}", shown(v)))
             }
         };
         finite("dv_budget_km_s", self.dv_budget_km_s)?;
@@ -100,21 +101,22 @@ impl Mission {
         {
             return Err(format!(
                 "dv_budget_km_s: must be above 0 and at most {MAX_DV_BUDGET_KM_S} km/s, got {}",
-                self.dv_budget_km_s
+                shown(self.dv_budget_km_s)
             ));
         }
         finite("horizon_s", self.horizon_s)?;
         if self.horizon_s <= 0.0 || (self.horizon_s > MAX_HORIZON_S && self.horizon_s.is_finite()) {
             return Err(format!(
                 "horizon_s: must be above 0 and at most {MAX_HORIZON_S} s (one year), got {}",
-                self.horizon_s
+                shown(self.horizon_s)
             ));
         }
         finite("service_s", self.service_s)?;
         if self.service_s < 0.0 || self.service_s >= self.horizon_s {
             return Err(format!(
                 "service_s: must be at least 0 and below the horizon ({} s), got {}",
-                self.horizon_s, self.service_s
+                shown(self.horizon_s),
+                shown(self.service_s)
             ));
         }
         if let Some(r) = &self.refuel {
@@ -130,7 +132,8 @@ impl Mission {
             if r.refuel_s < 0.0 || r.refuel_s >= self.horizon_s {
                 return Err(format!(
                     "refuel.refuel_s: must be at least 0 and below the horizon ({} s), got {}",
-                    self.horizon_s, r.refuel_s
+                    shown(self.horizon_s),
+                    shown(r.refuel_s)
                 ));
             }
             ParkingOrbit::new(

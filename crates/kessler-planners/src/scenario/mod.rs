@@ -47,6 +47,13 @@ pub use sampling::{SampleError, Split, SplitName, median_epoch, sample_scenarios
 /// The scenario file format this build writes. Version 2 added the objectives that visit
 /// every object to the `mission` block (`min-time`, `min-dv`); every version-1 file means the
 /// same as version 2 and is read as such ([`Scenario::migrated_from`]).
+/// The largest weight an object may have, and ([`MIN_WEIGHT`]) the smallest other than 0. A
+/// plan's total (at most 1e9 for a thousand objects) is kept to 1.2e-7 (a double's resolution
+/// at 1e9), less than the smallest weight, so adding a visit always raises the total and two
+/// plans' totals never tie by rounding, as a weight of 1e16 beside weights of 1 would.
+pub const MAX_WEIGHT: f64 = 1e6;
+/// The smallest weight other than 0 ([`MAX_WEIGHT`] says why).
+pub const MIN_WEIGHT: f64 = 1e-6;
 pub const SCENARIO_VERSION: u32 = 2;
 /// The oldest format this build reads (and migrates on read).
 pub const OLDEST_SCENARIO_VERSION: u32 = 1;
@@ -374,7 +381,8 @@ impl Scenario {
     }
 
     /// The same scenario as a campaign (SPEC §10) with these per-object weights (`None`: 1).
-    /// Weights must be finite and ≥ 0, and other than 1 only for the `max-weight` objective.
+    /// Weights must be 0 or in [[`MIN_WEIGHT`], [`MAX_WEIGHT`]], and other than 1 only for the
+    /// `max-weight` objective.
     pub fn with_mission(
         self,
         mission: Mission,
@@ -422,9 +430,10 @@ impl Scenario {
                         .into(),
                 ));
             }
-            if !w.is_finite() || w < 0.0 {
+            if !(w == 0.0 || (w.is_finite() && (MIN_WEIGHT..=MAX_WEIGHT).contains(&w))) {
                 return Err(fail(format!(
-                    "weight: must be a finite number ≥ 0, got {w}"
+                    "weight: must be 0 or in [{MIN_WEIGHT:e}, {MAX_WEIGHT:e}] (so that sums of \
+                     weights are exact enough to compare), got {w:e}"
                 )));
             }
             if !m.objective.weighted() && w != 1.0 {
