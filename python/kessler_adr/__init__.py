@@ -101,7 +101,7 @@ class Plan:
     ``ttr_s``, a tour's ``weight``)."""
 
     planner: str
-    sequence: list[int]
+    sequence: list[int | str]
     ttr_s: float | None
     total_dv_km_s: float
     exec_s: float

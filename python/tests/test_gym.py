@@ -208,3 +208,32 @@ def test_the_campaign_environment_flies_by_the_campaign_rules(iridium):
     assert np.array_equal(a, sampled.reset(seed=5)[1]["norad"])
     with pytest.raises(ValueError, match="visits every object"):
         DebrisCampaignEnv(scenario=k.Scenario.sample(iridium, split="eval", count=1, objects=4, seed=1)[0])
+
+
+def test_a_catalogue_path_is_taken_wherever_a_catalogue_is():
+    """gymnasium's keyword arguments and subprocess vector environments pass plain values."""
+    import pathlib
+
+    from conftest import IRIDIUM_2021
+
+    for catalog in (str(IRIDIUM_2021), pathlib.Path(IRIDIUM_2021)):
+        env = DebrisTourEnv(catalog=catalog, objects=5, seed=3)
+        obs, info = env.reset(seed=3)
+        assert obs.shape == env.observation_space.shape
+        made = gymnasium.make("kessler_adr/DebrisTour-v0", catalog=catalog, objects=5)
+        made.reset(seed=3)
+        vec = DebrisTourVecEnv(num_envs=2, catalog=catalog, objects=4, seed=1)
+        vec.reset(seed=1)
+    # The same episodes as from the loaded catalogue.
+    a = DebrisTourEnv(catalog=str(IRIDIUM_2021), objects=5, seed=3).reset(seed=3)[0]
+    b = DebrisTourEnv(catalog=k.Catalog.load(IRIDIUM_2021), objects=5, seed=3).reset(seed=3)[0]
+    assert np.array_equal(a, b)
+    with pytest.raises(FileNotFoundError):
+        DebrisTourEnv(catalog="/no/such/file.tle")
+
+
+def test_the_package_namespace_is_its_api():
+    names = set(dir(k))
+    for private in ("np", "json", "os", "tempfile", "warnings", "Any", "Callable", "dataclass", "annotations"):
+        assert private not in names, private
+    assert set(k.__all__) <= names
