@@ -43,7 +43,7 @@ class Scenario:
     def from_json(text: str, source: str = "<string>") -> Scenario: ...
     @staticmethod
     def sample(
-        catalog: Catalog,
+        catalog: Catalog | str | os.PathLike[str],
         split: str = "eval",
         count: int = 1,
         objects: int = 10,
@@ -54,7 +54,7 @@ class Scenario:
         """``count`` scenarios as ``kessler scenario sample`` draws them."""
     @staticmethod
     def from_catalog(
-        catalog: Catalog,
+        catalog: Catalog | str | os.PathLike[str],
         norad: list[int],
         t0_utc: str | datetime.datetime,
         parking: tuple[float, float, float, float] | None = None,
@@ -155,7 +155,7 @@ def _evaluate(
 ) -> tuple[str, str]: ...
 def _train(
     out: str,
-    catalog: Catalog | None,
+    catalog: Catalog | str | os.PathLike[str] | None,
     objects: int,
     max_objects: int | None,
     steps: int,

@@ -142,6 +142,23 @@ impl PyCatalog {
     }
 }
 
+/// A catalogue argument: a ``Catalog``, or the path of a catalogue file (``str`` or
+/// ``os.PathLike``), loaded as ``Catalog.load`` loads it.
+#[derive(FromPyObject)]
+enum CatalogArg<'py> {
+    Loaded(PyRef<'py, PyCatalog>),
+    Path(PathBuf),
+}
+
+impl CatalogArg<'_> {
+    fn catalog(&self, py: Python<'_>) -> PyResult<Arc<Catalog>> {
+        match self {
+            Self::Loaded(c) => Ok(c.catalog.clone()),
+            Self::Path(path) => Ok(PyCatalog::load(py, path.clone(), false)?.catalog),
+        }
+    }
+}
+
 #[pymethods]
 impl PyCatalog {
     /// Loads a catalog file. A bad record raises ``ValueError`` naming the file, line, object
@@ -309,7 +326,7 @@ impl PyScenario {
     #[allow(clippy::too_many_arguments)] // Python keyword arguments
     fn sample(
         py: Python<'_>,
-        catalog: &PyCatalog,
+        catalog: CatalogArg<'_>,
         split: &str,
         count: usize,
         objects: usize,
@@ -319,7 +336,7 @@ impl PyScenario {
     ) -> PyResult<Vec<Self>> {
         let split: SplitName = split.parse().map_err(value_error)?;
         let model = model_spec(model)?;
-        let catalog = catalog.catalog.clone();
+        let catalog = catalog.catalog(py)?;
         py.detach(move || {
             let sets = split_objects(&catalog, split_seed);
             sample_scenarios(&catalog, sets.get(split), count, objects, &model, seed)
@@ -334,7 +351,8 @@ impl PyScenario {
     #[staticmethod]
     #[pyo3(signature = (catalog, norad, t0_utc, parking = None, model = "paper"))]
     fn from_catalog(
-        catalog: &PyCatalog,
+        py: Python<'_>,
+        catalog: CatalogArg<'_>,
         norad: Vec<i64>,
         t0_utc: &Bound<'_, PyAny>,
         parking: Option<(f64, f64, f64, f64)>,
@@ -346,7 +364,8 @@ impl PyScenario {
             .map(|(a, i, r, u)| kessler_orbits::ParkingOrbit::new(a, i, r, u))
             .transpose()
             .map_err(value_error)?;
-        Scenario::from_catalog(&catalog.catalog, &ids, t0, parking, model_spec(model)?)
+        let catalog = catalog.catalog(py)?;
+        Scenario::from_catalog(&catalog, &ids, t0, parking, model_spec(model)?)
             .map(Self::new)
             .map_err(value_error)
     }
@@ -789,7 +808,7 @@ fn _evaluate(
 fn _train(
     py: Python<'_>,
     out: PathBuf,
-    catalog: Option<&PyCatalog>,
+    catalog: Option<CatalogArg<'_>>,
     objects: usize,
     max_objects: Option<usize>,
     steps: u64,
@@ -801,7 +820,7 @@ fn _train(
     resume: bool,
 ) -> PyResult<String> {
     let catalog = match catalog {
-        Some(c) => c.catalog.clone(),
+        Some(c) => c.catalog(py)?,
         None => PyCatalog::from_origin(CatalogOrigin::Builtin)?.catalog,
     };
     let config = TrainConfig {

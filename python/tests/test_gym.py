@@ -237,3 +237,11 @@ def test_the_package_namespace_is_its_api():
     for private in ("np", "json", "os", "tempfile", "warnings", "Any", "Callable", "dataclass", "annotations"):
         assert private not in names, private
     assert set(k.__all__) <= names
+
+
+def test_scenarios_sample_from_a_catalogue_path():
+    from conftest import IRIDIUM_2021
+
+    by_path = k.Scenario.sample(str(IRIDIUM_2021), split="eval", count=2, objects=5, seed=4)
+    loaded = k.Scenario.sample(k.Catalog.load(IRIDIUM_2021), split="eval", count=2, objects=5, seed=4)
+    assert [s.to_json() for s in by_path] == [s.to_json() for s in loaded]

@@ -140,6 +140,9 @@ fn scenario_dir(
             d.clone()
         }
         None => {
+            if args.count == 0 {
+                anyhow::bail!("--count must be at least 1 (0 scenarios would evaluate nothing)");
+            }
             // Sampled afresh every time (it is cheap and deterministic), so that a changed
             // option is noticed instead of an earlier run's scenarios being reused.
             let dir = args.out.join("scenarios");

@@ -345,3 +345,35 @@ fn exact_out_of_time_is_unproven_and_ties_are_not_rounding() {
     let o = Objective::MaxWeight;
     assert!(o.beats(&b, &a) && !o.beats(&a, &b));
 }
+
+/// Every campaign search keeps its time limit (within 10 % + 0.2 s, as the tour searches do),
+/// however wide: a depth of a wide beam alone takes seconds (issue 24: `beam[width=256]` with
+/// a 1 s limit took 3.7 s).
+#[test]
+fn campaign_searches_keep_their_time_limits() {
+    let mission = Mission {
+        dv_budget_km_s: 3.0,
+        horizon_s: 7.0 * 86_400.0,
+        ..Mission::default()
+    };
+    let scenario = campaign_scenario(40, 77, mission);
+    for (spec, limit) in [
+        ("beam[width=256;time_limit_s=0.5]", 0.5),
+        ("mcts[iterations=1000000;time_limit_s=0.5]", 0.5),
+        ("ga[generations=100000;time_limit_s=0.5]", 0.5),
+        ("local[max_rounds=1000;time_limit_s=0.5]", 0.5),
+    ] {
+        let c = scenario.problem().unwrap();
+        let plan = PlannerRegistry::builtin()
+            .build(spec, Objective::MaxVisits)
+            .unwrap()
+            .plan(&c, 0)
+            .unwrap();
+        assert!(
+            plan.stats.elapsed_s < limit * 1.1 + 0.2,
+            "{spec}: {} s",
+            plan.stats.elapsed_s
+        );
+        assert_flies(&c, &plan);
+    }
+}

@@ -109,6 +109,10 @@ pub(crate) fn children(
     ctx: &PlanContext,
     state: &CampaignState,
 ) -> Result<Vec<CampaignState>, PlanError> {
+    // The bounds of every candidate cost milliseconds a state: none past the time limit.
+    if ctx.out_of_time() {
+        return Ok(Vec::new());
+    }
     let mut dests: Vec<Dest> = campaign
         .candidates(state, true)?
         .into_iter()
