@@ -18,7 +18,7 @@ import statistics
 import sys
 from collections import defaultdict
 
-from guided_tables import svg
+from guided_tables import figure_args, svg
 from ppo_tables import t_quantile_975
 
 LEARNED = ("ppo",)
@@ -57,16 +57,7 @@ def gain_row(weight, p, scenarios, base="greedy"):
 
 
 def main():
-    args = sys.argv[1:]
-    svg_path, title = None, ""
-    if "--svg" in args:
-        i = args.index("--svg")
-        svg_path = args[i + 1]
-        del args[i : i + 2]
-    if "--title" in args:
-        i = args.index("--title")
-        title = args[i + 1]
-        del args[i : i + 2]
+    args, svg_path, title = figure_args(sys.argv[1:])
     out = args[0]
     weight, exe, dv, end, order = read(out)
     scenarios = sorted({s for p in weight for s in weight[p]})

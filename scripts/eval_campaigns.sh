@@ -2,10 +2,11 @@
 # The campaign study of docs/campaigns.md ("Learned and plain planners"): 60 campaigns of 50
 # candidates (30 from the real Iridium 33 file, 30 from Cosmos 2251, 2021-10-02; 3 km/s, 7 days,
 # `phasing`), every planner one campaign at a time (`--sequential`: times are one plan with the
-# whole machine). About 8 minutes on 2 cores. Resumable: rerun the same command.
+# whole machine). About 15 minutes on 2 cores. Resumable: rerun the same command.
 #
-#     cargo build --release && scripts/eval_campaigns.sh docs/campaigns/eval-guided
-#     python3 scripts/campaign_tables.py docs/campaigns/eval-guided/eval --svg docs/campaigns/pareto.svg
+#     cargo build --release && scripts/eval_campaigns.sh OUT
+#     python3 scripts/campaign_tables.py OUT/eval --svg pareto.svg
+# The run of record is kept in docs/campaigns/eval-guided/.
 set -euo pipefail
 out=${1:?usage: scripts/eval_campaigns.sh OUT}
 kessler=${KESSLER:-target/release/kessler}

@@ -84,8 +84,9 @@ def svg(points, path, title, ylabel="mean gap to best known [%]"):
         f.write("\n".join(out) + "\n")
 
 
-def main():
-    args = sys.argv[1:]
+def figure_args(argv):
+    """The positional arguments, and the values of --svg FILE and --title TEXT (None, "")."""
+    args = list(argv)
     svg_path, title = None, ""
     if "--svg" in args:
         i = args.index("--svg")
@@ -95,6 +96,11 @@ def main():
         i = args.index("--title")
         title = args[i + 1]
         del args[i : i + 2]
+    return args, svg_path, title
+
+
+def main():
+    args, svg_path, title = figure_args(sys.argv[1:])
     out, refs = args[0], args[1:]
     ttr, exe, objs, order = read(out)
     scenarios = sorted({s for p in ttr for s in ttr[p]})

@@ -428,34 +428,12 @@ impl CampaignTraining {
                 self.objects
             ));
         }
-        if !(1..=10_000).contains(&self.epochs) {
-            return bad(format!("epochs must be in 1..=10000, got {}", self.epochs));
-        }
-        if !(1..=1_000_000).contains(&self.batch_size) {
-            return bad(format!(
-                "batch size must be in 1..=1000000, got {}",
-                self.batch_size
-            ));
-        }
-        if !(self.learning_rate.is_finite()
-            && self.learning_rate > 0.0
-            && self.learning_rate <= 1.0)
-        {
-            return bad(format!(
-                "learning rate must be in (0, 1], got {}",
-                self.learning_rate
-            ));
-        }
-        if self.hidden.is_empty()
-            || self.hidden.len() > 8
-            || self.hidden.iter().any(|&h| !(1..=1024).contains(&h))
-        {
-            return bad(format!(
-                "hidden widths must be 1 to 8 layers of 1..=1024, got {:?}",
-                self.hidden
-            ));
-        }
-        Ok(())
+        crate::policy::check_fit_settings(
+            &self.hidden,
+            self.epochs,
+            self.batch_size,
+            self.learning_rate,
+        )
     }
 }
 

@@ -598,3 +598,34 @@ pub fn to_f32_vec<const D: usize>(t: Tensor<D>) -> Vec<f32> {
         .try_to_vec::<f32>()
         .unwrap_or_default()
 }
+
+/// The checks of a supervised fit's settings (the leg guides', the campaign policy's), each
+/// naming the setting and its range: 1 to 8 hidden layers of 1..=1024, epochs in 1..=10000,
+/// batch size in 1..=1000000, learning rate in (0, 1].
+pub(crate) fn check_fit_settings(
+    hidden: &[usize],
+    epochs: usize,
+    batch_size: usize,
+    learning_rate: f64,
+) -> Result<(), crate::error::TrainError> {
+    let bad = |m: String| Err(crate::error::TrainError::Config(m));
+    if hidden.is_empty() || hidden.len() > 8 || hidden.iter().any(|&h| !(1..=1024).contains(&h)) {
+        return bad(format!(
+            "hidden widths must be 1 to 8 layers of 1..=1024, got {hidden:?}"
+        ));
+    }
+    if !(1..=10_000).contains(&epochs) {
+        return bad(format!("epochs must be in 1..=10000, got {epochs}"));
+    }
+    if !(1..=1_000_000).contains(&batch_size) {
+        return bad(format!(
+            "batch size must be in 1..=1000000, got {batch_size}"
+        ));
+    }
+    if !(learning_rate.is_finite() && learning_rate > 0.0 && learning_rate <= 1.0) {
+        return bad(format!(
+            "learning rate must be in (0, 1], got {learning_rate}"
+        ));
+    }
+    Ok(())
+}

@@ -7,10 +7,8 @@ use super::beam::children;
 use super::greedy::{best_next, greedy_from};
 use super::{Campaign, CampaignPlan, CampaignState, Dest, trim_depot};
 use crate::objective::Objective;
-use crate::plan::{
-    Limit, PlanContext, PlanError, Planner, SUBSET_OBJECTIVES, bad_option, check_time_limit,
-};
-use crate::planners::mcts::{MAX_MCTS_ITERATIONS, Rollout};
+use crate::plan::{Limit, PlanContext, PlanError, Planner, SUBSET_OBJECTIVES};
+use crate::planners::mcts::{Rollout, check_mcts_options};
 use crate::rng;
 
 /// Options of [`CampaignMcts`].
@@ -40,24 +38,7 @@ impl Default for CampaignMctsOptions {
 
 impl CampaignMctsOptions {
     pub fn validate(&self) -> Result<(), PlanError> {
-        if !(1..=MAX_MCTS_ITERATIONS).contains(&self.iterations) {
-            return Err(bad_option(
-                "mcts",
-                "iterations",
-                format!(
-                    "must be in 1..={MAX_MCTS_ITERATIONS}, got {}",
-                    self.iterations
-                ),
-            ));
-        }
-        if !(self.exploration.is_finite() && (0.0..=100.0).contains(&self.exploration)) {
-            return Err(bad_option(
-                "mcts",
-                "exploration",
-                format!("must be in [0, 100], got {}", self.exploration),
-            ));
-        }
-        check_time_limit("mcts", self.time_limit_s)
+        check_mcts_options(self.iterations, self.exploration, self.time_limit_s)
     }
 }
 

@@ -67,25 +67,32 @@ impl Default for MctsPlanner {
 impl MctsPlanner {
     /// Rejects option values it cannot run with.
     pub fn validate(&self) -> Result<(), PlanError> {
-        if !(1..=MAX_MCTS_ITERATIONS).contains(&self.iterations) {
-            return Err(bad_option(
-                "mcts",
-                "iterations",
-                format!(
-                    "must be in 1..={MAX_MCTS_ITERATIONS}, got {}",
-                    self.iterations
-                ),
-            ));
-        }
-        if !(self.exploration.is_finite() && (0.0..=100.0).contains(&self.exploration)) {
-            return Err(bad_option(
-                "mcts",
-                "exploration",
-                format!("must be in [0, 100], got {}", self.exploration),
-            ));
-        }
-        check_time_limit("mcts", self.time_limit_s)
+        check_mcts_options(self.iterations, self.exploration, self.time_limit_s)
     }
+}
+
+/// The checks of every `mcts`'s options (tours and campaigns): iterations in
+/// 1..=[`MAX_MCTS_ITERATIONS`], exploration in [0, 100], a valid time limit.
+pub(crate) fn check_mcts_options(
+    iterations: usize,
+    exploration: f64,
+    time_limit_s: Option<f64>,
+) -> Result<(), PlanError> {
+    if !(1..=MAX_MCTS_ITERATIONS).contains(&iterations) {
+        return Err(bad_option(
+            "mcts",
+            "iterations",
+            format!("must be in 1..={MAX_MCTS_ITERATIONS}, got {iterations}"),
+        ));
+    }
+    if !(exploration.is_finite() && (0.0..=100.0).contains(&exploration)) {
+        return Err(bad_option(
+            "mcts",
+            "exploration",
+            format!("must be in [0, 100], got {exploration}"),
+        ));
+    }
+    check_time_limit("mcts", time_limit_s)
 }
 
 /// A node of the tree: a partial tour ending at `object`.
