@@ -276,7 +276,7 @@ def evaluate(
 
 def train(
     out: str | os.PathLike[str],
-    catalog: _rust.Catalog | None = None,
+    catalog: _rust.Catalog | str | os.PathLike[str] | None = None,
     objects: int | tuple[int, int] = 10,
     steps: int = 2_000_000,
     envs: int = 16,

@@ -35,7 +35,17 @@ def _catalog(catalog: _rust.Catalog | str | os.PathLike[str] | None) -> _rust.Ca
     and subprocess vector environments pass plain values."""
     if isinstance(catalog, (str, os.PathLike)):
         return _rust.Catalog.load(catalog)
+    if catalog is not None and not isinstance(catalog, _rust.Catalog):
+        raise TypeError(
+            "catalog must be a kessler_adr.Catalog or the path of a catalogue file (str or "
+            f"os.PathLike), got {type(catalog).__name__}"
+        )
     return catalog
+
+
+def __dir__() -> list[str]:
+    """The module's API only (PEP 562)."""
+    return sorted(__all__)
 
 ENV_ID = "kessler_adr/DebrisTour-v0"
 CAMPAIGN_ENV_ID = "kessler_adr/DebrisCampaign-v0"

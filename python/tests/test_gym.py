@@ -245,3 +245,12 @@ def test_scenarios_sample_from_a_catalogue_path():
     by_path = k.Scenario.sample(str(IRIDIUM_2021), split="eval", count=2, objects=5, seed=4)
     loaded = k.Scenario.sample(k.Catalog.load(IRIDIUM_2021), split="eval", count=2, objects=5, seed=4)
     assert [s.to_json() for s in by_path] == [s.to_json() for s in loaded]
+
+
+def test_a_catalogue_of_the_wrong_type_says_what_is_taken():
+    import kessler_adr.gym as g
+
+    with pytest.raises(TypeError, match="path of a catalogue file"):
+        DebrisTourEnv(catalog=42)
+    for private in ("np", "json", "os", "Any", "annotations", "gymnasium", "spaces"):
+        assert private not in dir(g), private

@@ -128,14 +128,23 @@ fn scenario_dir(
         Some(d) => {
             // The scenarios are an input: the run's files never go into their folder (a later
             // `merge --force` of that folder would delete them).
-            if let (Ok(a), Ok(b)) = (d.canonicalize(), args.out.canonicalize())
-                && a == b
-            {
-                anyhow::bail!(
-                    "--out {} is the --scenarios folder: an input folder is never written into; \
-                     choose another --out",
-                    args.out.display()
-                );
+            if let (Ok(a), Ok(b)) = (d.canonicalize(), args.out.canonicalize()) {
+                if a == b {
+                    anyhow::bail!(
+                        "--out {} is the --scenarios folder: an input folder is never written \
+                         into; choose another --out",
+                        args.out.display()
+                    );
+                }
+                // Inside the output only as its own `scenarios/`, which an evaluation keeps.
+                if a.starts_with(&b) && a != b.join("scenarios") {
+                    anyhow::bail!(
+                        "--scenarios {} is inside --out {}: a later `merge --force` of that \
+                         folder would delete it; choose another --out",
+                        d.display(),
+                        args.out.display()
+                    );
+                }
             }
             d.clone()
         }

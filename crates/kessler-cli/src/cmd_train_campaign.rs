@@ -65,6 +65,13 @@ pub fn run(args: &TrainCampaignArgs) -> Result<()> {
         })
         .collect::<Result<Vec<_>>>()?;
     let mission = args.mission.mission_or_default()?;
+    if mission.objective.visits_all() {
+        anyhow::bail!(
+            "--mission {}: train-campaign trains a campaign policy; give max-visits or \
+             max-weight (a tour policy is `kessler train`'s)",
+            mission.objective
+        );
+    }
     let catalogs = crate::catalog_source::campaign_catalogs(&args.catalog)?;
     let opts = CampaignTraining {
         expert: args.expert.clone(),

@@ -152,9 +152,57 @@ fn inputs_are_never_outputs() {
             p(&mixed),
             "--force",
         ]),
-        &["scenario-000.json", "would delete it"],
+        &["scenario-000.json", "would delete"],
     );
     assert!(mixed.join("scenario-000.json").exists());
+    // Nor a note or a folder of the user's beside a real evaluation's files.
+    let real = dir.path().join("real");
+    succeeds(&kessler(&[
+        "merge",
+        p(&shards[0]),
+        p(&shards[1]),
+        "--out",
+        p(&real),
+    ]));
+    std::fs::write(real.join("notes.txt"), "keep").unwrap();
+    fails_with(
+        &kessler(&[
+            "merge",
+            p(&shards[0]),
+            p(&shards[1]),
+            "--out",
+            p(&real),
+            "--force",
+        ]),
+        &["notes.txt", "would delete"],
+    );
+    assert!(real.join("notes.txt").exists());
+    std::fs::remove_file(real.join("notes.txt")).unwrap();
+    succeeds(&kessler(&[
+        "merge",
+        p(&shards[0]),
+        p(&shards[1]),
+        "--out",
+        p(&real),
+        "--force",
+    ]));
+    // Scenarios inside an evaluation's folder (other than its own scenarios/).
+    let par = dir.path().join("par");
+    let inner = par.join("camp");
+    std::fs::create_dir_all(&inner).unwrap();
+    std::fs::copy(&scenario, inner.join("scenario-000.json")).unwrap();
+    fails_with(
+        &kessler(&[
+            "evaluate",
+            "--scenarios",
+            p(&inner),
+            "--planners",
+            "greedy",
+            "--out",
+            p(&par),
+        ]),
+        &["is inside --out"],
+    );
 }
 
 #[test]
@@ -166,13 +214,14 @@ fn train_campaign_refuses_every_bad_option_before_the_expert_runs() {
         (&["--learning-rate", "NaN"], "learning rate"),
         (&["--learning-rate", "inf"], "learning rate"),
         (&["--learning-rate", "0"], "learning rate"),
-        (&["--learning-rate", "1e300"], "learning rate"),
+        (&["--learning-rate", "1e300"], "got 1e300"),
         (&["--epochs", "0"], "epochs"),
         (&["--objects", "1"], "objects"),
         (&["--objects", "2"], "objects"),
         (&["--scenarios", "0"], "scenarios"),
         (&["--dv-budget-km-s", "1e300"], "1e300"),
         (&["--horizon-days", "1e300"], "1e300"),
+        (&["--mission", "min-time"], "max-visits or max-weight"),
     ];
     for (args, needle) in cases {
         let mut all = vec!["train-campaign", "--out", p(&out)];
@@ -220,6 +269,14 @@ fn edited_journal_rows_are_re_flown_and_refused() {
         (row, "sequence", permuted.join(" "), "fly"),
         (row, "total_dv_km_s", "0.01".into(), "total_dv_km_s = 0.01"),
         (row, "end_s", "1000".into(), "end_s = 1000"),
+        (row, "disturbed_ttr_s", "5".into(), "no disturbance"),
+        (row, "oracle_s", "1e9".into(), "more than any plan has"),
+        (
+            row,
+            "sequence",
+            format!(" {seq}"),
+            "not as kessler writes it",
+        ),
     ];
     for (row, col, value, needle) in edits {
         std::fs::write(&journal, &clean).unwrap();
@@ -243,8 +300,16 @@ fn edited_journal_rows_are_re_flown_and_refused() {
     };
     succeeds(&trun());
     let tj = tev.join("results.partial.csv");
+    let tclean = std::fs::read_to_string(&tj).unwrap();
     edit_csv(&tj, 0, "ttr_s", "5");
     fails_with(&trun(), &["ttr_s = 5"]);
+    // Huge numbers: refused, and short in the message (no 200 digits).
+    std::fs::write(&tj, &tclean).unwrap();
+    edit_csv(&tj, 0, "ttr_s", "1e200");
+    edit_csv(&tj, 0, "end_s", "1e200");
+    let o = trun();
+    fails_with(&o, &["1e200", "more than any plan has"]);
+    assert!(stderr(&o).len() < 400, "{}", stderr(&o));
 }
 
 #[test]
@@ -283,7 +348,14 @@ fn merge_checks_every_row_and_re_flies_it_with_its_scenarios() {
         }
         kessler(&args)
     };
-    // 5. Not a number: an error, not a panic in the statistics.
+    // A proof claimed for a planner that never proves.
+    std::fs::write(&results, &clean).unwrap();
+    let greedy_row = (0..clean.lines().count() - 1)
+        .find(|&r| column(&results, r, "planner") == "greedy")
+        .unwrap();
+    edit_csv(&results, greedy_row, "proven", "true");
+    fails_with(&merge(false), &["never proves"]);
+    // 5. Not a number, or too big a one: an error, not a panic in the statistics.
     for bad in ["NaN", "inf", "-5"] {
         std::fs::write(&results, &clean).unwrap();
         edit_csv(&results, 0, "ttr_s", bad);
@@ -292,6 +364,10 @@ fn merge_checks_every_row_and_re_flies_it_with_its_scenarios() {
             &["ttr_s", "not a finite, non-negative number"],
         );
     }
+    std::fs::write(&results, &clean).unwrap();
+    edit_csv(&results, 0, "ttr_s", "1e308");
+    edit_csv(&results, 0, "end_s", "1e308");
+    fails_with(&merge(false), &["more than any plan has"]);
     // 9. A TTR that is not the flight's: caught by its own figures without the scenarios
     // (a tour's TTR is its last arrival), re-flown with them.
     std::fs::write(&results, &clean).unwrap();

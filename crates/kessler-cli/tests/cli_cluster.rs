@@ -357,11 +357,11 @@ fn merge_refuses_incomplete_or_mixed_sets() {
     let all: Vec<&Path> = parts.iter().map(PathBuf::as_path).collect();
     fails_with(
         &merge(&all, &s2.join("merged"), &["--force"]),
-        &["inside) the shard folder", "never written into"],
+        &["inside) the input folder", "never written into"],
     );
     fails_with(
         &merge(&all, dir.path(), &["--force"]),
-        &["holds the shard folder"],
+        &["holds the input folder"],
     );
     assert!(!out.exists());
     succeeds(&merge(&all, &out, &[]));

@@ -385,6 +385,7 @@ impl Journals<ResultRow> {
         scenarios: &[NamedScenario],
         planners: &[NamedPlanner],
         shard: Option<Shard>,
+        disturbed: bool,
     ) -> Result<()> {
         let bad = |path: &Path, i: usize, message: String| {
             EvalError::Io(kessler_io::IoError::BadRow {
@@ -429,6 +430,10 @@ impl Journals<ResultRow> {
             }
             r.check(&scenarios[si].scenario)
                 .map_err(|m| bad(path, i, m))?;
+            if let Some(m) = disturbance_error(r, disturbed, planners[pj].planner.replans_online())
+            {
+                return Err(bad(path, i, m));
+            }
             if r.proven.is_some() && !planners[pj].planner.proves_optimality() {
                 return Err(bad(
                     path,
@@ -455,6 +460,11 @@ impl Journals<ResultRow> {
                 r.refly(&scenarios[si].scenario, problem)
                     .map_err(|m| bad(path, i, m))?;
             }
+        }
+        if let Some((i, m)) = beaten_proof(&self.rows, |name| {
+            scenario(name).map(|si| scenarios[si].scenario.objective())
+        }) {
+            return Err(bad(self.results.path(), i, m));
         }
         for (i, r) in self.failed.iter().enumerate() {
             let path = self.failures.path();
@@ -502,7 +512,12 @@ pub fn evaluate(
         options.restart,
         &fingerprint(scenarios, planners, options),
     )?;
-    journals.validate(scenarios, planners, options.shard)?;
+    journals.validate(
+        scenarios,
+        planners,
+        options.shard,
+        options.disturb.is_some(),
+    )?;
     let done = journals.done();
     let in_shard = |i: usize, j: usize| {
         options
@@ -695,6 +710,73 @@ impl Runner<'_> {
     }
 }
 
+/// What is wrong with a row's disturbance columns, if anything: a run without `--disturb`
+/// has none; with it, `replanned` says whether the planner re-plans online.
+pub(crate) fn disturbance_error(r: &ResultRow, disturbed: bool, online: bool) -> Option<String> {
+    match (disturbed, r.disturbed_ttr_s, r.replanned) {
+        (false, None, None) | (true, None, None) => None,
+        (false, ..) => Some(
+            "disturbed_ttr_s or replanned is set, but the run had no disturbance (--disturb)"
+                .into(),
+        ),
+        (true, Some(_), Some(re)) if re == online => None,
+        (true, Some(_), Some(re)) => Some(format!(
+            "replanned = {re}, but the planner {} re-plan online",
+            if online { "does" } else { "does not" }
+        )),
+        (true, ..) => Some("disturbed_ttr_s and replanned go together".into()),
+    }
+}
+
+/// The first row that claims a proven optimum which another row of the same scenario beats
+/// (its index and why): a proof that a plan of the same problem refutes was edited.
+pub(crate) fn beaten_proof(
+    rows: &[ResultRow],
+    objective_of: impl Fn(&str) -> Option<kessler_planners::Objective>,
+) -> Option<(usize, String)> {
+    // The objective's first criterion only: a proof is of the best TTR, Δv or weight; ties
+    // on it are broken differently by different searches.
+    let better = |objective: kessler_planners::Objective, o: &ResultRow, r: &ResultRow| {
+        let time = |x: &ResultRow| x.end_s.or(x.ttr_s).unwrap_or(0.0);
+        match objective {
+            kessler_planners::Objective::MinTime => time(o) < time(r) * (1.0 - 1e-12),
+            kessler_planners::Objective::MinDv => o.total_dv_km_s < r.total_dv_km_s * (1.0 - 1e-12),
+            _ => {
+                o.weight.unwrap_or(0.0)
+                    > r.weight.unwrap_or(0.0) + kessler_planners::objective::WEIGHT_TIE
+            }
+        }
+    };
+    for (i, r) in rows.iter().enumerate() {
+        if r.proven != Some(true) {
+            continue;
+        }
+        if r.stopped_by.is_some() {
+            return Some((
+                i,
+                format!(
+                    "proven = true, but stopped_by = {}: a stopped search proves nothing",
+                    r.stopped_by.as_deref().unwrap_or_default()
+                ),
+            ));
+        }
+        let objective = objective_of(&r.scenario)?;
+        if let Some(other) = rows
+            .iter()
+            .find(|o| o.scenario == r.scenario && better(objective, o, r))
+        {
+            return Some((
+                i,
+                format!(
+                    "proven = true, but {} planned a better {} on {}",
+                    other.planner, objective, r.scenario
+                ),
+            ));
+        }
+    }
+    None
+}
+
 /// The fingerprint's `scenarios` entries: `NAME sha256=DIGEST` of each scenario's contents.
 pub(crate) fn scenario_entries(scenarios: &[NamedScenario]) -> Vec<String> {
     scenarios
@@ -777,4 +859,64 @@ pub(crate) fn lock<T>(m: &Mutex<T>) -> std::sync::MutexGuard<'_, T> {
 pub(crate) fn into_inner<T>(m: Mutex<T>) -> T {
     m.into_inner()
         .unwrap_or_else(std::sync::PoisonError::into_inner)
+}
+
+#[cfg(test)]
+mod proof_tests {
+    use super::*;
+    use kessler_planners::Objective;
+
+    fn row(planner: &str, weight: f64, proven: Option<bool>) -> ResultRow {
+        ResultRow {
+            scenario: "s".into(),
+            planner: planner.into(),
+            weight: Some(weight),
+            proven,
+            ..ResultRow::default()
+        }
+    }
+
+    #[test]
+    fn a_proof_that_another_plan_refutes_is_refused() {
+        let of = |_: &str| Some(Objective::MaxVisits);
+        let rows = vec![row("greedy", 2.0, None), row("exact", 1.0, Some(true))];
+        let (i, m) = beaten_proof(&rows, of).unwrap();
+        assert_eq!(i, 1);
+        assert!(m.contains("greedy planned a better"), "{m}");
+        // A tie, or a better plan that claims no proof against an unproven one: fine.
+        let rows = vec![row("greedy", 2.0, None), row("exact", 2.0, Some(true))];
+        assert!(beaten_proof(&rows, of).is_none());
+        let rows = vec![row("greedy", 2.0, None), row("exact", 1.0, Some(false))];
+        assert!(beaten_proof(&rows, of).is_none());
+        // A proof from a search that a limit stopped.
+        let mut stopped = row("exact", 2.0, Some(true));
+        stopped.stopped_by = Some("time-limit".into());
+        assert!(
+            beaten_proof(&[stopped], of)
+                .unwrap()
+                .1
+                .contains("stopped_by")
+        );
+    }
+
+    #[test]
+    fn disturbance_columns_belong_to_disturbed_runs() {
+        let mut r = row("greedy", 1.0, None);
+        assert!(disturbance_error(&r, false, true).is_none());
+        r.disturbed_ttr_s = Some(5.0);
+        r.replanned = Some(true);
+        assert!(
+            disturbance_error(&r, false, true)
+                .unwrap()
+                .contains("no disturbance")
+        );
+        assert!(disturbance_error(&r, true, true).is_none());
+        assert!(
+            disturbance_error(&r, true, false)
+                .unwrap()
+                .contains("does not")
+        );
+        r.replanned = None;
+        assert!(disturbance_error(&r, true, true).is_some());
+    }
 }

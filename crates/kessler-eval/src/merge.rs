@@ -192,14 +192,14 @@ fn check_out(out: &Path, dirs: &[PathBuf], force: bool) -> Result<PathBuf> {
         };
         if out_abs.starts_with(&input) {
             return Err(invalid(format!(
-                "--out {o} is (inside) the shard folder {}: an input is never written into; \
+                "--out {o} is (inside) the input folder {}: an input is never written into; \
                  merge elsewhere",
                 dir.display()
             )));
         }
         if input.starts_with(&out_abs) {
             return Err(invalid(format!(
-                "--out {o} holds the shard folder {}: it cannot be replaced; merge elsewhere",
+                "--out {o} holds the input folder {}: it cannot be replaced; merge elsewhere",
                 dir.display()
             )));
         }
@@ -224,18 +224,31 @@ fn check_out(out: &Path, dirs: &[PathBuf], force: bool) -> Result<PathBuf> {
                      --force replaces only an earlier evaluation; merge elsewhere"
                 )));
             }
-            // An evaluation writes no JSON beside its fingerprint: any other is a scenario (or
-            // something else of the user's) that replacing the folder would delete.
+            // --force replaces the whole folder: only what an evaluation writes may be in it
+            // (its fingerprint, tables, summaries, figures, report and sampled scenarios);
+            // anything else — scenario files, notes, folders of the user's — would be lost.
             let foreign = std::fs::read_dir(&out_abs)
                 .map_err(|e| invalid(format!("cannot read {o}: {e}")))?
                 .filter_map(|e| e.ok())
+                .filter(|e| {
+                    let name = e.file_name().to_string_lossy().into_owned();
+                    let is_dir = e.file_type().is_ok_and(|t| t.is_dir());
+                    let written = if is_dir {
+                        name == "scenarios"
+                    } else {
+                        name == FINGERPRINT
+                            || [".csv", ".md", ".png", ".svg", ".html"]
+                                .iter()
+                                .any(|x| name.ends_with(x))
+                    };
+                    !written
+                })
                 .map(|e| e.file_name().to_string_lossy().into_owned())
-                .filter(|n| n.ends_with(".json") && n != FINGERPRINT)
                 .min();
             if let Some(name) = foreign {
                 return Err(invalid(format!(
-                    "--out {o} holds {name}, which no evaluation writes (scenario files?): \
-                     --force would delete it; merge elsewhere"
+                    "--out {o} holds {name}, which no evaluation writes: --force would delete \
+                     it with the folder; merge elsewhere"
                 )));
             }
         }
@@ -466,6 +479,10 @@ impl Grid {
         let mut failures: Vec<((usize, usize), FailureRow)> = Vec::new();
         let mut problems: std::collections::HashMap<usize, kessler_planners::Problem> =
             std::collections::HashMap::new();
+        let registry = kessler_learn::registry(None);
+        type Built = Option<Box<dyn kessler_planners::Planner>>;
+        let mut built: std::collections::HashMap<(String, String), Built> =
+            std::collections::HashMap::new();
         for (k, part) in parts.iter().enumerate() {
             let path = part.dir.join(RESULTS);
             for (line, r) in read_csv_rows::<ResultRow>(&path)? {
@@ -476,6 +493,31 @@ impl Grid {
                 }
                 if owner[c].is_some() {
                     return Err(bad(format!("{} / {} appears twice", r.scenario, r.planner)));
+                }
+                // What the planner can claim: a proof only from one that proves optima, a
+                // disturbed flight only in a disturbed run (planners that no longer build,
+                // a policy file moved away, are not judged).
+                let key = (r.planner.clone(), r.objective.clone().unwrap_or_default());
+                let planner = built.entry(key).or_insert_with(|| {
+                    let objective =
+                        kessler_planners::Objective::parse(r.objective.as_deref()?).ok()?;
+                    registry.build(&r.planner, objective).ok()
+                });
+                if let Some(p) = planner {
+                    if r.proven.is_some() && !p.proves_optimality() {
+                        return Err(bad(format!(
+                            "proven = {}, but {} never proves an optimum",
+                            r.proven.unwrap_or_default(),
+                            r.planner
+                        )));
+                    }
+                    if let Some(m) = crate::evaluate::disturbance_error(
+                        &r,
+                        self.disturb_mean_s.is_some(),
+                        p.replans_online(),
+                    ) {
+                        return Err(bad(m));
+                    }
                 }
                 match scenarios {
                     Some(s) => {
@@ -500,6 +542,19 @@ impl Grid {
         }
         self.check_covered(parts, &owner)?;
         rows.sort_by_key(|r| r.0);
+        let plain: Vec<ResultRow> = rows.iter().map(|r| r.1.clone()).collect();
+        if let Some((i, m)) = crate::evaluate::beaten_proof(&plain, |name| {
+            plain
+                .iter()
+                .find(|r| r.scenario == name)
+                .and_then(|r| r.objective.as_deref())
+                .and_then(|o| kessler_planners::Objective::parse(o).ok())
+        }) {
+            return Err(invalid(format!(
+                "merged results, {} / {}: {m}",
+                plain[i].scenario, plain[i].planner
+            )));
+        }
         failures.sort_by_key(|f| f.0);
         Ok(Evaluation {
             rows: rows.into_iter().map(|r| r.1).collect(),

@@ -1,3 +1,4 @@
+use kessler_orbits::display::shown;
 use kessler_planners::scenario::SequenceError;
 use serde::{Deserialize, Serialize};
 
@@ -72,9 +73,25 @@ fn finite(name: &str, x: f64) -> Result<(), String> {
     if x.is_finite() && x >= 0.0 {
         Ok(())
     } else {
-        Err(format!("{name} = {x} is not a finite, non-negative number"))
+        Err(format!(
+            "{name} = {} is not a finite, non-negative number",
+            shown(x)
+        ))
     }
 }
+
+/// Beyond these no plan goes (a tour of a thousand objects takes years, not 30; a thousand
+/// legs of 10 km/s make 1e4 km/s; no plan is computed for four months): a figure past them was
+/// edited, and would overflow the statistics.
+const MOST: [(&str, f64); 7] = [
+    ("ttr_s", 1e9),
+    ("end_s", 1e9),
+    ("disturbed_ttr_s", 1e9),
+    ("total_dv_km_s", 1e4),
+    ("exec_s", 1e7),
+    ("oracle_s", 1e7),
+    ("weight", 1e9),
+];
 
 /// Whether two figures of the same flight agree (they are computed by the same code, so only
 /// a text round trip separates them).
@@ -99,7 +116,36 @@ impl ResultRow {
         ] {
             if let Some(x) = x {
                 finite(name, x)?;
+                if let Some((_, most)) = MOST.iter().find(|(n, _)| *n == name)
+                    && x > *most
+                {
+                    return Err(format!(
+                        "{name} = {} is more than any plan has ({})",
+                        shown(x),
+                        shown(*most)
+                    ));
+                }
             }
+        }
+        if let Some(o) = self.oracle_s
+            && o > self.exec_s
+        {
+            return Err(format!(
+                "oracle_s = {} is more than exec_s = {}, of which it is a part",
+                shown(o),
+                shown(self.exec_s)
+            ));
+        }
+        let canonical = self
+            .sequence
+            .split_whitespace()
+            .collect::<Vec<_>>()
+            .join(" ");
+        if canonical != self.sequence {
+            return Err(format!(
+                "sequence {:?} is not as kessler writes it ({canonical:?})",
+                self.sequence
+            ));
         }
         let (mut objects, mut depots) = (0, 0);
         for t in self.sequence.split_whitespace() {
@@ -173,8 +219,13 @@ impl ResultRow {
             .fly(&stops, !problem.objective().visits_all())
             .map_err(|e| format!("the sequence does not fly: {e}"))?;
         let differs = |name: &str, row: f64, flown: f64| {
-            (!same(row, flown))
-                .then(|| format!("{name} = {row}, but the sequence flies to {flown}"))
+            (!same(row, flown)).then(|| {
+                format!(
+                    "{name} = {}, but the sequence flies to {}",
+                    shown(row),
+                    shown(flown)
+                )
+            })
         };
         let checks = [
             self.ttr_s.and_then(|t| differs("ttr_s", t, flight.end_s)),

@@ -624,7 +624,8 @@ pub(crate) fn check_fit_settings(
     }
     if !(learning_rate.is_finite() && learning_rate > 0.0 && learning_rate <= 1.0) {
         return bad(format!(
-            "learning rate must be in (0, 1], got {learning_rate}"
+            "learning rate must be in (0, 1], got {}",
+            kessler_orbits::display::shown(learning_rate)
         ));
     }
     Ok(())

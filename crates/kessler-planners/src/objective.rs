@@ -8,6 +8,10 @@
 use serde::{Deserialize, Serialize};
 
 /// What a mission optimises.
+/// Two plans' total weights within this are equal (a quarter of
+/// [`crate::scenario::MIN_WEIGHT`]; [`crate::scenario::MAX_WEIGHT`] says why it is enough).
+pub const WEIGHT_TIE: f64 = 2.5e-4;
+
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Objective {
@@ -98,8 +102,8 @@ impl Objective {
     /// - `min-time`: the earlier last arrival (then less Δv);
     /// - `min-dv`: less total Δv (then the earlier last arrival);
     /// - `max-visits`, `max-weight` (SPEC §10): more weight; at equal weight less total Δv, then
-    ///   an earlier last arrival. Weights equal to a relative 1e-12 are equal: the same set
-    ///   summed in another order must not win on rounding.
+    ///   an earlier last arrival. Weights within [`WEIGHT_TIE`] are equal: the same set summed
+    ///   in another order must not win on rounding, and one visit more always counts.
     pub fn beats(self, a: &Outcome, b: &Outcome) -> bool {
         let by = |x: f64, y: f64, then_x: f64, then_y: f64| {
             if x != y { x < y } else { then_x < then_y }
@@ -108,8 +112,7 @@ impl Objective {
             Self::MinTime => by(a.end_s, b.end_s, a.dv_km_s, b.dv_km_s),
             Self::MinDv => by(a.dv_km_s, b.dv_km_s, a.end_s, b.end_s),
             Self::MaxVisits | Self::MaxWeight => {
-                let scale = a.weight.abs().max(b.weight.abs()).max(1.0);
-                if (a.weight - b.weight).abs() > 1e-12 * scale {
+                if (a.weight - b.weight).abs() > WEIGHT_TIE {
                     return a.weight > b.weight;
                 }
                 by(a.dv_km_s, b.dv_km_s, a.end_s, b.end_s)

@@ -389,11 +389,11 @@ fn campaign_scenarios_round_trip_and_are_checked() {
     );
     let e = load_err(&with(&|v| v["objects"][1]["weight"] = (-3.0).into()));
     assert!(
-        e.contains("objects[1]") && e.contains("weight: must be 0 or in [1e-6, 1e6]"),
+        e.contains("objects[1]") && e.contains("weight: must be 0 or in [1e-3, 1e6]"),
         "{e}"
     );
     // Weights whose sums would lose a visit to rounding (issue 24: 1e16 beside 1, 1.7e308).
-    for w in [1e16, 1.7e308, 1e-9] {
+    for w in [1e16, 1.7e308, 1e-4] {
         let e = load_err(&with(&|v| v["objects"][1]["weight"] = w.into()));
         assert!(
             e.contains("objects[1]") && e.contains("exact enough"),

@@ -48,12 +48,14 @@ pub use sampling::{SampleError, Split, SplitName, median_epoch, sample_scenarios
 /// every object to the `mission` block (`min-time`, `min-dv`); every version-1 file means the
 /// same as version 2 and is read as such ([`Scenario::migrated_from`]).
 /// The largest weight an object may have, and ([`MIN_WEIGHT`]) the smallest other than 0. A
-/// plan's total (at most 1e9 for a thousand objects) is kept to 1.2e-7 (a double's resolution
-/// at 1e9), less than the smallest weight, so adding a visit always raises the total and two
-/// plans' totals never tie by rounding, as a weight of 1e16 beside weights of 1 would.
+/// plan's total is at most 1e9 (a thousand objects), and summing it errs by at most 6e-5 (a
+/// thousand roundings of half a double's 1.2e-7 resolution at 1e9): less than
+/// [`crate::objective::WEIGHT_TIE`], the tolerance within which two totals are equal, which is
+/// a quarter of the smallest weight. So the same set summed in two orders ties, and one visit
+/// more always counts, where a weight of 1e16 beside weights of 1 would be rounded away.
 pub const MAX_WEIGHT: f64 = 1e6;
 /// The smallest weight other than 0 ([`MAX_WEIGHT`] says why).
-pub const MIN_WEIGHT: f64 = 1e-6;
+pub const MIN_WEIGHT: f64 = 1e-3;
 pub const SCENARIO_VERSION: u32 = 2;
 /// The oldest format this build reads (and migrates on read).
 pub const OLDEST_SCENARIO_VERSION: u32 = 1;
@@ -433,7 +435,8 @@ impl Scenario {
             if !(w == 0.0 || (w.is_finite() && (MIN_WEIGHT..=MAX_WEIGHT).contains(&w))) {
                 return Err(fail(format!(
                     "weight: must be 0 or in [{MIN_WEIGHT:e}, {MAX_WEIGHT:e}] (so that sums of \
-                     weights are exact enough to compare), got {w:e}"
+                     weights are exact enough to compare), got {}",
+                    kessler_orbits::display::shown(w)
                 )));
             }
             if !m.objective.weighted() && w != 1.0 {
