@@ -178,6 +178,21 @@ fn inputs_are_never_outputs() {
     );
     assert!(real.join("notes.txt").exists());
     std::fs::remove_file(real.join("notes.txt")).unwrap();
+    // Nor inside its scenarios/ folder.
+    std::fs::create_dir_all(real.join("scenarios")).unwrap();
+    std::fs::write(real.join("scenarios/notes.txt"), "keep").unwrap();
+    fails_with(
+        &kessler(&[
+            "merge",
+            p(&shards[0]),
+            p(&shards[1]),
+            "--out",
+            p(&real),
+            "--force",
+        ]),
+        &["scenarios/notes.txt", "would delete"],
+    );
+    std::fs::remove_dir_all(real.join("scenarios")).unwrap();
     succeeds(&kessler(&[
         "merge",
         p(&shards[0]),
@@ -277,6 +292,7 @@ fn edited_journal_rows_are_re_flown_and_refused() {
             format!(" {seq}"),
             "not as kessler writes it",
         ),
+        (row, "stopped_by", "banana".into(), "none of the limits"),
     ];
     for (row, col, value, needle) in edits {
         std::fs::write(&journal, &clean).unwrap();
@@ -622,6 +638,21 @@ fn messages_say_what_is_wrong() {
         ]),
         &["PNG"],
     );
+    // `train`'s learning rate has the same range as train-campaign's, checked before any file.
+    let tq = dir.path().join("tq");
+    fails_with(
+        &kessler(&[
+            "train",
+            "--steps",
+            "64",
+            "--learning-rate",
+            "10",
+            "--out",
+            p(&tq),
+        ]),
+        &["learning_rate must be in (0, 1]"],
+    );
+    assert!(!tq.exists(), "a refused train left {}", tq.display());
     // scenario sample: --count 0, a file as --out.
     let file = dir.path().join("file");
     std::fs::write(&file, "x").unwrap();

@@ -245,6 +245,21 @@ fn check_out(out: &Path, dirs: &[PathBuf], force: bool) -> Result<PathBuf> {
                 })
                 .map(|e| e.file_name().to_string_lossy().into_owned())
                 .min();
+            // And its scenarios/ holds only the scenario files an evaluation samples.
+            let scenarios = out_abs.join("scenarios");
+            let foreign = foreign.or_else(|| {
+                let entries = std::fs::read_dir(&scenarios).ok()?;
+                entries
+                    .filter_map(|e| e.ok())
+                    .filter(|e| {
+                        let name = e.file_name().to_string_lossy().into_owned();
+                        !(e.file_type().is_ok_and(|t| t.is_file())
+                            && name.starts_with("scenario-")
+                            && name.ends_with(".json"))
+                    })
+                    .map(|e| format!("scenarios/{}", e.file_name().to_string_lossy()))
+                    .min()
+            });
             if let Some(name) = foreign {
                 return Err(invalid(format!(
                     "--out {o} holds {name}, which no evaluation writes: --force would delete \

@@ -127,6 +127,17 @@ impl ResultRow {
                 }
             }
         }
+        use kessler_planners::Limit;
+        if let Some(by) = &self.stopped_by {
+            let names =
+                [Limit::TimeLimit, Limit::LegBudget, Limit::EvaluationBudget].map(Limit::name);
+            if !names.contains(&by.as_str()) {
+                return Err(format!(
+                    "stopped_by = {by:?} is none of the limits a planner reports ({})",
+                    names.join(", ")
+                ));
+            }
+        }
         if let Some(o) = self.oracle_s
             && o > self.exec_s
         {

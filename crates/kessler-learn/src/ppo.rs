@@ -70,8 +70,18 @@ impl PpoConfig {
         ];
         for (name, v) in positive {
             if !(v.is_finite() && v > 0.0) {
-                return Err(format!("{name} must be a positive number, got {v}"));
+                return Err(format!(
+                    "{name} must be a positive number, got {}",
+                    kessler_orbits::display::shown(v)
+                ));
             }
+        }
+        // Adam's step is the learning rate: above 1 the first update throws the weights away.
+        if self.learning_rate > 1.0 {
+            return Err(format!(
+                "learning_rate must be in (0, 1], got {}",
+                kessler_orbits::display::shown(self.learning_rate)
+            ));
         }
         for (name, v) in [("gamma", self.gamma), ("gae_lambda", self.gae_lambda)] {
             if !(0.0..=1.0).contains(&v) {
