@@ -408,8 +408,7 @@ impl Journals<ResultRow> {
                 .map(|k| format!("this cell is not in shard {k}"))
         };
         let mut seen = HashSet::new();
-        let mut problems: std::collections::HashMap<usize, kessler_planners::Problem> =
-            std::collections::HashMap::new();
+        let mut reflights = Reflights::default();
         for (i, r) in self.rows.iter().enumerate() {
             let path = self.results.path();
             let Some(si) = scenario(&r.scenario) else {
@@ -430,36 +429,14 @@ impl Journals<ResultRow> {
             }
             r.check(&scenarios[si].scenario)
                 .map_err(|m| bad(path, i, m))?;
-            if let Some(m) = disturbance_error(r, disturbed, planners[pj].planner.replans_online())
-            {
+            if let Some(m) = claims_error(r, planners[pj].planner.as_ref(), disturbed) {
                 return Err(bad(path, i, m));
             }
-            if r.proven.is_some() && !planners[pj].planner.proves_optimality() {
-                return Err(bad(
-                    path,
-                    i,
-                    format!(
-                        "proven = {}, but {} never proves an optimum",
-                        r.proven.unwrap_or_default(),
-                        planners[pj].label
-                    ),
-                ));
-            }
             // Re-flown: a row reused on resume is the flight of its sequence, whatever was
-            // edited (a disturbed flight is not its sequence's plain flight).
-            if r.planner == undisturbed(&r.planner) {
-                let problem = match problems.entry(si) {
-                    std::collections::hash_map::Entry::Occupied(e) => e.into_mut(),
-                    std::collections::hash_map::Entry::Vacant(e) => e.insert(
-                        scenarios[si]
-                            .scenario
-                            .problem()
-                            .map_err(|e| bad(path, i, e.to_string()))?,
-                    ),
-                };
-                r.refly(&scenarios[si].scenario, problem)
-                    .map_err(|m| bad(path, i, m))?;
-            }
+            // edited.
+            reflights
+                .check(r, si, &scenarios[si].scenario)
+                .map_err(|m| bad(path, i, m))?;
         }
         if let Some((i, m)) = beaten_proof(&self.rows, |name| {
             scenario(name).map(|si| scenarios[si].scenario.objective())
@@ -707,6 +684,49 @@ impl Runner<'_> {
         self.journals.failures.append(std::slice::from_ref(&row))?;
         lock(&self.failures).push(row);
         Ok(())
+    }
+}
+
+/// What a row claims that its planner cannot have done, if anything: a proof from a planner
+/// that never proves an optimum, disturbance columns other than the run's (evaluate's resume
+/// and merge ask the same).
+pub(crate) fn claims_error(
+    r: &ResultRow,
+    planner: &dyn kessler_planners::Planner,
+    disturbed: bool,
+) -> Option<String> {
+    if r.proven.is_some() && !planner.proves_optimality() {
+        return Some(format!(
+            "proven = {}, but {} never proves an optimum",
+            r.proven.unwrap_or_default(),
+            r.planner
+        ));
+    }
+    disturbance_error(r, disturbed, planner.replans_online())
+}
+
+/// Re-flies rows on their scenarios ([`ResultRow::refly`]), each scenario's problem built
+/// once (its legs then cached across the rows of that scenario).
+#[derive(Default)]
+pub(crate) struct Reflights {
+    problems: std::collections::HashMap<usize, kessler_planners::Problem>,
+}
+
+impl Reflights {
+    /// Re-flies `r` on `scenario` (number `index` of the run).
+    pub(crate) fn check(
+        &mut self,
+        r: &ResultRow,
+        index: usize,
+        scenario: &Scenario,
+    ) -> Result<(), String> {
+        let problem = match self.problems.entry(index) {
+            std::collections::hash_map::Entry::Occupied(e) => e.into_mut(),
+            std::collections::hash_map::Entry::Vacant(e) => {
+                e.insert(scenario.problem().map_err(|e| e.to_string())?)
+            }
+        };
+        r.refly(scenario, problem)
     }
 }
 

@@ -492,8 +492,7 @@ impl Grid {
         let mut owner: Vec<Option<usize>> = vec![None; cells];
         let mut rows: Vec<((usize, usize), ResultRow)> = Vec::new();
         let mut failures: Vec<((usize, usize), FailureRow)> = Vec::new();
-        let mut problems: std::collections::HashMap<usize, kessler_planners::Problem> =
-            std::collections::HashMap::new();
+        let mut reflights = crate::evaluate::Reflights::default();
         let registry = kessler_learn::registry(None);
         type Built = Option<Box<dyn kessler_planners::Planner>>;
         let mut built: std::collections::HashMap<(String, String), Built> =
@@ -518,35 +517,17 @@ impl Grid {
                         kessler_planners::Objective::parse(r.objective.as_deref()?).ok()?;
                     registry.build(&r.planner, objective).ok()
                 });
-                if let Some(p) = planner {
-                    if r.proven.is_some() && !p.proves_optimality() {
-                        return Err(bad(format!(
-                            "proven = {}, but {} never proves an optimum",
-                            r.proven.unwrap_or_default(),
-                            r.planner
-                        )));
-                    }
-                    if let Some(m) = crate::evaluate::disturbance_error(
-                        &r,
-                        self.disturb_mean_s.is_some(),
-                        p.replans_online(),
-                    ) {
-                        return Err(bad(m));
-                    }
+                if let Some(p) = planner
+                    && let Some(m) =
+                        crate::evaluate::claims_error(&r, p.as_ref(), self.disturb_mean_s.is_some())
+                {
+                    return Err(bad(m));
                 }
                 match scenarios {
                     Some(s) => {
                         r.check(&s[i].scenario).map_err(bad)?;
                         // Re-flown, as evaluate re-flies a journal it resumes.
-                        if undisturbed(&r.planner) == r.planner {
-                            let p = match problems.entry(i) {
-                                std::collections::hash_map::Entry::Occupied(e) => e.into_mut(),
-                                std::collections::hash_map::Entry::Vacant(e) => e.insert(
-                                    s[i].scenario.problem().map_err(|e| bad(e.to_string()))?,
-                                ),
-                            };
-                            r.refly(&s[i].scenario, p).map_err(bad)?;
-                        }
+                        reflights.check(&r, i, &s[i].scenario).map_err(bad)?;
                     }
                     None => r.check_alone().map_err(bad)?,
                 }
