@@ -20,7 +20,6 @@
 //! parent's ready time.
 
 use std::collections::HashSet;
-use std::path::Path;
 use std::sync::Arc;
 
 use kessler_planners::campaign::{
@@ -34,7 +33,7 @@ use kessler_transfers::Origin;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::guide::{Estimate, GuideFile, LegGuide, pair_features, plane_angle_rad};
+use crate::guide::{Estimate, GuideFile, LegGuide, load_guide, pair_features, plane_angle_rad};
 
 /// The leg-Δv guide shipped with kessler: `phasing` legs of the train splits of the real
 /// Iridium 33 and Cosmos 2251 files (docs/guided-search.md says how).
@@ -59,24 +58,13 @@ pub enum CampaignGuide {
 impl CampaignGuide {
     /// `default` (the shipped leg-Δv guide), `plane`, `bound` or a leg-dv guide file.
     pub fn named(name: &str) -> Result<Self, String> {
-        let (file, guide) = match name {
+        match name {
             "plane" => return Ok(Self::PlaneAngle),
             "bound" => return Ok(Self::Bound),
-            "default" => shipped_dv_guide(),
-            path => GuideFile::load(Path::new(path)),
+            _ => {}
         }
-        .map_err(|e| e.to_string())?;
-        if guide.estimates() != Estimate::LegDv {
-            return Err(format!(
-                "{name}: a {} guide ranks tour legs; a campaign's search needs a leg-dv guide \
-                 (`kessler train-guide --estimates leg-dv`)",
-                guide.estimates().name()
-            ));
-        }
-        Ok(Self::Learned {
-            dv: Arc::new(guide),
-            digest: kessler_io::digest_hex(file.to_json().as_bytes()),
-        })
+        let (dv, digest) = load_guide(name, shipped_dv_guide, Estimate::LegDv)?;
+        Ok(Self::Learned { dv, digest })
     }
 
     /// Refuses a learned guide on a scenario of another transfer model than its own.

@@ -156,6 +156,46 @@ impl Estimate {
     }
 }
 
+/// The guide named `name` (`default`: `shipped()`, else a guide file) for a search that needs
+/// `want` estimates: the guide and the SHA-256 of its JSON as kessler writes it (for a
+/// planner's fingerprint). A guide of the other kind is refused, naming how to train one.
+pub fn load_guide(
+    name: &str,
+    shipped: fn() -> Result<(GuideFile, LegGuide), GuideFileError>,
+    want: Estimate,
+) -> Result<(std::sync::Arc<LegGuide>, String), String> {
+    let (file, guide) = match name {
+        "default" => shipped(),
+        path => GuideFile::load(Path::new(path)),
+    }
+    .map_err(|e| e.to_string())?;
+    let got = guide.estimates();
+    if got != want {
+        // What each kind ranks, which search needs it, and how to train one.
+        let words = |e: Estimate| match e {
+            Estimate::LegTime => (
+                "tour legs",
+                "a tour's search",
+                "`kessler train-guide` without --estimates leg-dv",
+            ),
+            Estimate::LegDv => (
+                "campaign legs",
+                "a campaign's search",
+                "`kessler train-guide --estimates leg-dv`",
+            ),
+        };
+        let (ranks, _, _) = words(got);
+        let (_, search, train) = words(want);
+        return Err(format!(
+            "{name}: a {} guide ranks {ranks}; {search} needs a {} guide ({train})",
+            got.name(),
+            want.name()
+        ));
+    }
+    let digest = kessler_io::digest_hex(file.to_json().as_bytes());
+    Ok((std::sync::Arc::new(guide), digest))
+}
+
 /// One dense layer, row-major `inputs × outputs`, for the estimate's hot path.
 #[derive(Debug, Clone, PartialEq)]
 struct Dense {

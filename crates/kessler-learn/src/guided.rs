@@ -17,7 +17,6 @@
 //! ([`Guide::PlaneAngle`]).
 
 use std::collections::HashSet;
-use std::path::Path;
 use std::sync::Arc;
 
 use kessler_planners::registry::{PlannerEntry, from_options};
@@ -28,7 +27,7 @@ use kessler_transfers::{LegOracle, Origin};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::guide::{Estimate, GuideFile, LegGuide, pair_features, plane_angle_rad, shipped_guide};
+use crate::guide::{Estimate, LegGuide, load_guide, pair_features, plane_angle_rad, shipped_guide};
 
 /// Leg time of the hand-made plane-angle guide for coplanar orbits, s: a typical
 /// Δv-optimal leg between Iridium 33 fragments (SPEC §4: 4,900–5,700 s).
@@ -52,23 +51,11 @@ pub enum Guide {
 impl Guide {
     /// `default` (the shipped guide), `plane` (the hand-made rule) or a guide file.
     pub fn named(name: &str) -> Result<Self, String> {
-        let (file, guide) = match name {
-            "plane" => return Ok(Self::PlaneAngle),
-            "default" => shipped_guide(),
-            path => GuideFile::load(Path::new(path)),
+        if name == "plane" {
+            return Ok(Self::PlaneAngle);
         }
-        .map_err(|e| e.to_string())?;
-        if guide.estimates() != Estimate::LegTime {
-            return Err(format!(
-                "{name}: a {} guide ranks campaign legs; a tour's search needs a leg-time guide \
-                 (`kessler train-guide` without --estimates leg-dv)",
-                guide.estimates().name()
-            ));
-        }
-        Ok(Self::Learned {
-            guide: Arc::new(guide),
-            digest: kessler_io::digest_hex(file.to_json().as_bytes()),
-        })
+        let (guide, digest) = load_guide(name, shipped_guide, Estimate::LegTime)?;
+        Ok(Self::Learned { guide, digest })
     }
 
     /// What decides its estimates, for a planner's fingerprint.
