@@ -8,6 +8,7 @@ use clap::{Parser, Subcommand};
 mod catalog_source;
 mod cmd_catalog;
 mod cmd_evaluate;
+mod cmd_fleet;
 mod cmd_lambert;
 mod cmd_leg;
 mod cmd_merge;
@@ -70,6 +71,9 @@ enum Command {
     View(cmd_view::ViewArgs),
     /// Write a plan's trajectory for other tools: CCSDS OEM 2.0, CZML (Cesium) or CSV.
     Export(cmd_view::ExportArgs),
+    /// Fleets of spacecraft that remove every target (GTOC9 built in): solve, check.
+    #[command(subcommand)]
+    Fleet(cmd_fleet::FleetCommand),
 }
 
 fn main() -> ExitCode {
@@ -91,6 +95,7 @@ fn main() -> ExitCode {
         Command::Reproduce(a) => cmd_reproduce::run(a),
         Command::View(a) => cmd_view::run_view(a),
         Command::Export(a) => cmd_view::run_export(a),
+        Command::Fleet(c) => cmd_fleet::run(c),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

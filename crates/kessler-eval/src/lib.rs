@@ -32,6 +32,8 @@ mod error;
 mod evaluate;
 pub mod export;
 pub mod findings;
+pub mod fleet_check;
+pub mod fleet_files;
 pub mod html;
 mod merge;
 pub mod plan_file;

@@ -40,6 +40,14 @@ const FIELDS: [&str; 8] = [
     "m_rad",
 ];
 
+/// The 123 debris of GTOC9, built in (testdata/gtoc9/debris_data.txt, its SOURCES.md).
+pub const BUILTIN_DEBRIS_TEXT: &str = include_str!("../../../testdata/gtoc9/debris_data.txt");
+
+/// The built-in debris, parsed.
+pub fn builtin_debris() -> Result<Vec<Gtoc9Debris>, Gtoc9Error> {
+    parse_debris(BUILTIN_DEBRIS_TEXT, "the built-in GTOC9 debris")
+}
+
 /// Reads a debris file.
 pub fn load_debris(path: &Path) -> Result<Vec<Gtoc9Debris>, Gtoc9Error> {
     let shown = path.display().to_string();

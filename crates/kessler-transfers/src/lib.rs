@@ -10,9 +10,12 @@
 //! - [`phasing`]: the `phasing` model of budgeted campaigns (SPEC §10): the least-Δv leg in a
 //!   departure window, and its window lower bound; the chaser's J2-drifting parking orbit.
 //! - [`oracle`]: one scenario's legs, cached and thread-safe.
+//! - [`drift_leg`]: long legs in a J2 field that let the nodal drift turn the plane (GTOC9),
+//!   and their cheap Δv estimate.
 //! - [`tour`]: flying a visiting order: TTR and Δv.
 
 pub mod bound;
+pub mod drift_leg;
 mod izzo;
 pub mod j2_leg;
 pub mod lambert;

@@ -61,3 +61,58 @@ pub(crate) fn golden_section(
         f2,
     }
 }
+
+/// Nelder–Mead on `f` over three parameters from `start`, the first simplex `scale` apart on
+/// each axis, for at most `evaluations` calls: (best point, its value). Infinite values (a leg
+/// that cannot be flown) are simply worse than any finite one.
+pub(crate) fn nelder_mead(
+    f: impl Fn(&[f64; 3]) -> f64,
+    start: [f64; 3],
+    scale: [f64; 3],
+    evaluations: usize,
+) -> ([f64; 3], f64) {
+    let at = |p: [f64; 3]| (p, f(&p));
+    let mut simplex: Vec<([f64; 3], f64)> = vec![at(start)];
+    for k in 0..3 {
+        let mut p = start;
+        p[k] += scale[k];
+        simplex.push(at(p));
+    }
+    let mut used = 4;
+    let combine = |a: &[f64; 3], b: &[f64; 3], t: f64| -> [f64; 3] {
+        [0, 1, 2].map(|k| a[k] + t * (b[k] - a[k]))
+    };
+    while used + 2 <= evaluations {
+        simplex.sort_by(|a, b| a.1.total_cmp(&b.1));
+        let worst = simplex[3];
+        let centroid =
+            [0, 1, 2].map(|k| (simplex[0].0[k] + simplex[1].0[k] + simplex[2].0[k]) / 3.0);
+        let reflected = at(combine(&centroid, &worst.0, -1.0));
+        used += 1;
+        if reflected.1 < simplex[0].1 {
+            let expanded = at(combine(&centroid, &worst.0, -2.0));
+            used += 1;
+            simplex[3] = if expanded.1 < reflected.1 {
+                expanded
+            } else {
+                reflected
+            };
+        } else if reflected.1 < simplex[2].1 {
+            simplex[3] = reflected;
+        } else {
+            let contracted = at(combine(&centroid, &worst.0, 0.5));
+            used += 1;
+            if contracted.1 < worst.1 {
+                simplex[3] = contracted;
+            } else {
+                let best = simplex[0].0;
+                for v in simplex.iter_mut().skip(1) {
+                    *v = at(combine(&best, &v.0, 0.5));
+                    used += 1;
+                }
+            }
+        }
+    }
+    simplex.sort_by(|a, b| a.1.total_cmp(&b.1));
+    simplex[0]
+}

@@ -1,5 +1,4 @@
-//! Fleets of spacecraft, each flying one mission (a chain of rendezvous) in succession: the
-//! mass a mission needs at launch and what it costs. GTOC9's model is the built-in instance
+//! The mass a mission of a fleet needs at launch and what it costs. GTOC9's model is the built-in instance
 //! (docs/gtoc9/rules.md §1.7–1.9): each target receives a de-orbit package that the
 //! spacecraft leaves there; every transfer burns propellant by Tsiolkovsky's equation; the
 //! launch puts the spacecraft on its first target; a mission costs c + α (m0 − m_dry)².

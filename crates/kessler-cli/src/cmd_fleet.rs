@@ -1,0 +1,312 @@
+//! `kessler fleet solve` and `kessler fleet check`: a fleet of spacecraft that removes every
+//! target of a problem (GTOC9 built in), written as one mission file per spacecraft in GTOC9's
+//! submission format, and the checker that re-flies such files under every rule.
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use anyhow::{Context, Result, bail};
+use clap::{Args, Subcommand};
+use indicatif::{ProgressBar, ProgressStyle};
+use kessler_eval::fleet_check::{check_dir, mission_files, report_text};
+use kessler_eval::fleet_files::mission_text;
+use kessler_io::Fingerprint;
+use kessler_orbits::gtoc9::{builtin_debris, load_debris};
+use kessler_planners::fleet::FleetProblem;
+use kessler_planners::fleet::planned::{PlannedCampaign, SearchOptions};
+use kessler_planners::fleet::realize::{RealizeError, fly_mission};
+use kessler_planners::fleet::search::{best_campaign, variants};
+use kessler_transfers::drift_leg::DriftLegOptions;
+
+use crate::output::{emit, write_atomic_str};
+
+#[derive(Subcommand, Debug)]
+pub enum FleetCommand {
+    /// Plan and fly a campaign that removes every target: DIR/mission-NN.txt (GTOC9's
+    /// submission format), DIR/check.txt and DIR/report.md. Resumes an interrupted run.
+    Solve(SolveArgs),
+    /// Re-fly mission files under every rule; the last line is `J = … MEUR`, and the exit
+    /// status is non-zero on any broken rule.
+    Check(CheckArgs),
+}
+
+#[derive(Args, Debug)]
+pub struct SolveArgs {
+    /// The problem: `gtoc9` (built in) or a GTOC9-format debris file.
+    #[arg(long, default_value = "gtoc9")]
+    pub problem: String,
+    /// Only these targets (comma-separated ids): a smaller instance.
+    #[arg(long, value_name = "IDS")]
+    pub debris: Option<String>,
+    /// The folder of the mission files.
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// A valid campaign fast (one search setting, a narrow beam, a light polish of the legs).
+    #[arg(long)]
+    pub quick: bool,
+    /// Partial chains kept per length [default: 24 quick, 160 otherwise].
+    #[arg(long)]
+    pub beam: Option<usize>,
+    /// Flown-leg evaluations spent polishing each leg's drift orbit [default: 20 quick, 80].
+    #[arg(long)]
+    pub polish: Option<usize>,
+    /// Start afresh, replacing what DIR holds.
+    #[arg(long)]
+    pub force: bool,
+}
+
+#[derive(Args, Debug)]
+pub struct CheckArgs {
+    /// The folder of mission-*.txt files.
+    pub dir: PathBuf,
+    /// The problem [default: DIR/problem.json's, else gtoc9].
+    #[arg(long)]
+    pub problem: Option<String>,
+    /// Only these targets (comma-separated ids) [default: DIR/problem.json's, else all].
+    #[arg(long, value_name = "IDS")]
+    pub debris: Option<String>,
+}
+
+pub fn run(c: &FleetCommand) -> Result<()> {
+    match c {
+        FleetCommand::Solve(a) => run_solve(a),
+        FleetCommand::Check(a) => run_check(a),
+    }
+}
+
+/// What DIR/problem.json records, so that `check DIR` knows the problem.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+struct ProblemRef {
+    problem: String,
+    debris: Option<Vec<u32>>,
+}
+
+fn parse_ids(s: &str) -> Result<Vec<u32>> {
+    s.split(',')
+        .map(|t| t.trim())
+        .filter(|t| !t.is_empty())
+        .map(|t| {
+            t.parse::<u32>()
+                .with_context(|| format!("--debris: `{t}` is not a debris id"))
+        })
+        .collect()
+}
+
+fn load_problem(r: &ProblemRef) -> Result<FleetProblem> {
+    let debris = if r.problem == "gtoc9" {
+        builtin_debris()?
+    } else {
+        load_debris(Path::new(&r.problem))?
+    };
+    let mut problem = FleetProblem::gtoc9(&debris);
+    if r.problem != "gtoc9" {
+        problem.name = r.problem.clone();
+    }
+    if let Some(ids) = &r.debris {
+        for id in ids {
+            if problem.target_index(*id).is_none() {
+                bail!("--debris: no debris {id} in {}", r.problem);
+            }
+        }
+        problem.targets.retain(|t| ids.contains(&t.id));
+    }
+    Ok(problem)
+}
+
+fn bar(len: usize, what: &str) -> ProgressBar {
+    let bar = ProgressBar::new(len as u64);
+    bar.set_style(
+        ProgressStyle::with_template(&format!(
+            "{{bar:40}} {{pos}}/{{len}} {what}  {{elapsed_precise}} elapsed, ETA {{eta}}  {{msg}}"
+        ))
+        .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    bar
+}
+
+fn run_solve(a: &SolveArgs) -> Result<()> {
+    let reference = ProblemRef {
+        problem: a.problem.clone(),
+        debris: a.debris.as_deref().map(parse_ids).transpose()?,
+    };
+    let problem = load_problem(&reference)?;
+    let base = SearchOptions {
+        beam_width: a.beam.unwrap_or(if a.quick { 24 } else { 160 }),
+        ..SearchOptions::default()
+    };
+    let settings = if a.quick {
+        vec![base]
+    } else {
+        variants(&base, &[10.0, 11.0, 12.0, 13.0], &[0.002, 0.004])
+    };
+    let leg_options = DriftLegOptions {
+        polish_evaluations: a.polish.unwrap_or(if a.quick { 20 } else { 80 }),
+        ..DriftLegOptions::default()
+    };
+    let fingerprint = Fingerprint::new()
+        .with("kessler_version", env!("CARGO_PKG_VERSION"))
+        .with("problem", &reference)
+        .with("settings", &settings)
+        .with("polish_evaluations", leg_options.polish_evaluations)
+        .with("final_revs", leg_options.final_revs);
+    let out = &a.out;
+    let state = out.join(".fleet");
+    let fp_path = state.join("fingerprint.json");
+    let plan_path = state.join("plan.json");
+    let existing = out.is_dir() && (!mission_files(out)?.is_empty() || plan_path.exists());
+    if existing && a.force {
+        for f in mission_files(out)? {
+            std::fs::remove_file(&f).with_context(|| format!("removing {}", f.display()))?;
+        }
+        if plan_path.exists() {
+            std::fs::remove_file(&plan_path)?;
+        }
+    }
+    std::fs::create_dir_all(&state).with_context(|| format!("creating {}", state.display()))?;
+    fingerprint
+        .check_or_store(&fp_path, existing && !a.force, false)
+        .map_err(|e| anyhow::anyhow!("{e}; give --force to start afresh"))?;
+    write_atomic_str(
+        &out.join("problem.json"),
+        &serde_json::to_string_pretty(&reference)?,
+    )?;
+
+    // A flown mission may need more propellant than its estimate promised: then the campaign
+    // is planned again with the estimates priced higher (at most MAX_REPLANS times).
+    let mut settings = settings;
+    let mut replans = 0;
+    loop {
+        let plan = planned(&problem, &settings, &plan_path)?;
+        match fly_all(&problem, &plan, &leg_options, out)? {
+            None => break,
+            Some(why) if replans < MAX_REPLANS => {
+                replans += 1;
+                for s in &mut settings {
+                    s.dv_calibration *= 1.15;
+                }
+                eprintln!(
+                    "{why}: planning again with the estimates × {:.3}",
+                    settings[0].dv_calibration
+                );
+                for f in mission_files(out)? {
+                    std::fs::remove_file(&f)?;
+                }
+                std::fs::remove_file(&plan_path)?;
+            }
+            Some(why) => bail!("{why}, after {MAX_REPLANS} plans with dearer estimates"),
+        }
+    }
+    let report = check_dir(&problem, out)?;
+    let text = report_text(&report);
+    write_atomic_str(&out.join("check.txt"), &text)?;
+    emit(&text)?;
+    if !report.is_valid() {
+        bail!(
+            "the campaign breaks rules (above; {})",
+            out.join("check.txt").display()
+        );
+    }
+    Ok(())
+}
+
+/// How often `solve` plans again when a flown mission cannot carry its propellant.
+const MAX_REPLANS: usize = 3;
+
+/// The campaign's plan: from `plan_path` when resuming, else searched and stored there.
+fn planned(
+    problem: &FleetProblem,
+    settings: &[SearchOptions],
+    plan_path: &Path,
+) -> Result<PlannedCampaign> {
+    let plan: PlannedCampaign = if plan_path.exists() {
+        eprintln!(
+            "resuming: the campaign's plan is in {}",
+            plan_path.display()
+        );
+        serde_json::from_slice(&std::fs::read(plan_path)?)
+            .with_context(|| format!("reading {}", plan_path.display()))?
+    } else {
+        let b = bar(settings.len(), "search settings");
+        let plan = best_campaign(problem, settings, &|done, _| b.set_position(done as u64))?;
+        b.finish_and_clear();
+        write_atomic_str(plan_path, &serde_json::to_string_pretty(&plan)?)?;
+        plan
+    };
+    eprintln!(
+        "planned: {} missions, estimated J = {:.1} MEUR (beam {}, {} targets per mission, {} km/s per day, estimates × {:.3})",
+        plan.missions.len(),
+        plan.est_j_meur,
+        plan.options.beam_width,
+        plan.options.targets_per_mission,
+        plan.options.day_price_km_s,
+        plan.options.dv_calibration
+    );
+    Ok(plan)
+}
+
+/// Flies every mission not yet in `out` and writes its file. `Some(why)` when a mission
+/// cannot carry its propellant.
+fn fly_all(
+    problem: &FleetProblem,
+    plan: &PlannedCampaign,
+    leg_options: &DriftLegOptions,
+    out: &Path,
+) -> Result<Option<String>> {
+    let legs: usize = plan.missions.iter().map(|m| m.targets.len() - 1).sum();
+    let b = bar(legs, "legs flown");
+    let done = AtomicUsize::new(0);
+    for (k, m) in plan.missions.iter().enumerate() {
+        let file = out.join(format!("mission-{:02}.txt", k + 1));
+        if file.exists() {
+            done.fetch_add(m.targets.len() - 1, Ordering::Relaxed);
+            b.set_position(done.load(Ordering::Relaxed) as u64);
+            continue;
+        }
+        b.set_message(format!("mission {}", k + 1));
+        let flown = match fly_mission(problem, m, leg_options, &|| {
+            let d = done.fetch_add(1, Ordering::Relaxed) + 1;
+            b.set_position(d as u64);
+        }) {
+            Ok(f) => f,
+            Err(RealizeError::Mass(e)) => {
+                b.finish_and_clear();
+                return Ok(Some(format!("mission {}: {e}", k + 1)));
+            }
+            Err(e) => return Err(e).with_context(|| format!("mission {}", k + 1)),
+        };
+        let title = format!(
+            "kessler fleet solve: mission {} of {}",
+            k + 1,
+            plan.missions.len()
+        );
+        write_atomic_str(&file, &mission_text(problem, &flown, &title))?;
+    }
+    b.finish_and_clear();
+    Ok(None)
+}
+
+fn run_check(a: &CheckArgs) -> Result<()> {
+    let recorded = a.dir.join("problem.json");
+    let mut reference = if recorded.exists() {
+        serde_json::from_slice(&std::fs::read(&recorded)?)
+            .with_context(|| format!("reading {}", recorded.display()))?
+    } else {
+        ProblemRef {
+            problem: "gtoc9".into(),
+            debris: None,
+        }
+    };
+    if let Some(p) = &a.problem {
+        reference.problem = p.clone();
+    }
+    if let Some(ids) = &a.debris {
+        reference.debris = Some(parse_ids(ids)?);
+    }
+    let problem = load_problem(&reference)?;
+    let report = check_dir(&problem, &a.dir)?;
+    emit(&report_text(&report))?;
+    if !report.is_valid() {
+        std::process::exit(1);
+    }
+    Ok(())
+}

@@ -1,0 +1,502 @@
+//! The checker of a fleet's mission files (`kessler fleet check`): every mission re-flown from
+//! its impulses by the J2 propagator, against the problem's ephemerides and every rule of
+//! docs/gtoc9/rules.md; then the campaign's rules across missions, and J.
+
+use std::path::Path;
+
+use kessler_orbits::StateVector;
+use kessler_orbits::elements::KeplerElements;
+use kessler_planners::fleet::FleetProblem;
+
+use crate::fleet_files::{MissionEvent, MissionFileError, read_mission_file};
+
+/// A broken rule: which, where, and by how much.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Violation {
+    pub rule: &'static str,
+    /// The file and 1-based line, where one line is at fault.
+    pub file: String,
+    pub line: Option<usize>,
+    pub message: String,
+}
+
+impl std::fmt::Display for Violation {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self.line {
+            Some(l) => write!(
+                f,
+                "{}, line {l}: {}: {}",
+                self.file, self.rule, self.message
+            ),
+            None => write!(f, "{}: {}: {}", self.file, self.rule, self.message),
+        }
+    }
+}
+
+/// One mission as checked.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MissionReport {
+    pub file: String,
+    /// Debris ids in visit order.
+    pub targets: Vec<u32>,
+    pub arrivals_day: Vec<f64>,
+    /// Each transfer's Δv (all its impulses), km/s.
+    pub transfers_dv_km_s: Vec<f64>,
+    pub m0_kg: Option<f64>,
+    pub cost_meur: Option<f64>,
+    /// The worst rendezvous: distance (km) and velocity error after the impulse (km/s).
+    pub worst_miss_km: f64,
+    pub worst_dv_error_km_s: f64,
+    pub violations: Vec<Violation>,
+}
+
+impl MissionReport {
+    pub fn first_day(&self) -> f64 {
+        self.arrivals_day.first().copied().unwrap_or(f64::NAN)
+    }
+    pub fn dv_km_s(&self) -> f64 {
+        // + 0.0: an empty sum of floats is −0.
+        self.transfers_dv_km_s.iter().sum::<f64>() + 0.0
+    }
+}
+
+/// A campaign as checked.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CampaignReport {
+    pub missions: Vec<MissionReport>,
+    /// Rules across missions: window, gaps, repeated targets.
+    pub violations: Vec<Violation>,
+    pub removed: usize,
+    pub targets: usize,
+    pub j_meur: f64,
+}
+
+impl CampaignReport {
+    pub fn is_valid(&self) -> bool {
+        self.violations.is_empty() && self.missions.iter().all(|m| m.violations.is_empty())
+    }
+}
+
+/// Checks one mission's events.
+pub fn check_mission(problem: &FleetProblem, file: &str, events: &[MissionEvent]) -> MissionReport {
+    let rules = &problem.rules;
+    let model = &problem.model;
+    let mut report = MissionReport {
+        file: file.to_string(),
+        targets: vec![],
+        arrivals_day: vec![],
+        transfers_dv_km_s: vec![],
+        m0_kg: None,
+        cost_meur: None,
+        worst_miss_km: 0.0,
+        worst_dv_error_km_s: 0.0,
+        violations: vec![],
+    };
+    let mut broken = |rule: &'static str, line: usize, message: String, r: &mut MissionReport| {
+        r.violations.push(Violation {
+            rule,
+            file: file.to_string(),
+            line: Some(line),
+            message,
+        });
+    };
+    let target_state = |id: i64, day: f64| -> Option<StateVector> {
+        let k = problem.target_index(u32::try_from(id).ok()?)?;
+        Some(problem.targets[k].state_at_day(model, day))
+    };
+    let (pos_tol, vel_tol) = (rules.position_tol_km, rules.velocity_tol_km_s);
+    let m_s = |km: f64| km * 1000.0;
+    let perigee =
+        |s: &StateVector,
+         line: usize,
+         r: &mut MissionReport,
+         broken: &mut dyn FnMut(&'static str, usize, String, &mut MissionReport)| {
+            if let Ok(e) = KeplerElements::from_state(s, model.mu_km3_s2) {
+                let rp = e.semi_major_axis_km * (1.0 - e.eccentricity);
+                if e.eccentricity >= 1.0 || rp < rules.min_perigee_km {
+                    broken(
+                        "perigee",
+                        line,
+                        format!(
+                            "after the impulse the perigee radius is {rp:.3} km (e = {:.6}), below {} km",
+                            e.eccentricity, rules.min_perigee_km
+                        ),
+                        r,
+                    );
+                }
+            }
+        };
+    let first = &events[0];
+    let Some(deb) = (first.id >= 0)
+        .then(|| target_state(first.id, first.epoch_day))
+        .flatten()
+    else {
+        broken(
+            "structure",
+            first.line,
+            format!(
+                "the first event must be the arrival at a debris of the problem, not id {}",
+                first.id
+            ),
+            &mut report,
+        );
+        return report;
+    };
+    let dp = (first.state.position_km - deb.position_km).length();
+    let dv_after = (first.state.velocity_km_s + first.dv_km_s - deb.velocity_km_s).length();
+    if dp > pos_tol || dv_after > vel_tol {
+        broken(
+            "launch",
+            first.line,
+            format!(
+                "the mission starts {:.3} m and {:.6} m/s from debris {} (tolerances {} m, {} m/s)",
+                m_s(dp),
+                m_s(dv_after),
+                first.id,
+                m_s(pos_tol),
+                m_s(vel_tol)
+            ),
+            &mut report,
+        );
+    }
+    report.targets.push(first.id as u32);
+    report.arrivals_day.push(first.epoch_day);
+    let mut current = first.id;
+    let mut arrived = first.epoch_day;
+    let mut flying: Option<(StateVector, f64, f64)> = None; // state after the last impulse, its epoch, Δv so far
+    let mut last_epoch = first.epoch_day;
+    for ev in &events[1..] {
+        if ev.epoch_day < last_epoch {
+            broken(
+                "epoch order",
+                ev.line,
+                format!(
+                    "epoch {} is before the previous event's {}",
+                    ev.epoch_day, last_epoch
+                ),
+                &mut report,
+            );
+            return report;
+        }
+        last_epoch = ev.epoch_day;
+        match flying {
+            None => {
+                if ev.id != current {
+                    broken(
+                        "structure",
+                        ev.line,
+                        format!(
+                            "expected the departure from debris {current} (its id), found id {}",
+                            ev.id
+                        ),
+                        &mut report,
+                    );
+                    return report;
+                }
+                let stay = ev.epoch_day - arrived;
+                if stay < rules.stay_days - 1e-9 {
+                    broken(
+                        "stay",
+                        ev.line,
+                        format!(
+                            "leaves debris {current} {stay:.6} days after reaching it; the rule is at least {} days",
+                            rules.stay_days
+                        ),
+                        &mut report,
+                    );
+                }
+                let Some(deb) = target_state(current, ev.epoch_day) else {
+                    return report;
+                };
+                let dp = (ev.state.position_km - deb.position_km).length();
+                let dvel = (ev.state.velocity_km_s - deb.velocity_km_s).length();
+                if dp > pos_tol || dvel > vel_tol {
+                    broken(
+                        "departure state",
+                        ev.line,
+                        format!(
+                            "the state is {:.3} m and {:.6} m/s from debris {current}, with which the spacecraft co-orbits",
+                            m_s(dp),
+                            m_s(dvel)
+                        ),
+                        &mut report,
+                    );
+                }
+                let s = StateVector::new(deb.position_km, deb.velocity_km_s + ev.dv_km_s);
+                perigee(&s, ev.line, &mut report, &mut broken);
+                flying = Some((s, ev.epoch_day, ev.dv_km_s.length()));
+            }
+            Some((s, t, dv_so_far)) => {
+                let flown = match model.propagate(&s, (ev.epoch_day - t) * 86_400.0) {
+                    Ok(f) => f,
+                    Err(e) => {
+                        broken(
+                            "dynamics",
+                            ev.line,
+                            format!("the flight to this event failed: {e}"),
+                            &mut report,
+                        );
+                        return report;
+                    }
+                };
+                let dp = (flown.position_km - ev.state.position_km).length();
+                let dvel = (flown.velocity_km_s - ev.state.velocity_km_s).length();
+                if dp > pos_tol || dvel > vel_tol {
+                    broken(
+                        "flown state",
+                        ev.line,
+                        format!(
+                            "the state in the file is {:.3} m and {:.6} m/s from the state flown from the previous impulse",
+                            m_s(dp),
+                            m_s(dvel)
+                        ),
+                        &mut report,
+                    );
+                }
+                let dv_total = dv_so_far + ev.dv_km_s.length();
+                if ev.id == -1 {
+                    let after =
+                        StateVector::new(flown.position_km, flown.velocity_km_s + ev.dv_km_s);
+                    perigee(&after, ev.line, &mut report, &mut broken);
+                    flying = Some((after, ev.epoch_day, dv_total));
+                    continue;
+                }
+                let Some(deb) = target_state(ev.id, ev.epoch_day) else {
+                    broken(
+                        "unknown debris",
+                        ev.line,
+                        format!("id {} is not a debris of the problem", ev.id),
+                        &mut report,
+                    );
+                    return report;
+                };
+                if report.targets.contains(&(ev.id as u32)) {
+                    broken(
+                        "repeated debris",
+                        ev.line,
+                        format!("debris {} is visited twice", ev.id),
+                        &mut report,
+                    );
+                }
+                let miss = (flown.position_km - deb.position_km).length();
+                let verr = (flown.velocity_km_s + ev.dv_km_s - deb.velocity_km_s).length();
+                report.worst_miss_km = report.worst_miss_km.max(miss);
+                report.worst_dv_error_km_s = report.worst_dv_error_km_s.max(verr);
+                if miss > pos_tol {
+                    broken(
+                        "rendezvous position",
+                        ev.line,
+                        format!(
+                            "arrives {:.3} m from debris {}; the tolerance is {} m",
+                            m_s(miss),
+                            ev.id,
+                            m_s(pos_tol)
+                        ),
+                        &mut report,
+                    );
+                }
+                if verr > vel_tol {
+                    broken(
+                        "rendezvous velocity",
+                        ev.line,
+                        format!(
+                            "after the impulse the velocity is {:.6} m/s from debris {}'s; the tolerance is {} m/s",
+                            m_s(verr),
+                            ev.id,
+                            m_s(vel_tol)
+                        ),
+                        &mut report,
+                    );
+                }
+                let gap = ev.epoch_day - arrived;
+                if gap > rules.max_rendezvous_gap_days + 1e-9 {
+                    broken(
+                        "rendezvous gap",
+                        ev.line,
+                        format!(
+                            "reaches debris {} {gap:.6} days after debris {current}; the rule is at most {} days",
+                            ev.id, rules.max_rendezvous_gap_days
+                        ),
+                        &mut report,
+                    );
+                }
+                report.targets.push(ev.id as u32);
+                report.arrivals_day.push(ev.epoch_day);
+                report.transfers_dv_km_s.push(dv_total);
+                current = ev.id;
+                arrived = ev.epoch_day;
+                flying = None;
+            }
+        }
+    }
+    if flying.is_some() {
+        let line = events.last().map_or(0, |e| e.line);
+        broken(
+            "structure",
+            line,
+            "the mission ends in flight: its last event must be an arrival at a debris".into(),
+            &mut report,
+        );
+        return report;
+    }
+    match problem.mass.launch_mass(&report.transfers_dv_km_s) {
+        Ok(m) => {
+            report.m0_kg = Some(m.m0_kg);
+            report.cost_meur = Some(problem.cost.mission_meur(m.m0_kg, problem.mass.dry_kg));
+        }
+        Err(e) => report.violations.push(Violation {
+            rule: "propellant",
+            file: file.to_string(),
+            line: None,
+            message: e.to_string(),
+        }),
+    }
+    report
+}
+
+/// Checks missions (file name, events) as one campaign.
+pub fn check_campaign(
+    problem: &FleetProblem,
+    missions: &[(String, Vec<MissionEvent>)],
+) -> CampaignReport {
+    let rules = &problem.rules;
+    let mut reports: Vec<MissionReport> = missions
+        .iter()
+        .map(|(f, ev)| check_mission(problem, f, ev))
+        .collect();
+    reports.sort_by(|a, b| a.first_day().total_cmp(&b.first_day()));
+    let mut violations = Vec::new();
+    let mut seen: Vec<(u32, String)> = Vec::new();
+    let mut prev_end: Option<(f64, String)> = None;
+    for m in &reports {
+        let Some(&last) = m.arrivals_day.last() else {
+            continue;
+        };
+        let (start, end) = (m.first_day(), last + rules.stay_days);
+        if start < rules.window_start_day - 1e-9 || end > rules.window_end_day + 1e-9 {
+            violations.push(Violation {
+                rule: "window",
+                file: m.file.clone(),
+                line: None,
+                message: format!(
+                    "the mission runs {start:.6} to {end:.6} (last rendezvous + stay), outside the window [{}, {}]",
+                    rules.window_start_day, rules.window_end_day
+                ),
+            });
+        }
+        if let Some((pe, pf)) = &prev_end
+            && start < pe + rules.mission_gap_days - 1e-9
+        {
+            violations.push(Violation {
+                rule: "mission gap",
+                file: m.file.clone(),
+                line: None,
+                message: format!(
+                    "starts {:.6} days after {pf} ends; the rule is at least {} days",
+                    start - pe,
+                    rules.mission_gap_days
+                ),
+            });
+        }
+        prev_end = Some((end, m.file.clone()));
+        for &t in &m.targets {
+            if let Some((_, other)) = seen.iter().find(|(id, f)| *id == t && *f != m.file) {
+                violations.push(Violation {
+                    rule: "repeated debris",
+                    file: m.file.clone(),
+                    line: None,
+                    message: format!("debris {t} is also removed by {other}"),
+                });
+            }
+            seen.push((t, m.file.clone()));
+        }
+    }
+    seen.sort();
+    seen.dedup_by(|a, b| a.0 == b.0);
+    let j_meur = reports.iter().filter_map(|m| m.cost_meur).sum();
+    CampaignReport {
+        missions: reports,
+        violations,
+        removed: seen.len(),
+        targets: problem.targets.len(),
+        j_meur,
+    }
+}
+
+/// The mission files of a directory: every `mission-*.txt`, by name.
+pub fn mission_files(dir: &Path) -> Result<Vec<std::path::PathBuf>, MissionFileError> {
+    let read = std::fs::read_dir(dir).map_err(|e| MissionFileError::Read {
+        path: dir.display().to_string(),
+        message: e.to_string(),
+    })?;
+    let mut files: Vec<_> = read
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| {
+            p.file_name()
+                .and_then(|n| n.to_str())
+                .is_some_and(|n| n.starts_with("mission-") && n.ends_with(".txt"))
+        })
+        .collect();
+    files.sort();
+    Ok(files)
+}
+
+/// Reads and checks every mission file of `dir`.
+pub fn check_dir(problem: &FleetProblem, dir: &Path) -> Result<CampaignReport, MissionFileError> {
+    let files = mission_files(dir)?;
+    if files.is_empty() {
+        return Err(MissionFileError::Empty {
+            path: format!("{} (no mission-*.txt)", dir.display()),
+        });
+    }
+    let mut missions = Vec::new();
+    for f in files {
+        let name = f
+            .file_name()
+            .map_or_else(String::new, |n| n.to_string_lossy().into_owned());
+        missions.push((name, read_mission_file(&f)?));
+    }
+    Ok(check_campaign(problem, &missions))
+}
+
+/// The checker's report as text; its last line is `J = … MEUR`.
+pub fn report_text(r: &CampaignReport) -> String {
+    let mut out = String::new();
+    for m in &r.missions {
+        let ids: Vec<String> = m.targets.iter().map(|t| t.to_string()).collect();
+        out.push_str(&format!(
+            "{}: {} debris ({}), days {:.3}–{:.3}, Δv {:.3} m/s, m0 {}, cost {}; worst rendezvous {:.3} m, {:.6} m/s — {}\n",
+            m.file,
+            m.targets.len(),
+            ids.join(" "),
+            m.first_day(),
+            m.arrivals_day.last().copied().unwrap_or(f64::NAN),
+            m.dv_km_s() * 1000.0,
+            m.m0_kg.map_or("-".into(), |x| format!("{x:.3} kg")),
+            m.cost_meur.map_or("-".into(), |x| format!("{x:.3} MEUR")),
+            m.worst_miss_km * 1000.0,
+            m.worst_dv_error_km_s * 1000.0,
+            if m.violations.is_empty() { "valid".to_string() } else { format!("{} broken rule(s)", m.violations.len()) }
+        ));
+        for v in &m.violations {
+            out.push_str(&format!("  BROKEN {v}\n"));
+        }
+    }
+    for v in &r.violations {
+        out.push_str(&format!("BROKEN {v}\n"));
+    }
+    let broken = r.violations.len() + r.missions.iter().map(|m| m.violations.len()).sum::<usize>();
+    out.push_str(&format!(
+        "{} missions, {} of {} targets removed, {}\n",
+        r.missions.len(),
+        r.removed,
+        r.targets,
+        if broken == 0 {
+            "every rule kept".to_string()
+        } else {
+            format!("{broken} broken rule(s)")
+        }
+    ));
+    out.push_str(&format!("J = {:.3} MEUR\n", r.j_meur));
+    out
+}

@@ -1,0 +1,94 @@
+//! What the search works with and produces: its settings, and missions and campaigns as
+//! planned on the leg estimate (before they are flown).
+
+use super::problem::FleetProblem;
+
+/// Planned rendezvous gaps stay this far below the rule, days, so that a leg may arrive a
+/// little early without breaking the next one's gap.
+pub const GAP_MARGIN_DAYS: f64 = 0.3;
+
+/// How chains and campaigns are searched.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct SearchOptions {
+    /// Partial chains kept at each length.
+    pub beam_width: usize,
+    /// Children kept from each partial chain before the beam is cut.
+    pub children_per_chain: usize,
+    /// The price of a day of mission time, km/s per day.
+    pub day_price_km_s: f64,
+    /// Arrival epochs tried on this grid, days, then refined.
+    pub arrival_step_days: f64,
+    /// The shortest transfer (departure to arrival), days.
+    pub min_transfer_days: f64,
+    /// A flown leg costs about this times its estimate (measured: docs/gtoc9/README.md).
+    pub dv_calibration: f64,
+    /// Chains are kept below this launch mass (calibrated estimate), kg, for a margin.
+    pub max_launch_kg: f64,
+    /// No transfer of more than this estimate, km/s: beyond it the drift legs are not
+    /// flown reliably (and never pay).
+    pub max_transfer_km_s: f64,
+    /// Planned targets per mission: sets each mission's share of the window.
+    pub targets_per_mission: f64,
+    /// A mission may use this times its share of the window.
+    pub time_slack: f64,
+    /// The pilot method: candidates tried for each mission (1: greedy), each judged by its
+    /// greedy completion at this beam width.
+    pub pilot_candidates: usize,
+    pub pilot_beam_width: usize,
+}
+
+impl Default for SearchOptions {
+    fn default() -> Self {
+        Self {
+            beam_width: 64,
+            children_per_chain: 10,
+            day_price_km_s: 0.003,
+            arrival_step_days: 1.0,
+            min_transfer_days: 1.0,
+            dv_calibration: 1.45,
+            max_launch_kg: 6_700.0,
+            max_transfer_km_s: 0.6,
+            targets_per_mission: 12.0,
+            time_slack: 1.1,
+            pilot_candidates: 1,
+            pilot_beam_width: 8,
+        }
+    }
+}
+
+/// A mission as planned: targets (indices into the problem's), rendezvous epochs and the
+/// estimated Δv of each transfer.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct PlannedMission {
+    pub targets: Vec<usize>,
+    pub arrivals_day: Vec<f64>,
+    pub est_dv_km_s: Vec<f64>,
+}
+
+impl PlannedMission {
+    /// The end: the last rendezvous plus the stay.
+    pub fn end_day(&self, problem: &FleetProblem) -> f64 {
+        self.arrivals_day.last().copied().unwrap_or(f64::NAN) + problem.rules.stay_days
+    }
+
+    /// Launch mass and cost with the calibrated estimates, or `None` if the spacecraft cannot
+    /// carry the propellant.
+    pub fn estimated_cost(&self, problem: &FleetProblem, calibration: f64) -> Option<(f64, f64)> {
+        let dv: Vec<f64> = self.est_dv_km_s.iter().map(|d| d * calibration).collect();
+        let m = problem.mass.launch_mass(&dv).ok()?;
+        Some((
+            m.m0_kg,
+            problem.cost.mission_meur(m.m0_kg, problem.mass.dry_kg),
+        ))
+    }
+}
+
+/// A campaign as planned.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct PlannedCampaign {
+    pub missions: Vec<PlannedMission>,
+    /// Σ of the missions' estimated costs, MEUR.
+    pub est_j_meur: f64,
+    /// The settings that found it.
+    pub options: SearchOptions,
+}

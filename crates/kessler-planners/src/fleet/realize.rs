@@ -1,0 +1,122 @@
+//! Planned chains flown: each transfer a J2 drift leg
+//! ([`kessler_transfers::drift_leg::drift_leg`]) to the planned rendezvous epoch, its drift
+//! orbit polished on the flown Δv; where a leg cannot be flown as planned, the final arc's
+//! revolutions and then the arrival epoch (a few hours either way) are varied.
+
+use rayon::prelude::*;
+
+use kessler_transfers::drift_leg::{DriftLeg, DriftLegError, DriftLegOptions, drift_leg};
+
+use super::mass::MassError;
+use super::planned::PlannedMission;
+use super::problem::FleetProblem;
+
+/// A mission flown: its targets, rendezvous epochs and legs, launch mass and cost.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FlownMission {
+    pub targets: Vec<usize>,
+    pub arrivals_day: Vec<f64>,
+    pub legs: Vec<DriftLeg>,
+    pub m0_kg: f64,
+    pub cost_meur: f64,
+}
+
+impl FlownMission {
+    pub fn dv_km_s(&self) -> f64 {
+        // + 0.0: an empty sum of floats is −0.
+        self.legs.iter().map(|l| l.dv_km_s).sum::<f64>() + 0.0
+    }
+}
+
+/// Why a planned mission could not be flown.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum RealizeError {
+    #[error("transfer {index} (target {from} to {to}): {source}")]
+    Leg {
+        index: usize,
+        from: u32,
+        to: u32,
+        source: DriftLegError,
+    },
+    #[error(transparent)]
+    Mass(#[from] MassError),
+}
+
+/// One transfer of a mission: target `from` reached at `arrival_day`, `to` reached at
+/// `next_day`.
+pub fn fly_transfer(
+    problem: &FleetProblem,
+    from: usize,
+    to: usize,
+    arrival_day: f64,
+    next_day: f64,
+    options: &DriftLegOptions,
+) -> Result<DriftLeg, DriftLegError> {
+    let (a, b) = (&problem.targets[from], &problem.targets[to]);
+    let depart = arrival_day + problem.rules.stay_days;
+    let mut first_err = None;
+    // Alternatives only where the planned leg fails. The arrival may come a few hours early
+    // (the search leaves [`super::planned::GAP_MARGIN_DAYS`] of the rendezvous gap for it), never
+    // late: the next leg leaves the stay after the planned arrival.
+    for shift in [0.0, -0.1, -0.25] {
+        let t = next_day + shift;
+        for revs in [options.final_revs, options.final_revs + 1, 0] {
+            let o = DriftLegOptions {
+                final_revs: revs,
+                min_perigee_km: options.min_perigee_km.max(problem.rules.min_perigee_km),
+                ..*options
+            };
+            match drift_leg(&problem.model, a, b, depart, t, &o) {
+                Ok(leg) => return Ok(leg),
+                Err(e) => {
+                    first_err.get_or_insert(e);
+                }
+            }
+        }
+    }
+    Err(first_err.unwrap_or(DriftLegError::NoFinalArc))
+}
+
+/// Flies every transfer of `planned` (in parallel); `progress` is called once per leg flown.
+pub fn fly_mission(
+    problem: &FleetProblem,
+    planned: &PlannedMission,
+    options: &DriftLegOptions,
+    progress: &(dyn Fn() + Sync),
+) -> Result<FlownMission, RealizeError> {
+    let n = planned.targets.len();
+    let legs: Vec<Result<DriftLeg, RealizeError>> = (1..n)
+        .into_par_iter()
+        .map(|k| {
+            let (from, to) = (planned.targets[k - 1], planned.targets[k]);
+            let r = fly_transfer(
+                problem,
+                from,
+                to,
+                planned.arrivals_day[k - 1],
+                planned.arrivals_day[k],
+                options,
+            )
+            .map_err(|source| RealizeError::Leg {
+                index: k,
+                from: problem.targets[from].id,
+                to: problem.targets[to].id,
+                source,
+            });
+            progress();
+            r
+        })
+        .collect();
+    let legs = legs.into_iter().collect::<Result<Vec<_>, _>>()?;
+    let mut arrivals = vec![planned.arrivals_day[0]];
+    arrivals.extend(legs.iter().map(|l| l.arrive.epoch_day));
+    let dv: Vec<f64> = legs.iter().map(|l| l.dv_km_s).collect();
+    let m = problem.mass.launch_mass(&dv)?;
+    Ok(FlownMission {
+        targets: planned.targets.clone(),
+        arrivals_day: arrivals,
+        legs,
+        m0_kg: m.m0_kg,
+        cost_meur: problem.cost.mission_meur(m.m0_kg, problem.mass.dry_kg),
+    })
+}

@@ -1,0 +1,433 @@
+//! Chains and campaigns on the leg estimate ([`kessler_transfers::drift_leg::estimate_transfer`]).
+//!
+//! - A *chain* (one mission) is grown by beam search: from every free target at the mission's
+//!   start, each step tries every free target at its best arrival epoch (the estimated Δv plus a
+//!   price on the days it takes, so that the chain does not idle its window away), and keeps the
+//!   best partial chains of each length. Every partial chain is a candidate mission; the one
+//!   with the least cost per target removed is chosen.
+//! - The *campaign* is synthesised mission after mission: each gets an even share of the time
+//!   left (the missions still needed at the planned targets per mission, the gaps between them
+//!   deducted), and the next starts a mission gap after its end. Several settings of the planned
+//!   size and the time price are tried and the campaign of least estimated J is kept.
+
+use std::collections::HashMap;
+
+use rayon::prelude::*;
+
+use kessler_transfers::drift_leg::estimate_transfer;
+
+use super::planned::{GAP_MARGIN_DAYS, PlannedCampaign, PlannedMission, SearchOptions};
+use super::problem::FleetProblem;
+use super::repair::repair;
+
+/// Why no campaign was found.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SearchError {
+    #[error(
+        "{left} targets fit in no mission: the synthesis reached day {day:.1} (window end {end:.1}) and no mission could take them"
+    )]
+    WindowTooShort { left: usize, day: f64, end: f64 },
+    #[error("the problem has no targets")]
+    NoTargets,
+}
+
+/// The best arrival at `to`, leaving `from` (reached at `arrival_day`), no later than
+/// `latest_day`: (epoch, estimated Δv km/s, score).
+fn best_arrival(
+    problem: &FleetProblem,
+    from: usize,
+    to: usize,
+    arrival_day: f64,
+    latest_day: f64,
+    o: &SearchOptions,
+) -> Option<(f64, f64, f64)> {
+    let rules = &problem.rules;
+    let depart = arrival_day + rules.stay_days;
+    let first = depart + o.min_transfer_days;
+    let last = (arrival_day + rules.max_rendezvous_gap_days - GAP_MARGIN_DAYS)
+        .min(latest_day - rules.stay_days);
+    if last < first {
+        return None;
+    }
+    let (a, b) = (&problem.targets[from].mean, &problem.targets[to].mean);
+    let score = |t: f64| {
+        let dv = estimate_transfer(&problem.model, a, b, depart, t).dv_km_s;
+        (
+            dv,
+            dv * o.dv_calibration + o.day_price_km_s * (t - arrival_day),
+        )
+    };
+    let mut best = (first, score(first));
+    let mut t = first;
+    while t < last {
+        t = (t + o.arrival_step_days).min(last);
+        let s = score(t);
+        if s.1 < best.1.1 {
+            best = (t, s);
+        }
+    }
+    // Refine by halving steps around the best grid point.
+    let mut step = o.arrival_step_days / 2.0;
+    while step > 1.0 / 64.0 {
+        for c in [best.0 - step, best.0 + step] {
+            if (first..=last).contains(&c) {
+                let s = score(c);
+                if s.1 < best.1.1 {
+                    best = (c, s);
+                }
+            }
+        }
+        step /= 2.0;
+    }
+    Some((best.0, best.1.0, best.1.1))
+}
+
+#[derive(Debug, Clone)]
+struct Chain {
+    targets: Vec<usize>,
+    arrivals: Vec<f64>,
+    dvs: Vec<f64>,
+    score: f64,
+}
+
+/// The `count` best missions (least estimated cost per target, at least `min_targets` of
+/// them, else the longest; no two with the same targets) starting at `start_day` among the
+/// free targets, ending by `end_day`. Best first.
+pub fn best_chains(
+    problem: &FleetProblem,
+    free: &[bool],
+    start_day: f64,
+    end_day: f64,
+    min_targets: usize,
+    count: usize,
+    o: &SearchOptions,
+) -> Vec<PlannedMission> {
+    let mut beam: Vec<Chain> = (0..problem.targets.len())
+        .filter(|&i| free[i])
+        .map(|i| Chain {
+            targets: vec![i],
+            arrivals: vec![start_day],
+            dvs: vec![],
+            score: 0.0,
+        })
+        .collect();
+    let mut best: Vec<(f64, Chain)> = Vec::new();
+    let consider = |c: &Chain, best: &mut Vec<(f64, Chain)>| {
+        let m = PlannedMission {
+            targets: c.targets.clone(),
+            arrivals_day: c.arrivals.clone(),
+            est_dv_km_s: c.dvs.clone(),
+        };
+        if let Some((_, cost)) = m.estimated_cost(problem, o.dv_calibration) {
+            // Short of `min_targets`, length comes first.
+            let short = min_targets.saturating_sub(c.targets.len()) as f64;
+            let per = cost / c.targets.len() as f64 + 1e6 * short;
+            if best.len() < count || best.last().is_some_and(|(b, _)| per < *b) {
+                let mut set = c.targets.clone();
+                set.sort_unstable();
+                let same = best.iter().position(|(_, b)| {
+                    let mut s2 = b.targets.clone();
+                    s2.sort_unstable();
+                    s2 == set
+                });
+                match same {
+                    Some(k) if best[k].0 <= per => return,
+                    Some(k) => {
+                        best.remove(k);
+                    }
+                    None => {}
+                }
+                best.push((per, c.clone()));
+                best.sort_by(|a, b| a.0.total_cmp(&b.0));
+                best.truncate(count);
+            }
+        }
+    };
+    for c in &beam {
+        consider(c, &mut best);
+    }
+    while !beam.is_empty() {
+        let mut children: Vec<Chain> = beam
+            .par_iter()
+            .flat_map_iter(|c| {
+                let last = *c.targets.last().unwrap_or(&0);
+                let t = *c.arrivals.last().unwrap_or(&start_day);
+                let mut kids: Vec<Chain> = (0..problem.targets.len())
+                    .filter(|&j| free[j] && !c.targets.contains(&j))
+                    .filter_map(|j| {
+                        let (tj, dv, s) = best_arrival(problem, last, j, t, end_day, o)?;
+                        if dv > o.max_transfer_km_s {
+                            return None;
+                        }
+                        let mut k = c.clone();
+                        k.targets.push(j);
+                        k.arrivals.push(tj);
+                        k.dvs.push(dv);
+                        k.score += s;
+                        let cal: Vec<f64> = k.dvs.iter().map(|d| d * o.dv_calibration).collect();
+                        let m = problem.mass.launch_mass(&cal).ok()?;
+                        (m.m0_kg <= o.max_launch_kg).then_some(k)
+                    })
+                    .collect();
+                kids.sort_by(|a, b| a.score.total_cmp(&b.score));
+                kids.truncate(o.children_per_chain);
+                kids
+            })
+            .collect();
+        // One chain per (set visited, last target): the best.
+        let mut seen: HashMap<(Vec<usize>, usize), usize> = HashMap::new();
+        children.sort_by(|a, b| a.score.total_cmp(&b.score));
+        children.retain(|c| {
+            let mut set = c.targets.clone();
+            set.sort_unstable();
+            let key = (set, *c.targets.last().unwrap_or(&0));
+            let n = seen.entry(key).or_insert(0);
+            *n += 1;
+            *n == 1
+        });
+        children.truncate(o.beam_width);
+        for c in &children {
+            consider(c, &mut best);
+        }
+        beam = children;
+    }
+    best.into_iter()
+        .map(|(_, c)| PlannedMission {
+            targets: c.targets,
+            arrivals_day: c.arrivals,
+            est_dv_km_s: c.dvs,
+        })
+        .collect()
+}
+
+/// Where a synthesis stands: the missions so far, the targets still free, the next start.
+#[derive(Debug, Clone)]
+struct Partial {
+    missions: Vec<PlannedMission>,
+    free: Vec<bool>,
+    left: usize,
+    t: f64,
+}
+
+impl Partial {
+    /// A synthesis that leaves `reserved` one-target slots at the window's start.
+    fn new(problem: &FleetProblem, reserved: usize) -> Self {
+        let n = problem.targets.len();
+        Self {
+            missions: vec![],
+            free: vec![true; n],
+            left: n,
+            t: problem.rules.window_start_day + reserved as f64 * slot_days(problem),
+        }
+    }
+
+    fn done(&self, problem: &FleetProblem) -> bool {
+        self.left == 0 || self.t + problem.rules.stay_days > problem.rules.window_end_day
+    }
+
+    /// The next mission's candidates, best first.
+    fn candidates(
+        &self,
+        problem: &FleetProblem,
+        count: usize,
+        o: &SearchOptions,
+    ) -> Vec<PlannedMission> {
+        let rules = &problem.rules;
+        let (left, t) = (self.left, self.t);
+        let k_left = (left as f64 / o.targets_per_mission).ceil().max(1.0);
+        let share = (rules.window_end_day - t - (k_left - 1.0) * rules.mission_gap_days) / k_left;
+        let end = if k_left <= 1.0 {
+            rules.window_end_day
+        } else {
+            (t + share * o.time_slack).min(rules.window_end_day)
+        };
+        // Enough targets per mission that the missions still possible can take the rest.
+        let possible = ((rules.window_end_day - t + rules.mission_gap_days)
+            / (share + rules.mission_gap_days))
+            .floor()
+            .max(1.0);
+        let min_targets = (left as f64 / possible.min(k_left)).ceil() as usize;
+        let found = best_chains(problem, &self.free, t, end, min_targets, count, o);
+        if !found.is_empty() {
+            return found;
+        }
+        // A mission to a single target always flies (no transfer).
+        let first = self.free.iter().position(|f| *f).unwrap_or(0);
+        vec![PlannedMission {
+            targets: vec![first],
+            arrivals_day: vec![t],
+            est_dv_km_s: vec![],
+        }]
+    }
+
+    fn push(&mut self, problem: &FleetProblem, mission: PlannedMission) {
+        for &i in &mission.targets {
+            self.free[i] = false;
+        }
+        self.left -= mission.targets.len();
+        self.t = mission.end_day(problem) + problem.rules.mission_gap_days;
+        self.missions.push(mission);
+    }
+
+    /// Repairs and prices the finished campaign; what is still unplaced goes to the reserved
+    /// one-target slots at the start, if there are enough.
+    fn finish(
+        mut self,
+        problem: &FleetProblem,
+        reserved: usize,
+        o: &SearchOptions,
+    ) -> Result<PlannedCampaign, SearchError> {
+        let leftovers: Vec<usize> = (0..self.free.len()).filter(|&i| self.free[i]).collect();
+        let unplaced = repair(problem, &mut self.missions, &leftovers, o);
+        if unplaced.len() > reserved {
+            return Err(SearchError::WindowTooShort {
+                left: unplaced.len(),
+                day: self.t,
+                end: problem.rules.window_end_day,
+            });
+        }
+        let singles = unplaced.iter().enumerate().map(|(k, &j)| PlannedMission {
+            targets: vec![j],
+            arrivals_day: vec![problem.rules.window_start_day + k as f64 * slot_days(problem)],
+            est_dv_km_s: vec![],
+        });
+        self.missions.splice(0..0, singles);
+        let est_j_meur = self
+            .missions
+            .iter()
+            .map(|m| {
+                m.estimated_cost(problem, o.dv_calibration)
+                    .map_or(f64::INFINITY, |c| c.1)
+            })
+            .sum();
+        Ok(PlannedCampaign {
+            missions: self.missions,
+            est_j_meur,
+            options: o.clone(),
+        })
+    }
+
+    /// The greedy completion: the best candidate each time.
+    fn complete(
+        mut self,
+        problem: &FleetProblem,
+        reserved: usize,
+        o: &SearchOptions,
+    ) -> Result<PlannedCampaign, SearchError> {
+        while !self.done(problem) {
+            let next = self.candidates(problem, 1, o).swap_remove(0);
+            self.push(problem, next);
+        }
+        self.finish(problem, reserved, o)
+    }
+}
+
+/// A campaign that visits every target, mission after mission, with these settings: the
+/// greedy synthesis when `o.pilot_candidates` ≤ 1, else the pilot method — each mission is
+/// the candidate whose greedy completion (at `o.pilot_beam_width`) gives the least J.
+/// `progress` is told the number of targets planned so far.
+///
+/// Targets that fit nowhere are flown alone at the window's start: the synthesis is run again
+/// leaving that many one-target slots there (up to [`MAX_RESERVED`]).
+pub fn synthesize(
+    problem: &FleetProblem,
+    o: &SearchOptions,
+    progress: &(dyn Fn(usize) + Sync),
+) -> Result<PlannedCampaign, SearchError> {
+    if problem.targets.is_empty() {
+        return Err(SearchError::NoTargets);
+    }
+    let mut reserved = 0;
+    loop {
+        match synthesize_with(problem, reserved, o, progress) {
+            Err(SearchError::WindowTooShort { left, .. }) if reserved < MAX_RESERVED => {
+                reserved = (reserved + left).min(MAX_RESERVED);
+            }
+            other => return other,
+        }
+    }
+}
+
+/// The most one-target slots [`synthesize`] reserves.
+pub const MAX_RESERVED: usize = 8;
+
+/// One slot of a one-target mission: its stay and the gap after it.
+fn slot_days(problem: &FleetProblem) -> f64 {
+    problem.rules.stay_days + problem.rules.mission_gap_days
+}
+
+fn synthesize_with(
+    problem: &FleetProblem,
+    reserved: usize,
+    o: &SearchOptions,
+    progress: &(dyn Fn(usize) + Sync),
+) -> Result<PlannedCampaign, SearchError> {
+    let n = problem.targets.len();
+    let mut partial = Partial::new(problem, reserved);
+    let rollout = SearchOptions {
+        beam_width: o.pilot_beam_width,
+        ..o.clone()
+    };
+    while !partial.done(problem) {
+        let candidates = partial.candidates(problem, o.pilot_candidates.max(1), o);
+        let next = if candidates.len() == 1 {
+            candidates.into_iter().next()
+        } else {
+            candidates
+                .into_par_iter()
+                .map(|c| {
+                    let mut trial = partial.clone();
+                    trial.push(problem, c.clone());
+                    let j = trial
+                        .complete(problem, reserved, &rollout)
+                        .map_or(f64::INFINITY, |r| r.est_j_meur);
+                    (j, c)
+                })
+                .collect::<Vec<_>>()
+                .into_iter()
+                .min_by(|a, b| a.0.total_cmp(&b.0))
+                .map(|(_, c)| c)
+        };
+        let Some(next) = next else { break };
+        partial.push(problem, next);
+        progress(n - partial.left);
+    }
+    partial.finish(problem, reserved, o)
+}
+
+/// The settings tried by [`best_campaign`]: planned targets per mission × price of a day.
+pub fn variants(base: &SearchOptions, sizes: &[f64], day_prices: &[f64]) -> Vec<SearchOptions> {
+    let mut out = Vec::new();
+    for &s in sizes {
+        for &p in day_prices {
+            out.push(SearchOptions {
+                targets_per_mission: s,
+                day_price_km_s: p,
+                ..base.clone()
+            });
+        }
+    }
+    out
+}
+
+/// The campaign of least estimated J over these settings.
+pub fn best_campaign(
+    problem: &FleetProblem,
+    settings: &[SearchOptions],
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<PlannedCampaign, SearchError> {
+    let mut best: Option<PlannedCampaign> = None;
+    let mut last_err = SearchError::NoTargets;
+    for (k, o) in settings.iter().enumerate() {
+        match synthesize(problem, o, &|_| {}) {
+            Ok(c) => {
+                if best.as_ref().is_none_or(|b| c.est_j_meur < b.est_j_meur) {
+                    best = Some(c);
+                }
+            }
+            Err(e) => last_err = e,
+        }
+        progress(k + 1, settings.len());
+    }
+    best.ok_or(last_err)
+}
