@@ -10,6 +10,7 @@ use clap::{Args, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 use kessler_eval::fleet_check::{check_dir, mission_files, report_text};
 use kessler_eval::fleet_files::mission_text;
+use kessler_eval::fleet_report::write_fleet_report;
 use kessler_io::Fingerprint;
 use kessler_orbits::gtoc9::{builtin_debris, load_debris};
 use kessler_planners::fleet::FleetProblem;
@@ -44,9 +45,13 @@ pub struct SolveArgs {
     /// A valid campaign fast (one search setting, a narrow beam, a light polish of the legs).
     #[arg(long)]
     pub quick: bool,
-    /// Partial chains kept per length [default: 24 quick, 160 otherwise].
+    /// Partial chains kept per length [default: 24 quick, 64 otherwise].
     #[arg(long)]
     pub beam: Option<usize>,
+    /// Candidate missions tried at each step of the synthesis, each judged by a greedy
+    /// completion of the campaign [default: 4 quick, 8 otherwise; 1: greedy].
+    #[arg(long)]
+    pub pilot: Option<usize>,
     /// Flown-leg evaluations spent polishing each leg's drift orbit [default: 20 quick, 80].
     #[arg(long)]
     pub polish: Option<usize>,
@@ -65,6 +70,12 @@ pub struct CheckArgs {
     /// Only these targets (comma-separated ids) [default: DIR/problem.json's, else all].
     #[arg(long, value_name = "IDS")]
     pub debris: Option<String>,
+    /// Also write DIR/report.md, DIR/gantt.png and DIR/raan.png.
+    #[arg(long)]
+    pub report: bool,
+    /// Replace an existing report.
+    #[arg(long)]
+    pub force: bool,
 }
 
 pub fn run(c: &FleetCommand) -> Result<()> {
@@ -131,13 +142,14 @@ fn run_solve(a: &SolveArgs) -> Result<()> {
     };
     let problem = load_problem(&reference)?;
     let base = SearchOptions {
-        beam_width: a.beam.unwrap_or(if a.quick { 24 } else { 160 }),
+        beam_width: a.beam.unwrap_or(if a.quick { 24 } else { 64 }),
+        pilot_candidates: a.pilot.unwrap_or(if a.quick { 4 } else { 8 }),
         ..SearchOptions::default()
     };
     let settings = if a.quick {
         vec![base]
     } else {
-        variants(&base, &[10.0, 11.0, 12.0, 13.0], &[0.002, 0.004])
+        variants(&base, &[11.0, 12.0], &[0.002, 0.004])
     };
     let leg_options = DriftLegOptions {
         polish_evaluations: a.polish.unwrap_or(if a.quick { 20 } else { 80 }),
@@ -199,6 +211,8 @@ fn run_solve(a: &SolveArgs) -> Result<()> {
     let report = check_dir(&problem, out)?;
     let text = report_text(&report);
     write_atomic_str(&out.join("check.txt"), &text)?;
+    let command: Vec<String> = std::env::args().collect();
+    write_fleet_report(&problem, &report, out, &command.join(" "))?;
     emit(&text)?;
     if !report.is_valid() {
         bail!(
@@ -304,6 +318,13 @@ fn run_check(a: &CheckArgs) -> Result<()> {
     }
     let problem = load_problem(&reference)?;
     let report = check_dir(&problem, &a.dir)?;
+    if a.report {
+        for name in ["report.md", "gantt.png", "raan.png"] {
+            kessler_io::check_output(&a.dir.join(name), a.force, &[])?;
+        }
+        let command: Vec<String> = std::env::args().collect();
+        write_fleet_report(&problem, &report, &a.dir, &command.join(" "))?;
+    }
     emit(&report_text(&report))?;
     if !report.is_valid() {
         std::process::exit(1);
