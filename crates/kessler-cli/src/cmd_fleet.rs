@@ -10,9 +10,11 @@ use clap::{Args, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 use kessler_eval::fleet_check::{check_dir, mission_files, report_text};
 use kessler_eval::fleet_files::mission_text;
+use kessler_eval::fleet_published::{as_plans, parse_mtsdp};
 use kessler_eval::fleet_report::write_fleet_report;
 use kessler_io::Fingerprint;
 use kessler_orbits::gtoc9::{builtin_debris, load_debris};
+use kessler_orbits::{Catalog, LoadOptions};
 use kessler_planners::fleet::FleetProblem;
 use kessler_planners::fleet::planned::{PlannedCampaign, SearchOptions};
 use kessler_planners::fleet::realize::{RealizeError, fly_mission};
@@ -29,16 +31,42 @@ pub enum FleetCommand {
     /// Re-fly mission files under every rule; the last line is `J = … MEUR`, and the exit
     /// status is non-zero on any broken rule.
     Check(CheckArgs),
+    /// Fly a published campaign's debris order and epochs with kessler's J2 legs (MTS-DP's
+    /// result741 block), write its mission files, check them and compare J.
+    Refly(ReflyArgs),
+}
+
+#[derive(Args, Debug)]
+pub struct ReflyArgs {
+    /// MTS-DP's final block (testdata/gtoc9/mtsdp-result741-final.txt).
+    #[arg(long, value_name = "FILE")]
+    pub mtsdp: PathBuf,
+    /// The folder of the mission files.
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// Flown-leg evaluations spent polishing each leg's drift orbit.
+    #[arg(long, default_value_t = 80)]
+    pub polish: usize,
+    /// Replace what DIR holds.
+    #[arg(long)]
+    pub force: bool,
 }
 
 #[derive(Args, Debug)]
 pub struct SolveArgs {
-    /// The problem: `gtoc9` (built in) or a GTOC9-format debris file.
+    /// The problem: `gtoc9` (built in), a GTOC9-format debris file, or a catalogue (TLE, 3LE,
+    /// OMM; .tle, .3le, .txt with TLE lines, .json, .csv) whose objects move by SGP4.
     #[arg(long, default_value = "gtoc9")]
     pub problem: String,
-    /// Only these targets (comma-separated ids): a smaller instance.
+    /// Only these targets (comma-separated ids; NORAD ids for a catalogue): a smaller instance.
     #[arg(long, value_name = "IDS")]
     pub debris: Option<String>,
+    /// Only the N targets of lowest id (for a catalogue: the earliest catalogued pieces).
+    #[arg(long, value_name = "N")]
+    pub first: Option<usize>,
+    /// A catalogue problem's window, days from the day after its newest element set.
+    #[arg(long, default_value_t = 730.0)]
+    pub window_days: f64,
     /// The folder of the mission files.
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
@@ -82,6 +110,7 @@ pub fn run(c: &FleetCommand) -> Result<()> {
     match c {
         FleetCommand::Solve(a) => run_solve(a),
         FleetCommand::Check(a) => run_check(a),
+        FleetCommand::Refly(a) => run_refly(a),
     }
 }
 
@@ -90,6 +119,10 @@ pub fn run(c: &FleetCommand) -> Result<()> {
 struct ProblemRef {
     problem: String,
     debris: Option<Vec<u32>>,
+    #[serde(default)]
+    first: Option<usize>,
+    #[serde(default)]
+    window_days: Option<f64>,
 }
 
 fn parse_ids(s: &str) -> Result<Vec<u32>> {
@@ -103,16 +136,27 @@ fn parse_ids(s: &str) -> Result<Vec<u32>> {
         .collect()
 }
 
+/// A catalogue by its name: TLE, 3LE or OMM (a GTOC9 debris file is none of these).
+fn is_catalog(path: &str) -> bool {
+    let lower = path.to_ascii_lowercase();
+    [".tle", ".3le", ".json", ".csv"]
+        .iter()
+        .any(|e| lower.ends_with(e))
+        || (lower.ends_with(".txt")
+            && std::fs::read_to_string(path).is_ok_and(|t| t.lines().any(|l| l.starts_with("1 "))))
+}
+
 fn load_problem(r: &ProblemRef) -> Result<FleetProblem> {
-    let debris = if r.problem == "gtoc9" {
-        builtin_debris()?
+    let mut problem = if r.problem == "gtoc9" {
+        FleetProblem::gtoc9(&builtin_debris()?)
+    } else if is_catalog(&r.problem) {
+        let catalog = Catalog::load(Path::new(&r.problem), LoadOptions::default())?;
+        FleetProblem::from_catalog(&r.problem, &catalog.objects, r.window_days.unwrap_or(730.0))
     } else {
-        load_debris(Path::new(&r.problem))?
+        let mut p = FleetProblem::gtoc9(&load_debris(Path::new(&r.problem))?);
+        p.name = r.problem.clone();
+        p
     };
-    let mut problem = FleetProblem::gtoc9(&debris);
-    if r.problem != "gtoc9" {
-        problem.name = r.problem.clone();
-    }
     if let Some(ids) = &r.debris {
         for id in ids {
             if problem.target_index(*id).is_none() {
@@ -120,6 +164,13 @@ fn load_problem(r: &ProblemRef) -> Result<FleetProblem> {
             }
         }
         problem.targets.retain(|t| ids.contains(&t.id));
+    }
+    if let Some(n) = r.first {
+        problem.targets.sort_by_key(|t| t.id);
+        problem.targets.truncate(n);
+    }
+    if problem.targets.is_empty() {
+        bail!("{}: no targets", r.problem);
     }
     Ok(problem)
 }
@@ -139,6 +190,8 @@ fn run_solve(a: &SolveArgs) -> Result<()> {
     let reference = ProblemRef {
         problem: a.problem.clone(),
         debris: a.debris.as_deref().map(parse_ids).transpose()?,
+        first: a.first,
+        window_days: is_catalog(&a.problem).then_some(a.window_days),
     };
     let problem = load_problem(&reference)?;
     let base = SearchOptions {
@@ -184,28 +237,35 @@ fn run_solve(a: &SolveArgs) -> Result<()> {
     )?;
 
     // A flown mission may need more propellant than its estimate promised: then the campaign
-    // is planned again with the estimates priced higher (at most MAX_REPLANS times).
+    // is planned again with the estimates priced higher; a leg that cannot be flown is
+    // banned and the campaign planned again (at most MAX_REPLANS times).
     let mut settings = settings;
     let mut replans = 0;
     loop {
         let plan = planned(&problem, &settings, &plan_path)?;
         match fly_all(&problem, &plan, &leg_options, out)? {
             None => break,
-            Some(why) if replans < MAX_REPLANS => {
+            Some((why, ban)) if replans < MAX_REPLANS => {
                 replans += 1;
                 for s in &mut settings {
-                    s.dv_calibration *= 1.15;
+                    match ban {
+                        Some(pair) => s.banned.push(pair),
+                        None => s.dv_calibration *= 1.15,
+                    }
                 }
                 eprintln!(
-                    "{why}: planning again with the estimates × {:.3}",
-                    settings[0].dv_calibration
+                    "{why}: planning again ({})",
+                    match ban {
+                        Some((a, b)) => format!("without the transfer {a} → {b}"),
+                        None => format!("with the estimates × {:.3}", settings[0].dv_calibration),
+                    }
                 );
                 for f in mission_files(out)? {
                     std::fs::remove_file(&f)?;
                 }
                 std::fs::remove_file(&plan_path)?;
             }
-            Some(why) => bail!("{why}, after {MAX_REPLANS} plans with dearer estimates"),
+            Some((why, _)) => bail!("{why}, after {MAX_REPLANS} plans"),
         }
     }
     let report = check_dir(&problem, out)?;
@@ -223,8 +283,66 @@ fn run_solve(a: &SolveArgs) -> Result<()> {
     Ok(())
 }
 
+fn run_refly(a: &ReflyArgs) -> Result<()> {
+    let text = std::fs::read_to_string(&a.mtsdp)
+        .with_context(|| format!("reading {}", a.mtsdp.display()))?;
+    let published = parse_mtsdp(&text, &a.mtsdp.display().to_string())?;
+    let reference = ProblemRef {
+        problem: "gtoc9".into(),
+        debris: None,
+        first: None,
+        window_days: None,
+    };
+    let problem = load_problem(&reference)?;
+    let missions = as_plans(&problem, &published).map_err(anyhow::Error::msg)?;
+    let out = &a.out;
+    if out.is_dir() && !mission_files(out)?.is_empty() {
+        if !a.force {
+            bail!(
+                "{} holds mission files; give --force to replace them",
+                out.display()
+            );
+        }
+        for f in mission_files(out)? {
+            std::fs::remove_file(&f)?;
+        }
+    }
+    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+    write_atomic_str(
+        &out.join("problem.json"),
+        &serde_json::to_string_pretty(&reference)?,
+    )?;
+    let plan = PlannedCampaign {
+        missions,
+        est_j_meur: published.stated_j_meur,
+        options: SearchOptions::default(),
+    };
+    let leg_options = DriftLegOptions {
+        polish_evaluations: a.polish,
+        ..DriftLegOptions::default()
+    };
+    // Flown as published even where a mission needs more propellant than the spacecraft
+    // carries: the checker then says so, and J is still comparable.
+    let mut uncapped = problem.clone();
+    uncapped.mass.max_propellant_kg = f64::INFINITY;
+    if let Some((why, _)) = fly_all(&uncapped, &plan, &leg_options, out)? {
+        bail!("{why}");
+    }
+    let report = check_dir(&problem, out)?;
+    let text = report_text(&report);
+    write_atomic_str(&out.join("check.txt"), &text)?;
+    let command: Vec<String> = std::env::args().collect();
+    write_fleet_report(&problem, &report, out, &command.join(" "))?;
+    eprintln!(
+        "MTS-DP states J = {:.3} MEUR on its analytic Δv; flown with kessler's J2 legs: J = {:.3} MEUR",
+        published.stated_j_meur, report.j_meur
+    );
+    emit(&text)?;
+    Ok(())
+}
+
 /// How often `solve` plans again when a flown mission cannot carry its propellant.
-const MAX_REPLANS: usize = 3;
+const MAX_REPLANS: usize = 6;
 
 /// The campaign's plan: from `plan_path` when resuming, else searched and stored there.
 fn planned(
@@ -258,14 +376,15 @@ fn planned(
     Ok(plan)
 }
 
-/// Flies every mission not yet in `out` and writes its file. `Some(why)` when a mission
-/// cannot carry its propellant.
+/// Flies every mission not yet in `out` and writes its file. `Some((why, None))` when a
+/// mission cannot carry its propellant, `Some((why, Some((from, to))))` when a leg cannot be
+/// flown.
 fn fly_all(
     problem: &FleetProblem,
     plan: &PlannedCampaign,
     leg_options: &DriftLegOptions,
     out: &Path,
-) -> Result<Option<String>> {
+) -> Result<Option<(String, Option<(u32, u32)>)>> {
     let legs: usize = plan.missions.iter().map(|m| m.targets.len() - 1).sum();
     let b = bar(legs, "legs flown");
     let done = AtomicUsize::new(0);
@@ -284,9 +403,12 @@ fn fly_all(
             Ok(f) => f,
             Err(RealizeError::Mass(e)) => {
                 b.finish_and_clear();
-                return Ok(Some(format!("mission {}: {e}", k + 1)));
+                return Ok(Some((format!("mission {}: {e}", k + 1), None)));
             }
-            Err(e) => return Err(e).with_context(|| format!("mission {}", k + 1)),
+            Err(e @ RealizeError::Leg { from, to, .. }) => {
+                b.finish_and_clear();
+                return Ok(Some((format!("mission {}: {e}", k + 1), Some((from, to)))));
+            }
         };
         let title = format!(
             "kessler fleet solve: mission {} of {}",
@@ -308,6 +430,8 @@ fn run_check(a: &CheckArgs) -> Result<()> {
         ProblemRef {
             problem: "gtoc9".into(),
             debris: None,
+            first: None,
+            window_days: None,
         }
     };
     if let Some(p) = &a.problem {

@@ -6,7 +6,7 @@ use std::path::Path;
 
 use kessler_orbits::StateVector;
 use kessler_orbits::elements::KeplerElements;
-use kessler_planners::fleet::FleetProblem;
+use kessler_planners::fleet::{FleetProblem, MassModel};
 
 use crate::fleet_files::{MissionEvent, MissionFileError, read_mission_file};
 
@@ -339,17 +339,23 @@ pub fn check_mission(problem: &FleetProblem, file: &str, events: &[MissionEvent]
         );
         return report;
     }
-    match problem.mass.launch_mass(&report.transfers_dv_km_s) {
-        Ok(m) => {
-            report.m0_kg = Some(m.m0_kg);
-            report.cost_meur = Some(problem.cost.mission_meur(m.m0_kg, problem.mass.dry_kg));
-        }
-        Err(e) => report.violations.push(Violation {
+    // The mass and cost are reported even when the propellant is too much (that is a broken
+    // rule of its own), so that J can be compared.
+    let uncapped = MassModel {
+        max_propellant_kg: f64::INFINITY,
+        ..problem.mass
+    };
+    if let Ok(m) = uncapped.launch_mass(&report.transfers_dv_km_s) {
+        report.m0_kg = Some(m.m0_kg);
+        report.cost_meur = Some(problem.cost.mission_meur(m.m0_kg, problem.mass.dry_kg));
+    }
+    if let Err(e) = problem.mass.launch_mass(&report.transfers_dv_km_s) {
+        report.violations.push(Violation {
             rule: "propellant",
             file: file.to_string(),
             line: None,
             message: e.to_string(),
-        }),
+        });
     }
     report
 }

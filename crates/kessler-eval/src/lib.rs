@@ -34,6 +34,7 @@ pub mod export;
 pub mod findings;
 pub mod fleet_check;
 pub mod fleet_files;
+pub mod fleet_published;
 pub mod fleet_report;
 pub mod html;
 mod merge;

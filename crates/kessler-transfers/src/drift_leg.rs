@@ -180,6 +180,8 @@ pub enum DriftLegError {
     FinalArc(#[from] J2LegError),
     #[error("no branch of the final arc converged")]
     NoFinalArc,
+    #[error("the flown leg costs {dv_km_s:.3} km/s, more than the {max_km_s} km/s accepted")]
+    TooDear { dv_km_s: f64, max_km_s: f64 },
     #[error("after an impulse the perigee radius is {perigee_km:.3} km, below {min_km} km")]
     LowPerigee { perigee_km: f64, min_km: f64 },
     #[error("the drift orbit is not an ellipse (Δa = {delta_a_km} km)")]

@@ -27,6 +27,8 @@ pub struct SearchOptions {
     /// No transfer of more than this estimate, km/s: beyond it the drift legs are not
     /// flown reliably (and never pay).
     pub max_transfer_km_s: f64,
+    /// Transfers (from id, to id) never planned: legs that could not be flown.
+    pub banned: Vec<(u32, u32)>,
     /// Planned targets per mission: sets each mission's share of the window.
     pub targets_per_mission: f64,
     /// A mission may use this times its share of the window.
@@ -48,6 +50,7 @@ impl Default for SearchOptions {
             dv_calibration: 1.45,
             max_launch_kg: 6_700.0,
             max_transfer_km_s: 0.6,
+            banned: Vec::new(),
             targets_per_mission: 12.0,
             time_slack: 1.1,
             pilot_candidates: 1,

@@ -2,6 +2,7 @@
 //! GTOC9 ("The Kessler Run") is the built-in instance; a TLE catalogue is another (its objects
 //! move by SGP4, and the estimates use their mean elements).
 
+use kessler_orbits::CatalogObject;
 use kessler_orbits::StateVector;
 use kessler_orbits::ephemeris::Ephemeris;
 use kessler_orbits::gtoc9::Gtoc9Debris;
@@ -123,6 +124,59 @@ impl FleetProblem {
             mass: GTOC9_SPACECRAFT,
             cost: GTOC9_COST,
             rules: GTOC9_RULES,
+        }
+    }
+
+    /// A problem on catalogue objects (their SGP4 states; the estimates use their TLE mean
+    /// elements), GTOC9's spacecraft, rules and cost, in a window of `window_days` from the
+    /// day after the newest element set. Days are MJD2000 (days since 2000-01-01 00:00 UTC).
+    pub fn from_catalog(name: &str, objects: &[CatalogObject], window_days: f64) -> Self {
+        let mu = GTOC9.mu_km3_s2;
+        let j2000 = chrono::NaiveDate::from_ymd_opt(2000, 1, 1)
+            .and_then(|d| d.and_hms_opt(0, 0, 0))
+            .unwrap_or_default();
+        let targets: Vec<FleetTarget> = objects
+            .iter()
+            .map(|o| {
+                let el = &o.elements;
+                let epoch_day = (el.datetime - j2000).num_milliseconds() as f64 / 86_400_000.0;
+                let n = el.mean_motion * std::f64::consts::TAU / 86_400.0;
+                FleetTarget {
+                    id: o.norad,
+                    name: o.label(),
+                    mean: SecularJ2Orbit {
+                        epoch_day,
+                        a_km: (mu / (n * n)).cbrt(),
+                        e: el.eccentricity,
+                        i_rad: el.inclination.to_radians(),
+                        raan_rad: el.right_ascension.to_radians(),
+                        argp_rad: el.argument_of_perigee.to_radians(),
+                        mean_anomaly_rad: el.mean_anomaly.to_radians(),
+                    },
+                    motion: TargetMotion::Sgp4 {
+                        ephemeris: Box::new(o.ephemeris.clone()),
+                        epoch_day,
+                    },
+                }
+            })
+            .collect();
+        let start = targets
+            .iter()
+            .map(|t| t.mean.epoch_day)
+            .fold(f64::NEG_INFINITY, f64::max)
+            .floor()
+            + 1.0;
+        Self {
+            name: name.to_string(),
+            model: GTOC9,
+            targets,
+            mass: GTOC9_SPACECRAFT,
+            cost: GTOC9_COST,
+            rules: MissionRules {
+                window_start_day: start,
+                window_end_day: start + window_days,
+                ..GTOC9_RULES
+            },
         }
     }
 

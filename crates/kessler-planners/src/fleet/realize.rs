@@ -31,16 +31,19 @@ impl FlownMission {
 /// Why a planned mission could not be flown.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum RealizeError {
-    #[error("transfer {index} (target {from} to {to}): {source}")]
+    #[error("transfer {index} (target {from} to {to}): {reason}")]
     Leg {
         index: usize,
         from: u32,
         to: u32,
-        source: DriftLegError,
+        reason: DriftLegError,
     },
     #[error(transparent)]
     Mass(#[from] MassError),
 }
+
+/// The dearest flown leg accepted, km/s.
+pub const MAX_LEG_KM_S: f64 = 2.0;
 
 /// One transfer of a mission: target `from` reached at `arrival_day`, `to` reached at
 /// `next_day`.
@@ -67,6 +70,14 @@ pub fn fly_transfer(
                 ..*options
             };
             match drift_leg(&problem.model, a, b, depart, t, &o) {
+                // A leg dearer than this flew into a bad corner of the shooting (or the
+                // target's ephemeris is not smooth there): an alternative is tried.
+                Ok(leg) if leg.dv_km_s > MAX_LEG_KM_S => {
+                    first_err.get_or_insert(DriftLegError::TooDear {
+                        dv_km_s: leg.dv_km_s,
+                        max_km_s: MAX_LEG_KM_S,
+                    });
+                }
                 Ok(leg) => return Ok(leg),
                 Err(e) => {
                     first_err.get_or_insert(e);
@@ -97,11 +108,11 @@ pub fn fly_mission(
                 planned.arrivals_day[k],
                 options,
             )
-            .map_err(|source| RealizeError::Leg {
+            .map_err(|reason| RealizeError::Leg {
                 index: k,
                 from: problem.targets[from].id,
                 to: problem.targets[to].id,
-                source,
+                reason,
             });
             progress();
             r

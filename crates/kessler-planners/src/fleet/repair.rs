@@ -29,7 +29,19 @@ fn bounds(problem: &FleetProblem, missions: &[PlannedMission], m: usize) -> (f64
     (lo, hi)
 }
 
-fn est(problem: &FleetProblem, a: usize, b: usize, arrive_a: f64, arrive_b: f64) -> f64 {
+fn est(
+    problem: &FleetProblem,
+    a: usize,
+    b: usize,
+    arrive_a: f64,
+    arrive_b: f64,
+    o: &SearchOptions,
+) -> f64 {
+    if o.banned
+        .contains(&(problem.targets[a].id, problem.targets[b].id))
+    {
+        return f64::INFINITY;
+    }
     estimate_transfer(
         &problem.model,
         &problem.targets[a].mean,
@@ -72,18 +84,18 @@ pub fn best_insertion(
             let mut dvs = mission.est_dv_km_s.clone();
             let ok = match p {
                 0 => {
-                    let d = est(problem, j, mission.targets[0], tj, t[0]);
+                    let d = est(problem, j, mission.targets[0], tj, t[0], o);
                     dvs.insert(0, d);
                     d <= o.max_transfer_km_s
                 }
                 _ if p == n => {
-                    let d = est(problem, mission.targets[n - 1], j, t[n - 1], tj);
+                    let d = est(problem, mission.targets[n - 1], j, t[n - 1], tj, o);
                     dvs.push(d);
                     d <= o.max_transfer_km_s
                 }
                 _ => {
-                    let d1 = est(problem, mission.targets[p - 1], j, t[p - 1], tj);
-                    let d2 = est(problem, j, mission.targets[p], tj, t[p]);
+                    let d1 = est(problem, mission.targets[p - 1], j, t[p - 1], tj, o);
+                    let d2 = est(problem, j, mission.targets[p], tj, t[p], o);
                     dvs[p - 1] = d1;
                     dvs.insert(p, d2);
                     d1.max(d2) <= o.max_transfer_km_s

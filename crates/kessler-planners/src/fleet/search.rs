@@ -49,9 +49,23 @@ fn best_arrival(
     if last < first {
         return None;
     }
+    if o.banned
+        .contains(&(problem.targets[from].id, problem.targets[to].id))
+    {
+        return None;
+    }
     let (a, b) = (&problem.targets[from].mean, &problem.targets[to].mean);
+    // The drift orbit must keep its perigee above the rule's, with a margin for the
+    // eccentricity the legs pick up.
+    let e = a.e.max(b.e) + 0.005;
+    let low = |da: f64| a.a_km.min(b.a_km).min(a.a_km + da) * (1.0 - e);
     let score = |t: f64| {
-        let dv = estimate_transfer(&problem.model, a, b, depart, t).dv_km_s;
+        let est = estimate_transfer(&problem.model, a, b, depart, t);
+        let dv = if low(est.delta_a_km) < rules.min_perigee_km + 10.0 {
+            f64::INFINITY
+        } else {
+            est.dv_km_s
+        };
         (
             dv,
             dv * o.dv_calibration + o.day_price_km_s * (t - arrival_day),
@@ -79,7 +93,7 @@ fn best_arrival(
         }
         step /= 2.0;
     }
-    Some((best.0, best.1.0, best.1.1))
+    best.1.0.is_finite().then_some((best.0, best.1.0, best.1.1))
 }
 
 #[derive(Debug, Clone)]

@@ -1,0 +1,97 @@
+//! The leg estimate against flown J2 drift legs on a random sample of GTOC9 pairs and times
+//! (issue 26, deliverable 3). Pairs whose estimate exceeds the search's cap are redrawn: the
+//! estimate only has to rank what the search may choose.
+//!
+//!     cargo run --release -p kessler-planners --example fleet_estimate_error -- 80 1
+
+use kessler_orbits::gtoc9::builtin_debris;
+use kessler_planners::fleet::FleetProblem;
+use kessler_planners::fleet::planned::SearchOptions;
+use kessler_planners::fleet::realize::fly_transfer;
+use kessler_transfers::drift_leg::{DriftLegOptions, estimate_transfer};
+use rand_chacha::ChaCha8Rng;
+use rand_chacha::rand_core::{RngCore, SeedableRng};
+use rayon::prelude::*;
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let n: usize = args.get(1).and_then(|s| s.parse().ok()).unwrap_or(80);
+    let seed: u64 = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(1);
+    let Ok(debris) = builtin_debris() else {
+        eprintln!("the built-in debris do not parse");
+        std::process::exit(1);
+    };
+    let p = FleetProblem::gtoc9(&debris);
+    let cap = SearchOptions::default().max_transfer_km_s;
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut unit = move || (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64;
+    let mut cases = Vec::new();
+    while cases.len() < n {
+        let a = (unit() * 123.0) as usize % 123;
+        let b = (unit() * 123.0) as usize % 123;
+        let arrive_a = p.rules.window_start_day + unit() * 2_800.0;
+        let days = 6.0 + unit() * 23.5;
+        if a == b {
+            continue;
+        }
+        let est = estimate_transfer(
+            &p.model,
+            &p.targets[a].mean,
+            &p.targets[b].mean,
+            arrive_a + 5.0,
+            arrive_a + days,
+        )
+        .dv_km_s;
+        if est <= cap {
+            cases.push((a, b, arrive_a, days, est));
+        }
+    }
+    let opts = DriftLegOptions::default();
+    let flown: Vec<(f64, Option<f64>)> = cases
+        .par_iter()
+        .map(|&(a, b, t, days, est)| {
+            (
+                est,
+                fly_transfer(&p, a, b, t, t + days, &opts)
+                    .ok()
+                    .map(|l| l.dv_km_s),
+            )
+        })
+        .collect();
+    let ok: Vec<(f64, f64)> = flown
+        .iter()
+        .filter_map(|&(e, f)| f.map(|f| (e, f)))
+        .collect();
+    let mut ratio: Vec<f64> = ok.iter().map(|(e, f)| f / e).collect();
+    ratio.sort_by(f64::total_cmp);
+    let q = |x: f64| ratio[((ratio.len() - 1) as f64 * x).round() as usize];
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+    let (es, fs): (Vec<f64>, Vec<f64>) = ok.iter().copied().unzip();
+    let (me, mf) = (mean(&es), mean(&fs));
+    let cov: f64 = ok.iter().map(|(e, f)| (e - me) * (f - mf)).sum();
+    let ve: f64 = es.iter().map(|e| (e - me).powi(2)).sum();
+    let vf: f64 = fs.iter().map(|f| (f - mf).powi(2)).sum();
+    let mae = ok.iter().map(|(e, f)| (f - e).abs()).sum::<f64>() / ok.len() as f64;
+    println!(
+        "pairs: {n} (seed {seed}), flown: {}, not flown: {}",
+        ok.len(),
+        n - ok.len()
+    );
+    println!(
+        "estimate mean {:.1} m/s, flown mean {:.1} m/s, mean |flown − estimate| {:.1} m/s",
+        me * 1e3,
+        mf * 1e3,
+        mae * 1e3
+    );
+    println!(
+        "flown / estimate: mean {:.3}, p10 {:.3}, median {:.3}, p90 {:.3}",
+        mean(&ratio),
+        q(0.1),
+        q(0.5),
+        q(0.9)
+    );
+    println!(
+        "correlation (Pearson) of estimate and flown: {:.3}",
+        cov / (ve * vf).sqrt()
+    );
+}
