@@ -376,6 +376,9 @@ fn planned(
     Ok(plan)
 }
 
+/// Why a plan could not be flown, and the transfer (from id, to id) to ban if a leg failed.
+type Unflown = (String, Option<(u32, u32)>);
+
 /// Flies every mission not yet in `out` and writes its file. `Some((why, None))` when a
 /// mission cannot carry its propellant, `Some((why, Some((from, to))))` when a leg cannot be
 /// flown.
@@ -384,7 +387,7 @@ fn fly_all(
     plan: &PlannedCampaign,
     leg_options: &DriftLegOptions,
     out: &Path,
-) -> Result<Option<(String, Option<(u32, u32)>)>> {
+) -> Result<Option<Unflown>> {
     let legs: usize = plan.missions.iter().map(|m| m.targets.len() - 1).sum();
     let b = bar(legs, "legs flown");
     let done = AtomicUsize::new(0);
