@@ -17,7 +17,7 @@ use kessler_orbits::gtoc9::{builtin_debris, load_debris};
 use kessler_orbits::{Catalog, LoadOptions};
 use kessler_planners::fleet::FleetProblem;
 use kessler_planners::fleet::planned::{PlannedCampaign, SearchOptions};
-use kessler_planners::fleet::realize::{RealizeError, fly_mission};
+use kessler_planners::fleet::realize::{RealizeError, fly_mission, refine_epochs};
 use kessler_planners::fleet::search::{best_campaign, variants};
 use kessler_transfers::drift_leg::DriftLegOptions;
 
@@ -83,6 +83,10 @@ pub struct SolveArgs {
     /// Flown-leg evaluations spent polishing each leg's drift orbit [default: 20 quick, 80].
     #[arg(long)]
     pub polish: Option<usize>,
+    /// The final refinement: each rendezvous epoch is tried this many days earlier and later
+    /// (comma-separated), its two legs flown again [default: none quick, "-1,1" otherwise].
+    #[arg(long, value_name = "DAYS")]
+    pub refine_shifts: Option<String>,
     /// Start afresh, replacing what DIR holds.
     #[arg(long)]
     pub force: bool,
@@ -208,15 +212,39 @@ fn run_solve(a: &SolveArgs) -> Result<()> {
         polish_evaluations: a.polish.unwrap_or(if a.quick { 20 } else { 80 }),
         ..DriftLegOptions::default()
     };
-    let fingerprint = Fingerprint::new()
+    let shifts: Vec<f64> = match &a.refine_shifts {
+        Some(t) => t
+            .split(',')
+            .map(|x| x.trim())
+            .filter(|x| !x.is_empty())
+            .map(|x| {
+                x.parse::<f64>()
+                    .ok()
+                    .filter(|v| v.is_finite() && v.abs() <= 10.0)
+                    .with_context(|| {
+                        format!("--refine-shifts: `{x}` is not a number of days within ±10")
+                    })
+            })
+            .collect::<Result<_>>()?,
+        None if a.quick => vec![],
+        None => vec![-1.0, 1.0],
+    };
+    // Two stages, two fingerprints: the plan depends on the search's inputs, the mission
+    // files also on the flight's. A plan is reused only with the same search inputs, mission
+    // files only with the same flight inputs too.
+    let search_fp = Fingerprint::new()
         .with("kessler_version", env!("CARGO_PKG_VERSION"))
         .with("problem", &reference)
-        .with("settings", &settings)
+        .with("settings", &settings);
+    let flight_fp = search_fp
+        .clone()
         .with("polish_evaluations", leg_options.polish_evaluations)
-        .with("final_revs", leg_options.final_revs);
+        .with("final_revs", leg_options.final_revs)
+        .with("refine_shifts_days", &shifts);
     let out = &a.out;
     let state = out.join(".fleet");
     let fp_path = state.join("fingerprint.json");
+    let flight_path = state.join("flight.json");
     let plan_path = state.join("plan.json");
     let existing = out.is_dir() && (!mission_files(out)?.is_empty() || plan_path.exists());
     if existing && a.force {
@@ -228,8 +256,15 @@ fn run_solve(a: &SolveArgs) -> Result<()> {
         }
     }
     std::fs::create_dir_all(&state).with_context(|| format!("creating {}", state.display()))?;
-    fingerprint
-        .check_or_store(&fp_path, existing && !a.force, false)
+    search_fp
+        .check_or_store(&fp_path, plan_path.exists() && !a.force, false)
+        .map_err(|e| anyhow::anyhow!("{e}; give --force to start afresh"))?;
+    flight_fp
+        .check_or_store(
+            &flight_path,
+            !mission_files(out)?.is_empty() && !a.force,
+            false,
+        )
         .map_err(|e| anyhow::anyhow!("{e}; give --force to start afresh"))?;
     write_atomic_str(
         &out.join("problem.json"),
@@ -243,7 +278,7 @@ fn run_solve(a: &SolveArgs) -> Result<()> {
     let mut replans = 0;
     loop {
         let plan = planned(&problem, &settings, &plan_path)?;
-        match fly_all(&problem, &plan, &leg_options, out)? {
+        match fly_all(&problem, &plan, &leg_options, &shifts, out)? {
             None => break,
             Some((why, ban)) if replans < MAX_REPLANS => {
                 replans += 1;
@@ -325,7 +360,7 @@ fn run_refly(a: &ReflyArgs) -> Result<()> {
     // carries: the checker then says so, and J is still comparable.
     let mut uncapped = problem.clone();
     uncapped.mass.max_propellant_kg = f64::INFINITY;
-    if let Some((why, _)) = fly_all(&uncapped, &plan, &leg_options, out)? {
+    if let Some((why, _)) = fly_all(&uncapped, &plan, &leg_options, &[], out)? {
         bail!("{why}");
     }
     let report = check_dir(&problem, out)?;
@@ -386,6 +421,7 @@ fn fly_all(
     problem: &FleetProblem,
     plan: &PlannedCampaign,
     leg_options: &DriftLegOptions,
+    shifts: &[f64],
     out: &Path,
 ) -> Result<Option<Unflown>> {
     let legs: usize = plan.missions.iter().map(|m| m.targets.len() - 1).sum();
@@ -411,6 +447,22 @@ fn fly_all(
             Err(e @ RealizeError::Leg { from, to, .. }) => {
                 b.finish_and_clear();
                 return Ok(Some((format!("mission {}: {e}", k + 1), Some((from, to)))));
+            }
+        };
+        let flown = if shifts.is_empty() {
+            flown
+        } else {
+            b.set_message(format!("mission {}: refining its epochs", k + 1));
+            let latest = plan
+                .missions
+                .get(k + 1)
+                .map_or(problem.rules.window_end_day, |n| {
+                    n.arrivals_day[0] - problem.rules.mission_gap_days
+                })
+                .min(problem.rules.window_end_day);
+            match refine_epochs(problem, flown, latest, leg_options, shifts, &|| {}) {
+                Ok(f) => f,
+                Err(e) => return Err(e).with_context(|| format!("mission {}", k + 1)),
             }
         };
         let title = format!(

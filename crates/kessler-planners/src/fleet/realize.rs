@@ -131,3 +131,71 @@ pub fn fly_mission(
         cost_meur: problem.cost.mission_meur(m.m0_kg, problem.mass.dry_kg),
     })
 }
+
+/// The final refinement of a flown mission's rendezvous epochs: each in turn (after the
+/// first) is moved by the best of `shifts_days` that lowers the Δv of its two legs, flown
+/// again, within the rules (the stay, the rendezvous gap with its margin, the mission ending
+/// by `latest_end_day`). `progress` is called once per epoch tried.
+pub fn refine_epochs(
+    problem: &FleetProblem,
+    mission: FlownMission,
+    latest_end_day: f64,
+    options: &DriftLegOptions,
+    shifts_days: &[f64],
+    progress: &(dyn Fn() + Sync),
+) -> Result<FlownMission, RealizeError> {
+    let r = &problem.rules;
+    let gap = r.max_rendezvous_gap_days - super::planned::GAP_MARGIN_DAYS;
+    let shortest = r.stay_days + super::planned::SearchOptions::default().min_transfer_days;
+    let mut m = mission;
+    let n = m.targets.len();
+    for k in 1..n {
+        let (prev, now) = (m.arrivals_day[k - 1], m.arrivals_day[k]);
+        let next = m.arrivals_day.get(k + 1).copied();
+        let current = m.legs[k - 1].dv_km_s + m.legs.get(k).map_or(0.0, |l| l.dv_km_s);
+        let tries: Vec<(f64, DriftLeg, Option<DriftLeg>)> = shifts_days
+            .par_iter()
+            .filter_map(|&d| {
+                let t = now + d;
+                let fits = (shortest..=gap).contains(&(t - prev))
+                    && match next {
+                        Some(nx) => (shortest..=gap).contains(&(nx - t)),
+                        None => t + r.stay_days <= latest_end_day,
+                    };
+                if !fits {
+                    return None;
+                }
+                let a =
+                    fly_transfer(problem, m.targets[k - 1], m.targets[k], prev, t, options).ok()?;
+                let t = a.arrive.epoch_day;
+                let b = match next {
+                    Some(nx) => {
+                        let b =
+                            fly_transfer(problem, m.targets[k], m.targets[k + 1], t, nx, options)
+                                .ok()?;
+                        // The next rendezvous must stay where it is.
+                        (b.arrive.epoch_day == nx).then_some(b)?;
+                        Some(b)
+                    }
+                    None => None,
+                };
+                Some((a.dv_km_s + b.map_or(0.0, |l| l.dv_km_s), a, b))
+            })
+            .collect();
+        progress();
+        if let Some((dv, a, b)) = tries.into_iter().min_by(|x, y| x.0.total_cmp(&y.0))
+            && dv < current
+        {
+            m.arrivals_day[k] = a.arrive.epoch_day;
+            m.legs[k - 1] = a;
+            if let Some(b) = b {
+                m.legs[k] = b;
+            }
+        }
+    }
+    let dv: Vec<f64> = m.legs.iter().map(|l| l.dv_km_s).collect();
+    let mass = problem.mass.launch_mass(&dv)?;
+    m.m0_kg = mass.m0_kg;
+    m.cost_meur = problem.cost.mission_meur(mass.m0_kg, problem.mass.dry_kg);
+    Ok(m)
+}
