@@ -126,7 +126,15 @@ pub fn check_mission(problem: &FleetProblem, file: &str, events: &[MissionEvent]
                 }
             }
         };
-    let first = &events[0];
+    let Some(first) = events.first() else {
+        report.violations.push(Violation {
+            rule: "structure",
+            file: file.to_string(),
+            line: None,
+            message: "the mission has no events".into(),
+        });
+        return report;
+    };
     let Some(deb) = (first.id >= 0)
         .then(|| target_state(first.id, first.epoch_day))
         .flatten()

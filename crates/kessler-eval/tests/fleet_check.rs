@@ -206,4 +206,7 @@ fn a_bad_line_is_named_with_its_field() {
         .to_string();
     assert!(e.contains("field id"), "{e}");
     assert!(parse_mission("# only comments\n", "m.txt").is_err());
+    // A mission without events, given to the library directly: a broken rule, not a panic.
+    let r = check_campaign(&problem(), &[("empty.txt".into(), vec![])]);
+    assert!(!r.is_valid() && rules_broken(&r) == ["structure"]);
 }
