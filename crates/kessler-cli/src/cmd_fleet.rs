@@ -18,6 +18,7 @@ use kessler_orbits::{Catalog, LoadOptions};
 use kessler_planners::fleet::FleetProblem;
 use kessler_planners::fleet::planned::{PlannedCampaign, SearchOptions};
 use kessler_planners::fleet::realize::{RealizeError, fly_mission, refine_epochs};
+use kessler_planners::fleet::repair::mission_bounds;
 use kessler_planners::fleet::search::{best_campaign, variants};
 use kessler_transfers::drift_leg::DriftLegOptions;
 
@@ -453,13 +454,7 @@ fn fly_all(
             flown
         } else {
             b.set_message(format!("mission {}: refining its epochs", k + 1));
-            let latest = plan
-                .missions
-                .get(k + 1)
-                .map_or(problem.rules.window_end_day, |n| {
-                    n.arrivals_day[0] - problem.rules.mission_gap_days
-                })
-                .min(problem.rules.window_end_day);
+            let (_, latest) = mission_bounds(problem, &plan.missions, k);
             match refine_epochs(problem, flown, latest, leg_options, shifts, &|| {}) {
                 Ok(f) => f,
                 Err(e) => return Err(e).with_context(|| format!("mission {}", k + 1)),

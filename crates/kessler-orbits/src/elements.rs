@@ -57,7 +57,7 @@ fn angle_between(a: DVec3, b: DVec3) -> f64 {
 }
 
 /// Signed angle from `a` to `b` about the axis `n` (which need not be unit), in [0, 2π).
-fn angle_about(a: DVec3, b: DVec3, n: DVec3) -> f64 {
+pub fn angle_about(a: DVec3, b: DVec3, n: DVec3) -> f64 {
     let s = a.cross(b).dot(n.normalize());
     wrap_2pi(s.atan2(a.dot(b)))
 }

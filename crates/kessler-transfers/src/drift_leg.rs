@@ -23,7 +23,7 @@ use std::f64::consts::{PI, TAU};
 
 use glam::{DMat3, DVec3};
 use kessler_orbits::StateVector;
-use kessler_orbits::elements::KeplerElements;
+use kessler_orbits::elements::{KeplerElements, angle_about};
 use kessler_orbits::j2::{J2Error, J2Model, SecularJ2Orbit};
 
 use crate::j2_leg::{J2Leg, J2LegError, Shooting, best_j2_leg};
@@ -420,10 +420,4 @@ pub fn fly(
         final_revs: leg.revs,
         delta_a_km: da,
     })
-}
-
-/// Signed angle from `a` to `b` about `n`, in [0, 2π).
-fn angle_about(a: DVec3, b: DVec3, n: DVec3) -> f64 {
-    let s = a.cross(b).dot(n.normalize());
-    s.atan2(a.dot(b)).rem_euclid(TAU)
 }

@@ -1,6 +1,7 @@
 //! What the search works with and produces: its settings, and missions and campaigns as
 //! planned on the leg estimate (before they are flown).
 
+use super::mass::MissionMass;
 use super::problem::FleetProblem;
 
 /// Planned rendezvous gaps stay this far below the rule, days, so that a leg may arrive a
@@ -77,13 +78,23 @@ impl PlannedMission {
     /// Launch mass and cost with the calibrated estimates, or `None` if the spacecraft cannot
     /// carry the propellant.
     pub fn estimated_cost(&self, problem: &FleetProblem, calibration: f64) -> Option<(f64, f64)> {
-        let dv: Vec<f64> = self.est_dv_km_s.iter().map(|d| d * calibration).collect();
-        let m = problem.mass.launch_mass(&dv).ok()?;
+        let m = calibrated_launch_mass(problem, &self.est_dv_km_s, calibration)?;
         Some((
             m.m0_kg,
             problem.cost.mission_meur(m.m0_kg, problem.mass.dry_kg),
         ))
     }
+}
+
+/// The launch mass of a mission whose transfers are estimated at `est_dv_km_s`, each priced
+/// at `calibration` times its estimate; `None` if the spacecraft cannot carry the propellant.
+pub fn calibrated_launch_mass(
+    problem: &FleetProblem,
+    est_dv_km_s: &[f64],
+    calibration: f64,
+) -> Option<MissionMass> {
+    let dv: Vec<f64> = est_dv_km_s.iter().map(|d| d * calibration).collect();
+    problem.mass.launch_mass(&dv).ok()
 }
 
 /// A campaign as planned.

@@ -14,8 +14,10 @@ pub const LAST_RESORT_KM_S: f64 = 1.5;
 /// Missions of at most this many targets are offered for dissolving.
 pub const DISSOLVE_AT_MOST: usize = 4;
 
-/// The missions' time bounds: the earliest first rendezvous and the latest end of mission `m`.
-fn bounds(problem: &FleetProblem, missions: &[PlannedMission], m: usize) -> (f64, f64) {
+/// Mission `m`'s time bounds among `missions` (in time order): the earliest first rendezvous
+/// (a mission gap after the previous one's end, or the window's start) and the latest end (a
+/// mission gap before the next one's start, and the window's end).
+pub fn mission_bounds(problem: &FleetProblem, missions: &[PlannedMission], m: usize) -> (f64, f64) {
     let r = &problem.rules;
     let lo = if m == 0 {
         r.window_start_day
@@ -63,7 +65,7 @@ pub fn best_insertion(
     let r = &problem.rules;
     let mission = &missions[m];
     let (_, old_cost) = mission.estimated_cost(problem, o.dv_calibration)?;
-    let (lo, hi) = bounds(problem, missions, m);
+    let (lo, hi) = mission_bounds(problem, missions, m);
     let n = mission.targets.len();
     let t = &mission.arrivals_day;
     let gap = r.max_rendezvous_gap_days - GAP_MARGIN_DAYS;

@@ -16,7 +16,9 @@ use rayon::prelude::*;
 
 use kessler_transfers::drift_leg::estimate_transfer;
 
-use super::planned::{GAP_MARGIN_DAYS, PlannedCampaign, PlannedMission, SearchOptions};
+use super::planned::{
+    GAP_MARGIN_DAYS, PlannedCampaign, PlannedMission, SearchOptions, calibrated_launch_mass,
+};
 use super::problem::FleetProblem;
 use super::repair::repair;
 
@@ -178,8 +180,7 @@ pub fn best_chains(
                         k.arrivals.push(tj);
                         k.dvs.push(dv);
                         k.score += s;
-                        let cal: Vec<f64> = k.dvs.iter().map(|d| d * o.dv_calibration).collect();
-                        let m = problem.mass.launch_mass(&cal).ok()?;
+                        let m = calibrated_launch_mass(problem, &k.dvs, o.dv_calibration)?;
                         (m.m0_kg <= o.max_launch_kg).then_some(k)
                     })
                     .collect();
