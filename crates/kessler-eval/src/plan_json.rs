@@ -22,12 +22,13 @@ pub enum LegFrom {
     Parking(String),
 }
 
-/// A stop of a plan's `sequence`: an object's NORAD id (a JSON number) or the string `depot`
-/// (a refuelling stop, where it was flown).
+/// A stop of a plan's `sequence`: an object's NORAD id (a JSON number), the string `depot`
+/// (a refuelling stop, where it was flown) or the string `launch` (a fleet's next mission).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum StopId {
     Object(NoradId),
     Depot,
+    Launch,
 }
 
 impl Serialize for StopId {
@@ -35,6 +36,7 @@ impl Serialize for StopId {
         match self {
             Self::Object(n) => n.serialize(s),
             Self::Depot => s.serialize_str("depot"),
+            Self::Launch => s.serialize_str("launch"),
         }
     }
 }
@@ -44,6 +46,7 @@ impl std::fmt::Display for StopId {
         match self {
             Self::Object(n) => write!(f, "{n}"),
             Self::Depot => f.write_str("depot"),
+            Self::Launch => f.write_str("launch"),
         }
     }
 }
@@ -55,6 +58,7 @@ pub fn stop_ids(scenario: &Scenario, stops: &[(Dest, Leg)]) -> Vec<StopId> {
         .map(|(d, _)| match d {
             Dest::Object(i) => StopId::Object(scenario.objects()[*i].norad),
             Dest::Depot => StopId::Depot,
+            Dest::Launch => StopId::Launch,
         })
         .collect()
 }
@@ -140,6 +144,7 @@ fn legs_of(t0: &DateTime<Utc>, norads: &[NoradId], stops: &[(Dest, Leg)]) -> Vec
     let name = |d: Dest| match d {
         Dest::Object(i) => LegFrom::Object(norads[i]),
         Dest::Depot => LegFrom::Parking("depot".into()),
+        Dest::Launch => LegFrom::Parking("launch".into()),
     };
     let mut from = LegFrom::Parking("parking".into());
     stops

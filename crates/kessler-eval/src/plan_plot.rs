@@ -94,6 +94,7 @@ fn timeline(area: &Png<'_>, problem: &Problem, plan: &Plan) -> std::result::Resu
     let after_s = |d: &Dest| match d {
         Dest::Object(_) => rules.service_s,
         Dest::Depot => rules.refuel.map_or(0.0, |r| r.refuel_s),
+        Dest::Launch => 0.0,
     };
     let end_s = plan
         .stops
@@ -115,6 +116,7 @@ fn timeline(area: &Png<'_>, problem: &Problem, plan: &Plan) -> std::result::Resu
             let to = match d {
                 Dest::Object(i) => problem.objects()[*i].norad.to_string(),
                 Dest::Depot => "depot".into(),
+                Dest::Launch => "launch".into(),
             };
             let l = format!("{from} → {to}");
             from = to;
@@ -155,7 +157,7 @@ fn timeline(area: &Png<'_>, problem: &Problem, plan: &Plan) -> std::result::Resu
         };
         let (after_c, flight_c) = match d {
             Dest::Object(_) => (SERVICE_C, viridis(k as f64 / (n.max(2) - 1) as f64)),
-            Dest::Depot => (DEPOT_C, DEPOT_C),
+            Dest::Depot | Dest::Launch => (DEPOT_C, DEPOT_C),
         };
         let after = leg.arrive_s + after_s(d);
         chart

@@ -115,6 +115,7 @@ fn draw_path<'a, 'b: 'a>(
         match d {
             Dest::Object(i) => path.push(objects[*i]),
             Dest::Depot => path.extend(depot),
+            Dest::Launch => {}
         }
     }
     chart

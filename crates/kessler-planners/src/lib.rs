@@ -44,5 +44,5 @@ pub use plan::{
     Limit, MAX_TIME_LIMIT_S, Plan, PlanContext, PlanError, PlanStats, Planner, SUBSET_OBJECTIVES,
     Stop, TOUR_OBJECTIVES, Walk, bad_option, check_supports, check_time_limit,
 };
-pub use problem::{Dest, Flight, FlyError, Problem, Rules, StopError};
+pub use problem::{Dest, Flight, FlyError, MissionCost, Problem, Rules, StopError};
 pub use registry::{NamedPlanner, PlannerEntry, PlannerRegistry, PlannerSpec};

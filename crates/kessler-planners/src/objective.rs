@@ -23,14 +23,18 @@ pub enum Objective {
     MaxVisits,
     /// Visit any subset; the most total weight, SPEC §10.
     MaxWeight,
+    /// A fleet (GTOC9): every object removed by missions launched one after another; the
+    /// least cost Σ cᵢ + α (m0ᵢ − m_dry)², MEUR (ties: less total Δv).
+    MinCost,
 }
 
 /// Every objective, in the order `kessler planners` lists them.
-pub const OBJECTIVES: [Objective; 4] = [
+pub const OBJECTIVES: [Objective; 5] = [
     Objective::MinTime,
     Objective::MinDv,
     Objective::MaxVisits,
     Objective::MaxWeight,
+    Objective::MinCost,
 ];
 
 /// The figures a plan is judged by.
@@ -42,6 +46,8 @@ pub struct Outcome {
     pub dv_km_s: f64,
     /// The last arrival, s after t0 (0 when nothing is visited): the TTR of a complete tour.
     pub end_s: f64,
+    /// A fleet's cost, MEUR (`min-cost`; 0 for every other objective).
+    pub cost_meur: f64,
 }
 
 /// Which of a plan's metrics an objective's results carry (the others are `null`/empty).
@@ -51,6 +57,8 @@ pub struct Metrics {
     pub ttr: bool,
     /// The visited weight (`weight`): only when objects may carry weights.
     pub weight: bool,
+    /// A fleet's cost and missions (`cost_meur`, `missions`): only for `min-cost`.
+    pub cost: bool,
 }
 
 impl Objective {
@@ -61,6 +69,7 @@ impl Objective {
             Self::MinDv => "min-dv",
             Self::MaxVisits => "max-visits",
             Self::MaxWeight => "max-weight",
+            Self::MinCost => "min-cost",
         }
     }
 
@@ -81,7 +90,13 @@ impl Objective {
 
     /// Whether a plan must visit every object (else any subset, including none).
     pub fn visits_all(self) -> bool {
-        matches!(self, Self::MinTime | Self::MinDv)
+        matches!(self, Self::MinTime | Self::MinDv | Self::MinCost)
+    }
+
+    /// Whether plans are fleets: missions launched one after another, each stop list
+    /// beginning with a launch (`min-cost`).
+    pub fn is_fleet(self) -> bool {
+        self == Self::MinCost
     }
 
     /// Whether objects may carry weights other than 1.
@@ -92,8 +107,9 @@ impl Objective {
     /// The metrics a result of this objective carries.
     pub fn metrics(self) -> Metrics {
         Metrics {
-            ttr: self.visits_all(),
+            ttr: matches!(self, Self::MinTime | Self::MinDv),
             weight: matches!(self, Self::MaxVisits | Self::MaxWeight),
+            cost: self.is_fleet(),
         }
     }
 
@@ -101,6 +117,7 @@ impl Objective {
     ///
     /// - `min-time`: the earlier last arrival (then less Δv);
     /// - `min-dv`: less total Δv (then the earlier last arrival);
+    /// - `min-cost`: the lower cost (then less total Δv);
     /// - `max-visits`, `max-weight` (SPEC §10): more weight; at equal weight less total Δv, then
     ///   an earlier last arrival. Weights within [`WEIGHT_TIE`] are equal: the same set summed
     ///   in another order must not win on rounding, and one visit more always counts.
@@ -111,6 +128,7 @@ impl Objective {
         match self {
             Self::MinTime => by(a.end_s, b.end_s, a.dv_km_s, b.dv_km_s),
             Self::MinDv => by(a.dv_km_s, b.dv_km_s, a.end_s, b.end_s),
+            Self::MinCost => by(a.cost_meur, b.cost_meur, a.dv_km_s, b.dv_km_s),
             Self::MaxVisits | Self::MaxWeight => {
                 if (a.weight - b.weight).abs() > WEIGHT_TIE {
                     return a.weight > b.weight;
@@ -140,7 +158,7 @@ mod tests {
         }
         let e = Objective::parse("max").unwrap_err();
         assert!(
-            e.contains("min-time, min-dv, max-visits, max-weight"),
+            e.contains("min-time, min-dv, max-visits, max-weight, min-cost"),
             "{e}"
         );
     }
@@ -151,21 +169,25 @@ mod tests {
             weight: 2.0,
             dv_km_s: 3.0,
             end_s: 100.0,
+            cost_meur: 70.0,
         };
         let cheap = Outcome {
             weight: 2.0,
             dv_km_s: 1.0,
             end_s: 200.0,
+            cost_meur: 60.0,
         };
         let more = Outcome {
             weight: 3.0,
             dv_km_s: 9.0,
             end_s: 900.0,
+            cost_meur: 50.0,
         };
         assert!(Objective::MinTime.beats(&fast, &cheap));
         assert!(Objective::MinDv.beats(&cheap, &fast));
         assert!(Objective::MaxVisits.beats(&more, &cheap));
         assert!(Objective::MaxWeight.beats(&cheap, &fast));
+        assert!(Objective::MinCost.beats(&more, &cheap) && Objective::MinCost.beats(&cheap, &fast));
         // Rounding of the same weight summed in another order does not decide.
         let a = Outcome {
             weight: 0.1 + 0.2,

@@ -11,7 +11,7 @@ use kessler_transfers::{Leg, LegOracle, Origin};
 use serde::Serialize;
 
 use crate::objective::{Objective, Outcome};
-use crate::problem::{Dest, Flight, FlyError, Problem};
+use crate::problem::{Dest, Flight, FlyError, MissionCost, Problem};
 
 /// A mission planner: chooses which objects to visit, in what order (and, for the models that
 /// allow it, when), for the problems whose objective it supports.
@@ -108,6 +108,11 @@ pub struct Plan {
     /// not prove it; `None`: the planner makes no optimality claim.
     pub proven_optimal: Option<bool>,
     pub stats: PlanStats,
+    /// A fleet's cost, MEUR: Σ over its missions of c + α (m0 − m_dry)² (`min-cost` only).
+    pub cost_meur: Option<f64>,
+    /// A fleet's missions, in launch order (`min-cost` only; each begins at a
+    /// [`Dest::Launch`] stop).
+    pub missions: Option<Vec<MissionCost>>,
 }
 
 impl Plan {
@@ -121,7 +126,10 @@ impl Plan {
     ) -> Self {
         let order = flight.sequence();
         let norad = order.iter().map(|&i| problem.objects()[i].norad).collect();
+        let fleet = problem.objective().is_fleet();
         Self {
+            cost_meur: fleet.then_some(flight.cost_meur),
+            missions: fleet.then_some(flight.missions),
             planner,
             order,
             norad,
@@ -170,6 +178,7 @@ impl Plan {
             weight: self.weight,
             dv_km_s: self.dv_km_s,
             end_s: self.end_s,
+            cost_meur: self.cost_meur.unwrap_or(0.0),
         }
     }
 

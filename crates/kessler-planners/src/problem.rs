@@ -15,12 +15,14 @@
 //! once, and depot stops in between when refuelling is on.
 
 use std::ops::Deref;
+use std::sync::Arc;
 
 use kessler_orbits::NoradId;
 use kessler_transfers::oracle::OracleError;
 use kessler_transfers::{Leg, LegError, LegOracle, Origin};
 use serde::Serialize;
 
+use crate::fleet::problem::FleetProblem;
 use crate::objective::{Objective, Outcome};
 use crate::scenario::mission::{Mission, Refuel};
 
@@ -32,14 +34,19 @@ pub enum Dest {
     Object(usize),
     /// The refuelling depot.
     Depot,
+    /// A fleet's next spacecraft launched (`min-cost`): it closes the mission before and
+    /// starts the next, whose first object the launch reaches.
+    Launch,
 }
 
 impl Dest {
-    /// Where the chaser is after the leg.
+    /// Where the chaser is after the leg (after a launch: on the ground, about to start, as
+    /// in the parking orbit before a tour's first leg).
     pub fn origin(self) -> Origin {
         match self {
             Self::Object(i) => Origin::Object(i),
             Self::Depot => Origin::Depot,
+            Self::Launch => Origin::Parking,
         }
     }
 }
@@ -96,12 +103,14 @@ impl Rules {
     }
 }
 
-/// One problem: the legs, the rules and the weights.
+/// One problem: the legs, the rules and the weights; for a fleet (`min-cost`), also the
+/// fleet's spacecraft, cost and mission rules ([`Problem::fleet`]).
 #[derive(Debug)]
 pub struct Problem {
-    oracle: LegOracle,
-    rules: Rules,
-    weights: Vec<f64>,
+    pub(crate) oracle: LegOracle,
+    pub(crate) rules: Rules,
+    pub(crate) weights: Vec<f64>,
+    pub(crate) fleet: Option<Arc<FleetProblem>>,
 }
 
 /// A problem is its legs plus rules: reading its objects, model and legs through the oracle
@@ -131,6 +140,25 @@ pub struct Flight {
     pub visited: Vec<bool>,
     /// The stops so far and their legs.
     pub stops: Vec<(Dest, Leg)>,
+    /// A fleet's cost so far, MEUR (`min-cost`; 0 otherwise).
+    pub cost_meur: f64,
+    /// A fleet's missions so far (`min-cost`; empty otherwise).
+    pub missions: Vec<MissionCost>,
+}
+
+/// One mission of a fleet as flown: what it removes, when, and what it costs.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct MissionCost {
+    /// The objects (indices) in order.
+    pub objects: Vec<usize>,
+    /// Their rendezvous epochs, s after t0.
+    pub arrivals_s: Vec<f64>,
+    /// Δv of its transfers, km/s (the launch delivers the spacecraft to its first object).
+    pub dv_km_s: f64,
+    /// Launch mass, kg.
+    pub m0_kg: f64,
+    /// c + α (m0 − m_dry)², MEUR.
+    pub cost_meur: f64,
 }
 
 impl Flight {
@@ -140,6 +168,7 @@ impl Flight {
             weight: self.weight,
             dv_km_s: self.dv_km_s,
             end_s: self.end_s,
+            cost_meur: self.cost_meur,
         }
     }
 
@@ -149,7 +178,7 @@ impl Flight {
             .iter()
             .filter_map(|(d, _)| match d {
                 Dest::Object(i) => Some(*i),
-                Dest::Depot => None,
+                Dest::Depot | Dest::Launch => None,
             })
             .collect()
     }
@@ -185,6 +214,12 @@ pub enum StopError {
     },
     #[error("the leg arrives at {arrive_s:.1} s, after the horizon of {horizon_s} s")]
     PastHorizon { arrive_s: f64, horizon_s: f64 },
+    #[error("a launch is a stop of a fleet (objective min-cost) only")]
+    NoLaunch,
+    #[error(
+        "a fleet's stops are flown with their epochs, mission by mission (Problem::fly_fleet), not one by one"
+    )]
+    FleetStep,
 }
 
 /// A given plan that does not fly ([`Problem::fly`]): which stop and why.
@@ -210,6 +245,8 @@ pub enum FlyError {
     },
     #[error(transparent)]
     Oracle(#[from] OracleError),
+    #[error("{0}")]
+    Fleet(String),
 }
 
 impl Problem {
@@ -226,6 +263,7 @@ impl Problem {
             oracle,
             rules,
             weights,
+            fleet: None,
         }
     }
 
@@ -297,13 +335,19 @@ impl Problem {
             refuels: 0,
             visited: vec![false; self.len()],
             stops: Vec::new(),
+            cost_meur: 0.0,
+            missions: Vec::new(),
         }
     }
 
     /// Whether `to` may follow `state` at all (not yet visited; a depot that exists and is
     /// not where the chaser is), before any leg is computed.
     pub fn allowed(&self, state: &Flight, to: Dest) -> Result<(), StopError> {
+        if self.fleet.is_some() {
+            return Err(StopError::FleetStep);
+        }
         match to {
+            Dest::Launch => Err(StopError::NoLaunch),
             Dest::Object(i) if state.visited[i] => Err(StopError::Revisit {
                 norad: self.oracle.objects()[i].norad,
             }),
@@ -372,6 +416,8 @@ impl Problem {
                 next.visits += 1;
                 next.visited[i] = true;
             }
+            // `allowed` refused it: a launch is flown by `fly_fleet`.
+            Dest::Launch => return Ok(Err(StopError::NoLaunch)),
             Dest::Depot => {
                 let refuel_s = self.rules.refuel.map_or(0.0, |r| r.refuel_s);
                 next.ready_s = leg.arrive_s + refuel_s;
@@ -387,6 +433,9 @@ impl Problem {
     /// breaks one is the error (1-based, with the destination named). With `partial`, an
     /// objective that visits every object accepts a plan that visits only some (a prefix).
     pub fn fly(&self, dests: &[Dest], partial: bool) -> Result<Flight, FlyError> {
+        if self.fleet.is_some() {
+            return Err(FlyError::Fleet(StopError::FleetStep.to_string()));
+        }
         let mut state = self.start();
         for (k, &to) in dests.iter().enumerate() {
             if let Dest::Object(i) = to
@@ -427,6 +476,7 @@ impl Problem {
                 .get(i)
                 .map_or_else(|| format!("object #{i}"), |o| format!("NORAD {}", o.norad)),
             Dest::Depot => "depot".into(),
+            Dest::Launch => "launch".into(),
         }
     }
 

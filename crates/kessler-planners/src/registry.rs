@@ -36,6 +36,7 @@ use crate::campaign::{
     CampaignGaOptions, CampaignGreedy, CampaignLocal, CampaignLocalOptions, CampaignMcts,
     CampaignMctsOptions,
 };
+use crate::fleet::planner::{FLEET_OBJECTIVES, FleetPlanner};
 use crate::objective::Objective;
 use crate::plan::{PlanError, Planner, SUBSET_OBJECTIVES, TOUR_OBJECTIVES};
 use crate::planners::{
@@ -260,8 +261,33 @@ impl PlannerRegistry<dyn Planner> {
         let mut r = Self::new();
         register_tour_planners(&mut r);
         register_subset_planners(&mut r);
+        register_fleet_planners(&mut r);
         r
     }
+}
+
+/// The planners of fleets (`min-cost`).
+fn register_fleet_planners(r: &mut PlannerRegistry) {
+    use crate::fleet::planner::{BeamOptions, GreedyOptions, PilotOptions};
+    let fleets = FLEET_OBJECTIVES;
+    r.register(PlannerEntry::from_options::<GreedyOptions>(
+        ("fleet-greedy", fleets),
+        "missions grown one best transfer at a time, the campaign mission after mission; flown with drift legs",
+        |o| o.0.validate("fleet-greedy"),
+        |o| boxed(FleetPlanner { name: "fleet-greedy", options: o.0 }),
+    ));
+    r.register(PlannerEntry::from_options::<BeamOptions>(
+        ("fleet-beam", fleets),
+        "missions by beam search on the leg estimate, the campaign mission after mission; flown with drift legs",
+        |o| o.0.validate("fleet-beam"),
+        |o| boxed(FleetPlanner { name: "fleet-beam", options: o.0 }),
+    ));
+    r.register(PlannerEntry::from_options::<PilotOptions>(
+        ("fleet-pilot", fleets),
+        "missions by beam search, each chosen by its greedy completion of the campaign (pilot method), leftovers repaired",
+        |o| o.0.validate("fleet-pilot"),
+        |o| boxed(FleetPlanner { name: "fleet-pilot", options: o.0 }),
+    ));
 }
 
 /// The planners that visit every object.

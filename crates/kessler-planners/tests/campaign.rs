@@ -335,11 +335,13 @@ fn exact_out_of_time_is_unproven_and_ties_are_not_rounding() {
         weight: 0.1 + 0.2 + 0.3,
         dv_km_s: 2.0,
         end_s: 1.0,
+        cost_meur: 0.0,
     };
     let b = Outcome {
         weight: 0.3 + 0.2 + 0.1,
         dv_km_s: 1.0,
         end_s: 1.0,
+        cost_meur: 0.0,
     };
     assert_ne!(a.weight, b.weight);
     let o = Objective::MaxWeight;

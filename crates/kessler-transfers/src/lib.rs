@@ -34,8 +34,8 @@ pub use lambert::{
     solve_lambert_each, solve_lambert_single, two_impulse_dv,
 };
 pub use model::{
-    Leg, LegError, MAX_GRID_POINTS, MinTimeModel, ModelParamError, PaperModel, PorkchopGrid,
-    TransferModel,
+    DriftModel, Leg, LegError, MAX_GRID_POINTS, MinTimeModel, ModelParamError, PaperModel,
+    PorkchopGrid, TransferModel,
 };
 pub use oracle::{LegOracle, Origin};
 pub use paper_search::COARSE_STRIDE;

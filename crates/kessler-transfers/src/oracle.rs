@@ -129,7 +129,28 @@ impl LegOracle {
                 })
             })
             .collect::<Result<Vec<_>, OracleError>>()?;
-        Ok(Self {
+        Ok(Self::from_objects(t0, parking, objects, model))
+    }
+
+    /// An oracle over objects with any track (GTOC9's debris, synthetic orbits); the model is
+    /// validated as in [`LegOracle::new`].
+    pub fn with_objects(
+        t0: DateTime<Utc>,
+        parking: ParkingOrbit,
+        objects: Vec<OracleObject>,
+        model: Arc<dyn TransferModel>,
+    ) -> Result<Self, OracleError> {
+        model.validate()?;
+        Ok(Self::from_objects(t0, parking, objects, model))
+    }
+
+    fn from_objects(
+        t0: DateTime<Utc>,
+        parking: ParkingOrbit,
+        objects: Vec<OracleObject>,
+        model: Arc<dyn TransferModel>,
+    ) -> Self {
+        Self {
             t0,
             parking,
             parking_track: CircleTrack::new(parking, model.chaser_drifts()),
@@ -139,7 +160,7 @@ impl LegOracle {
             cache: (0..SHARDS).map(|_| Mutex::new(HashMap::new())).collect(),
             bounds: (0..SHARDS).map(|_| Mutex::new(HashMap::new())).collect(),
             hasher: std::hash::RandomState::new(),
-        })
+        }
     }
 
     /// The oracle with a refuelling depot in `orbit` ([`Origin::Depot`]); it drifts as the
@@ -204,14 +225,15 @@ impl LegOracle {
         match origin {
             Origin::Parking => Ok(self.parking_track.as_track()),
             Origin::Depot => self.depot_track(),
-            Origin::Object(i) => self
-                .objects
-                .get(i)
-                .map(|o| o.track.direct() as &dyn Track)
-                .ok_or(OracleError::BadIndex {
-                    index: i,
-                    len: self.objects.len(),
-                }),
+            Origin::Object(i) => {
+                self.objects
+                    .get(i)
+                    .map(|o| o.track.direct())
+                    .ok_or(OracleError::BadIndex {
+                        index: i,
+                        len: self.objects.len(),
+                    })
+            }
         }
     }
 

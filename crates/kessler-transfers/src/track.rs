@@ -8,6 +8,7 @@ use std::sync::OnceLock;
 
 use chrono::{DateTime, Utc};
 use glam::DVec3;
+use kessler_orbits::j2::{J2Model, SecularJ2Orbit};
 use kessler_orbits::{Ephemeris, ParkingOrbit, PropagationError, StateVector};
 
 /// A state source over scenario time (seconds after `t0`).
@@ -49,6 +50,28 @@ impl Track for Sgp4Track {
     }
 }
 
+/// A body moving on mean elements that drift at the secular J2 rates (GTOC9's debris, rules.md
+/// §1.3), seen from a scenario epoch `t0_day` (MJD2000): its Keplerian state at the drifted
+/// elements.
+#[derive(Debug, Clone, Copy)]
+pub struct MeanJ2Track {
+    pub orbit: SecularJ2Orbit,
+    pub model: J2Model,
+    /// The scenario's `t0` on the orbit's day scale (MJD2000 for GTOC9).
+    pub t0_day: f64,
+}
+
+impl Track for MeanJ2Track {
+    fn state_at(&self, t_s: f64) -> Result<StateVector, PropagationError> {
+        if !t_s.is_finite() {
+            return Err(PropagationError::TimeOutOfRange);
+        }
+        Ok(self
+            .orbit
+            .state_at(&self.model, self.t0_day + t_s / 86_400.0))
+    }
+}
+
 /// Sample spacing of [`TabulatedTrack`], s. Six-point Lagrange interpolation of SGP4 LEO
 /// states at this spacing agrees with SGP4 to a few cm and < 0.1 mm/s (measured in the tests;
 /// a leg's Δv moves by far less than 1 mm/s). The spacing trades that against SGP4 calls:
@@ -72,20 +95,24 @@ type Chunk = Result<Box<[StateVector]>, PropagationError>;
 /// are computed on first use, so a track costs nothing where a scenario never looks.
 /// Thread-safe: chunks are `OnceLock`s.
 pub struct TabulatedTrack {
-    direct: Sgp4Track,
+    direct: Box<dyn Track>,
     chunks: Box<[OnceLock<Chunk>]>,
 }
 
 impl std::fmt::Debug for TabulatedTrack {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("TabulatedTrack")
-            .field("direct", &self.direct)
-            .finish_non_exhaustive()
+        f.debug_struct("TabulatedTrack").finish_non_exhaustive()
     }
 }
 
 impl TabulatedTrack {
     pub fn new(direct: Sgp4Track) -> Self {
+        Self::of(Box::new(direct))
+    }
+
+    /// The table of any track: an SGP4 ephemeris, a GTOC9 debris's secular-J2 motion
+    /// ([`MeanJ2Track`]), a synthetic orbit.
+    pub fn of(direct: Box<dyn Track>) -> Self {
         let n = (TABLE_SPAN_S / CHUNK_S).ceil() as usize;
         Self {
             direct,
@@ -93,10 +120,10 @@ impl TabulatedTrack {
         }
     }
 
-    /// The SGP4 track the table samples: cheaper for a few scattered times than building
-    /// table chunks.
-    pub fn direct(&self) -> &Sgp4Track {
-        &self.direct
+    /// The track the table samples (SGP4 itself for a catalog object): cheaper for a few
+    /// scattered times than building table chunks.
+    pub fn direct(&self) -> &dyn Track {
+        self.direct.as_ref()
     }
 
     fn chunk(&self, index: usize) -> &Chunk {

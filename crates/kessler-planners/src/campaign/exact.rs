@@ -209,6 +209,7 @@ impl Search<'_> {
             weight: state.weight + self.bounds.weight_bound(self.campaign, state) + 1e-9,
             dv_km_s: state.dv_km_s,
             end_s: state.end_s,
+            cost_meur: 0.0,
         };
         if !self
             .campaign

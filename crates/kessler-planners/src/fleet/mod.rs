@@ -6,15 +6,25 @@
 //! - [`planned`]: the search's settings; missions and campaigns as planned.
 //! - [`search`]: chains by beam search on the leg estimate, then the campaign synthesis.
 //! - [`repair`]: leftovers and small missions inserted into the others.
+//! - [`fly`]: a fleet as a `min-cost` [`crate::Problem`], and its `fly`.
+//! - [`campaign`]: a campaign planned and flown, re-planned where the flight disagrees.
+//! - [`planner`]: the registry's fleet planners (`fleet-greedy`, `fleet-beam`, `fleet-pilot`).
 //! - [`realize`]: the chosen chains flown with J2 legs, their epochs and impulses refined.
 
+pub mod campaign;
+pub mod fly;
 pub mod mass;
 pub mod planned;
+pub mod planner;
 pub mod problem;
 pub mod realize;
 pub mod repair;
 pub mod search;
 
+pub use fly::{FleetStop, fleet_stops, flight_of};
 pub use mass::{CostModel, GTOC9_COST, GTOC9_SPACECRAFT, MassError, MassModel, MissionMass};
 pub use planned::{PlannedCampaign, PlannedMission, SearchOptions};
-pub use problem::{FleetProblem, FleetTarget, GTOC9_RULES, MissionRules, TargetMotion};
+pub use planner::{FLEET_OBJECTIVES, FleetOptions, FleetPlanner};
+pub use problem::{
+    DEFAULT_FLIGHT, FleetProblem, FleetTarget, GTOC9_RULES, MissionRules, TargetMotion, utc_of_day,
+};

@@ -7,7 +7,8 @@ use kessler_orbits::StateVector;
 use kessler_orbits::ephemeris::Ephemeris;
 use kessler_orbits::gtoc9::Gtoc9Debris;
 use kessler_orbits::j2::{GTOC9, J2Model, SecularJ2Orbit};
-use kessler_transfers::drift_leg::Target;
+use kessler_transfers::drift_leg::{DriftLegOptions, Target};
+use kessler_transfers::j2_leg::Shooting;
 
 use super::mass::{CostModel, GTOC9_COST, GTOC9_SPACECRAFT, MassModel};
 
@@ -44,6 +45,20 @@ pub const GTOC9_RULES: MissionRules = MissionRules {
     velocity_tol_km_s: 1e-3,
 };
 
+/// The legs of a fleet problem unless it says otherwise: `fleet solve --quick`'s (one final
+/// revolution, 20 flown-leg evaluations of polish, `Shooting::default()`; a test holds the two
+/// equal).
+pub const DEFAULT_FLIGHT: DriftLegOptions = DriftLegOptions {
+    final_revs: 1,
+    polish_evaluations: 20,
+    min_perigee_km: 0.0,
+    shooting: Shooting {
+        tol_km: 1e-3,
+        max_iterations: 25,
+        fd_step_km_s: 1e-7,
+    },
+};
+
 /// How a target moves.
 #[derive(Debug, Clone)]
 pub enum TargetMotion {
@@ -53,6 +68,8 @@ pub enum TargetMotion {
     Sgp4 {
         ephemeris: Box<Ephemeris>,
         epoch_day: f64,
+        /// The element set (for writing the target back as TLE lines).
+        elements: Box<sgp4::Elements>,
     },
 }
 
@@ -75,6 +92,7 @@ impl FleetTarget {
             TargetMotion::Sgp4 {
                 ephemeris,
                 epoch_day,
+                ..
             } => match ephemeris.state_at_minutes((day - epoch_day) * 1_440.0) {
                 Ok(s) => s,
                 // Past decay SGP4 has no state; the mean orbit stands in, and the checker
@@ -104,7 +122,21 @@ pub struct FleetProblem {
     pub mass: MassModel,
     pub cost: CostModel,
     pub rules: MissionRules,
+    /// How its legs are flown: the drift legs' final arcs and polish (the transfer model's
+    /// parameters, as a tour scenario's model is its).
+    pub flight: DriftLegOptions,
 }
+
+/// The UTC instant of a day on GTOC9's scale (MJD2000: days since 2000-01-01 00:00 UTC).
+pub fn utc_of_day(day: f64) -> chrono::DateTime<chrono::Utc> {
+    let ms = (day * 86_400_000.0).round();
+    let ms = if ms.is_finite() { ms as i64 } else { 0 };
+    chrono::DateTime::<chrono::Utc>::from_timestamp_millis(J2000_UNIX_MS.saturating_add(ms))
+        .unwrap_or_default()
+}
+
+/// 2000-01-01 00:00 UTC in milliseconds since the Unix epoch.
+const J2000_UNIX_MS: i64 = 946_684_800_000;
 
 impl FleetProblem {
     /// GTOC9 with these debris (all 123, or a subset for a smaller instance).
@@ -124,6 +156,7 @@ impl FleetProblem {
             mass: GTOC9_SPACECRAFT,
             cost: GTOC9_COST,
             rules: GTOC9_RULES,
+            flight: DEFAULT_FLIGHT,
         }
     }
 
@@ -156,6 +189,7 @@ impl FleetProblem {
                     motion: TargetMotion::Sgp4 {
                         ephemeris: Box::new(o.ephemeris.clone()),
                         epoch_day,
+                        elements: Box::new(o.elements.clone()),
                     },
                 }
             })
@@ -177,6 +211,7 @@ impl FleetProblem {
                 window_end_day: start + window_days,
                 ..GTOC9_RULES
             },
+            flight: DEFAULT_FLIGHT,
         }
     }
 

@@ -22,6 +22,7 @@
 //!
 //! [`sampling`] draws scenarios from a catalog as SPEC §5 prescribes.
 
+pub mod fleet;
 pub mod mission;
 pub mod model_spec;
 pub mod sampling;
@@ -38,6 +39,7 @@ use kessler_transfers::oracle::OracleError;
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
+pub use fleet::{FLEET_KIND, FleetScenario, is_fleet_json, sample_fleets};
 pub use mission::{Mission, Objective, Refuel};
 
 use crate::problem::{Problem, Rules};
@@ -304,17 +306,7 @@ impl Scenario {
 
     /// Parses scenario JSON; `source_name` (a path) prefixes every message.
     pub fn from_json(text: &str, source_name: &str) -> Result<Self, ScenarioError> {
-        let json_err = |e: serde_json::Error| {
-            // serde_json appends the position, which the message already leads with.
-            let text = e.to_string();
-            let position = format!(" at line {} column {}", e.line(), e.column());
-            ScenarioError::Json {
-                source_name: source_name.into(),
-                line: e.line(),
-                column: e.column(),
-                message: text.strip_suffix(&position).unwrap_or(&text).to_string(),
-            }
-        };
+        let json_err = |e: serde_json::Error| json_error(e, source_name);
         let field = |field: &'static str, message: String| ScenarioError::Field {
             source_name: source_name.into(),
             field,
@@ -645,6 +637,19 @@ impl Scenario {
 
 /// RFC 3339 with as many fractional digits as the instant needs (none for whole seconds), so a
 /// saved epoch reads back exactly.
+/// A JSON error at its line and column of `source_name`.
+pub(crate) fn json_error(e: serde_json::Error, source_name: &str) -> ScenarioError {
+    // serde_json appends the position, which the message already leads with.
+    let text = e.to_string();
+    let position = format!(" at line {} column {}", e.line(), e.column());
+    ScenarioError::Json {
+        source_name: source_name.into(),
+        line: e.line(),
+        column: e.column(),
+        message: text.strip_suffix(&position).unwrap_or(&text).to_string(),
+    }
+}
+
 fn format_t0(t: &DateTime<Utc>) -> String {
     t.to_rfc3339_opts(SecondsFormat::AutoSi, true)
 }
@@ -658,7 +663,7 @@ fn label(norad: NoradId, name: Option<&str>) -> String {
 
 /// One object from its TLE lines, with every check the catalog loader makes (length, ASCII,
 /// checksums, catalog numbers, SGP4 initialisation) and the declared NORAD id.
-fn parse_object(
+pub(crate) fn parse_object(
     source_name: &str,
     index: usize,
     norad: NoradId,
@@ -732,7 +737,10 @@ fn check_objects(source_name: &str, objects: &[CatalogObject]) -> Result<(), Sce
 }
 
 /// TLE lines for elements that came without them (OMM), via the project's TLE writer.
-fn tle_lines_of(el: &sgp4::Elements, norad: NoradId) -> Result<[String; 2], TleWriteError> {
+pub(crate) fn tle_lines_of(
+    el: &sgp4::Elements,
+    norad: NoradId,
+) -> Result<[String; 2], TleWriteError> {
     let classification = match el.classification {
         sgp4::Classification::Unclassified => 'U',
         sgp4::Classification::Classified => 'C',
