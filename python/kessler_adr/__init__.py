@@ -30,6 +30,9 @@ from . import _rust
 __all__ = [
     "Catalog",
     "Scenario",
+    "FleetScenario",
+    "FleetCheck",
+    "FleetMission",
     "LambertSolution",
     "Plan",
     "Score",
@@ -41,6 +44,7 @@ __all__ = [
     "campaign_planners",
     "plan_campaign",
     "score_campaign",
+    "fleet_check",
     "chaser_states",
     "evaluate",
     "train",
@@ -62,6 +66,7 @@ MU_EARTH_KM3_S2 = 398600.4418
 
 Catalog = _rust.Catalog
 Scenario = _rust.Scenario
+FleetScenario = _rust.FleetScenario
 LambertSolution = _rust.LambertSolution
 
 
@@ -118,6 +123,11 @@ class Plan:
     dv_budget_km_s: float | None = None
     horizon_s: float | None = None
     stopped_by: str | None = None
+    cost_meur: float | None = None
+    """A fleet's cost, MEUR (objective ``min-cost``; ``None`` otherwise)."""
+    missions: list[dict[str, Any]] | None = None
+    """A fleet's missions in launch order: ``debris``, ``arrivals_s``, ``arrivals_utc``,
+    ``dv_km_s``, ``m0_kg``, ``cost_meur`` each (``min-cost``; ``None`` otherwise)."""
 
     @classmethod
     def _from_json(cls, text: str) -> "Plan":
@@ -140,6 +150,8 @@ class Plan:
             dv_budget_km_s=d["dv_budget_km_s"],
             horizon_s=d["horizon_s"],
             stopped_by=d["stopped_by"],
+            cost_meur=d.get("cost_meur"),
+            missions=d.get("missions"),
         )
 
 
@@ -158,10 +170,12 @@ class Score:
     weight: float | None = None
     refuels: int | None = None
     end_s: float = 0.0
+    cost_meur: float | None = None
+    missions: list[dict[str, Any]] | None = None
 
     @classmethod
     def _from_dict(cls, d: dict[str, Any]) -> "Score":
-        return cls(**{k: d[k] for k in cls.__dataclass_fields__})
+        return cls(**{k: d.get(k) for k in cls.__dataclass_fields__})
 
 
 def planners() -> list[dict[str, Any]]:
@@ -176,19 +190,49 @@ def _policy_arg(policy: str | os.PathLike[str] | None) -> str | None:
 
 
 def plan(
-    scenario: _rust.Scenario,
-    planner: str = "greedy",
+    scenario: _rust.Scenario | _rust.FleetScenario,
+    planner: str | None = None,
     seed: int = 0,
     policy: str | os.PathLike[str] | None = None,
 ) -> Plan:
-    """Plans ``scenario`` with one planner (a CLI planner string). ``policy`` is the policy
-    file of ``ppo`` (default: the shipped one). The GIL is released while it plans."""
-    return Plan._from_json(_rust._plan(scenario, planner, seed, _policy_arg(policy)))
+    """Plans ``scenario`` with one planner (a CLI planner string; default ``greedy``, and
+    ``fleet-pilot`` for a fleet). ``policy`` is the policy file of ``ppo`` (default: the
+    shipped one). The GIL is released while it plans. A fleet's plan has ``cost_meur`` and
+    ``missions``, and a ``"launch"`` stop in its ``sequence`` before each mission."""
+    if isinstance(scenario, _rust.FleetScenario):
+        return Plan._from_json(_rust._plan_fleet(scenario, planner or "fleet-pilot", seed))
+    return Plan._from_json(_rust._plan(scenario, planner or "greedy", seed, _policy_arg(policy)))
 
 
-def score(scenario: _rust.Scenario, sequence: Iterable[int], partial: bool = False) -> Score:
+def _fleet_stops(sequence: Any) -> list[tuple[str, float, int]]:
+    """A fleet's stops from a :class:`Plan` (its legs) or from ``"launch"`` and ``(id,
+    arrive_s, revs)`` items."""
+    if isinstance(sequence, (Plan, Score)):
+        return [
+            ("launch", float(leg["arrive_s"]), 0) if leg["to"] == "launch"
+            else (str(leg["to"]), float(leg["arrive_s"]), int(leg["revs"]))
+            for leg in sequence.legs
+        ]
+    stops = []
+    for item in sequence:
+        if isinstance(item, str) and item == "launch":
+            stops.append(("launch", 0.0, 0))
+        else:
+            target, arrive_s, revs = item
+            stops.append((str(int(target)), float(arrive_s), int(revs)))
+    return stops
+
+
+def score(
+    scenario: _rust.Scenario | _rust.FleetScenario, sequence: Any, partial: bool = False
+) -> Score:
     """Flies ``sequence`` (NORAD ids) on ``scenario`` with its transfer model. Every object
-    must be visited unless ``partial=True``."""
+    must be visited unless ``partial=True``. On a fleet, ``sequence`` is a fleet
+    :class:`Plan` (re-flown from its legs) or ``"launch"`` before each mission and ``(id,
+    arrive_s, revs)`` per target; the score has ``cost_meur`` and ``missions``."""
+    if isinstance(scenario, _rust.FleetScenario):
+        d = json.loads(_rust._score_fleet(scenario, _fleet_stops(sequence), partial))
+        return Score._from_dict(d)
     ids = [int(x) for x in np.asarray(list(sequence)).ravel()]
     d = json.loads(_rust._score(scenario, ids, partial))
     return Score._from_dict(d)
@@ -213,6 +257,59 @@ def score_campaign(scenario: _rust.Scenario, stops: Iterable[int | str]) -> dict
     """Flies a campaign's stops (NORAD ids, or ``"depot"`` for a refuelling stop) and checks
     the budget and the horizon; ``ValueError`` names the first stop that breaks a rule."""
     return json.loads(_rust._score_campaign(scenario, [str(s) for s in stops]))
+
+
+@dataclass(frozen=True)
+class FleetMission:
+    """One mission of a checked fleet: its debris, rendezvous epochs (MJD2000), Δv, launch
+    mass and cost, and the rules it breaks."""
+
+    file: str
+    debris: list[int]
+    epochs_mjd2000: list[float]
+    dv_km_s: float
+    m0_kg: float | None
+    cost_meur: float | None
+    violations: list[str]
+
+
+@dataclass(frozen=True)
+class FleetCheck:
+    """What ``kessler fleet check DIR`` says of a folder of mission files: ``j_meur``, whether
+    the campaign is ``valid`` (every rule kept), one :class:`FleetMission` per file, and the
+    checker's text (its last line ``J = … MEUR``)."""
+
+    j_meur: float
+    valid: bool
+    removed: int
+    targets: int
+    missions: list[FleetMission]
+    violations: list[str]
+    text: str
+
+    def to_pandas(self) -> Any:
+        """One row per mission (pandas must be installed)."""
+        import pandas as pd
+
+        return pd.DataFrame([m.__dict__ for m in self.missions])
+
+
+def fleet_check(dir: str | os.PathLike[str]) -> FleetCheck:
+    """Re-flies the mission files of ``dir`` (``kessler fleet solve``'s folder) under every
+    GTOC9 rule, with the problem its ``problem.json`` records (else GTOC9)."""
+    d = json.loads(_rust._fleet_check(os.fspath(dir)))
+    missions = [
+        FleetMission(**{k: m[k] for k in FleetMission.__dataclass_fields__}) for m in d["missions"]
+    ]
+    return FleetCheck(
+        j_meur=d["j_meur"],
+        valid=d["valid"],
+        removed=d["removed"],
+        targets=d["targets"],
+        missions=missions,
+        violations=d["violations"],
+        text=d["text"],
+    )
 
 
 def chaser_states(

@@ -7,12 +7,14 @@
 //! `FileNotFoundError`); results with many fields cross as the CLI's JSON, so that Python and
 //! the CLI see one shape.
 
+mod fleet;
+
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex, MutexGuard, PoisonError};
 
 use glam::DVec3;
 use kessler_eval::summary::write_evaluation_report;
-use kessler_eval::{EvalOptions, LegJson, NamedScenario, PlanJson, Progress};
+use kessler_eval::{EvalOptions, LegJson, NamedScenario, PlanFrame, PlanJson, Progress};
 use kessler_learn::{
     DebrisEnv, EpisodeSource, Opened, PointerConfig, TrainConfig, TrainRun, TrainSpec, WarmStart,
 };
@@ -610,9 +612,15 @@ fn _plan(
     )?;
     let scenario = scenario.scenario.clone();
     py.detach(move || {
-        let (plan, timing) = kessler_eval::run_planner(&scenario, named.planner.as_ref(), seed)
-            .map_err(value_error)?;
-        to_json(&PlanJson::new(&named.label, &scenario, &plan, timing))
+        let (plan, timing) =
+            kessler_eval::run_planner(scenario.as_ref(), named.planner.as_ref(), seed)
+                .map_err(value_error)?;
+        to_json(&PlanJson::new(
+            &named.label,
+            &PlanFrame::of_scenario(&scenario),
+            &plan,
+            timing,
+        ))
     })
 }
 
@@ -651,7 +659,10 @@ fn fly_json(scenario: &Scenario, dests: &[Dest], partial: bool) -> PyResult<Stri
             scenario.objective()
         ))
     })?;
-    to_json(&PlanJson::scored(scenario, &flight))
+    to_json(&PlanJson::scored(
+        &PlanFrame::of_scenario(scenario),
+        &flight,
+    ))
 }
 
 /// The campaign planners (SPEC §10) as ``kessler planners --json`` lists planners.
@@ -679,9 +690,15 @@ fn _plan_campaign(
     let named = one_planner(&registry(None)?, planner, scenario.scenario.objective())?;
     let scenario = scenario.scenario.clone();
     py.detach(move || {
-        let (plan, timing) = kessler_eval::run_planner(&scenario, named.planner.as_ref(), seed)
-            .map_err(value_error)?;
-        to_json(&PlanJson::new(&named.label, &scenario, &plan, timing))
+        let (plan, timing) =
+            kessler_eval::run_planner(scenario.as_ref(), named.planner.as_ref(), seed)
+                .map_err(value_error)?;
+        to_json(&PlanJson::new(
+            &named.label,
+            &PlanFrame::of_scenario(&scenario),
+            &plan,
+            timing,
+        ))
     })
 }
 
@@ -1209,6 +1226,7 @@ impl PyCampaignEnv {
             .map(|d| match d {
                 Dest::Object(i) => problem.objects()[*i].norad.to_string(),
                 Dest::Depot => "depot".to_string(),
+                Dest::Launch => "launch".to_string(),
             })
             .collect()
     }
@@ -1389,6 +1407,10 @@ fn _rust(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyEnv>()?;
     m.add_class::<PyVecEnv>()?;
     m.add_class::<PyCampaignEnv>()?;
+    m.add_class::<fleet::PyFleetScenario>()?;
+    m.add_function(wrap_pyfunction!(fleet::_plan_fleet, m)?)?;
+    m.add_function(wrap_pyfunction!(fleet::_score_fleet, m)?)?;
+    m.add_function(wrap_pyfunction!(fleet::_fleet_check, m)?)?;
     m.add_function(wrap_pyfunction!(_lambert, m)?)?;
     m.add_function(wrap_pyfunction!(_planners, m)?)?;
     m.add_function(wrap_pyfunction!(_plan, m)?)?;

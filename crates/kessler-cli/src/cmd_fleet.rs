@@ -3,23 +3,20 @@
 //! submission format, and the checker that re-flies such files under every rule.
 
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Mutex;
 
 use anyhow::{Context, Result, bail};
 use clap::{Args, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
-use kessler_eval::fleet_check::{check_dir, mission_files, report_text};
-use kessler_eval::fleet_files::mission_text;
-use kessler_eval::fleet_published::{as_plans, parse_mtsdp};
-use kessler_eval::fleet_report::write_fleet_report;
-use kessler_io::Fingerprint;
-use kessler_orbits::gtoc9::{builtin_debris, load_debris};
-use kessler_orbits::{Catalog, LoadOptions};
-use kessler_planners::fleet::FleetProblem;
+use kessler_fleet::check::{check_dir, report_text};
+use kessler_fleet::published::{as_plans, parse_mtsdp};
+use kessler_fleet::report::write_fleet_report;
+use kessler_fleet::{SolveSpec, refly, solve};
+use kessler_planners::fleet::campaign::{CampaignEvent, Flight};
 use kessler_planners::fleet::planned::{PlannedCampaign, SearchOptions};
-use kessler_planners::fleet::realize::{RealizeError, fly_mission, refine_epochs};
-use kessler_planners::fleet::repair::mission_bounds;
-use kessler_planners::fleet::search::{best_campaign, variants};
+use kessler_planners::fleet::search::variants;
+use kessler_planners::fleet::source::is_catalog;
+use kessler_planners::fleet::{FleetProblem, FleetSource};
 use kessler_transfers::drift_leg::DriftLegOptions;
 
 use crate::output::{emit, write_atomic_str};
@@ -119,17 +116,6 @@ pub fn run(c: &FleetCommand) -> Result<()> {
     }
 }
 
-/// What DIR/problem.json records, so that `check DIR` knows the problem.
-#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
-struct ProblemRef {
-    problem: String,
-    debris: Option<Vec<u32>>,
-    #[serde(default)]
-    first: Option<usize>,
-    #[serde(default)]
-    window_days: Option<f64>,
-}
-
 fn parse_ids(s: &str) -> Result<Vec<u32>> {
     s.split(',')
         .map(|t| t.trim())
@@ -141,43 +127,8 @@ fn parse_ids(s: &str) -> Result<Vec<u32>> {
         .collect()
 }
 
-/// A catalogue by its name: TLE, 3LE or OMM (a GTOC9 debris file is none of these).
-fn is_catalog(path: &str) -> bool {
-    let lower = path.to_ascii_lowercase();
-    [".tle", ".3le", ".json", ".csv"]
-        .iter()
-        .any(|e| lower.ends_with(e))
-        || (lower.ends_with(".txt")
-            && std::fs::read_to_string(path).is_ok_and(|t| t.lines().any(|l| l.starts_with("1 "))))
-}
-
-fn load_problem(r: &ProblemRef) -> Result<FleetProblem> {
-    let mut problem = if r.problem == "gtoc9" {
-        FleetProblem::gtoc9(&builtin_debris()?)
-    } else if is_catalog(&r.problem) {
-        let catalog = Catalog::load(Path::new(&r.problem), LoadOptions::default())?;
-        FleetProblem::from_catalog(&r.problem, &catalog.objects, r.window_days.unwrap_or(730.0))
-    } else {
-        let mut p = FleetProblem::gtoc9(&load_debris(Path::new(&r.problem))?);
-        p.name = r.problem.clone();
-        p
-    };
-    if let Some(ids) = &r.debris {
-        for id in ids {
-            if problem.target_index(*id).is_none() {
-                bail!("--debris: no debris {id} in {}", r.problem);
-            }
-        }
-        problem.targets.retain(|t| ids.contains(&t.id));
-    }
-    if let Some(n) = r.first {
-        problem.targets.sort_by_key(|t| t.id);
-        problem.targets.truncate(n);
-    }
-    if problem.targets.is_empty() {
-        bail!("{}: no targets", r.problem);
-    }
-    Ok(problem)
+fn load_problem(r: &FleetSource) -> Result<FleetProblem> {
+    Ok(r.load()?)
 }
 
 fn bar(len: usize, what: &str) -> ProgressBar {
@@ -191,14 +142,90 @@ fn bar(len: usize, what: &str) -> ProgressBar {
     bar
 }
 
+/// The campaign's progress as bars and lines on stderr.
+struct Progress {
+    search: Mutex<Option<ProgressBar>>,
+    legs: Mutex<Option<ProgressBar>>,
+}
+
+impl Progress {
+    fn new() -> Self {
+        Self {
+            search: Mutex::new(None),
+            legs: Mutex::new(None),
+        }
+    }
+
+    fn lock(m: &Mutex<Option<ProgressBar>>) -> std::sync::MutexGuard<'_, Option<ProgressBar>> {
+        m.lock().unwrap_or_else(std::sync::PoisonError::into_inner)
+    }
+
+    fn clear(m: &Mutex<Option<ProgressBar>>) {
+        if let Some(b) = Self::lock(m).take() {
+            b.finish_and_clear();
+        }
+    }
+
+    fn event(&self, e: CampaignEvent, plan_path: &Path) {
+        match e {
+            CampaignEvent::Searched { done, of } => {
+                Self::lock(&self.search)
+                    .get_or_insert_with(|| bar(of, "search settings"))
+                    .set_position(done as u64);
+            }
+            CampaignEvent::Planned { plan, resumed } => {
+                Self::clear(&self.search);
+                if resumed {
+                    eprintln!(
+                        "resuming: the campaign's plan is in {}",
+                        plan_path.display()
+                    );
+                }
+                eprintln!(
+                    "planned: {} missions, estimated J = {:.1} MEUR (beam {}, {} targets per mission, {} km/s per day, estimates × {:.3})",
+                    plan.missions.len(),
+                    plan.est_j_meur,
+                    plan.options.beam_width,
+                    plan.options.targets_per_mission,
+                    plan.options.day_price_km_s,
+                    plan.options.dv_calibration
+                );
+            }
+            CampaignEvent::Flying {
+                legs_done,
+                legs,
+                mission,
+                refining,
+            } => {
+                let mut b = Self::lock(&self.legs);
+                let b = b.get_or_insert_with(|| bar(legs, "legs flown"));
+                b.set_position(legs_done as u64);
+                b.set_message(if refining {
+                    format!("mission {mission}: refining its epochs")
+                } else {
+                    format!("mission {mission}")
+                });
+            }
+            CampaignEvent::Replanning { why, remedy } => {
+                Self::clear(&self.legs);
+                eprintln!("{why}: planning again ({remedy})");
+            }
+        }
+    }
+
+    fn finish(&self) {
+        Self::clear(&self.search);
+        Self::clear(&self.legs);
+    }
+}
+
 fn run_solve(a: &SolveArgs) -> Result<()> {
-    let reference = ProblemRef {
+    let source = FleetSource {
         problem: a.problem.clone(),
         debris: a.debris.as_deref().map(parse_ids).transpose()?,
         first: a.first,
         window_days: is_catalog(&a.problem).then_some(a.window_days),
     };
-    let problem = load_problem(&reference)?;
     let base = SearchOptions {
         beam_width: a.beam.unwrap_or(if a.quick { 24 } else { 64 }),
         pilot_candidates: a.pilot.unwrap_or(if a.quick { 4 } else { 8 }),
@@ -209,106 +236,40 @@ fn run_solve(a: &SolveArgs) -> Result<()> {
     } else {
         variants(&base, &[11.0, 12.0], &[0.002, 0.004])
     };
-    let leg_options = DriftLegOptions {
+    let legs = DriftLegOptions {
         polish_evaluations: a.polish.unwrap_or(if a.quick { 20 } else { 80 }),
         ..DriftLegOptions::default()
     };
-    let shifts: Vec<f64> = match &a.refine_shifts {
-        Some(t) => t
-            .split(',')
-            .map(|x| x.trim())
-            .filter(|x| !x.is_empty())
-            .map(|x| {
-                x.parse::<f64>()
-                    .ok()
-                    .filter(|v| v.is_finite() && v.abs() <= 10.0)
-                    .with_context(|| {
-                        format!("--refine-shifts: `{x}` is not a number of days within ±10")
-                    })
-            })
-            .collect::<Result<_>>()?,
+    let refine_shifts_days = match &a.refine_shifts {
+        Some(t) => parse_shifts(t)?,
         None if a.quick => vec![],
         None => vec![-1.0, 1.0],
     };
-    // Two stages, two fingerprints: the plan depends on the search's inputs, the mission
-    // files also on the flight's. A plan is reused only with the same search inputs, mission
-    // files only with the same flight inputs too.
-    let search_fp = Fingerprint::new()
-        .with("kessler_version", env!("CARGO_PKG_VERSION"))
-        .with("problem", &reference)
-        .with("settings", &settings);
-    let flight_fp = search_fp
-        .clone()
-        .with("polish_evaluations", leg_options.polish_evaluations)
-        .with("final_revs", leg_options.final_revs)
-        .with("refine_shifts_days", &shifts);
-    let out = &a.out;
-    let state = out.join(".fleet");
-    let fp_path = state.join("fingerprint.json");
-    let flight_path = state.join("flight.json");
-    let plan_path = state.join("plan.json");
-    let existing = out.is_dir() && (!mission_files(out)?.is_empty() || plan_path.exists());
-    if existing && a.force {
-        for f in mission_files(out)? {
-            std::fs::remove_file(&f).with_context(|| format!("removing {}", f.display()))?;
-        }
-        if plan_path.exists() {
-            std::fs::remove_file(&plan_path)?;
-        }
-    }
-    std::fs::create_dir_all(&state).with_context(|| format!("creating {}", state.display()))?;
-    search_fp
-        .check_or_store(&fp_path, plan_path.exists() && !a.force, false)
-        .map_err(|e| anyhow::anyhow!("{e}; give --force to start afresh"))?;
-    flight_fp
-        .check_or_store(
-            &flight_path,
-            !mission_files(out)?.is_empty() && !a.force,
-            false,
-        )
-        .map_err(|e| anyhow::anyhow!("{e}; give --force to start afresh"))?;
-    write_atomic_str(
-        &out.join("problem.json"),
-        &serde_json::to_string_pretty(&reference)?,
-    )?;
+    let spec = SolveSpec {
+        source,
+        settings,
+        flight: Flight {
+            legs,
+            refine_shifts_days,
+        },
+        out: a.out.clone(),
+        force: a.force,
+    };
+    let progress = Progress::new();
+    let plan_path = a.out.join(".fleet").join("plan.json");
+    let solved = solve(&spec, &|e| progress.event(e, &plan_path));
+    progress.finish();
+    let problem = solved?;
+    write_check_and_report(&problem, &a.out)
+}
 
-    // A flown mission may need more propellant than its estimate promised: then the campaign
-    // is planned again with the estimates priced higher; a leg that cannot be flown is
-    // banned and the campaign planned again (at most MAX_REPLANS times).
-    let mut settings = settings;
-    let mut replans = 0;
-    loop {
-        let plan = planned(&problem, &settings, &plan_path)?;
-        match fly_all(&problem, &plan, &leg_options, &shifts, out)? {
-            None => break,
-            Some((why, ban)) if replans < MAX_REPLANS => {
-                replans += 1;
-                for s in &mut settings {
-                    match ban {
-                        Some(pair) => s.banned.push(pair),
-                        None => s.dv_calibration *= 1.15,
-                    }
-                }
-                eprintln!(
-                    "{why}: planning again ({})",
-                    match ban {
-                        Some((a, b)) => format!("without the transfer {a} → {b}"),
-                        None => format!("with the estimates × {:.3}", settings[0].dv_calibration),
-                    }
-                );
-                for f in mission_files(out)? {
-                    std::fs::remove_file(&f)?;
-                }
-                std::fs::remove_file(&plan_path)?;
-            }
-            Some((why, _)) => bail!("{why}, after {MAX_REPLANS} plans"),
-        }
-    }
-    let report = check_dir(&problem, out)?;
+/// DIR/check.txt and DIR/report.md of a flown campaign; an error when it breaks a rule.
+fn write_check_and_report(problem: &FleetProblem, out: &Path) -> Result<()> {
+    let report = check_dir(problem, out)?;
     let text = report_text(&report);
     write_atomic_str(&out.join("check.txt"), &text)?;
     let command: Vec<String> = std::env::args().collect();
-    write_fleet_report(&problem, &report, out, &command.join(" "))?;
+    write_fleet_report(problem, &report, out, &command.join(" "))?;
     emit(&text)?;
     if !report.is_valid() {
         bail!(
@@ -319,56 +280,51 @@ fn run_solve(a: &SolveArgs) -> Result<()> {
     Ok(())
 }
 
+fn parse_shifts(t: &str) -> Result<Vec<f64>> {
+    t.split(',')
+        .map(|x| x.trim())
+        .filter(|x| !x.is_empty())
+        .map(|x| {
+            x.parse::<f64>()
+                .ok()
+                .filter(|v| v.is_finite() && v.abs() <= 10.0)
+                .with_context(|| {
+                    format!("--refine-shifts: `{x}` is not a number of days within ±10")
+                })
+        })
+        .collect()
+}
+
 fn run_refly(a: &ReflyArgs) -> Result<()> {
     let text = std::fs::read_to_string(&a.mtsdp)
         .with_context(|| format!("reading {}", a.mtsdp.display()))?;
     let published = parse_mtsdp(&text, &a.mtsdp.display().to_string())?;
-    let reference = ProblemRef {
-        problem: "gtoc9".into(),
-        debris: None,
-        first: None,
-        window_days: None,
-    };
-    let problem = load_problem(&reference)?;
+    let problem = load_problem(&FleetSource::gtoc9())?;
     let missions = as_plans(&problem, &published).map_err(anyhow::Error::msg)?;
-    let out = &a.out;
-    if out.is_dir() && !mission_files(out)?.is_empty() {
-        if !a.force {
-            bail!(
-                "{} holds mission files; give --force to replace them",
-                out.display()
-            );
-        }
-        for f in mission_files(out)? {
-            std::fs::remove_file(&f)?;
-        }
-    }
-    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
-    write_atomic_str(
-        &out.join("problem.json"),
-        &serde_json::to_string_pretty(&reference)?,
-    )?;
     let plan = PlannedCampaign {
         missions,
         est_j_meur: published.stated_j_meur,
         options: SearchOptions::default(),
     };
-    let leg_options = DriftLegOptions {
-        polish_evaluations: a.polish,
-        ..DriftLegOptions::default()
+    let flight = Flight {
+        legs: DriftLegOptions {
+            polish_evaluations: a.polish,
+            ..DriftLegOptions::default()
+        },
+        refine_shifts_days: Vec::new(),
     };
-    // Flown as published even where a mission needs more propellant than the spacecraft
-    // carries: the checker then says so, and J is still comparable.
-    let mut uncapped = problem.clone();
-    uncapped.mass.max_propellant_kg = f64::INFINITY;
-    if let Some((why, _)) = fly_all(&uncapped, &plan, &leg_options, &[], out)? {
-        bail!("{why}");
-    }
-    let report = check_dir(&problem, out)?;
+    let progress = Progress::new();
+    let plan_path = a.out.join(".fleet").join("plan.json");
+    let flown = refly(&problem, &plan, &flight, &a.out, a.force, &|e| {
+        progress.event(e, &plan_path)
+    });
+    progress.finish();
+    flown?;
+    let report = check_dir(&problem, &a.out)?;
     let text = report_text(&report);
-    write_atomic_str(&out.join("check.txt"), &text)?;
+    write_atomic_str(&a.out.join("check.txt"), &text)?;
     let command: Vec<String> = std::env::args().collect();
-    write_fleet_report(&problem, &report, out, &command.join(" "))?;
+    write_fleet_report(&problem, &report, &a.out, &command.join(" "))?;
     eprintln!(
         "MTS-DP states J = {:.3} MEUR on its analytic Δv; flown with kessler's J2 legs: J = {:.3} MEUR",
         published.stated_j_meur, report.j_meur
@@ -377,112 +333,13 @@ fn run_refly(a: &ReflyArgs) -> Result<()> {
     Ok(())
 }
 
-/// How often `solve` plans again when a flown mission cannot carry its propellant.
-const MAX_REPLANS: usize = 6;
-
-/// The campaign's plan: from `plan_path` when resuming, else searched and stored there.
-fn planned(
-    problem: &FleetProblem,
-    settings: &[SearchOptions],
-    plan_path: &Path,
-) -> Result<PlannedCampaign> {
-    let plan: PlannedCampaign = if plan_path.exists() {
-        eprintln!(
-            "resuming: the campaign's plan is in {}",
-            plan_path.display()
-        );
-        serde_json::from_slice(&std::fs::read(plan_path)?)
-            .with_context(|| format!("reading {}", plan_path.display()))?
-    } else {
-        let b = bar(settings.len(), "search settings");
-        let plan = best_campaign(problem, settings, &|done, _| b.set_position(done as u64))?;
-        b.finish_and_clear();
-        write_atomic_str(plan_path, &serde_json::to_string_pretty(&plan)?)?;
-        plan
-    };
-    eprintln!(
-        "planned: {} missions, estimated J = {:.1} MEUR (beam {}, {} targets per mission, {} km/s per day, estimates × {:.3})",
-        plan.missions.len(),
-        plan.est_j_meur,
-        plan.options.beam_width,
-        plan.options.targets_per_mission,
-        plan.options.day_price_km_s,
-        plan.options.dv_calibration
-    );
-    Ok(plan)
-}
-
-/// Why a plan could not be flown, and the transfer (from id, to id) to ban if a leg failed.
-type Unflown = (String, Option<(u32, u32)>);
-
-/// Flies every mission not yet in `out` and writes its file. `Some((why, None))` when a
-/// mission cannot carry its propellant, `Some((why, Some((from, to))))` when a leg cannot be
-/// flown.
-fn fly_all(
-    problem: &FleetProblem,
-    plan: &PlannedCampaign,
-    leg_options: &DriftLegOptions,
-    shifts: &[f64],
-    out: &Path,
-) -> Result<Option<Unflown>> {
-    let legs: usize = plan.missions.iter().map(|m| m.targets.len() - 1).sum();
-    let b = bar(legs, "legs flown");
-    let done = AtomicUsize::new(0);
-    for (k, m) in plan.missions.iter().enumerate() {
-        let file = out.join(format!("mission-{:02}.txt", k + 1));
-        if file.exists() {
-            done.fetch_add(m.targets.len() - 1, Ordering::Relaxed);
-            b.set_position(done.load(Ordering::Relaxed) as u64);
-            continue;
-        }
-        b.set_message(format!("mission {}", k + 1));
-        let flown = match fly_mission(problem, m, leg_options, &|| {
-            let d = done.fetch_add(1, Ordering::Relaxed) + 1;
-            b.set_position(d as u64);
-        }) {
-            Ok(f) => f,
-            Err(RealizeError::Mass(e)) => {
-                b.finish_and_clear();
-                return Ok(Some((format!("mission {}: {e}", k + 1), None)));
-            }
-            Err(e @ RealizeError::Leg { from, to, .. }) => {
-                b.finish_and_clear();
-                return Ok(Some((format!("mission {}: {e}", k + 1), Some((from, to)))));
-            }
-        };
-        let flown = if shifts.is_empty() {
-            flown
-        } else {
-            b.set_message(format!("mission {}: refining its epochs", k + 1));
-            let (_, latest) = mission_bounds(problem, &plan.missions, k);
-            match refine_epochs(problem, flown, latest, leg_options, shifts, &|| {}) {
-                Ok(f) => f,
-                Err(e) => return Err(e).with_context(|| format!("mission {}", k + 1)),
-            }
-        };
-        let title = format!(
-            "kessler fleet solve: mission {} of {}",
-            k + 1,
-            plan.missions.len()
-        );
-        write_atomic_str(&file, &mission_text(problem, &flown, &title))?;
-    }
-    b.finish_and_clear();
-    Ok(None)
-}
-
 fn run_check(a: &CheckArgs) -> Result<()> {
     let recorded = a.dir.join("problem.json");
     let mut reference = if recorded.exists() {
         serde_json::from_slice(&std::fs::read(&recorded)?)
             .with_context(|| format!("reading {}", recorded.display()))?
     } else {
-        ProblemRef {
-            problem: "gtoc9".into(),
-            debris: None,
-            first: None,
-            window_days: None,
-        }
+        FleetSource::gtoc9()
     };
     if let Some(p) = &a.problem {
         reference.problem = p.clone();

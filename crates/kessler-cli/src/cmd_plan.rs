@@ -4,12 +4,12 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Result, anyhow, bail};
 use clap::{Args, Subcommand};
-use kessler_eval::{LegJson, PlanJson};
+use kessler_eval::{LegJson, PlanFrame, PlanJson};
 use kessler_orbits::NoradId;
 use kessler_orbits::time::format_utc;
 use kessler_planners::scenario::{
-    Mission, ModelSpec, Scenario, SequenceError, SplitName, sample_scenarios,
-    sampling::DEFAULT_SPLIT_SEED, split_objects,
+    AnyScenario, FleetScenario, Mission, ModelSpec, Scenario, SequenceError, SplitName,
+    sample_scenarios, sampling::DEFAULT_SPLIT_SEED, split_objects,
 };
 use kessler_planners::{Dest, NamedPlanner};
 use serde::Serialize;
@@ -49,6 +49,14 @@ pub struct SampleArgs {
     pub model: ModelArgs,
     #[command(flatten)]
     pub mission: MissionArgs,
+    /// Fleet scenarios instead (objective min-cost): subsets of --objects targets of a fleet
+    /// problem — `gtoc9` (built in), a GTOC9-format debris file, or a catalogue (TLE, 3LE,
+    /// OMM) whose objects move by SGP4 — with its rules, spacecraft and cost.
+    #[arg(long, value_name = "PROBLEM", conflicts_with = "catalog")]
+    pub problem: Option<String>,
+    /// A catalogue fleet problem's window, days from the day after its newest element set.
+    #[arg(long, default_value_t = 730.0, requires = "problem")]
+    pub window_days: f64,
     /// Output directory (scenario-000.json, scenario-001.json, …).
     #[arg(long)]
     pub out: PathBuf,
@@ -94,6 +102,21 @@ fn sample(args: &SampleArgs) -> Result<()> {
                     .map_err(|e| anyhow!("cannot remove {}: {e}", f.display()))?;
             }
         }
+    }
+    if let Some(problem) = &args.problem {
+        let source = kessler_planners::fleet::FleetSource {
+            problem: problem.clone(),
+            debris: None,
+            first: None,
+            window_days: kessler_planners::fleet::source::is_catalog(problem)
+                .then_some(args.window_days),
+        };
+        return crate::cmd_plan_fleet::sample(
+            &source,
+            (args.count, args.objects),
+            args.scenario_seed,
+            &args.out,
+        );
     }
     write_samples(
         &args.catalog,
@@ -229,6 +252,15 @@ pub(crate) fn emit_plans_json<T: Serialize>(
     errors: &[String],
     scenario: &Scenario,
 ) -> Result<()> {
+    emit_plans_json_text(plans, errors, &scenario.to_json())
+}
+
+/// [`emit_plans_json`] with the scenario as its file's text (of either kind).
+pub(crate) fn emit_plans_json_text<T: Serialize>(
+    plans: &[T],
+    errors: &[String],
+    scenario: &str,
+) -> Result<()> {
     #[derive(Serialize)]
     struct Out<'a, T> {
         plans: &'a [T],
@@ -236,7 +268,7 @@ pub(crate) fn emit_plans_json<T: Serialize>(
         errors: &'a [String],
         scenario: serde_json::Value,
     }
-    let scenario = serde_json::from_str(&scenario.to_json())?;
+    let scenario = serde_json::from_str(scenario)?;
     emit_json(&Out {
         plans,
         errors,
@@ -351,6 +383,9 @@ pub fn run_plan(args: &PlanArgs) -> Result<()> {
         inputs.extend(named.iter().map(PathBuf::as_path));
         kessler_io::check_output(plot, args.force, &inputs)?;
     }
+    if let Some(fleet) = fleet_scenario(&args.scenario)? {
+        return crate::cmd_plan_fleet::run_plan(args, &fleet);
+    }
     let scenario = load_scenario(&args.scenario)?;
     let planners = crate::planner_spec::build_list(
         &args.planner,
@@ -368,7 +403,12 @@ pub fn run_plan(args: &PlanArgs) -> Result<()> {
     {
         match kessler_eval::run_planner(&scenario, planner.as_ref(), args.seed) {
             Ok((mut plan, timing)) => {
-                outs.push(PlanJson::new(name, &scenario, &plan, timing));
+                outs.push(PlanJson::new(
+                    name,
+                    &PlanFrame::of_scenario(&scenario),
+                    &plan,
+                    timing,
+                ));
                 if first_plan.is_none() {
                     plan.planner = name.clone();
                     first_plan = Some(plan);
@@ -447,7 +487,18 @@ fn parse_stops(text: &str, scenario: &Scenario, path: &Path) -> Result<Vec<Dest>
     }
 }
 
+/// The fleet scenario at `path`, if the file is one (`"kind": "fleet"`).
+pub(crate) fn fleet_scenario(path: &Path) -> Result<Option<FleetScenario>> {
+    match AnyScenario::load(path)? {
+        AnyScenario::Fleet(f) => Ok(Some(f)),
+        AnyScenario::Legs(_) => Ok(None),
+    }
+}
+
 pub fn run_score(args: &ScoreArgs) -> Result<()> {
+    if let Some(fleet) = fleet_scenario(&args.scenario)? {
+        return crate::cmd_plan_fleet::run_score(args, &fleet);
+    }
     let scenario = load_scenario(&args.scenario)?;
     let stops = parse_stops(&args.sequence, &scenario, &args.scenario)?;
     // A visiting order is checked as a whole first, so that its message names every problem.
@@ -455,7 +506,7 @@ pub fn run_score(args: &ScoreArgs) -> Result<()> {
         .iter()
         .filter_map(|d| match d {
             Dest::Object(i) => Some(scenario.objects()[*i].norad),
-            Dest::Depot => None,
+            Dest::Depot | Dest::Launch => None,
         })
         .collect();
     let partial = args.partial || !scenario.objective().visits_all();
@@ -477,7 +528,7 @@ pub fn run_score(args: &ScoreArgs) -> Result<()> {
             scenario.objective()
         )
     })?;
-    let out = PlanJson::scored(&scenario, &flight);
+    let out = PlanJson::scored(&PlanFrame::of_scenario(&scenario), &flight);
     if args.json {
         return emit_json(&out);
     }

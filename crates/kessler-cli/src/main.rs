@@ -13,6 +13,7 @@ mod cmd_lambert;
 mod cmd_leg;
 mod cmd_merge;
 mod cmd_plan;
+mod cmd_plan_fleet;
 mod cmd_planners;
 mod cmd_reproduce;
 mod cmd_synth;

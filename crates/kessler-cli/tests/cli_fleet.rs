@@ -135,3 +135,130 @@ fn solve_check_resume_and_refuse() {
         text(&o)
     );
 }
+
+/// The `--sequence` of a fleet plan (`launch`, then `ID@arrive_s/revs` per target).
+fn fleet_sequence(plan: &serde_json::Value) -> String {
+    plan["legs"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|l| {
+            if l["to"] == "launch" {
+                "launch".to_string()
+            } else {
+                format!("{}@{}/{}", l["to"], l["arrive_s"], l["revs"])
+            }
+        })
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+/// A fleet is a scenario like any other: `fleet solve` writes its scenario.json; `plan` with
+/// each fleet planner gives the plan JSON of tours and campaigns (launch stops, `cost_meur`,
+/// `missions`), `score` re-flies each plan to its cost, and `fleet-pilot` (the search
+/// `--quick` runs) gives the campaign and the J that `fleet check` reads from the mission
+/// files. `scenario sample --problem gtoc9` writes fleet scenarios.
+#[test]
+fn fleet_scenarios_plan_and_score_to_the_checked_j() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("fleet");
+    let out_s = out.to_str().unwrap();
+    let o = kessler(&["fleet", "solve", "--debris", IDS, "--out", out_s, "--quick"]);
+    assert!(o.status.success(), "{}", text(&o));
+    let stdout = String::from_utf8_lossy(&o.stdout).into_owned();
+    let last = stdout.trim_end().lines().last().unwrap();
+    let checked_j: f64 = last
+        .trim_start_matches("J = ")
+        .trim_end_matches(" MEUR")
+        .parse()
+        .unwrap();
+    let scenario = out.join("scenario.json");
+    let scenario_s = scenario.to_str().unwrap();
+    let o = kessler(&[
+        "plan",
+        "--scenario",
+        scenario_s,
+        "--planner",
+        "fleet-greedy,fleet-beam,fleet-pilot",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let json: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let plans = json["plans"].as_array().unwrap();
+    assert_eq!(plans.len(), 3);
+    assert_eq!(json["scenario"]["kind"], "fleet");
+    for p in plans {
+        assert_eq!(p["objective"], "min-cost");
+        assert!(p["ttr_s"].is_null() && p["weight"].is_null());
+        assert_eq!(p["visits"], 10);
+        assert_eq!(p["sequence"][0], "launch");
+        let cost = p["cost_meur"].as_f64().unwrap();
+        let missions = p["missions"].as_array().unwrap();
+        let launches = p["sequence"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|s| **s == "launch")
+            .count();
+        assert_eq!(missions.len(), launches);
+        let seq = fleet_sequence(p);
+        let o = kessler(&[
+            "score",
+            "--scenario",
+            scenario_s,
+            "--sequence",
+            &seq,
+            "--json",
+        ]);
+        assert!(o.status.success(), "{}", text(&o));
+        let scored: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        let flown = scored["cost_meur"].as_f64().unwrap();
+        assert!(
+            (flown - cost).abs() < 1e-6,
+            "{}: {flown} vs {cost}",
+            p["planner"]
+        );
+    }
+    let pilot = plans[2]["cost_meur"].as_f64().unwrap();
+    assert!(
+        (pilot - checked_j).abs() < 1e-3,
+        "fleet-pilot {pilot} vs fleet check {checked_j}"
+    );
+    // A stop list that breaks a rule is refused with the rule named.
+    let o = kessler(&[
+        "score",
+        "--scenario",
+        scenario_s,
+        "--sequence",
+        "launch 81@0 62@99999999",
+    ]);
+    assert!(!o.status.success());
+    assert!(text(&o).contains("days between rendezvous"), "{}", text(&o));
+    // A tour planner is refused on a fleet.
+    let o = kessler(&["plan", "--scenario", scenario_s, "--planner", "greedy"]);
+    assert!(!o.status.success());
+    assert!(text(&o).contains("min-cost"), "{}", text(&o));
+
+    let samples = dir.path().join("samples");
+    let o = kessler(&[
+        "scenario",
+        "sample",
+        "--problem",
+        "gtoc9",
+        "--objects",
+        "6",
+        "--count",
+        "2",
+        "--seed",
+        "4",
+        "--out",
+        samples.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let s0: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(samples.join("scenario-000.json")).unwrap())
+            .unwrap();
+    assert_eq!(s0["kind"], "fleet");
+    assert_eq!(s0["targets"].as_array().unwrap().len(), 6);
+    assert!(samples.join("scenario-001.json").exists());
+}

@@ -9,7 +9,7 @@ use std::time::Instant;
 
 use kessler_io::{CsvJournal, Fingerprint, digest_hex, to_csv, write_atomic};
 use kessler_planners::disturb::{Disturbance, DisturbedRun, fly_disturbed};
-use kessler_planners::scenario::Scenario;
+use kessler_planners::scenario::{ProblemSource, Scenario};
 use kessler_planners::{NamedPlanner, Plan, PlanError, Planner};
 use rayon::prelude::*;
 
@@ -233,8 +233,8 @@ pub struct Timing {
 
 /// Runs one planner on a fresh oracle (so no planner profits from another's cached legs) and
 /// times it.
-pub fn run_planner(
-    scenario: &Scenario,
+pub fn run_planner<S: ProblemSource + ?Sized>(
+    scenario: &S,
     planner: &dyn Planner,
     seed: u64,
 ) -> Result<(Plan, Timing), PlanError> {
@@ -290,11 +290,14 @@ fn result_row(
         total_dv_km_s: plan.dv_km_s,
         exec_s: timing.exec_s,
         // The stops as flown: a depot stop is part of what flies.
-        sequence: crate::plan_json::stop_ids(&named.scenario, &plan.stops)
-            .iter()
-            .map(ToString::to_string)
-            .collect::<Vec<_>>()
-            .join(" "),
+        sequence: crate::plan_json::stop_ids(
+            &crate::plan_json::PlanFrame::of_scenario(&named.scenario),
+            &plan.stops,
+        )
+        .iter()
+        .map(ToString::to_string)
+        .collect::<Vec<_>>()
+        .join(" "),
         disturbed_ttr_s: disturbed.map(|r| r.ttr_s),
         replanned: disturbed.map(|r| r.online),
         proven: plan.proven_optimal,

@@ -32,10 +32,6 @@ mod error;
 mod evaluate;
 pub mod export;
 pub mod findings;
-pub mod fleet_check;
-pub mod fleet_files;
-pub mod fleet_published;
-pub mod fleet_report;
 pub mod html;
 mod merge;
 pub mod plan_file;
@@ -63,7 +59,7 @@ pub use evaluate::{
     scenario_files, write_scenarios,
 };
 pub use merge::{MergeOptions, Merged, merge_shards};
-pub use plan_json::{LegFrom, LegJson, PlanJson, legs_json};
+pub use plan_json::{LegFrom, LegJson, MissionJson, PlanFrame, PlanJson, legs_json};
 pub use reproduce::{
     DEFAULT_PLANNERS, PolicySource, SEED_NUMBERS, Study, StudyOutcome, StudyProgress,
     eval_scenarios, reproduce, seed_comparison, training_dir,

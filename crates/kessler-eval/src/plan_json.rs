@@ -7,7 +7,7 @@ use chrono::{DateTime, Utc};
 use kessler_orbits::NoradId;
 use kessler_orbits::time::{add_seconds, format_utc};
 use kessler_planners::scenario::Scenario;
-use kessler_planners::{Dest, Flight, Limit, Outcome, Plan};
+use kessler_planners::{Dest, Flight, Limit, MissionCost, Outcome, Plan, Problem, Rules};
 use kessler_transfers::{Branch, Leg};
 use serde::Serialize;
 
@@ -51,12 +51,39 @@ impl std::fmt::Display for StopId {
     }
 }
 
-/// The stops as flown, depot stops included.
-pub fn stop_ids(scenario: &Scenario, stops: &[(Dest, Leg)]) -> Vec<StopId> {
+/// What a plan's JSON needs of its problem: t0, the objects' ids and the rules. The same for
+/// a scenario file's problem and a fleet's.
+#[derive(Debug, Clone)]
+pub struct PlanFrame {
+    pub t0: DateTime<Utc>,
+    pub norads: Vec<NoradId>,
+    pub rules: Rules,
+}
+
+impl PlanFrame {
+    pub fn of_scenario(scenario: &Scenario) -> Self {
+        Self {
+            t0: scenario.t0(),
+            norads: scenario.objects().iter().map(|o| o.norad).collect(),
+            rules: scenario.rules(),
+        }
+    }
+
+    pub fn of_problem(problem: &Problem) -> Self {
+        Self {
+            t0: problem.t0(),
+            norads: problem.objects().iter().map(|o| o.norad).collect(),
+            rules: *problem.rules(),
+        }
+    }
+}
+
+/// The stops as flown, depot and launch stops included.
+pub fn stop_ids(frame: &PlanFrame, stops: &[(Dest, Leg)]) -> Vec<StopId> {
     stops
         .iter()
         .map(|(d, _)| match d {
-            Dest::Object(i) => StopId::Object(scenario.objects()[*i].norad),
+            Dest::Object(i) => StopId::Object(frame.norads[*i]),
             Dest::Depot => StopId::Depot,
             Dest::Launch => StopId::Launch,
         })
@@ -202,14 +229,55 @@ pub struct PlanJson {
     pub proven: Option<bool>,
     /// The search limit that stopped the planner, if one did (`time-limit`).
     pub stopped_by: Option<Limit>,
-    /// Every leg, depot stops included (`"to": "depot"`).
+    /// Every leg, depot stops included (`"to": "depot"`); a fleet's launch as a leg to
+    /// `"launch"` from the previous mission's end to the next's first rendezvous.
     pub legs: Vec<LegJson>,
+    /// A fleet's cost, MEUR (objective `min-cost`; `null` otherwise).
+    pub cost_meur: Option<f64>,
+    /// A fleet's missions in launch order (`min-cost`; `null` otherwise).
+    pub missions: Option<Vec<MissionJson>>,
+}
+
+/// One mission of a fleet: its debris, rendezvous epochs, Δv, launch mass and cost.
+#[derive(Debug, Clone, Serialize)]
+pub struct MissionJson {
+    pub debris: Vec<NoradId>,
+    pub arrivals_s: Vec<f64>,
+    pub arrivals_utc: Vec<String>,
+    pub dv_km_s: f64,
+    pub m0_kg: f64,
+    pub cost_meur: f64,
+}
+
+fn missions_json(frame: &PlanFrame, missions: &[MissionCost]) -> Vec<MissionJson> {
+    missions
+        .iter()
+        .map(|m| MissionJson {
+            debris: m.objects.iter().map(|&i| frame.norads[i]).collect(),
+            arrivals_s: m.arrivals_s.clone(),
+            arrivals_utc: m
+                .arrivals_s
+                .iter()
+                .map(|&s| {
+                    add_seconds(&frame.t0, s)
+                        .map(|t| format_utc(&t))
+                        .unwrap_or_default()
+                })
+                .collect(),
+            dv_km_s: m.dv_km_s,
+            m0_kg: m.m0_kg,
+            cost_meur: m.cost_meur,
+        })
+        .collect()
 }
 
 impl PlanJson {
     /// A planner's plan, labelled as the planner was given.
-    pub fn new(label: &str, scenario: &Scenario, plan: &Plan, timing: Timing) -> Self {
-        let mut j = Self::of_stops(scenario, &plan.stops, plan.outcome(), plan.refuels);
+    pub fn new(label: &str, frame: &PlanFrame, plan: &Plan, timing: Timing) -> Self {
+        let mut j = Self::of_stops(frame, &plan.stops, plan.outcome(), plan.refuels);
+        if let Some(m) = &plan.missions {
+            j.missions = Some(missions_json(frame, m));
+        }
         j.planner = Some(label.to_string());
         j.exec_s = Some(timing.exec_s);
         j.oracle_s = Some(timing.oracle_s);
@@ -219,25 +287,29 @@ impl PlanJson {
     }
 
     /// A flown stop list (`score`).
-    pub fn scored(scenario: &Scenario, flight: &Flight) -> Self {
-        Self::of_stops(scenario, &flight.stops, flight.outcome(), flight.refuels)
+    pub fn scored(frame: &PlanFrame, flight: &Flight) -> Self {
+        let mut j = Self::of_stops(frame, &flight.stops, flight.outcome(), flight.refuels);
+        if frame.rules.objective.is_fleet() {
+            j.missions = Some(missions_json(frame, &flight.missions));
+        }
+        j
     }
 
     fn of_stops(
-        scenario: &Scenario,
+        frame: &PlanFrame,
         stops: &[(Dest, Leg)],
         outcome: Outcome,
         refuels: usize,
     ) -> Self {
-        let rules = scenario.rules();
+        let rules = frame.rules;
         let objective = rules.objective;
         let metrics = objective.metrics();
-        let sequence = stop_ids(scenario, stops);
+        let sequence = stop_ids(frame, stops);
         let visits = sequence
             .iter()
             .filter(|s| matches!(s, StopId::Object(_)))
             .count();
-        let objects = scenario.objects().len();
+        let objects = frame.norads.len();
         let finite = |x: f64| Some(x).filter(|x| x.is_finite());
         Self {
             planner: None,
@@ -255,7 +327,7 @@ impl PlanJson {
             // The budget the plan was held to: the mission's, or a tour's model's own.
             dv_budget_km_s: finite(rules.dv_budget_km_s),
             end_s: outcome.end_s,
-            end_utc: add_seconds(&scenario.t0(), outcome.end_s)
+            end_utc: add_seconds(&frame.t0, outcome.end_s)
                 .map(|t| format_utc(&t))
                 .unwrap_or_default(),
             horizon_s: finite(rules.horizon_s),
@@ -263,7 +335,9 @@ impl PlanJson {
             oracle_s: None,
             proven: None,
             stopped_by: None,
-            legs: legs_json(scenario, stops),
+            legs: legs_of(&frame.t0, &frame.norads, stops),
+            cost_meur: metrics.cost.then_some(outcome.cost_meur),
+            missions: None,
         }
     }
 }

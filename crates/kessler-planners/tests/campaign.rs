@@ -50,6 +50,7 @@ fn assert_flies(c: &Campaign, plan: &CampaignPlan) {
                 ready = leg.arrive_s + m.service_s;
                 last_depot = false;
             }
+            Dest::Launch => panic!("{}: a campaign has no launches", plan.planner),
             Dest::Depot => {
                 assert!(m.refuel.is_some() && !last_depot);
                 since = 0.0;

@@ -72,7 +72,7 @@ pub enum CampaignError<E> {
     #[error("mission {mission}: {error}")]
     Refine { mission: usize, error: RealizeError },
     /// The store failed.
-    #[error(transparent)]
+    #[error("{0}")]
     Store(E),
 }
 

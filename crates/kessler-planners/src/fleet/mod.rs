@@ -9,6 +9,7 @@
 //! - [`fly`]: a fleet as a `min-cost` [`crate::Problem`], and its `fly`.
 //! - [`campaign`]: a campaign planned and flown, re-planned where the flight disagrees.
 //! - [`planner`]: the registry's fleet planners (`fleet-greedy`, `fleet-beam`, `fleet-pilot`).
+//! - [`source`]: where a fleet problem comes from (GTOC9, a debris file, a catalogue).
 //! - [`realize`]: the chosen chains flown with J2 legs, their epochs and impulses refined.
 
 pub mod campaign;
@@ -20,6 +21,7 @@ pub mod problem;
 pub mod realize;
 pub mod repair;
 pub mod search;
+pub mod source;
 
 pub use fly::{FleetStop, fleet_stops, flight_of};
 pub use mass::{CostModel, GTOC9_COST, GTOC9_SPACECRAFT, MassError, MassModel, MissionMass};
@@ -28,3 +30,4 @@ pub use planner::{FLEET_OBJECTIVES, FleetOptions, FleetPlanner};
 pub use problem::{
     DEFAULT_FLIGHT, FleetProblem, FleetTarget, GTOC9_RULES, MissionRules, TargetMotion, utc_of_day,
 };
+pub use source::{FleetSource, SourceError};

@@ -491,3 +491,78 @@ pub fn sample_fleets(
         })
         .collect()
 }
+
+/// A scenario file of either kind: a tour's or campaign's ([`Scenario`]), or a fleet's.
+#[derive(Debug, Clone)]
+pub enum AnyScenario {
+    Legs(super::Scenario),
+    Fleet(FleetScenario),
+}
+
+impl AnyScenario {
+    /// Reads a scenario file of either kind (a fleet's says `"kind": "fleet"`).
+    pub fn load(path: &Path) -> Result<Self, ScenarioError> {
+        let name = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|error| ScenarioError::Io {
+            path: name.clone(),
+            action: "read",
+            error,
+        })?;
+        Self::from_json(&text, &name)
+    }
+
+    pub fn from_json(text: &str, source_name: &str) -> Result<Self, ScenarioError> {
+        let value: serde_json::Value =
+            serde_json::from_str(text).map_err(|e| super::json_error(e, source_name))?;
+        if is_fleet_json(&value) {
+            FleetScenario::from_json(text, source_name).map(Self::Fleet)
+        } else {
+            super::Scenario::from_json(text, source_name).map(Self::Legs)
+        }
+    }
+
+    pub fn objective(&self) -> crate::Objective {
+        match self {
+            Self::Legs(s) => s.objective(),
+            Self::Fleet(_) => crate::Objective::MinCost,
+        }
+    }
+
+    pub fn problem(&self) -> Result<Problem, ScenarioError> {
+        match self {
+            Self::Legs(s) => s.problem(),
+            Self::Fleet(s) => s.problem(),
+        }
+    }
+
+    pub fn to_json(&self) -> String {
+        match self {
+            Self::Legs(s) => s.to_json(),
+            Self::Fleet(s) => s.to_json(),
+        }
+    }
+}
+
+/// What a problem is built from: a scenario of either kind.
+pub trait ProblemSource: Sync {
+    /// A fresh problem (a new leg cache).
+    fn problem(&self) -> Result<Problem, ScenarioError>;
+}
+
+impl ProblemSource for super::Scenario {
+    fn problem(&self) -> Result<Problem, ScenarioError> {
+        super::Scenario::problem(self)
+    }
+}
+
+impl ProblemSource for FleetScenario {
+    fn problem(&self) -> Result<Problem, ScenarioError> {
+        FleetScenario::problem(self)
+    }
+}
+
+impl ProblemSource for AnyScenario {
+    fn problem(&self) -> Result<Problem, ScenarioError> {
+        AnyScenario::problem(self)
+    }
+}

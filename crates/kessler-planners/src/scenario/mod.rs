@@ -39,7 +39,9 @@ use kessler_transfers::oracle::OracleError;
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
-pub use fleet::{FLEET_KIND, FleetScenario, is_fleet_json, sample_fleets};
+pub use fleet::{
+    AnyScenario, FLEET_KIND, FleetScenario, ProblemSource, is_fleet_json, sample_fleets,
+};
 pub use mission::{Mission, Objective, Refuel};
 
 use crate::problem::{Problem, Rules};

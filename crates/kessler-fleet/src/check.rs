@@ -8,7 +8,7 @@ use kessler_orbits::StateVector;
 use kessler_orbits::elements::KeplerElements;
 use kessler_planners::fleet::{FleetProblem, MassModel};
 
-use crate::fleet_files::{MissionEvent, MissionFileError, read_mission_file};
+use crate::files::{MissionEvent, MissionFileError, read_mission_file};
 
 /// A broken rule: which, where, and by how much.
 #[derive(Debug, Clone, PartialEq)]

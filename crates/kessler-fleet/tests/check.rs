@@ -1,8 +1,8 @@
 //! A small GTOC9 instance (10 debris) solved, written in the submission format and checked;
 //! then hand-made bad files, one per rule, each rejected with that rule.
 
-use kessler_eval::fleet_check::{CampaignReport, check_campaign, check_dir, report_text};
-use kessler_eval::fleet_files::{mission_text, parse_mission};
+use kessler_fleet::check::{CampaignReport, check_campaign, check_dir, report_text};
+use kessler_fleet::files::{mission_text, parse_mission};
 use kessler_orbits::gtoc9::builtin_debris;
 use kessler_planners::fleet::FleetProblem;
 use kessler_planners::fleet::planned::SearchOptions;

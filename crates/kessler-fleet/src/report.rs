@@ -9,9 +9,9 @@ use plotters::prelude::*;
 
 use kessler_planners::fleet::FleetProblem;
 
-use crate::error::Result;
-use crate::fleet_check::CampaignReport;
-use crate::plot::{Drawn, FONT, color, draw_png};
+use crate::check::CampaignReport;
+use kessler_eval::Result;
+use kessler_eval::plot::{Drawn, FONT, color, draw_png};
 
 /// Writes `report.md`, `gantt.png` and `raan.png` in `dir`.
 pub fn write_fleet_report(

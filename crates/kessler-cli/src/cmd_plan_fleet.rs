@@ -1,0 +1,199 @@
+//! `kessler scenario sample --problem`, `kessler plan` and `kessler score` on fleet scenarios
+//! (objective `min-cost`): the same commands and JSON shape as tours' and campaigns'.
+
+use std::path::Path;
+
+use anyhow::{Result, anyhow, bail};
+use kessler_eval::{PlanFrame, PlanJson};
+use kessler_planners::fleet::{FleetSource, FleetStop};
+use kessler_planners::scenario::{FleetScenario, sample_fleets};
+use kessler_planners::{Dest, NamedPlanner, Objective};
+
+use crate::cmd_plan::{PlanArgs, ScoreArgs, emit_plans_json_text, legs_table, report_failures};
+use crate::output::{emit, emit_json, write_atomic_str};
+
+/// Writes `count` fleet scenarios of `size` targets of `source`'s problem to `out`.
+pub fn sample(
+    source: &FleetSource,
+    (count, size): (usize, usize),
+    seed: u64,
+    out: &Path,
+) -> Result<()> {
+    let base = FleetScenario::new(source.load()?)?;
+    let scenarios = sample_fleets(&base, count, size, seed)?;
+    std::fs::create_dir_all(out).map_err(|e| anyhow!("cannot create {}: {e}", out.display()))?;
+    for (k, s) in scenarios.iter().enumerate() {
+        write_atomic_str(&out.join(format!("scenario-{k:03}.json")), &s.to_json())?;
+    }
+    eprintln!(
+        "wrote {} fleet scenarios of {size} of the {} targets of {} to {}",
+        scenarios.len(),
+        base.fleet().targets.len(),
+        source.problem,
+        out.display()
+    );
+    Ok(())
+}
+
+fn header(path: &Path, s: &FleetScenario) -> String {
+    let f = s.fleet();
+    let r = &f.rules;
+    format!(
+        "fleet scenario {} — {} targets, window days {}–{} (MJD2000), {}, stay {} d, rendezvous \
+         gap ≤ {} d, mission gap ≥ {} d, drift legs (final revs {}, polish {})\n",
+        path.display(),
+        f.targets.len(),
+        r.window_start_day,
+        r.window_end_day,
+        Objective::MinCost,
+        r.stay_days,
+        r.max_rendezvous_gap_days,
+        r.mission_gap_days,
+        f.flight.final_revs,
+        f.flight.polish_evaluations
+    )
+}
+
+fn plans_table(plans: &[PlanJson]) -> String {
+    let mut text = format!(
+        "{:<16} {:>6} {:>8} {:>10} {:>14} {:>10}  sequence\n",
+        "planner", "visits", "missions", "cost_meur", "total_dv_km_s", "exec_s"
+    );
+    for p in plans {
+        let seq: Vec<String> = p.sequence.iter().map(ToString::to_string).collect();
+        text += &format!(
+            "{:<16} {:>6} {:>8} {:>10.3} {:>14.3} {:>10.2}  {}\n",
+            p.planner.as_deref().unwrap_or("-"),
+            p.visits,
+            p.missions.as_ref().map_or(0, Vec::len),
+            p.cost_meur.unwrap_or(f64::NAN),
+            p.total_dv_km_s,
+            p.exec_s.unwrap_or(0.0),
+            seq.join(" ")
+        );
+    }
+    for p in plans {
+        text += &format!(
+            "\n{} legs:\n{}",
+            p.planner.as_deref().unwrap_or("-"),
+            legs_table(&p.legs)
+        );
+    }
+    text
+}
+
+/// `kessler plan` on a fleet scenario.
+pub fn run_plan(args: &PlanArgs, scenario: &FleetScenario) -> Result<()> {
+    if args.plot.is_some() {
+        bail!(
+            "--plot draws tours and campaigns; a fleet's pictures are `kessler fleet solve`'s \
+             (gantt.png, raan.png)"
+        );
+    }
+    let planners =
+        crate::planner_spec::build_list(&args.planner, args.policy.as_deref(), Objective::MinCost)?;
+    let mut outs = Vec::new();
+    let mut failures = Vec::new();
+    for NamedPlanner { label, planner, .. } in &planners {
+        match kessler_eval::run_planner(scenario, planner.as_ref(), args.seed) {
+            Ok((plan, timing)) => {
+                let problem = scenario.problem()?;
+                outs.push(PlanJson::new(
+                    label,
+                    &PlanFrame::of_problem(&problem),
+                    &plan,
+                    timing,
+                ));
+            }
+            Err(e) => failures.push(format!("{label}: {e:#}")),
+        }
+    }
+    if args.json {
+        emit_plans_json_text(&outs, &failures, &scenario.to_json())?;
+    } else {
+        emit(&(header(&args.scenario, scenario) + "\n" + &plans_table(&outs)))?;
+    }
+    report_failures(&failures, planners.len())
+}
+
+/// A fleet's `--sequence`: `launch` before each mission, then each target as `ID@T` (T: the
+/// rendezvous epoch, s after t0 — a plan's `arrive_s`) or `ID@T/R` (R: the final arc's
+/// complete revolutions; default the scenario's).
+fn parse_stops(text: &str, scenario: &FleetScenario) -> Result<Vec<FleetStop>> {
+    let f = scenario.fleet();
+    let mut stops: Vec<FleetStop> = Vec::new();
+    let mut launch_at: Option<usize> = None;
+    for tok in text
+        .split(|c: char| c.is_whitespace() || c == ',')
+        .filter(|s| !s.is_empty())
+    {
+        if tok.eq_ignore_ascii_case("launch") {
+            launch_at = Some(stops.len());
+            stops.push(FleetStop {
+                dest: Dest::Launch,
+                arrive_s: f64::NAN,
+                revs: 0,
+            });
+            continue;
+        }
+        let bad =
+            || anyhow!("--sequence: {tok:?} is neither `launch` nor ID@SECONDS or ID@SECONDS/REVS");
+        let (id, rest) = tok.split_once('@').ok_or_else(bad)?;
+        let (t, revs) = match rest.split_once('/') {
+            Some((t, r)) => (t, r.parse::<u32>().map_err(|_| bad())?),
+            None => (rest, f.flight.final_revs),
+        };
+        let id: u32 = id.parse().map_err(|_| bad())?;
+        let arrive_s: f64 = t.parse().map_err(|_| bad())?;
+        let index = f
+            .target_index(id)
+            .ok_or_else(|| anyhow!("--sequence: {id} is not a target of this scenario"))?;
+        // A launch's epoch is its mission's first rendezvous.
+        if let Some(k) = launch_at.take() {
+            stops[k].arrive_s = arrive_s;
+        }
+        stops.push(FleetStop {
+            dest: Dest::Object(index),
+            arrive_s,
+            revs,
+        });
+    }
+    if stops.is_empty() {
+        bail!("--sequence is empty");
+    }
+    Ok(stops)
+}
+
+/// `kessler score` on a fleet scenario: the stops flown under every mission rule and priced.
+pub fn run_score(args: &ScoreArgs, scenario: &FleetScenario) -> Result<()> {
+    let stops = parse_stops(&args.sequence, scenario)?;
+    let problem = scenario.problem()?;
+    let flight = problem
+        .fly_fleet(&stops, args.partial)
+        .map_err(|e| anyhow!("--sequence does not fly under the fleet's rules: {e}"))?;
+    let out = PlanJson::scored(&PlanFrame::of_problem(&problem), &flight);
+    if args.json {
+        return emit_json(&out);
+    }
+    let mut text = header(&args.scenario, scenario);
+    text += &format!(
+        "{} of {} targets removed by {} missions, Δv {:.4} km/s, cost {:.3} MEUR\n",
+        out.visits,
+        out.objects,
+        out.missions.as_ref().map_or(0, Vec::len),
+        out.total_dv_km_s,
+        out.cost_meur.unwrap_or(f64::NAN)
+    );
+    for (k, m) in out.missions.iter().flatten().enumerate() {
+        text += &format!(
+            "  mission {:>2}: {} debris, Δv {:.4} km/s, m0 {:.3} kg, {:.3} MEUR\n",
+            k + 1,
+            m.debris.len(),
+            m.dv_km_s,
+            m.m0_kg,
+            m.cost_meur
+        );
+    }
+    text += &legs_table(&out.legs);
+    emit(&text)
+}

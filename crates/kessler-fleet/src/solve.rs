@@ -1,0 +1,224 @@
+//! `kessler fleet solve` and `kessler fleet refly` as library calls: a campaign planned and
+//! flown into a folder of mission files that an interrupted run resumes from.
+//!
+//! The folder holds `mission-NN.txt` (GTOC9's submission format), `problem.json` (where the
+//! problem comes from, for `fleet check`), `scenario.json` (the same problem as a fleet
+//! scenario, for `kessler plan` and `score`) and `.fleet/`: `plan.json` (the campaign as
+//! planned) and two fingerprints — the plan's (its search inputs) and the flight's (the search
+//! inputs and how legs are flown). A plan is reused only with the same search inputs, mission
+//! files only with the same flight inputs too; anything else is refused, naming what changed.
+
+use std::path::{Path, PathBuf};
+
+use kessler_io::Fingerprint;
+use kessler_planners::fleet::campaign::{
+    CampaignError, CampaignEvent, CampaignStore, Flight, fly_campaign, plan_and_fly,
+};
+use kessler_planners::fleet::planned::{PlannedCampaign, SearchOptions};
+use kessler_planners::fleet::realize::FlownMission;
+use kessler_planners::fleet::{FleetProblem, FleetSource};
+use kessler_planners::scenario::FleetScenario;
+
+use crate::check::mission_files;
+use crate::files::{MissionFileError, mission_text};
+
+/// Why a folder could not be solved into.
+#[derive(Debug, thiserror::Error)]
+pub enum SolveError {
+    #[error("{0}")]
+    Io(String),
+    #[error(transparent)]
+    Files(#[from] MissionFileError),
+    #[error("{0}; give --force to start afresh")]
+    Changed(String),
+    #[error(transparent)]
+    Campaign(#[from] CampaignError<String>),
+}
+
+fn io(what: &str, path: &Path, e: impl std::fmt::Display) -> SolveError {
+    SolveError::Io(format!("{what} {}: {e}", path.display()))
+}
+
+/// A `fleet solve` folder as a [`CampaignStore`]: the plan in `.fleet/plan.json`, each flown
+/// mission as its mission file.
+#[derive(Debug)]
+pub struct FolderStore {
+    out: PathBuf,
+    problem: FleetProblem,
+    /// Written into each mission file's title.
+    command: &'static str,
+}
+
+impl FolderStore {
+    fn plan_path(&self) -> PathBuf {
+        self.out.join(".fleet").join("plan.json")
+    }
+
+    fn mission_path(&self, k: usize) -> PathBuf {
+        self.out.join(format!("mission-{:02}.txt", k + 1))
+    }
+
+    fn remove_missions(&self) -> Result<(), String> {
+        let files = mission_files(&self.out).map_err(|e| e.to_string())?;
+        for f in files {
+            std::fs::remove_file(&f).map_err(|e| format!("removing {}: {e}", f.display()))?;
+        }
+        Ok(())
+    }
+}
+
+impl CampaignStore for FolderStore {
+    type Error = String;
+
+    fn plan(&mut self) -> Result<Option<PlannedCampaign>, String> {
+        let path = self.plan_path();
+        if !path.exists() {
+            return Ok(None);
+        }
+        let bytes = std::fs::read(&path).map_err(|e| format!("reading {}: {e}", path.display()))?;
+        serde_json::from_slice(&bytes)
+            .map(Some)
+            .map_err(|e| format!("reading {}: {e}", path.display()))
+    }
+
+    fn keep_plan(&mut self, plan: &PlannedCampaign) -> Result<(), String> {
+        let text = serde_json::to_string_pretty(plan).map_err(|e| e.to_string())?;
+        kessler_io::write_atomic(&self.plan_path(), text.as_bytes()).map_err(|e| e.to_string())
+    }
+
+    fn has_mission(&self, k: usize) -> bool {
+        self.mission_path(k).exists()
+    }
+
+    fn keep_mission(&mut self, k: usize, of: usize, m: &FlownMission) -> Result<(), String> {
+        let title = format!("{}: mission {} of {of}", self.command, k + 1);
+        let text = mission_text(&self.problem, m, &title);
+        kessler_io::write_atomic(&self.mission_path(k), text.as_bytes()).map_err(|e| e.to_string())
+    }
+
+    fn discard(&mut self) -> Result<(), String> {
+        self.remove_missions()?;
+        let path = self.plan_path();
+        std::fs::remove_file(&path).map_err(|e| format!("removing {}: {e}", path.display()))
+    }
+}
+
+/// What `fleet solve` is asked.
+#[derive(Debug, Clone)]
+pub struct SolveSpec {
+    pub source: FleetSource,
+    /// The search settings tried (the campaign of least estimated J is kept).
+    pub settings: Vec<SearchOptions>,
+    pub flight: Flight,
+    pub out: PathBuf,
+    /// Start afresh, replacing what the folder holds.
+    pub force: bool,
+}
+
+/// Plans and flies `spec`'s campaign into its folder, resuming what an earlier run with the
+/// same inputs left there. Returns the problem (for the check and the report).
+pub fn solve(
+    spec: &SolveSpec,
+    events: &(dyn Fn(CampaignEvent) + Sync),
+) -> Result<FleetProblem, SolveError> {
+    let mut problem = spec
+        .source
+        .load()
+        .map_err(|e| SolveError::Io(e.to_string()))?;
+    problem.flight = spec.flight.legs;
+    let out = &spec.out;
+    let state = out.join(".fleet");
+    let plan_path = state.join("plan.json");
+    let existing = out.is_dir() && (!mission_files(out)?.is_empty() || plan_path.exists());
+    let mut store = FolderStore {
+        out: out.clone(),
+        problem: problem.clone(),
+        command: "kessler fleet solve",
+    };
+    if existing && spec.force {
+        store.remove_missions().map_err(SolveError::Io)?;
+        if plan_path.exists() {
+            std::fs::remove_file(&plan_path).map_err(|e| io("removing", &plan_path, e))?;
+        }
+    }
+    std::fs::create_dir_all(&state).map_err(|e| io("creating", &state, e))?;
+    check_fingerprints(spec, out)?;
+    write_json(&out.join("problem.json"), &spec.source)?;
+    let scenario =
+        FleetScenario::new(problem.clone()).map_err(|e| SolveError::Io(e.to_string()))?;
+    kessler_io::write_atomic(&out.join("scenario.json"), scenario.to_json().as_bytes())
+        .map_err(|e| io("writing", &out.join("scenario.json"), e))?;
+    plan_and_fly(&problem, &spec.settings, &spec.flight, &mut store, events)?;
+    Ok(problem)
+}
+
+/// Two stages, two fingerprints: the plan depends on the search's inputs, the mission files
+/// also on the flight's.
+fn check_fingerprints(spec: &SolveSpec, out: &Path) -> Result<(), SolveError> {
+    let search_fp = Fingerprint::new()
+        .with("kessler_version", env!("CARGO_PKG_VERSION"))
+        .with("problem", &spec.source)
+        .with("settings", &spec.settings);
+    let flight_fp = search_fp
+        .clone()
+        .with("polish_evaluations", spec.flight.legs.polish_evaluations)
+        .with("final_revs", spec.flight.legs.final_revs)
+        .with("refine_shifts_days", &spec.flight.refine_shifts_days);
+    let state = out.join(".fleet");
+    let plan_exists = state.join("plan.json").exists();
+    search_fp
+        .check_or_store(
+            &state.join("fingerprint.json"),
+            plan_exists && !spec.force,
+            false,
+        )
+        .map_err(|e| SolveError::Changed(e.to_string()))?;
+    let flown = !mission_files(out)?.is_empty();
+    flight_fp
+        .check_or_store(&state.join("flight.json"), flown && !spec.force, false)
+        .map_err(|e| SolveError::Changed(e.to_string()))?;
+    Ok(())
+}
+
+fn write_json<T: serde::Serialize>(path: &Path, value: &T) -> Result<(), SolveError> {
+    let text = serde_json::to_string_pretty(value).map_err(|e| io("writing", path, e))?;
+    kessler_io::write_atomic(path, text.as_bytes()).map_err(|e| io("writing", path, e))
+}
+
+/// Flies a published campaign's plan (its debris order and epochs) into `out` as mission
+/// files: every mission flown even where it needs more propellant than the spacecraft
+/// carries (the checker then says so, and J stays comparable). `Err` names a leg that could
+/// not be flown.
+pub fn refly(
+    problem: &FleetProblem,
+    plan: &PlannedCampaign,
+    flight: &Flight,
+    out: &Path,
+    force: bool,
+    events: &(dyn Fn(CampaignEvent) + Sync),
+) -> Result<(), SolveError> {
+    let mut uncapped = problem.clone();
+    uncapped.mass.max_propellant_kg = f64::INFINITY;
+    uncapped.flight = flight.legs;
+    let mut store = FolderStore {
+        out: out.to_path_buf(),
+        problem: uncapped.clone(),
+        // The title `fleet solve` has always written, refly included: the files stay the same.
+        command: "kessler fleet solve",
+    };
+    if out.is_dir() && !mission_files(out)?.is_empty() {
+        if !force {
+            return Err(SolveError::Io(format!(
+                "{} holds mission files; give --force to replace them",
+                out.display()
+            )));
+        }
+        store.remove_missions().map_err(SolveError::Io)?;
+    }
+    std::fs::create_dir_all(out).map_err(|e| io("creating", out, e))?;
+    write_json(&out.join("problem.json"), &FleetSource::gtoc9())?;
+    match fly_campaign(&uncapped, plan, flight, &mut store, events)? {
+        None => Ok(()),
+        Some(why) => Err(SolveError::Io(why.to_string())),
+    }
+}
