@@ -4,10 +4,8 @@ copy of it."""
 
 from __future__ import annotations
 
-import json
 import pickle
 import shutil
-import subprocess
 
 import pytest
 
@@ -60,13 +58,8 @@ def test_a_fleet_plan_scores_to_its_cost_and_matches_the_cli(fleet, cli, tmp_pat
 
     path = tmp_path / "fleet.json"
     path.write_text(fleet.to_json())
-    out = subprocess.run(
-        [str(cli), "plan", "--scenario", str(path), "--planner", "fleet-greedy", "--json"],
-        capture_output=True,
-        text=True,
-        check=True,
-    )
-    [cli_plan] = json.loads(out.stdout)["plans"]
+    out = cli("plan", "--scenario", str(path), "--planner", "fleet-greedy", "--json")
+    [cli_plan] = out["plans"]
     assert cli_plan["sequence"] == plan.sequence
     assert cli_plan["cost_meur"] == plan.cost_meur
     assert set(cli_plan) >= {"ttr_s", "weight", "refuels", "legs", "missions", "cost_meur"}
