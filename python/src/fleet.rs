@@ -5,8 +5,8 @@
 use std::path::PathBuf;
 use std::sync::Arc;
 
-use kessler_eval::{PlanFrame, PlanJson};
 use kessler_fleet::check::check_dir;
+use kessler_planfile::{PlanFrame, PlanJson};
 use kessler_planners::fleet::{FleetSource, FleetStop};
 use kessler_planners::scenario::{FleetScenario, sample_fleets};
 use kessler_planners::{Dest, Objective};

@@ -14,12 +14,13 @@ use std::sync::{Arc, Mutex, MutexGuard, PoisonError};
 
 use glam::DVec3;
 use kessler_eval::summary::write_evaluation_report;
-use kessler_eval::{EvalOptions, LegJson, NamedScenario, PlanFrame, PlanJson, Progress};
+use kessler_eval::{EvalOptions, NamedScenario, Progress};
 use kessler_learn::{
     DebrisEnv, EpisodeSource, Opened, PointerConfig, TrainConfig, TrainRun, TrainSpec, WarmStart,
 };
 use kessler_orbits::time::{format_utc, parse_utc};
 use kessler_orbits::{Catalog, LoadOptions, NoradId, read_catalog_bytes};
+use kessler_planfile::{LegJson, PlanFrame, PlanJson};
 use kessler_planners::Dest;
 use kessler_planners::scenario::sampling::DEFAULT_SPLIT_SEED;
 use kessler_planners::scenario::{
@@ -758,7 +759,7 @@ fn _chaser_states(
                 scenario.objective()
             ))
         })?;
-        let path = kessler_eval::trajectory::Trajectory::new(&problem, &flight.stops)
+        let path = kessler_trajectory::trajectory::Trajectory::new(&problem, &flight.stops)
             .map_err(value_error)?;
         times
             .iter()
@@ -935,8 +936,8 @@ fn leg_json(env: &DebrisEnv, step: &kessler_learn::Step, from: Option<usize>, to
     };
     let norad = |i: usize| oracle.objects().get(i).map_or(0, |o| o.norad);
     let from = match from {
-        None => kessler_eval::LegFrom::Parking("parking".into()),
-        Some(i) => kessler_eval::LegFrom::Object(norad(i)),
+        None => kessler_planfile::LegFrom::Parking("parking".into()),
+        Some(i) => kessler_planfile::LegFrom::Object(norad(i)),
     };
     let leg = LegJson::new(from, norad(to), &oracle.t0(), &step.leg);
     serde_json::to_string(&leg).unwrap_or_else(|_| String::from("null"))
@@ -1244,7 +1245,7 @@ impl PyCampaignEnv {
             // step's are the last.
             let legs = match env.problem() {
                 Some(p) => {
-                    let all = kessler_eval::plan_json::legs_json_of(p, env.flown());
+                    let all = kessler_planfile::json::legs_json_of(p, env.flown());
                     let new = &all[all.len().saturating_sub(step.legs.len())..];
                     serde_json::to_string(new).unwrap_or_else(|_| "[]".into())
                 }

@@ -5,9 +5,9 @@ use std::sync::Arc;
 
 use anyhow::{Result, anyhow, bail};
 use clap::Args;
-use kessler_eval::{LegFrom, LegJson};
 use kessler_orbits::time::{format_utc, parse_utc};
 use kessler_orbits::{Catalog, CatalogObject, NoradId, ParkingOrbit};
+use kessler_planfile::{LegFrom, LegJson};
 use kessler_transfers::{LegOracle, Origin, PaperModel, PhasingModel, PorkchopGrid};
 use serde::Serialize;
 

@@ -4,9 +4,9 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Result, anyhow, bail};
 use clap::{Args, Subcommand};
-use kessler_eval::{LegJson, PlanFrame, PlanJson};
 use kessler_orbits::NoradId;
 use kessler_orbits::time::format_utc;
+use kessler_planfile::{LegJson, PlanFrame, PlanJson};
 use kessler_planners::scenario::{
     AnyScenario, FleetScenario, Mission, ModelSpec, Scenario, SequenceError, SplitName,
     sample_scenarios, sampling::DEFAULT_SPLIT_SEED, split_objects,

@@ -4,7 +4,7 @@
 use std::path::Path;
 
 use anyhow::{Result, anyhow, bail};
-use kessler_eval::{PlanFrame, PlanJson};
+use kessler_planfile::{PlanFrame, PlanJson};
 use kessler_planners::fleet::{FleetSource, FleetStop};
 use kessler_planners::scenario::{FleetScenario, sample_fleets};
 use kessler_planners::{Dest, NamedPlanner, Objective};

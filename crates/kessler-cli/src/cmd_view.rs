@@ -6,11 +6,11 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Result, bail};
 use clap::{Args, ValueEnum};
-use kessler_eval::export::{DEFAULT_STEP_S, ExportFormat, ExportMeta, export};
-use kessler_eval::plan_file::{PlanFile, read_plan_file};
-use kessler_eval::trajectory::Trajectory;
-use kessler_eval::view::{ViewPlan, view_html};
+use kessler_planfile::file::{PlanFile, read_plan_file};
 use kessler_planners::NamedPlanner;
+use kessler_trajectory::export::{DEFAULT_STEP_S, ExportFormat, ExportMeta, export};
+use kessler_trajectory::trajectory::Trajectory;
+use kessler_trajectory::view::{ViewPlan, view_html};
 
 use crate::cmd_plan::load_scenario;
 use crate::output::write_atomic_str;
@@ -62,7 +62,7 @@ fn planned_now(scenario_path: &Path, spec: &str, args: &ViewArgs) -> Result<Plan
             Ok((plan, _)) => {
                 let stops: Vec<_> = plan.stops.iter().map(|s| s.0).collect();
                 let flight = problem.fly(&stops, true)?;
-                plans.push(kessler_eval::plan_file::FlownPlan {
+                plans.push(kessler_planfile::file::FlownPlan {
                     planner: label.clone(),
                     stops,
                     flight,
@@ -216,7 +216,7 @@ pub struct ExportArgs {
 
 pub fn run_export(args: &ExportArgs) -> Result<()> {
     // Before any reading: a bad step is the first thing said.
-    kessler_eval::export::check_step(args.step_s)?;
+    kessler_trajectory::export::check_step(args.step_s)?;
     let mut inputs: Vec<&Path> = vec![&args.plan];
     inputs.extend(args.scenario.as_deref());
     kessler_io::check_output(&args.out, args.force, &inputs)?;

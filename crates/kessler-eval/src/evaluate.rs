@@ -13,6 +13,8 @@ use kessler_planners::scenario::{ProblemSource, Scenario};
 use kessler_planners::{NamedPlanner, Plan, PlanError, Planner};
 use rayon::prelude::*;
 
+use kessler_planfile::Timing;
+
 use crate::error::{EvalError, Result};
 use crate::rows::{FailureRow, ResultRow};
 use crate::shard::Shard;
@@ -222,15 +224,6 @@ fn scenario_change(old: &[NamedScenario], new: &[Scenario]) -> Option<String> {
     None
 }
 
-/// How long a run took: `exec_s` from start to complete sequence, legs included (the seed's
-/// execution time), of which `oracle_s` building the leg oracle (its SGP4 tables are filled
-/// lazily, so the legs themselves are in the planner's share).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Timing {
-    pub exec_s: f64,
-    pub oracle_s: f64,
-}
-
 /// Runs one planner on a fresh oracle (so no planner profits from another's cached legs) and
 /// times it.
 pub fn run_planner<S: ProblemSource + ?Sized>(
@@ -290,8 +283,8 @@ fn result_row(
         total_dv_km_s: plan.dv_km_s,
         exec_s: timing.exec_s,
         // The stops as flown: a depot stop is part of what flies.
-        sequence: crate::plan_json::stop_ids(
-            &crate::plan_json::PlanFrame::of_scenario(&named.scenario),
+        sequence: kessler_planfile::stop_ids(
+            &kessler_planfile::PlanFrame::of_scenario(&named.scenario),
             &plan.stops,
         )
         .iter()

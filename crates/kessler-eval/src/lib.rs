@@ -30,12 +30,9 @@ pub mod campaign_eval;
 mod campaign_plot;
 mod error;
 mod evaluate;
-pub mod export;
 pub mod findings;
 pub mod html;
 mod merge;
-pub mod plan_file;
-pub mod plan_json;
 pub mod plan_plot;
 mod planes;
 pub mod plot;
@@ -44,8 +41,6 @@ mod rows;
 mod shard;
 pub mod stats;
 pub mod summary;
-pub mod trajectory;
-pub mod view;
 
 pub use campaign_eval::{
     CAMPAIGN_PLANNERS, CampaignStudy, campaign_catalogs, campaign_summary_markdown,
@@ -54,12 +49,11 @@ pub use campaign_eval::{
 pub use error::{EvalError, Result};
 pub use evaluate::{
     DISTURBED_SUFFIX, EvalOptions, Evaluation, FAILURE_JOURNAL, FAILURES, FINGERPRINT, JOURNAL,
-    MAX_DISTURB_MEAN_S, NamedScenario, Progress, RESULTS, SHARD, Timing, disturbance, evaluate,
+    MAX_DISTURB_MEAN_S, NamedScenario, Progress, RESULTS, SHARD, disturbance, evaluate,
     fingerprint, load_scenarios, one_objective, place_scenarios, run_disturbed, run_planner,
     scenario_files, write_scenarios,
 };
 pub use merge::{MergeOptions, Merged, merge_shards};
-pub use plan_json::{LegFrom, LegJson, MissionJson, PlanFrame, PlanJson, legs_json};
 pub use reproduce::{
     DEFAULT_PLANNERS, PolicySource, SEED_NUMBERS, Study, StudyOutcome, StudyProgress,
     eval_scenarios, reproduce, seed_comparison, training_dir,

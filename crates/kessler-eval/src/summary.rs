@@ -432,12 +432,13 @@ pub fn write_view_section(
     let Some(scenario) = scenarios.iter().find(|s| &s.name == name) else {
         return Ok(String::new());
     };
-    let picked: Vec<&ResultRow> = planners
+    let picked: Vec<(String, Vec<kessler_planners::Dest>)> = planners
         .iter()
         .filter_map(|p| rows.iter().find(|r| &r.scenario == name && &r.planner == p))
+        .filter_map(|r| Some((r.planner.clone(), r.stops(&scenario.scenario).ok()?)))
         .collect();
     let title = format!("kessler view — {name}");
-    let html = crate::view::rows_view_html(&scenario.scenario, &picked, &title)
+    let html = kessler_trajectory::view::stops_view_html(&scenario.scenario, &picked, &title)
         .map_err(|e| crate::EvalError::Invalid(format!("the 3D view of {name}: {e}")))?;
     let Some(html) = html else {
         return Ok(String::new());

@@ -6,14 +6,14 @@
 
 use std::path::Path;
 
-use kessler_eval::export::{ExportFormat, ExportMeta, export};
-use kessler_eval::trajectory::{SegmentKind, Trajectory, TrajectoryError, state_of};
-use kessler_eval::view::{ViewPlan, view_data, view_html};
 use kessler_orbits::{Catalog, LoadOptions};
 use kessler_planners::scenario::{
     Mission, ModelSpec, Refuel, Scenario, sample_scenarios, split_objects,
 };
 use kessler_planners::{Flight, PlannerRegistry, Problem};
+use kessler_trajectory::export::{ExportFormat, ExportMeta, export};
+use kessler_trajectory::trajectory::{SegmentKind, Trajectory, TrajectoryError, state_of};
+use kessler_trajectory::view::{ViewPlan, view_data, view_html};
 use kessler_transfers::{Origin, PhasingModel};
 
 const IRIDIUM: &str = concat!(

@@ -11,7 +11,14 @@ use kessler_planners::{Dest, Flight, Limit, MissionCost, Outcome, Plan, Problem,
 use kessler_transfers::{Branch, Leg};
 use serde::Serialize;
 
-use crate::Timing;
+/// How long a run took: `exec_s` from start to complete sequence, legs included (the seed's
+/// execution time), of which `oracle_s` building the leg oracle (its SGP4 tables are filled
+/// lazily, so the legs themselves are in the planner's share).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Timing {
+    pub exec_s: f64,
+    pub oracle_s: f64,
+}
 
 /// Where a leg starts or ends: an object's NORAD id (a JSON number), or an orbit by name (the
 /// string `parking` or `depot`, or the parking-orbit spec `leg --from` was given).

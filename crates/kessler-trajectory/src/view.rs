@@ -21,25 +21,23 @@ use serde_json::{Value, json};
 
 use crate::trajectory::{SegmentKind, Trajectory, TrajectoryError, origin_name, state_of};
 
-/// A page of every given row's plan of one scenario (evaluate's and reproduce's view per
-/// setting): each row's `sequence` re-flown on `scenario`. Rows that do not fly are left out.
-pub fn rows_view_html(
+/// A page of every given plan of one scenario (evaluate's and reproduce's view per setting):
+/// each (planner, stops) re-flown on `scenario`. Plans that do not fly are left out.
+pub fn stops_view_html(
     scenario: &Scenario,
-    rows: &[&crate::rows::ResultRow],
+    plans: &[(String, Vec<kessler_planners::Dest>)],
     title: &str,
 ) -> Result<Option<String>, TrajectoryError> {
     let Ok(problem) = scenario.problem() else {
         return Ok(None);
     };
     let mut flights = Vec::new();
-    for r in rows {
-        if let Some(flight) = r
-            .stops(scenario)
-            .ok()
+    for (planner, stops) in plans {
+        if let Some(flight) = Some(stops)
             .filter(|s| !s.is_empty())
-            .and_then(|s| problem.fly(&s, true).ok())
+            .and_then(|s| problem.fly(s, true).ok())
         {
-            flights.push((r.planner.clone(), flight));
+            flights.push((planner.clone(), flight));
         }
     }
     if flights.is_empty() {
