@@ -6,7 +6,7 @@ use anyhow::{Result, anyhow, bail};
 use clap::{Args, Subcommand};
 use kessler_orbits::NoradId;
 use kessler_orbits::time::format_utc;
-use kessler_planfile::{LegJson, PlanFrame, PlanJson};
+use kessler_planfile::{PlanFrame, PlanJson};
 use kessler_planners::scenario::{
     AnyScenario, FleetScenario, Mission, ModelSpec, Scenario, SequenceError, SplitName,
     sample_scenarios, sampling::DEFAULT_SPLIT_SEED, split_objects,
@@ -18,6 +18,7 @@ use crate::catalog_source::{CatalogArgs, resolve_catalog};
 use crate::mission_args::MissionArgs;
 use crate::model_args::ModelArgs;
 use crate::output::{emit, emit_json};
+use crate::plan_print::{emit_plans_json_text, legs_table, report_failures};
 
 #[derive(Subcommand, Debug)]
 pub enum ScenarioCommand {
@@ -229,20 +230,6 @@ pub(crate) fn migration_note(what: &str, version: u32) -> String {
     )
 }
 
-pub(crate) fn legs_table(legs: &[LegJson]) -> String {
-    let mut s = format!(
-        "  {:>8} {:>8} {:>24} {:>24} {:>9} {:>9} {:>4} {:>9}\n",
-        "from", "to", "depart (UTC)", "arrive (UTC)", "wait_s", "tof_s", "revs", "dv_km_s"
-    );
-    for l in legs {
-        s += &format!(
-            "  {:>8} {:>8} {:>24} {:>24} {:>9.1} {:>9.1} {:>4} {:>9.4}\n",
-            l.from, l.to, l.depart_utc, l.arrive_utc, l.wait_s, l.tof_s, l.revs, l.dv_km_s
-        );
-    }
-    s
-}
-
 /// `plan --json`: `{"plans": [...], "errors": [...], "scenario": {...}}` (no `errors` when
 /// every planner planned).
 /// The scenario rides along, so that `kessler view` and `kessler export` can re-fly the plans
@@ -253,38 +240,6 @@ pub(crate) fn emit_plans_json<T: Serialize>(
     scenario: &Scenario,
 ) -> Result<()> {
     emit_plans_json_text(plans, errors, &scenario.to_json())
-}
-
-/// [`emit_plans_json`] with the scenario as its file's text (of either kind).
-pub(crate) fn emit_plans_json_text<T: Serialize>(
-    plans: &[T],
-    errors: &[String],
-    scenario: &str,
-) -> Result<()> {
-    #[derive(Serialize)]
-    struct Out<'a, T> {
-        plans: &'a [T],
-        #[serde(skip_serializing_if = "<[String]>::is_empty")]
-        errors: &'a [String],
-        scenario: serde_json::Value,
-    }
-    let scenario = serde_json::from_str(scenario)?;
-    emit_json(&Out {
-        plans,
-        errors,
-        scenario,
-    })
-}
-
-/// Every planner's failure on stderr, and a non-zero exit when there was one.
-pub(crate) fn report_failures(failures: &[String], planners: usize) -> Result<()> {
-    for f in failures {
-        eprintln!("error: {f}");
-    }
-    if !failures.is_empty() {
-        bail!("{} of {planners} planner(s) found no plan", failures.len());
-    }
-    Ok(())
 }
 
 /// The scenario's header line: objects, epoch, objective and limits, model.
@@ -384,7 +339,15 @@ pub fn run_plan(args: &PlanArgs) -> Result<()> {
         kessler_io::check_output(plot, args.force, &inputs)?;
     }
     if let Some(fleet) = fleet_scenario(&args.scenario)? {
-        return crate::cmd_plan_fleet::run_plan(args, &fleet);
+        let ask = crate::cmd_plan_fleet::PlanAsk {
+            path: &args.scenario,
+            planner: &args.planner,
+            policy: args.policy.as_deref(),
+            seed: args.seed,
+            json: args.json,
+            plot: args.plot.is_some(),
+        };
+        return crate::cmd_plan_fleet::run_plan(&ask, &fleet);
     }
     let scenario = load_scenario(&args.scenario)?;
     let planners = crate::planner_spec::build_list(
@@ -497,7 +460,11 @@ pub(crate) fn fleet_scenario(path: &Path) -> Result<Option<FleetScenario>> {
 
 pub fn run_score(args: &ScoreArgs) -> Result<()> {
     if let Some(fleet) = fleet_scenario(&args.scenario)? {
-        return crate::cmd_plan_fleet::run_score(args, &fleet);
+        return crate::cmd_plan_fleet::run_score(
+            &args.scenario,
+            (&args.sequence, args.partial, args.json),
+            &fleet,
+        );
     }
     let scenario = load_scenario(&args.scenario)?;
     let stops = parse_stops(&args.sequence, &scenario, &args.scenario)?;

@@ -9,8 +9,8 @@ use kessler_planners::fleet::{FleetSource, FleetStop};
 use kessler_planners::scenario::{FleetScenario, sample_fleets};
 use kessler_planners::{Dest, NamedPlanner, Objective};
 
-use crate::cmd_plan::{PlanArgs, ScoreArgs, emit_plans_json_text, legs_table, report_failures};
 use crate::output::{emit, emit_json, write_atomic_str};
+use crate::plan_print::{emit_plans_json_text, legs_table, report_failures};
 
 /// Writes `count` fleet scenarios of `size` targets of `source`'s problem to `out`.
 pub fn sample(
@@ -82,16 +82,25 @@ fn plans_table(plans: &[PlanJson]) -> String {
     text
 }
 
+/// What `kessler plan` was asked, for a fleet scenario.
+pub struct PlanAsk<'a> {
+    pub path: &'a Path,
+    pub planner: &'a str,
+    pub policy: Option<&'a Path>,
+    pub seed: u64,
+    pub json: bool,
+    pub plot: bool,
+}
+
 /// `kessler plan` on a fleet scenario.
-pub fn run_plan(args: &PlanArgs, scenario: &FleetScenario) -> Result<()> {
-    if args.plot.is_some() {
+pub fn run_plan(args: &PlanAsk, scenario: &FleetScenario) -> Result<()> {
+    if args.plot {
         bail!(
             "--plot draws tours and campaigns; a fleet's pictures are `kessler fleet solve`'s \
              (gantt.png, raan.png)"
         );
     }
-    let planners =
-        crate::planner_spec::build_list(&args.planner, args.policy.as_deref(), Objective::MinCost)?;
+    let planners = crate::planner_spec::build_list(args.planner, args.policy, Objective::MinCost)?;
     let mut outs = Vec::new();
     let mut failures = Vec::new();
     for NamedPlanner { label, planner, .. } in &planners {
@@ -111,7 +120,7 @@ pub fn run_plan(args: &PlanArgs, scenario: &FleetScenario) -> Result<()> {
     if args.json {
         emit_plans_json_text(&outs, &failures, &scenario.to_json())?;
     } else {
-        emit(&(header(&args.scenario, scenario) + "\n" + &plans_table(&outs)))?;
+        emit(&(header(args.path, scenario) + "\n" + &plans_table(&outs)))?;
     }
     report_failures(&failures, planners.len())
 }
@@ -165,17 +174,21 @@ fn parse_stops(text: &str, scenario: &FleetScenario) -> Result<Vec<FleetStop>> {
 }
 
 /// `kessler score` on a fleet scenario: the stops flown under every mission rule and priced.
-pub fn run_score(args: &ScoreArgs, scenario: &FleetScenario) -> Result<()> {
-    let stops = parse_stops(&args.sequence, scenario)?;
+pub fn run_score(
+    path: &Path,
+    (sequence, partial, json): (&str, bool, bool),
+    scenario: &FleetScenario,
+) -> Result<()> {
+    let stops = parse_stops(sequence, scenario)?;
     let problem = scenario.problem()?;
     let flight = problem
-        .fly_fleet(&stops, args.partial)
+        .fly_fleet(&stops, partial)
         .map_err(|e| anyhow!("--sequence does not fly under the fleet's rules: {e}"))?;
     let out = PlanJson::scored(&PlanFrame::of_problem(&problem), &flight);
-    if args.json {
+    if json {
         return emit_json(&out);
     }
-    let mut text = header(&args.scenario, scenario);
+    let mut text = header(path, scenario);
     text += &format!(
         "{} of {} targets removed by {} missions, Δv {:.4} km/s, cost {:.3} MEUR\n",
         out.visits,

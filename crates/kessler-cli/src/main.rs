@@ -24,6 +24,7 @@ mod cmd_view;
 mod mission_args;
 mod model_args;
 mod output;
+mod plan_print;
 mod planner_spec;
 
 #[derive(Parser, Debug)]

@@ -28,6 +28,10 @@ use kessler_orbits::j2::{J2Error, J2Model, SecularJ2Orbit};
 
 use crate::j2_leg::{J2Leg, J2LegError, Shooting, best_j2_leg};
 use crate::minimise::nelder_mead;
+use crate::model::{
+    Leg, LegError, ModelParamError, TransferModel, check, finite_non_negative, finite_pos,
+};
+use crate::track::Track;
 
 const DAY_S: f64 = 86_400.0;
 
@@ -420,4 +424,53 @@ pub fn fly(
         final_revs: leg.revs,
         delta_a_km: da,
     })
+}
+
+/// The transfer model of a fleet problem (GTOC9's long legs, this module): a leg's
+/// epochs are decisions of the plan, not consequences of a ready time, and its cost is the
+/// mission's launch mass, so the fleet planners choose legs and epochs together and fly them
+/// with [`drift_leg`]. Asked for a leg by ready time it says so
+/// ([`LegError::ChosenWithEpochs`]); its other figures are the fleet rules'.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DriftModel {
+    /// The most time from one rendezvous to the next, s (GTOC9's ΔtR).
+    pub max_leg_s: f64,
+    /// The least time at each target, s (GTOC9's t_w).
+    pub stay_s: f64,
+}
+
+impl TransferModel for DriftModel {
+    fn name(&self) -> &'static str {
+        "drift"
+    }
+    fn leg(
+        &self,
+        _chaser: &dyn Track,
+        _target: &dyn Track,
+        _ready_s: f64,
+    ) -> Result<Leg, LegError> {
+        Err(LegError::ChosenWithEpochs { model: self.name() })
+    }
+    fn max_leg_duration_s(&self) -> f64 {
+        self.max_leg_s
+    }
+    fn service_time_s(&self) -> f64 {
+        self.stay_s
+    }
+    fn validate(&self) -> Result<(), ModelParamError> {
+        check(
+            "drift",
+            "max_leg_s",
+            self.max_leg_s,
+            finite_pos(self.max_leg_s),
+            "must be a finite number > 0",
+        )?;
+        check(
+            "drift",
+            "stay_s",
+            self.stay_s,
+            finite_non_negative(self.stay_s),
+            "must be a finite number ≥ 0",
+        )
+    }
 }

@@ -29,13 +29,14 @@ pub mod tour;
 pub mod track;
 
 pub use bound::dv_lower_bound_km_s;
+pub use drift_leg::DriftModel;
 pub use lambert::{
     Branch, BranchStart, LambertArc, LambertBranches, LambertSolveError, solve_lambert,
     solve_lambert_each, solve_lambert_single, two_impulse_dv,
 };
 pub use model::{
-    DriftModel, Leg, LegError, MAX_GRID_POINTS, MinTimeModel, ModelParamError, PaperModel,
-    PorkchopGrid, TransferModel,
+    Leg, LegError, MAX_GRID_POINTS, MinTimeModel, ModelParamError, PaperModel, PorkchopGrid,
+    TransferModel,
 };
 pub use oracle::{LegOracle, Origin};
 pub use paper_search::COARSE_STRIDE;

@@ -151,11 +151,11 @@ pub(crate) fn check(
     }
 }
 
-fn finite_pos(x: f64) -> bool {
+pub(crate) fn finite_pos(x: f64) -> bool {
     x.is_finite() && x > 0.0
 }
 
-fn finite_non_negative(x: f64) -> bool {
+pub(crate) fn finite_non_negative(x: f64) -> bool {
     x.is_finite() && x >= 0.0
 }
 
@@ -761,54 +761,5 @@ impl PorkchopGrid {
             .filter(|(_, v)| v.is_finite())
             .min_by(|a, b| a.1.total_cmp(b.1))
             .map(|(k, v)| (self.departures_s[k / nt], self.tofs_s[k % nt], *v))
-    }
-}
-
-/// The transfer model of a fleet problem (GTOC9's long legs, [`crate::drift_leg`]): a leg's
-/// epochs are decisions of the plan, not consequences of a ready time, and its cost is the
-/// mission's launch mass, so the fleet planners choose legs and epochs together and fly them
-/// with [`crate::drift_leg::drift_leg`]. Asked for a leg by ready time it says so
-/// ([`LegError::ChosenWithEpochs`]); its other figures are the fleet rules'.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct DriftModel {
-    /// The most time from one rendezvous to the next, s (GTOC9's ΔtR).
-    pub max_leg_s: f64,
-    /// The least time at each target, s (GTOC9's t_w).
-    pub stay_s: f64,
-}
-
-impl TransferModel for DriftModel {
-    fn name(&self) -> &'static str {
-        "drift"
-    }
-    fn leg(
-        &self,
-        _chaser: &dyn Track,
-        _target: &dyn Track,
-        _ready_s: f64,
-    ) -> Result<Leg, LegError> {
-        Err(LegError::ChosenWithEpochs { model: self.name() })
-    }
-    fn max_leg_duration_s(&self) -> f64 {
-        self.max_leg_s
-    }
-    fn service_time_s(&self) -> f64 {
-        self.stay_s
-    }
-    fn validate(&self) -> Result<(), ModelParamError> {
-        check(
-            "drift",
-            "max_leg_s",
-            self.max_leg_s,
-            finite_pos(self.max_leg_s),
-            "must be a finite number > 0",
-        )?;
-        check(
-            "drift",
-            "stay_s",
-            self.stay_s,
-            finite_non_negative(self.stay_s),
-            "must be a finite number ≥ 0",
-        )
     }
 }
