@@ -21,7 +21,7 @@ pub(crate) fn legs_table(legs: &[LegJson]) -> String {
     s
 }
 
-/// [`emit_plans_json`] with the scenario as its file's text (of either kind).
+/// `plan --json` of plans of any kind, with their scenario file's text (of either kind).
 pub(crate) fn emit_plans_json_text<T: Serialize>(
     plans: &[T],
     errors: &[String],

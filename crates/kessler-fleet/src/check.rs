@@ -77,295 +77,353 @@ impl CampaignReport {
     }
 }
 
-/// Checks one mission's events.
-pub fn check_mission(problem: &FleetProblem, file: &str, events: &[MissionEvent]) -> MissionReport {
-    let rules = &problem.rules;
-    let model = &problem.model;
-    let mut report = MissionReport {
-        file: file.to_string(),
-        targets: vec![],
-        arrivals_day: vec![],
-        transfers_dv_km_s: vec![],
-        m0_kg: None,
-        cost_meur: None,
-        worst_miss_km: 0.0,
-        worst_dv_error_km_s: 0.0,
-        violations: vec![],
-    };
-    let mut broken = |rule: &'static str, line: usize, message: String, r: &mut MissionReport| {
-        r.violations.push(Violation {
+/// One mission's check as it goes through the events: the report so far, where the
+/// spacecraft is (the debris it co-orbits, since when) or, in flight, its state after the last
+/// impulse, that impulse's epoch and the transfer's Δv so far.
+struct MissionCheck<'a> {
+    problem: &'a FleetProblem,
+    file: &'a str,
+    report: MissionReport,
+    current: i64,
+    arrived: f64,
+    flying: Option<(StateVector, f64, f64)>,
+}
+
+fn m_s(km: f64) -> f64 {
+    km * 1000.0
+}
+
+/// Whether the check goes on after an event (a broken structure stops it).
+type Go = bool;
+
+impl<'a> MissionCheck<'a> {
+    fn new(problem: &'a FleetProblem, file: &'a str) -> Self {
+        Self {
+            problem,
+            file,
+            report: MissionReport {
+                file: file.to_string(),
+                targets: vec![],
+                arrivals_day: vec![],
+                transfers_dv_km_s: vec![],
+                m0_kg: None,
+                cost_meur: None,
+                worst_miss_km: 0.0,
+                worst_dv_error_km_s: 0.0,
+                violations: vec![],
+            },
+            current: -1,
+            arrived: f64::NAN,
+            flying: None,
+        }
+    }
+
+    fn broken(&mut self, rule: &'static str, line: usize, message: String) {
+        self.report.violations.push(Violation {
             rule,
-            file: file.to_string(),
+            file: self.file.to_string(),
             line: Some(line),
             message,
         });
-    };
-    let target_state = |id: i64, day: f64| -> Option<StateVector> {
-        let k = problem.target_index(u32::try_from(id).ok()?)?;
-        Some(problem.targets[k].state_at_day(model, day))
-    };
-    let (pos_tol, vel_tol) = (rules.position_tol_km, rules.velocity_tol_km_s);
-    let m_s = |km: f64| km * 1000.0;
-    let perigee =
-        |s: &StateVector,
-         line: usize,
-         r: &mut MissionReport,
-         broken: &mut dyn FnMut(&'static str, usize, String, &mut MissionReport)| {
-            if let Ok(e) = KeplerElements::from_state(s, model.mu_km3_s2) {
-                let rp = e.semi_major_axis_km * (1.0 - e.eccentricity);
-                if e.eccentricity >= 1.0 || rp < rules.min_perigee_km {
-                    broken(
-                        "perigee",
-                        line,
-                        format!(
-                            "after the impulse the perigee radius is {rp:.3} km (e = {:.6}), below {} km",
-                            e.eccentricity, rules.min_perigee_km
-                        ),
-                        r,
-                    );
-                }
+    }
+
+    fn target_state(&self, id: i64, day: f64) -> Option<StateVector> {
+        let k = self.problem.target_index(u32::try_from(id).ok()?)?;
+        Some(self.problem.targets[k].state_at_day(&self.problem.model, day))
+    }
+
+    fn tolerances(&self) -> (f64, f64) {
+        let r = &self.problem.rules;
+        (r.position_tol_km, r.velocity_tol_km_s)
+    }
+
+    fn perigee(&mut self, s: &StateVector, line: usize) {
+        let min_km = self.problem.rules.min_perigee_km;
+        if let Ok(e) = KeplerElements::from_state(s, self.problem.model.mu_km3_s2) {
+            let rp = e.semi_major_axis_km * (1.0 - e.eccentricity);
+            if e.eccentricity >= 1.0 || rp < min_km {
+                self.broken(
+                    "perigee",
+                    line,
+                    format!(
+                        "after the impulse the perigee radius is {rp:.3} km (e = {:.6}), below {min_km} km",
+                        e.eccentricity
+                    ),
+                );
+            }
+        }
+    }
+
+    /// The first event: the arrival at a debris, where the launch put the spacecraft.
+    fn first(&mut self, first: &MissionEvent) -> Go {
+        let Some(deb) = (first.id >= 0)
+            .then(|| self.target_state(first.id, first.epoch_day))
+            .flatten()
+        else {
+            self.broken(
+                "structure",
+                first.line,
+                format!(
+                    "the first event must be the arrival at a debris of the problem, not id {}",
+                    first.id
+                ),
+            );
+            return false;
+        };
+        let (pos_tol, vel_tol) = self.tolerances();
+        let dp = (first.state.position_km - deb.position_km).length();
+        let dv_after = (first.state.velocity_km_s + first.dv_km_s - deb.velocity_km_s).length();
+        if dp > pos_tol || dv_after > vel_tol {
+            self.broken(
+                "launch",
+                first.line,
+                format!(
+                    "the mission starts {:.3} m and {:.6} m/s from debris {} (tolerances {} m, {} m/s)",
+                    m_s(dp),
+                    m_s(dv_after),
+                    first.id,
+                    m_s(pos_tol),
+                    m_s(vel_tol)
+                ),
+            );
+        }
+        self.report.targets.push(first.id as u32);
+        self.report.arrivals_day.push(first.epoch_day);
+        self.current = first.id;
+        self.arrived = first.epoch_day;
+        true
+    }
+
+    /// The departure from the debris the spacecraft co-orbits.
+    fn departure(&mut self, ev: &MissionEvent) -> Go {
+        let current = self.current;
+        if ev.id != current {
+            self.broken(
+                "structure",
+                ev.line,
+                format!(
+                    "expected the departure from debris {current} (its id), found id {}",
+                    ev.id
+                ),
+            );
+            return false;
+        }
+        let stay = ev.epoch_day - self.arrived;
+        let stay_days = self.problem.rules.stay_days;
+        if stay < stay_days - 1e-9 {
+            self.broken(
+                "stay",
+                ev.line,
+                format!(
+                    "leaves debris {current} {stay:.6} days after reaching it; the rule is at least {stay_days} days"
+                ),
+            );
+        }
+        let Some(deb) = self.target_state(current, ev.epoch_day) else {
+            return false;
+        };
+        let (pos_tol, vel_tol) = self.tolerances();
+        let dp = (ev.state.position_km - deb.position_km).length();
+        let dvel = (ev.state.velocity_km_s - deb.velocity_km_s).length();
+        if dp > pos_tol || dvel > vel_tol {
+            self.broken(
+                "departure state",
+                ev.line,
+                format!(
+                    "the state is {:.3} m and {:.6} m/s from debris {current}, with which the spacecraft co-orbits",
+                    m_s(dp),
+                    m_s(dvel)
+                ),
+            );
+        }
+        let s = StateVector::new(deb.position_km, deb.velocity_km_s + ev.dv_km_s);
+        self.perigee(&s, ev.line);
+        self.flying = Some((s, ev.epoch_day, ev.dv_km_s.length()));
+        true
+    }
+
+    /// An event in flight: a deep-space manoeuvre or the arrival at the next debris, the
+    /// spacecraft flown to it from the last impulse.
+    fn in_flight(&mut self, ev: &MissionEvent, (s, t, dv_so_far): (StateVector, f64, f64)) -> Go {
+        let flown = match self
+            .problem
+            .model
+            .propagate(&s, (ev.epoch_day - t) * 86_400.0)
+        {
+            Ok(f) => f,
+            Err(e) => {
+                self.broken(
+                    "dynamics",
+                    ev.line,
+                    format!("the flight to this event failed: {e}"),
+                );
+                return false;
             }
         };
+        let (pos_tol, vel_tol) = self.tolerances();
+        let dp = (flown.position_km - ev.state.position_km).length();
+        let dvel = (flown.velocity_km_s - ev.state.velocity_km_s).length();
+        if dp > pos_tol || dvel > vel_tol {
+            self.broken(
+                "flown state",
+                ev.line,
+                format!(
+                    "the state in the file is {:.3} m and {:.6} m/s from the state flown from the previous impulse",
+                    m_s(dp),
+                    m_s(dvel)
+                ),
+            );
+        }
+        let dv_total = dv_so_far + ev.dv_km_s.length();
+        if ev.id == -1 {
+            let after = StateVector::new(flown.position_km, flown.velocity_km_s + ev.dv_km_s);
+            self.perigee(&after, ev.line);
+            self.flying = Some((after, ev.epoch_day, dv_total));
+            return true;
+        }
+        self.arrival(ev, &flown, dv_total)
+    }
+
+    /// The arrival at the next debris: the rendezvous within the tolerances, within the gap.
+    fn arrival(&mut self, ev: &MissionEvent, flown: &StateVector, dv_total: f64) -> Go {
+        let Some(deb) = self.target_state(ev.id, ev.epoch_day) else {
+            self.broken(
+                "unknown debris",
+                ev.line,
+                format!("id {} is not a debris of the problem", ev.id),
+            );
+            return false;
+        };
+        if self.report.targets.contains(&(ev.id as u32)) {
+            self.broken(
+                "repeated debris",
+                ev.line,
+                format!("debris {} is visited twice", ev.id),
+            );
+        }
+        let (pos_tol, vel_tol) = self.tolerances();
+        let miss = (flown.position_km - deb.position_km).length();
+        let verr = (flown.velocity_km_s + ev.dv_km_s - deb.velocity_km_s).length();
+        self.report.worst_miss_km = self.report.worst_miss_km.max(miss);
+        self.report.worst_dv_error_km_s = self.report.worst_dv_error_km_s.max(verr);
+        if miss > pos_tol {
+            self.broken(
+                "rendezvous position",
+                ev.line,
+                format!(
+                    "arrives {:.3} m from debris {}; the tolerance is {} m",
+                    m_s(miss),
+                    ev.id,
+                    m_s(pos_tol)
+                ),
+            );
+        }
+        if verr > vel_tol {
+            self.broken(
+                "rendezvous velocity",
+                ev.line,
+                format!(
+                    "after the impulse the velocity is {:.6} m/s from debris {}'s; the tolerance is {} m/s",
+                    m_s(verr),
+                    ev.id,
+                    m_s(vel_tol)
+                ),
+            );
+        }
+        let gap = ev.epoch_day - self.arrived;
+        let most = self.problem.rules.max_rendezvous_gap_days;
+        if gap > most + 1e-9 {
+            let current = self.current;
+            self.broken(
+                "rendezvous gap",
+                ev.line,
+                format!(
+                    "reaches debris {} {gap:.6} days after debris {current}; the rule is at most {most} days",
+                    ev.id
+                ),
+            );
+        }
+        self.report.targets.push(ev.id as u32);
+        self.report.arrivals_day.push(ev.epoch_day);
+        self.report.transfers_dv_km_s.push(dv_total);
+        self.current = ev.id;
+        self.arrived = ev.epoch_day;
+        self.flying = None;
+        true
+    }
+
+    /// The end: not in flight; the launch mass and cost, and the propellant rule.
+    fn finish(mut self, last_line: usize) -> MissionReport {
+        if self.flying.is_some() {
+            self.broken(
+                "structure",
+                last_line,
+                "the mission ends in flight: its last event must be an arrival at a debris".into(),
+            );
+            return self.report;
+        }
+        let problem = self.problem;
+        let mut report = self.report;
+        // The mass and cost are reported even when the propellant is too much (that is a
+        // broken rule of its own), so that J can be compared.
+        let uncapped = MassModel {
+            max_propellant_kg: f64::INFINITY,
+            ..problem.mass
+        };
+        if let Ok(m) = uncapped.launch_mass(&report.transfers_dv_km_s) {
+            report.m0_kg = Some(m.m0_kg);
+            report.cost_meur = Some(problem.cost.mission_meur(m.m0_kg, problem.mass.dry_kg));
+        }
+        if let Err(e) = problem.mass.launch_mass(&report.transfers_dv_km_s) {
+            report.violations.push(Violation {
+                rule: "propellant",
+                file: self.file.to_string(),
+                line: None,
+                message: e.to_string(),
+            });
+        }
+        report
+    }
+}
+
+/// Checks one mission's events.
+pub fn check_mission(problem: &FleetProblem, file: &str, events: &[MissionEvent]) -> MissionReport {
+    let mut check = MissionCheck::new(problem, file);
     let Some(first) = events.first() else {
-        report.violations.push(Violation {
+        check.report.violations.push(Violation {
             rule: "structure",
             file: file.to_string(),
             line: None,
             message: "the mission has no events".into(),
         });
-        return report;
+        return check.report;
     };
-    let Some(deb) = (first.id >= 0)
-        .then(|| target_state(first.id, first.epoch_day))
-        .flatten()
-    else {
-        broken(
-            "structure",
-            first.line,
-            format!(
-                "the first event must be the arrival at a debris of the problem, not id {}",
-                first.id
-            ),
-            &mut report,
-        );
-        return report;
-    };
-    let dp = (first.state.position_km - deb.position_km).length();
-    let dv_after = (first.state.velocity_km_s + first.dv_km_s - deb.velocity_km_s).length();
-    if dp > pos_tol || dv_after > vel_tol {
-        broken(
-            "launch",
-            first.line,
-            format!(
-                "the mission starts {:.3} m and {:.6} m/s from debris {} (tolerances {} m, {} m/s)",
-                m_s(dp),
-                m_s(dv_after),
-                first.id,
-                m_s(pos_tol),
-                m_s(vel_tol)
-            ),
-            &mut report,
-        );
+    if !check.first(first) {
+        return check.report;
     }
-    report.targets.push(first.id as u32);
-    report.arrivals_day.push(first.epoch_day);
-    let mut current = first.id;
-    let mut arrived = first.epoch_day;
-    let mut flying: Option<(StateVector, f64, f64)> = None; // state after the last impulse, its epoch, Δv so far
     let mut last_epoch = first.epoch_day;
     for ev in &events[1..] {
         if ev.epoch_day < last_epoch {
-            broken(
+            check.broken(
                 "epoch order",
                 ev.line,
                 format!(
                     "epoch {} is before the previous event's {}",
                     ev.epoch_day, last_epoch
                 ),
-                &mut report,
             );
-            return report;
+            return check.report;
         }
         last_epoch = ev.epoch_day;
-        match flying {
-            None => {
-                if ev.id != current {
-                    broken(
-                        "structure",
-                        ev.line,
-                        format!(
-                            "expected the departure from debris {current} (its id), found id {}",
-                            ev.id
-                        ),
-                        &mut report,
-                    );
-                    return report;
-                }
-                let stay = ev.epoch_day - arrived;
-                if stay < rules.stay_days - 1e-9 {
-                    broken(
-                        "stay",
-                        ev.line,
-                        format!(
-                            "leaves debris {current} {stay:.6} days after reaching it; the rule is at least {} days",
-                            rules.stay_days
-                        ),
-                        &mut report,
-                    );
-                }
-                let Some(deb) = target_state(current, ev.epoch_day) else {
-                    return report;
-                };
-                let dp = (ev.state.position_km - deb.position_km).length();
-                let dvel = (ev.state.velocity_km_s - deb.velocity_km_s).length();
-                if dp > pos_tol || dvel > vel_tol {
-                    broken(
-                        "departure state",
-                        ev.line,
-                        format!(
-                            "the state is {:.3} m and {:.6} m/s from debris {current}, with which the spacecraft co-orbits",
-                            m_s(dp),
-                            m_s(dvel)
-                        ),
-                        &mut report,
-                    );
-                }
-                let s = StateVector::new(deb.position_km, deb.velocity_km_s + ev.dv_km_s);
-                perigee(&s, ev.line, &mut report, &mut broken);
-                flying = Some((s, ev.epoch_day, ev.dv_km_s.length()));
-            }
-            Some((s, t, dv_so_far)) => {
-                let flown = match model.propagate(&s, (ev.epoch_day - t) * 86_400.0) {
-                    Ok(f) => f,
-                    Err(e) => {
-                        broken(
-                            "dynamics",
-                            ev.line,
-                            format!("the flight to this event failed: {e}"),
-                            &mut report,
-                        );
-                        return report;
-                    }
-                };
-                let dp = (flown.position_km - ev.state.position_km).length();
-                let dvel = (flown.velocity_km_s - ev.state.velocity_km_s).length();
-                if dp > pos_tol || dvel > vel_tol {
-                    broken(
-                        "flown state",
-                        ev.line,
-                        format!(
-                            "the state in the file is {:.3} m and {:.6} m/s from the state flown from the previous impulse",
-                            m_s(dp),
-                            m_s(dvel)
-                        ),
-                        &mut report,
-                    );
-                }
-                let dv_total = dv_so_far + ev.dv_km_s.length();
-                if ev.id == -1 {
-                    let after =
-                        StateVector::new(flown.position_km, flown.velocity_km_s + ev.dv_km_s);
-                    perigee(&after, ev.line, &mut report, &mut broken);
-                    flying = Some((after, ev.epoch_day, dv_total));
-                    continue;
-                }
-                let Some(deb) = target_state(ev.id, ev.epoch_day) else {
-                    broken(
-                        "unknown debris",
-                        ev.line,
-                        format!("id {} is not a debris of the problem", ev.id),
-                        &mut report,
-                    );
-                    return report;
-                };
-                if report.targets.contains(&(ev.id as u32)) {
-                    broken(
-                        "repeated debris",
-                        ev.line,
-                        format!("debris {} is visited twice", ev.id),
-                        &mut report,
-                    );
-                }
-                let miss = (flown.position_km - deb.position_km).length();
-                let verr = (flown.velocity_km_s + ev.dv_km_s - deb.velocity_km_s).length();
-                report.worst_miss_km = report.worst_miss_km.max(miss);
-                report.worst_dv_error_km_s = report.worst_dv_error_km_s.max(verr);
-                if miss > pos_tol {
-                    broken(
-                        "rendezvous position",
-                        ev.line,
-                        format!(
-                            "arrives {:.3} m from debris {}; the tolerance is {} m",
-                            m_s(miss),
-                            ev.id,
-                            m_s(pos_tol)
-                        ),
-                        &mut report,
-                    );
-                }
-                if verr > vel_tol {
-                    broken(
-                        "rendezvous velocity",
-                        ev.line,
-                        format!(
-                            "after the impulse the velocity is {:.6} m/s from debris {}'s; the tolerance is {} m/s",
-                            m_s(verr),
-                            ev.id,
-                            m_s(vel_tol)
-                        ),
-                        &mut report,
-                    );
-                }
-                let gap = ev.epoch_day - arrived;
-                if gap > rules.max_rendezvous_gap_days + 1e-9 {
-                    broken(
-                        "rendezvous gap",
-                        ev.line,
-                        format!(
-                            "reaches debris {} {gap:.6} days after debris {current}; the rule is at most {} days",
-                            ev.id, rules.max_rendezvous_gap_days
-                        ),
-                        &mut report,
-                    );
-                }
-                report.targets.push(ev.id as u32);
-                report.arrivals_day.push(ev.epoch_day);
-                report.transfers_dv_km_s.push(dv_total);
-                current = ev.id;
-                arrived = ev.epoch_day;
-                flying = None;
-            }
+        let go = match check.flying {
+            None => check.departure(ev),
+            Some(f) => check.in_flight(ev, f),
+        };
+        if !go {
+            return check.report;
         }
     }
-    if flying.is_some() {
-        let line = events.last().map_or(0, |e| e.line);
-        broken(
-            "structure",
-            line,
-            "the mission ends in flight: its last event must be an arrival at a debris".into(),
-            &mut report,
-        );
-        return report;
-    }
-    // The mass and cost are reported even when the propellant is too much (that is a broken
-    // rule of its own), so that J can be compared.
-    let uncapped = MassModel {
-        max_propellant_kg: f64::INFINITY,
-        ..problem.mass
-    };
-    if let Ok(m) = uncapped.launch_mass(&report.transfers_dv_km_s) {
-        report.m0_kg = Some(m.m0_kg);
-        report.cost_meur = Some(problem.cost.mission_meur(m.m0_kg, problem.mass.dry_kg));
-    }
-    if let Err(e) = problem.mass.launch_mass(&report.transfers_dv_km_s) {
-        report.violations.push(Violation {
-            rule: "propellant",
-            file: file.to_string(),
-            line: None,
-            message: e.to_string(),
-        });
-    }
-    report
+    check.finish(events.last().map_or(0, |e| e.line))
 }
 
 /// Checks missions (file name, events) as one campaign.
