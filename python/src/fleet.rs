@@ -13,7 +13,8 @@ use kessler_planners::{Dest, Objective};
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
 
-use crate::{one_planner, registry, require_file, to_json, value_error};
+use crate::plans::{one_planner, registry};
+use crate::{require_file, to_json, value_error};
 
 /// One fleet scenario: targets, mission rules, spacecraft, cost and how legs are flown.
 #[pyclass(frozen, module = "kessler_adr._rust", name = "FleetScenario")]

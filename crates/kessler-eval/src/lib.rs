@@ -37,6 +37,7 @@ pub mod plan_plot;
 mod planes;
 pub mod plot;
 mod reproduce;
+mod row_checks;
 mod rows;
 mod shard;
 pub mod stats;

@@ -496,7 +496,7 @@ impl Grid {
         let mut owner: Vec<Option<usize>> = vec![None; cells];
         let mut rows: Vec<((usize, usize), ResultRow)> = Vec::new();
         let mut failures: Vec<((usize, usize), FailureRow)> = Vec::new();
-        let mut reflights = crate::evaluate::Reflights::default();
+        let mut reflights = crate::row_checks::Reflights::default();
         let registry = kessler_learn::registry(None);
         type Built = Option<Box<dyn kessler_planners::Planner>>;
         let mut built: std::collections::HashMap<(String, String), Built> =
@@ -522,8 +522,11 @@ impl Grid {
                     registry.build(&r.planner, objective).ok()
                 });
                 if let Some(p) = planner
-                    && let Some(m) =
-                        crate::evaluate::claims_error(&r, p.as_ref(), self.disturb_mean_s.is_some())
+                    && let Some(m) = crate::row_checks::claims_error(
+                        &r,
+                        p.as_ref(),
+                        self.disturb_mean_s.is_some(),
+                    )
                 {
                     return Err(bad(m));
                 }
@@ -543,7 +546,7 @@ impl Grid {
         self.check_covered(parts, &owner)?;
         rows.sort_by_key(|r| r.0);
         let plain: Vec<ResultRow> = rows.iter().map(|r| r.1.clone()).collect();
-        if let Some((i, m)) = crate::evaluate::beaten_proof(&plain, |name| {
+        if let Some((i, m)) = crate::row_checks::beaten_proof(&plain, |name| {
             plain
                 .iter()
                 .find(|r| r.scenario == name)

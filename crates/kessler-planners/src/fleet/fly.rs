@@ -224,7 +224,7 @@ fn fly_given(fleet: &FleetProblem, m: &GivenMission, k: usize) -> Result<FlownMi
     for j in 1..m.targets.len() {
         let (t_prev, t) = (m.arrivals_day[j - 1], m.arrivals_day[j]);
         let gap = t - t_prev;
-        if !(gap >= r.stay_days && gap <= r.max_rendezvous_gap_days) {
+        if gap.is_nan() || gap < r.stay_days || gap > r.max_rendezvous_gap_days {
             return Err(mission_err(
                 k,
                 format!(
@@ -268,7 +268,8 @@ fn check_gaps(fleet: &FleetProblem, missions: &[FlownMission]) -> Result<(), Fly
             .unwrap_or(f64::NAN)
             + r.stay_days;
         let start = missions[k].arrivals_day[0];
-        if !(start - end >= r.mission_gap_days) {
+        // A NaN gap (an empty mission before) breaks the rule too.
+        if (start - end).is_nan() || start - end < r.mission_gap_days {
             return Err(mission_err(
                 k,
                 format!(

@@ -88,6 +88,13 @@ impl Mission {
     /// Every field in range; the message names the field (`dv_budget_km_s: …`). An objective
     /// that visits every object may leave the budget and the horizon unlimited.
     pub fn validate(&self) -> Result<(), String> {
+        if self.objective.is_fleet() {
+            return Err(format!(
+                "objective: {} is a fleet's objective, planned on a fleet scenario (`\"kind\": \"fleet\"`, \
+                 `kessler scenario sample --problem gtoc9`), not on a scenario of TLE objects",
+                self.objective
+            ));
+        }
         let finite = |name: &str, v: f64| {
             if v.is_finite() || (v == f64::INFINITY && self.objective.visits_all()) {
                 Ok(())
@@ -280,6 +287,8 @@ mod tests {
                 .starts_with("service_s: must be at least 0 and below the horizon")
         );
         assert!(err(json!({"objective": "max-fun"})).contains("unknown variant `max-fun`"));
+        // A fleet's objective is a fleet scenario's, not a TLE scenario's mission.
+        assert!(err(json!({"objective": "min-cost"})).contains("fleet scenario"));
         // Only an objective that visits every object may go without a budget or a horizon.
         let m = Mission::from_json_value(&json!({"objective": "min-dv"})).unwrap();
         assert_eq!(
