@@ -560,10 +560,17 @@ fn norad_ids(ids: Vec<i64>) -> PyResult<Vec<NoradId>> {
 #[pyfunction]
 fn _load_scenarios(folder: PathBuf) -> PyResult<Vec<(String, PyScenario)>> {
     let loaded = kessler_eval::load_scenarios(&folder).map_err(value_error)?;
-    Ok(loaded
+    loaded
         .into_iter()
-        .map(|s| (s.name, PyScenario::new(s.scenario)))
-        .collect())
+        .map(|s| match s.scenario {
+            kessler_planners::scenario::AnyScenario::Legs(l) => Ok((s.name, PyScenario::new(l))),
+            kessler_planners::scenario::AnyScenario::Fleet(_) => Err(value_error(format!(
+                "{}: {} is a fleet scenario; evaluate fleets with `kessler evaluate`",
+                folder.display(),
+                s.name
+            ))),
+        })
+        .collect()
 }
 
 /// Runs (or resumes) an evaluation into ``out`` — journals, results.csv, failures.csv,
@@ -597,7 +604,7 @@ fn _evaluate(
         .zip(names)
         .map(|(s, name)| NamedScenario {
             name,
-            scenario: (*s.scenario).clone(),
+            scenario: (*s.scenario).clone().into(),
         })
         .collect();
     let objective = kessler_eval::one_objective(&named).map_err(value_error)?;

@@ -536,3 +536,91 @@ fn campaign_shards_merge_into_the_unsharded_run() {
         "{summary}"
     );
 }
+
+// Fleet scenarios evaluate like any other: results.csv with the contract's columns (a fleet's
+// sequence carries its epochs, cost_meur and missions after the rest), a fleet summary with
+// paired intervals, and two shards merged into the unsharded run.
+#[test]
+fn fleet_shards_merge_into_the_unsharded_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let sc = dir.path().join("sc");
+    succeeds(&kessler(&[
+        "scenario",
+        "sample",
+        "--problem",
+        "gtoc9",
+        "--objects",
+        "6",
+        "--count",
+        "3",
+        "--seed",
+        "5",
+        "--out",
+        p(&sc),
+    ]));
+    let run = |out: &Path, extra: &[&str]| {
+        let mut args = vec![
+            "evaluate",
+            "--scenarios",
+            p(&sc),
+            "--planners",
+            "fleet-greedy,fleet-pilot[beam=8;pilot=2]",
+        ];
+        args.extend_from_slice(&["--out", p(out)]);
+        args.extend_from_slice(extra);
+        succeeds(&kessler(&args));
+    };
+    let whole = dir.path().join("whole");
+    run(&whole, &[]);
+    let (a, b) = (dir.path().join("a"), dir.path().join("b"));
+    run(&a, &["--shard", "0/2"]);
+    run(&b, &["--shard", "1/2"]);
+    let merged = dir.path().join("merged");
+    succeeds(&merge(&[&a, &b], &merged, &["--scenarios", p(&sc)]));
+    let text = std::fs::read_to_string(whole.join("results.csv")).unwrap();
+    let header = text.lines().next().unwrap();
+    assert!(
+        header.starts_with("scenario,planner,ttr_s,total_dv_km_s,exec_s,sequence,")
+            && header.ends_with(",cost_meur,missions"),
+        "{header}"
+    );
+    let rows =
+        |d: &Path| without_wall_times(&std::fs::read_to_string(d.join("results.csv")).unwrap());
+    assert_eq!(rows(&merged), rows(&whole));
+    assert_eq!(rows(&whole).len(), 1 + 6);
+    let first = text.lines().nth(1).unwrap();
+    assert!(
+        first.contains(",launch ") && first.contains(",min-cost,"),
+        "{first}"
+    );
+    let summary = std::fs::read_to_string(merged.join("summary.md")).unwrap();
+    assert!(
+        summary.contains("Fleet evaluation: 3 scenarios"),
+        "{summary}"
+    );
+    assert!(summary.contains("Against fleet-greedy"), "{summary}");
+    assert!(merged.join("report.html").exists());
+    // A resumed run re-flies each row: an edited cost is refused, naming it.
+    let journal = whole.join("results.partial.csv");
+    let edited = std::fs::read_to_string(&journal).unwrap();
+    let line = edited.lines().nth(1).unwrap().to_string();
+    let mut fields: Vec<String> = line.split(',').map(String::from).collect();
+    let n = fields.len();
+    let cost: f64 = fields[n - 2].parse().unwrap();
+    fields[n - 2] = format!("{}", cost + 1.0);
+    std::fs::write(&journal, edited.replacen(&line, &fields.join(","), 1)).unwrap();
+    std::fs::remove_file(whole.join("results.csv")).unwrap();
+    let mut args = vec!["evaluate", "--scenarios", p(&sc), "--planners"];
+    args.extend_from_slice(&[
+        "fleet-greedy,fleet-pilot[beam=8;pilot=2]",
+        "--out",
+        p(&whole),
+    ]);
+    let o = kessler(&args);
+    assert!(!o.status.success());
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("cost_meur"),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+}

@@ -14,7 +14,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .enumerate()
         .map(|(k, scenario)| NamedScenario {
             name: format!("scenario-{k:03}"),
-            scenario,
+            scenario: scenario.into(),
         })
         .collect();
     let planners = kessler_learn::registry(None).build_list(

@@ -9,7 +9,7 @@ use std::time::Instant;
 
 use kessler_io::{CsvJournal, Fingerprint, digest_hex, to_csv, write_atomic};
 use kessler_planners::disturb::{Disturbance, DisturbedRun, fly_disturbed};
-use kessler_planners::scenario::{ProblemSource, Scenario};
+use kessler_planners::scenario::{AnyScenario, ProblemSource, Scenario};
 use kessler_planners::{NamedPlanner, Plan, PlanError, Planner};
 use rayon::prelude::*;
 
@@ -31,7 +31,8 @@ pub const FAILURES: &str = "failures.csv";
 #[derive(Debug, Clone)]
 pub struct NamedScenario {
     pub name: String,
-    pub scenario: Scenario,
+    /// A tour's or campaign's scenario, or a fleet's.
+    pub scenario: AnyScenario,
 }
 
 /// Appended to a planner's label in failures.csv when its plan could not be flown under the
@@ -143,7 +144,7 @@ pub fn load_scenarios(dir: &Path) -> Result<Vec<NamedScenario>> {
     scenario_files(dir)?
         .iter()
         .map(|f| {
-            let scenario = Scenario::load(f)?;
+            let scenario = AnyScenario::load(f)?;
             let name = f
                 .file_stem()
                 .map_or_else(String::new, |s| s.to_string_lossy().into_owned());
@@ -200,6 +201,9 @@ fn scenario_change(old: &[NamedScenario], new: &[Scenario]) -> Option<String> {
         if a.to_json() == b.to_json() {
             continue;
         }
+        let Some(a) = a.as_legs() else {
+            return Some("a fleet scenario where a tour's or campaign's is sampled".into());
+        };
         let (na, nb) = (a.objects().len(), b.objects().len());
         let norads = |s: &Scenario| s.objects().iter().map(|o| o.norad).collect::<Vec<_>>();
         let change = if na != nb {
@@ -250,8 +254,8 @@ pub fn run_planner<S: ProblemSource + ?Sized>(
 
 /// One planner on one scenario under disturbances (scenario index `i` keys the draws, so
 /// every planner meets the same delays).
-pub fn run_disturbed(
-    scenario: &Scenario,
+pub fn run_disturbed<S: ProblemSource + ?Sized>(
+    scenario: &S,
     planner: &dyn Planner,
     seed: u64,
     disturb: Disturbance,
@@ -276,32 +280,58 @@ fn result_row(
 ) -> ResultRow {
     let objective = named.scenario.objective();
     let metrics = objective.metrics();
+    let (frame, sequence) = match &named.scenario {
+        AnyScenario::Legs(s) => {
+            let frame = kessler_planfile::PlanFrame::of_scenario(s);
+            let ids = kessler_planfile::stop_ids(&frame, &plan.stops);
+            (
+                frame,
+                ids.iter()
+                    .map(ToString::to_string)
+                    .collect::<Vec<_>>()
+                    .join(" "),
+            )
+        }
+        AnyScenario::Fleet(f) => {
+            let norads: Vec<u32> = f.fleet().targets.iter().map(|t| t.id).collect();
+            let sequence = crate::fleet_rows::fleet_sequence(&norads, &plan.stops);
+            (
+                kessler_planfile::PlanFrame {
+                    t0: kessler_planners::fleet::utc_of_day(f.fleet().rules.window_start_day),
+                    norads,
+                    rules: kessler_planners::Rules {
+                        objective,
+                        dv_budget_km_s: f64::INFINITY,
+                        horizon_s: f64::INFINITY,
+                        service_s: 0.0,
+                        refuel: None,
+                    },
+                },
+                sequence,
+            )
+        }
+    };
     ResultRow {
         scenario: named.name.clone(),
         planner: label.to_string(),
         ttr_s: metrics.ttr.then_some(plan.ttr_s()),
         total_dv_km_s: plan.dv_km_s,
         exec_s: timing.exec_s,
-        // The stops as flown: a depot stop is part of what flies.
-        sequence: kessler_planfile::stop_ids(
-            &kessler_planfile::PlanFrame::of_scenario(&named.scenario),
-            &plan.stops,
-        )
-        .iter()
-        .map(ToString::to_string)
-        .collect::<Vec<_>>()
-        .join(" "),
+        // The stops as flown: a depot stop is part of what flies (a fleet's with its epochs).
+        sequence,
         disturbed_ttr_s: disturbed.map(|r| r.ttr_s),
         replanned: disturbed.map(|r| r.online),
         proven: plan.proven_optimal,
         oracle_s: Some(timing.oracle_s),
         objective: Some(objective.name().to_string()),
         visits: Some(plan.visits),
-        candidates: Some(named.scenario.objects().len()),
+        candidates: Some(frame.norads.len()),
         weight: metrics.weight.then_some(plan.weight),
         end_s: Some(plan.end_s),
         refuels: metrics.weight.then_some(plan.refuels),
         stopped_by: plan.stats.stopped_by.map(|l| l.name().to_string()),
+        cost_meur: plan.cost_meur,
+        missions: plan.missions.as_ref().map(Vec::len),
     }
 }
 
@@ -600,10 +630,10 @@ fn check_inputs(
     if options.disturb.is_some()
         && let Some(s) = scenarios
             .iter()
-            .find(|s| !s.scenario.objective().visits_all())
+            .find(|s| !s.scenario.objective().visits_all() || s.scenario.as_fleet().is_some())
     {
         return Err(EvalError::Invalid(format!(
-            "disturbed flights re-plan a tour of every object; scenario {} is a campaign \
+            "disturbed flights re-plan a tour of every object; scenario {} is not a tour \
              (objective {})",
             s.name,
             s.scenario.objective()

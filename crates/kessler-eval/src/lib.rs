@@ -31,6 +31,8 @@ mod campaign_plot;
 mod error;
 mod evaluate;
 pub mod findings;
+pub mod fleet_eval;
+mod fleet_rows;
 pub mod html;
 mod merge;
 pub mod plan_plot;

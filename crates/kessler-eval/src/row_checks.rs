@@ -2,7 +2,7 @@
 //! proofs and disturbance columns its planner can have produced, a proof no other row of the
 //! same scenario beats, and every row re-flown on its scenario.
 
-use kessler_planners::scenario::Scenario;
+use kessler_planners::scenario::AnyScenario;
 
 use crate::rows::ResultRow;
 
@@ -37,7 +37,7 @@ impl Reflights {
         &mut self,
         r: &ResultRow,
         index: usize,
-        scenario: &Scenario,
+        scenario: &AnyScenario,
     ) -> Result<(), String> {
         let problem = match self.problems.entry(index) {
             std::collections::hash_map::Entry::Occupied(e) => e.into_mut(),

@@ -1,5 +1,5 @@
 use kessler_orbits::display::shown;
-use kessler_planners::scenario::SequenceError;
+use kessler_planners::scenario::{AnyScenario, SequenceError};
 use serde::{Deserialize, Serialize};
 
 /// One planner on one scenario (a row of `results.csv`), whatever the problem: the one results
@@ -52,6 +52,12 @@ pub struct ResultRow {
     /// `time-limit` when a limit stopped the search (empty otherwise).
     #[serde(default)]
     pub stopped_by: Option<String>,
+    /// A fleet's cost, MEUR (`min-cost`; empty otherwise).
+    #[serde(default)]
+    pub cost_meur: Option<f64>,
+    /// A fleet's missions (`min-cost`; empty otherwise).
+    #[serde(default)]
+    pub missions: Option<usize>,
 }
 
 /// A planner that returned no plan for a scenario (a row of `failures.csv`).
@@ -69,7 +75,7 @@ impl std::fmt::Display for FailureRow {
 }
 
 /// `x` as a figure of a result: finite and non-negative.
-fn finite(name: &str, x: f64) -> Result<(), String> {
+pub(crate) fn finite(name: &str, x: f64) -> Result<(), String> {
     if x.is_finite() && x >= 0.0 {
         Ok(())
     } else {
@@ -95,7 +101,7 @@ const MOST: [(&str, f64); 7] = [
 
 /// Whether two figures of the same flight agree (they are computed by the same code, so only
 /// a text round trip separates them).
-fn same(a: f64, b: f64) -> bool {
+pub(crate) fn same(a: f64, b: f64) -> bool {
     (a - b).abs() <= 1e-9 * a.abs().max(b.abs()) + 1e-9
 }
 
@@ -113,6 +119,7 @@ impl ResultRow {
             ("disturbed_ttr_s", self.disturbed_ttr_s),
             ("weight", self.weight),
             ("end_s", self.end_s),
+            ("cost_meur", self.cost_meur),
         ] {
             if let Some(x) = x {
                 finite(name, x)?;
@@ -158,15 +165,28 @@ impl ResultRow {
                 self.sequence
             ));
         }
-        let (mut objects, mut depots) = (0, 0);
+        let (mut objects, mut depots, mut launches) = (0, 0, 0);
         for t in self.sequence.split_whitespace() {
             if t == "depot" {
                 depots += 1;
-            } else if t.parse::<kessler_orbits::NoradId>().is_ok() {
+            } else if t == "launch" {
+                launches += 1;
+            } else if t.parse::<kessler_orbits::NoradId>().is_ok()
+                || crate::fleet_rows::parse_fleet_stop(t).is_ok()
+            {
                 objects += 1;
             } else {
-                return Err(format!("sequence: {t:?} is neither a NORAD id nor `depot`"));
+                return Err(format!(
+                    "sequence: {t:?} is neither a NORAD id, `depot`, `launch` nor a fleet's ID@T/R"
+                ));
             }
+        }
+        if let Some(m) = self.missions
+            && m != launches
+        {
+            return Err(format!(
+                "missions = {m}, but the sequence has {launches} launch(es)"
+            ));
         }
         if let Some(v) = self.visits
             && v != objects
@@ -232,9 +252,13 @@ impl ResultRow {
 
     pub fn refly(
         &self,
-        scenario: &kessler_planners::scenario::Scenario,
+        scenario: &AnyScenario,
         problem: &kessler_planners::Problem,
     ) -> Result<(), String> {
+        let scenario = match scenario {
+            AnyScenario::Legs(s) => s,
+            AnyScenario::Fleet(_) => return crate::fleet_rows::refly(self, problem),
+        };
         let stops = self.stops(scenario)?;
         let flight = problem
             .fly(&stops, !problem.objective().visits_all())
@@ -268,7 +292,14 @@ impl ResultRow {
     /// Whether the row is a complete, possible result on `scenario`: [`ResultRow::check_alone`]
     /// and a sequence that visits each of its objects once (every one for a tour), within the
     /// campaign's rules. The message says what is wrong.
-    pub fn check(&self, scenario: &kessler_planners::scenario::Scenario) -> Result<(), String> {
+    pub fn check(&self, scenario: &AnyScenario) -> Result<(), String> {
+        match scenario {
+            AnyScenario::Legs(s) => self.check_legs(s),
+            AnyScenario::Fleet(f) => crate::fleet_rows::check(self, f),
+        }
+    }
+
+    fn check_legs(&self, scenario: &kessler_planners::scenario::Scenario) -> Result<(), String> {
         let objective = scenario.objective();
         let metrics = objective.metrics();
         if let Some(o) = &self.objective

@@ -429,16 +429,21 @@ pub fn write_view_section(
     let Some(name) = table.scenarios.first() else {
         return Ok(String::new());
     };
-    let Some(scenario) = scenarios.iter().find(|s| &s.name == name) else {
+    // A fleet's picture is `fleet solve`'s (report.md, gantt.png, raan.png), not this view.
+    let Some(scenario) = scenarios
+        .iter()
+        .find(|s| &s.name == name)
+        .and_then(|s| s.scenario.as_legs())
+    else {
         return Ok(String::new());
     };
     let picked: Vec<(String, Vec<kessler_planners::Dest>)> = planners
         .iter()
         .filter_map(|p| rows.iter().find(|r| &r.scenario == name && &r.planner == p))
-        .filter_map(|r| Some((r.planner.clone(), r.stops(&scenario.scenario).ok()?)))
+        .filter_map(|r| Some((r.planner.clone(), r.stops(scenario).ok()?)))
         .collect();
     let title = format!("kessler view — {name}");
-    let html = kessler_trajectory::view::stops_view_html(&scenario.scenario, &picked, &title)
+    let html = kessler_trajectory::view::stops_view_html(scenario, &picked, &title)
         .map_err(|e| crate::EvalError::Invalid(format!("the 3D view of {name}: {e}")))?;
     let Some(html) = html else {
         return Ok(String::new());
@@ -488,6 +493,21 @@ fn evaluation_markdown(
             .and_then(|o| kessler_planners::Objective::parse(o).ok())
             .is_some_and(|o| !o.visits_all())
     });
+    let fleet = done
+        .rows
+        .iter()
+        .any(|r| r.objective.as_deref() == Some("min-cost"));
+    if fleet {
+        let scenarios: std::collections::HashSet<&str> =
+            done.rows.iter().map(|r| r.scenario.as_str()).collect();
+        let md = crate::fleet_eval::fleet_summary_markdown(
+            &done.rows,
+            planners,
+            &format!("Fleet evaluation: {} scenarios", scenarios.len()),
+        );
+        kessler_io::write_atomic(&out.join("summary.md"), md.as_bytes())?;
+        return Ok(md);
+    }
     if subset {
         let scenarios: std::collections::HashSet<&str> =
             done.rows.iter().map(|r| r.scenario.as_str()).collect();

@@ -541,6 +541,47 @@ impl AnyScenario {
             Self::Fleet(s) => s.to_json(),
         }
     }
+
+    /// Its objects (a fleet's targets): how many.
+    pub fn objects_len(&self) -> usize {
+        match self {
+            Self::Legs(s) => s.objects().len(),
+            Self::Fleet(s) => s.fleet().targets.len(),
+        }
+    }
+
+    /// A tour's or campaign's scenario (`None` for a fleet).
+    pub fn as_legs(&self) -> Option<&super::Scenario> {
+        match self {
+            Self::Legs(s) => Some(s),
+            Self::Fleet(_) => None,
+        }
+    }
+
+    /// A fleet's scenario (`None` for a tour or a campaign).
+    pub fn as_fleet(&self) -> Option<&FleetScenario> {
+        match self {
+            Self::Legs(_) => None,
+            Self::Fleet(s) => Some(s),
+        }
+    }
+
+    /// The format version of the file it was read from, when older (it was migrated).
+    pub fn migrated_from(&self) -> Option<u32> {
+        self.as_legs().and_then(super::Scenario::migrated_from)
+    }
+}
+
+impl From<super::Scenario> for AnyScenario {
+    fn from(s: super::Scenario) -> Self {
+        Self::Legs(s)
+    }
+}
+
+impl From<FleetScenario> for AnyScenario {
+    fn from(s: FleetScenario) -> Self {
+        Self::Fleet(s)
+    }
 }
 
 /// What a problem is built from: a scenario of either kind.
