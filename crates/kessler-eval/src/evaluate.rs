@@ -292,24 +292,7 @@ fn result_row(
                     .join(" "),
             )
         }
-        AnyScenario::Fleet(f) => {
-            let norads: Vec<u32> = f.fleet().targets.iter().map(|t| t.id).collect();
-            let sequence = crate::fleet_rows::fleet_sequence(&norads, &plan.stops);
-            (
-                kessler_planfile::PlanFrame {
-                    t0: kessler_planners::fleet::utc_of_day(f.fleet().rules.window_start_day),
-                    norads,
-                    rules: kessler_planners::Rules {
-                        objective,
-                        dv_budget_km_s: f64::INFINITY,
-                        horizon_s: f64::INFINITY,
-                        service_s: 0.0,
-                        refuel: None,
-                    },
-                },
-                sequence,
-            )
-        }
+        AnyScenario::Fleet(f) => crate::fleet_rows::frame_and_sequence(f, &plan.stops),
     };
     ResultRow {
         scenario: named.name.clone(),

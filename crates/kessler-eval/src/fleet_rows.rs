@@ -38,6 +38,27 @@ pub(crate) fn fleet_sequence(norads: &[u32], stops: &[(Dest, Leg)]) -> String {
         .join(" ")
 }
 
+/// What a fleet row needs of its scenario (the targets' ids) and its sequence.
+pub(crate) fn frame_and_sequence(
+    f: &FleetScenario,
+    stops: &[(Dest, Leg)],
+) -> (kessler_planfile::PlanFrame, String) {
+    let norads: Vec<u32> = f.fleet().targets.iter().map(|t| t.id).collect();
+    let sequence = fleet_sequence(&norads, stops);
+    let frame = kessler_planfile::PlanFrame {
+        t0: kessler_planners::fleet::utc_of_day(f.fleet().rules.window_start_day),
+        norads,
+        rules: kessler_planners::Rules {
+            objective: kessler_planners::Objective::MinCost,
+            dv_budget_km_s: f64::INFINITY,
+            horizon_s: f64::INFINITY,
+            service_s: 0.0,
+            refuel: None,
+        },
+    };
+    (frame, sequence)
+}
+
 /// The row's stops on `problem` (a fleet's).
 fn stops(r: &ResultRow, problem: &Problem) -> Result<Vec<FleetStop>, String> {
     let fleet = problem

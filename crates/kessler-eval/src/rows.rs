@@ -165,22 +165,7 @@ impl ResultRow {
                 self.sequence
             ));
         }
-        let (mut objects, mut depots, mut launches) = (0, 0, 0);
-        for t in self.sequence.split_whitespace() {
-            if t == "depot" {
-                depots += 1;
-            } else if t == "launch" {
-                launches += 1;
-            } else if t.parse::<kessler_orbits::NoradId>().is_ok()
-                || crate::fleet_rows::parse_fleet_stop(t).is_ok()
-            {
-                objects += 1;
-            } else {
-                return Err(format!(
-                    "sequence: {t:?} is neither a NORAD id, `depot`, `launch` nor a fleet's ID@T/R"
-                ));
-            }
-        }
+        let (objects, depots, launches) = self.stop_counts()?;
         if let Some(m) = self.missions
             && m != launches
         {
@@ -218,6 +203,28 @@ impl ResultRow {
             ));
         }
         Ok(())
+    }
+
+    /// The sequence's objects, depot stops and launches; an error names a token that is
+    /// none of them.
+    fn stop_counts(&self) -> Result<(usize, usize, usize), String> {
+        let (mut objects, mut depots, mut launches) = (0, 0, 0);
+        for t in self.sequence.split_whitespace() {
+            if t == "depot" {
+                depots += 1;
+            } else if t == "launch" {
+                launches += 1;
+            } else if t.parse::<kessler_orbits::NoradId>().is_ok()
+                || crate::fleet_rows::parse_fleet_stop(t).is_ok()
+            {
+                objects += 1;
+            } else {
+                return Err(format!(
+                    "sequence: {t:?} is neither a NORAD id, `depot`, `launch` nor a fleet's ID@T/R"
+                ));
+            }
+        }
+        Ok((objects, depots, launches))
     }
 
     /// Flies the row's stops on `problem` (its scenario's) and checks that the row's figures

@@ -84,12 +84,7 @@ pub trait CampaignStore {
     fn keep_plan(&mut self, plan: &PlannedCampaign) -> Result<(), Self::Error>;
     /// Whether mission `k` (0-based) of the kept plan is flown and kept already.
     fn has_mission(&self, k: usize) -> bool;
-    fn keep_mission(
-        &mut self,
-        k: usize,
-        of: usize,
-        mission: &FlownMission,
-    ) -> Result<(), Self::Error>;
+    fn keep_mission(&mut self, k: usize, of: usize, m: &FlownMission) -> Result<(), Self::Error>;
     /// The plan failed in flight: forget it and its missions before the next.
     fn discard(&mut self) -> Result<(), Self::Error>;
 }
@@ -257,14 +252,9 @@ impl CampaignStore for InMemory {
     fn has_mission(&self, k: usize) -> bool {
         self.missions.get(k).is_some_and(Option::is_some)
     }
-    fn keep_mission(
-        &mut self,
-        k: usize,
-        of: usize,
-        mission: &FlownMission,
-    ) -> Result<(), Self::Error> {
+    fn keep_mission(&mut self, k: usize, of: usize, m: &FlownMission) -> Result<(), Self::Error> {
         self.missions.resize(of, None);
-        self.missions[k] = Some(mission.clone());
+        self.missions[k] = Some(m.clone());
         Ok(())
     }
     fn discard(&mut self) -> Result<(), Self::Error> {
