@@ -192,7 +192,10 @@ fn evaluate_writes_consistent_outputs_and_resumes() {
             "weight",
             "end_s",
             "refuels",
-            "stopped_by"
+            "stopped_by",
+            // A fleet's (empty for a tour).
+            "cost_meur",
+            "missions"
         ]
     );
     let rows: Vec<csv::StringRecord> = r.records().map(|x| x.unwrap()).collect();

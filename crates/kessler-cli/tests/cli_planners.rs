@@ -31,6 +31,9 @@ fn planners_lists_every_planner_with_its_options() {
             "mcts",
             "exact",
             "local",
+            "fleet-greedy",
+            "fleet-beam",
+            "fleet-pilot",
             "ppo",
             "ppo-search"
         ]
@@ -56,6 +59,7 @@ fn planners_lists_every_planner_with_its_options() {
         [vec!["min-time"], vec!["max-visits", "max-weight"]]
     );
     assert_eq!(objectives("random"), [vec!["min-time", "min-dv"]]);
+    assert_eq!(objectives("fleet-pilot"), [vec!["min-cost"]]);
     let get = |name: &str| {
         v.as_array()
             .unwrap()

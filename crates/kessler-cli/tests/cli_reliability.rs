@@ -93,18 +93,18 @@ fn resume_refuses_other_inputs_and_bad_journal_rows() {
     let good = std::fs::read_to_string(&journal).unwrap();
     let header = good.lines().next().unwrap().to_string();
     for (row, needle) in [
-        // The one results schema: 17 columns (the last seven empty in older rows).
+        // The one results schema: 19 columns (the last nine empty in older rows).
         (
-            "scenario-001,greedy,NaN,inf,0,1 2 3,,,,,,,,,,,",
+            "scenario-001,greedy,NaN,inf,0,1 2 3,,,,,,,,,,,,,",
             "ttr_s = NaN",
         ),
         (
-            "scenario-001,greedy,100,1,0,1 2 3 4,,,,,,,,,,,",
+            "scenario-001,greedy,100,1,0,1 2 3 4,,,,,,,,,,,,,",
             "not in scenario",
         ),
         ("scenario-001,greedy,100", "results.partial.csv:"),
         (
-            "scenario-009,greedy,100,1,0,1,,,,,,,,,,,",
+            "scenario-009,greedy,100,1,0,1,,,,,,,,,,,,,",
             "unknown scenario",
         ),
     ] {
@@ -557,8 +557,11 @@ fn disturbance_is_bounded() {
 }
 
 /// The plan keys that are `null` where they do not apply (an unlimited budget or horizon, a
-/// tour's weight and refuels, `score`'s planner and times, no optimality claim).
-const NULLABLE: [&str; 9] = [
+/// tour's weight and refuels, `score`'s planner and times, no optimality claim, a tour's or
+/// campaign's fleet cost and missions).
+const NULLABLE: [&str; 11] = [
+    "cost_meur",
+    "missions",
     "dv_budget_km_s",
     "horizon_s",
     "weight",

@@ -194,6 +194,9 @@ mod tests {
                 "mcts",
                 "exact",
                 "local",
+                "fleet-greedy",
+                "fleet-beam",
+                "fleet-pilot",
                 "ppo",
                 "ppo-search"
             ]

@@ -192,3 +192,30 @@ fn a_fleet_stop_list_that_breaks_a_rule_is_refused() {
     assert!(tour.to_string().contains("epochs"), "{tour}");
     let _: &Problem = &problem;
 }
+
+#[test]
+fn a_catalogue_fleet_scenario_round_trips_its_tle_targets() {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../testdata/data/cosmos-2251-debris-2021-10-02.tle"
+    );
+    let source = kessler_planners::fleet::FleetSource {
+        problem: path.into(),
+        debris: None,
+        first: Some(4),
+        window_days: Some(2922.0),
+    };
+    let s = FleetScenario::new(source.load().unwrap()).unwrap();
+    let text = s.to_json();
+    assert_eq!(text.matches("\"tle\"").count(), 4);
+    let back = FleetScenario::from_json(&text, "mem").unwrap();
+    assert_eq!(back.to_json(), text);
+    let (f, g) = (s.fleet(), back.fleet());
+    assert_eq!(f.rules, g.rules);
+    // The same SGP4 states a year into the window.
+    let day = f.rules.window_start_day + 365.0;
+    for (a, b) in f.targets.iter().zip(&g.targets) {
+        let (x, y) = (a.state_at_day(&f.model, day), b.state_at_day(&g.model, day));
+        assert!((x.position_km - y.position_km).length() < 1e-6, "{}", a.id);
+    }
+}
