@@ -67,13 +67,7 @@ pub fn campaign_summary_markdown(rows: &[ResultRow], planners: &[String], title:
     );
     let base_rows = by(base);
     for p in planners.iter().skip(1) {
-        let (mut a, mut b) = (Vec::new(), Vec::new());
-        for r in by(p) {
-            if let Some(q) = base_rows.iter().find(|q| q.scenario == r.scenario) {
-                a.push(weight(q));
-                b.push(weight(r));
-            }
-        }
+        let (b, a) = crate::rows::paired_values(&by(p), &base_rows, weight);
         // `paired(a, b)` reports B − A: the gain of this planner over the base.
         match paired(&a, &b) {
             Some(t) => {

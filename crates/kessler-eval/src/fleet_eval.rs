@@ -51,13 +51,7 @@ pub fn fleet_summary_markdown(rows: &[ResultRow], planners: &[String], title: &s
     );
     let base_rows = by(base);
     for p in planners.iter().skip(1) {
-        let (mut mine, mut theirs) = (Vec::new(), Vec::new());
-        for r in by(p) {
-            if let Some(q) = base_rows.iter().find(|q| q.scenario == r.scenario) {
-                mine.push(cost(r));
-                theirs.push(cost(q));
-            }
-        }
+        let (mine, theirs) = crate::rows::paired_values(&by(p), &base_rows, cost);
         // `paired(a, b)` reports b − a and counts a < b as a win: the saving of this planner.
         match paired(&mine, &theirs) {
             Some(t) => {

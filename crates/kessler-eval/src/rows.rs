@@ -101,6 +101,21 @@ const MOST: [(&str, f64); 7] = [
 
 /// Whether two figures of the same flight agree (they are computed by the same code, so only
 /// a text round trip separates them).
+/// A metric of `rows` and of `base`'s row of the same scenario, for the scenarios both
+/// planned: (this planner's values, the base's), in `rows`' order.
+pub(crate) fn paired_values(
+    rows: &[&ResultRow],
+    base: &[&ResultRow],
+    metric: impl Fn(&ResultRow) -> f64,
+) -> (Vec<f64>, Vec<f64>) {
+    rows.iter()
+        .filter_map(|r| {
+            let q = base.iter().find(|q| q.scenario == r.scenario)?;
+            Some((metric(r), metric(q)))
+        })
+        .unzip()
+}
+
 pub(crate) fn same(a: f64, b: f64) -> bool {
     (a - b).abs() <= 1e-9 * a.abs().max(b.abs()) + 1e-9
 }

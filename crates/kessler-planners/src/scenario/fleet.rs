@@ -142,12 +142,7 @@ impl FleetScenario {
     }
 
     pub fn load(path: &Path) -> Result<Self, ScenarioError> {
-        let name = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|error| ScenarioError::Io {
-            path: name.clone(),
-            action: "read",
-            error,
-        })?;
+        let (text, name) = super::read_text(path)?;
         Self::from_json(&text, &name)
     }
 
@@ -502,12 +497,7 @@ pub enum AnyScenario {
 impl AnyScenario {
     /// Reads a scenario file of either kind (a fleet's says `"kind": "fleet"`).
     pub fn load(path: &Path) -> Result<Self, ScenarioError> {
-        let name = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|error| ScenarioError::Io {
-            path: name.clone(),
-            action: "read",
-            error,
-        })?;
+        let (text, name) = super::read_text(path)?;
         Self::from_json(&text, &name)
     }
 

@@ -297,12 +297,7 @@ impl Scenario {
 
     /// Reads a scenario file.
     pub fn load(path: &Path) -> Result<Self, ScenarioError> {
-        let name = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|error| ScenarioError::Io {
-            path: name.clone(),
-            action: "read",
-            error,
-        })?;
+        let (text, name) = read_text(path)?;
         Self::from_json(&text, &name)
     }
 
@@ -639,6 +634,17 @@ impl Scenario {
 
 /// RFC 3339 with as many fractional digits as the instant needs (none for whole seconds), so a
 /// saved epoch reads back exactly.
+/// A scenario file's text and its name for messages (the path as given).
+pub(crate) fn read_text(path: &Path) -> Result<(String, String), ScenarioError> {
+    let name = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|error| ScenarioError::Io {
+        path: name.clone(),
+        action: "read",
+        error,
+    })?;
+    Ok((text, name))
+}
+
 /// A JSON error at its line and column of `source_name`.
 pub(crate) fn json_error(e: serde_json::Error, source_name: &str) -> ScenarioError {
     // serde_json appends the position, which the message already leads with.
