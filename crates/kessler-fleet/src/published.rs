@@ -38,25 +38,39 @@ pub struct PublishedError {
     pub message: String,
 }
 
-/// Parses MTS-DP's final block.
-pub fn parse_mtsdp(text: &str, source: &str) -> Result<PublishedCampaign, PublishedError> {
-    let fail = |line: usize, message: String| PublishedError {
+/// One numbered line of the block: its line number and its numbers.
+type NumberLine = (usize, Vec<f64>);
+
+/// The block's lines by kind: the stated J, and per mission its ids, epochs and Δv.
+#[derive(Default)]
+struct Block {
+    stated: Option<f64>,
+    ids: Vec<NumberLine>,
+    epochs: Vec<NumberLine>,
+    dvs: Vec<NumberLine>,
+}
+
+fn fail(source: &str, line: usize, message: String) -> PublishedError {
+    PublishedError {
         source_name: source.to_string(),
         line,
         message,
-    };
-    let numbers = |line: usize, s: &str| -> Result<Vec<f64>, PublishedError> {
-        s.split_whitespace()
-            .map(|t| {
-                t.parse::<f64>()
-                    .ok()
-                    .filter(|x| x.is_finite())
-                    .ok_or_else(|| fail(line, format!("`{t}` is not a number")))
-            })
-            .collect()
-    };
-    let (mut ids, mut epochs, mut dvs) = (vec![], vec![], vec![]);
-    let mut stated = None;
+    }
+}
+
+fn numbers(source: &str, line: usize, s: &str) -> Result<Vec<f64>, PublishedError> {
+    s.split_whitespace()
+        .map(|t| {
+            t.parse::<f64>()
+                .ok()
+                .filter(|x| x.is_finite())
+                .ok_or_else(|| fail(source, line, format!("`{t}` is not a number")))
+        })
+        .collect()
+}
+
+fn read_block(text: &str, source: &str) -> Result<Block, PublishedError> {
+    let mut b = Block::default();
     for (k, raw) in text.lines().enumerate() {
         let line = k + 1;
         let Some((head, tail)) = raw.split_once(':') else {
@@ -64,62 +78,89 @@ pub fn parse_mtsdp(text: &str, source: &str) -> Result<PublishedCampaign, Publis
         };
         let head = head.trim();
         if head.starts_with("Removal total") {
-            let v = numbers(line, tail)?;
-            stated = v.get(1).copied();
+            b.stated = numbers(source, line, tail)?.get(1).copied();
         } else if head.starts_with("Removal num") {
-            let v = numbers(line, tail)?;
-            ids.push((line, v));
+            b.ids.push((line, numbers(source, line, tail)?));
         } else if head.starts_with("Epoch") {
-            epochs.push((line, numbers(line, tail)?));
+            b.epochs.push((line, numbers(source, line, tail)?));
         } else if head.starts_with("Dv") {
-            dvs.push((line, numbers(line, tail)?));
+            b.dvs.push((line, numbers(source, line, tail)?));
         }
     }
-    let stated_j_meur =
-        stated.ok_or_else(|| fail(1, "no `Removal total num and Total dv` line".into()))?;
-    if ids.is_empty() || ids.len() != epochs.len() || ids.len() != dvs.len() {
+    Ok(b)
+}
+
+/// One mission from its three lines.
+fn mission_of(
+    source: &str,
+    (li, v): NumberLine,
+    (le, e): NumberLine,
+    (ld, d): NumberLine,
+) -> Result<PublishedMission, PublishedError> {
+    let n = v.len();
+    if n == 0 {
+        return Err(fail(source, li, "the mission names no debris".into()));
+    }
+    if e.len() != 2 * n - 1 {
         return Err(fail(
+            source,
+            le,
+            format!("{} epochs for {n} debris, expected {}", e.len(), 2 * n - 1),
+        ));
+    }
+    if d.len() != n - 1 {
+        return Err(fail(
+            source,
+            ld,
+            format!("{} Δv values for {n} debris, expected {}", d.len(), n - 1),
+        ));
+    }
+    let mut ids = Vec::with_capacity(n);
+    for x in &v {
+        if x.fract() != 0.0 || *x < 0.0 {
+            return Err(fail(
+                source,
+                li,
+                format!("debris id {x} is not a whole number"),
+            ));
+        }
+        ids.push(*x as u32);
+    }
+    Ok(PublishedMission {
+        ids,
+        arrivals_day: e
+            .iter()
+            .step_by(2)
+            .map(|t| MTSDP_EPOCH_MJD2000 + t)
+            .collect(),
+        dv_m_s: d,
+    })
+}
+
+/// Parses MTS-DP's final block.
+pub fn parse_mtsdp(text: &str, source: &str) -> Result<PublishedCampaign, PublishedError> {
+    let b = read_block(text, source)?;
+    let stated_j_meur = b
+        .stated
+        .ok_or_else(|| fail(source, 1, "no `Removal total num and Total dv` line".into()))?;
+    if b.ids.is_empty() || b.ids.len() != b.epochs.len() || b.ids.len() != b.dvs.len() {
+        return Err(fail(
+            source,
             1,
             format!(
                 "{} missions, {} epoch lines and {} Δv lines: they must be as many",
-                ids.len(),
-                epochs.len(),
-                dvs.len()
+                b.ids.len(),
+                b.epochs.len(),
+                b.dvs.len()
             ),
         ));
     }
-    let mut missions = Vec::new();
-    for ((li, v), ((le, e), (ld, d))) in ids.into_iter().zip(epochs.into_iter().zip(dvs)) {
-        let n = v.len();
-        if e.len() != 2 * n - 1 {
-            return Err(fail(
-                le,
-                format!("{} epochs for {n} debris, expected {}", e.len(), 2 * n - 1),
-            ));
-        }
-        if d.len() != n - 1 {
-            return Err(fail(
-                ld,
-                format!("{} Δv values for {n} debris, expected {}", d.len(), n - 1),
-            ));
-        }
-        let mut out = Vec::with_capacity(n);
-        for x in &v {
-            if x.fract() != 0.0 || *x < 0.0 {
-                return Err(fail(li, format!("debris id {x} is not a whole number")));
-            }
-            out.push(*x as u32);
-        }
-        missions.push(PublishedMission {
-            ids: out,
-            arrivals_day: e
-                .iter()
-                .step_by(2)
-                .map(|t| MTSDP_EPOCH_MJD2000 + t)
-                .collect(),
-            dv_m_s: d,
-        });
-    }
+    let missions = b
+        .ids
+        .into_iter()
+        .zip(b.epochs.into_iter().zip(b.dvs))
+        .map(|(ids, (e, d))| mission_of(source, ids, e, d))
+        .collect::<Result<_, _>>()?;
     Ok(PublishedCampaign {
         stated_j_meur,
         missions,
@@ -150,4 +191,39 @@ pub fn as_plans(
             })
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const BLOCK: &str = include_str!("../../../testdata/gtoc9/mtsdp-result741-final.txt");
+
+    #[test]
+    fn result741_reads_as_ten_missions_of_123_debris() {
+        let c = parse_mtsdp(BLOCK, "r741").unwrap();
+        assert_eq!(c.stated_j_meur, 741.257);
+        assert_eq!(c.missions.len(), 10);
+        assert_eq!(c.missions.iter().map(|m| m.ids.len()).sum::<usize>(), 123);
+        let m = &c.missions[0];
+        assert_eq!(m.ids[..3], [38, 120, 114]);
+        // Arrival, departure, arrival, …: the arrivals are every other epoch.
+        assert_eq!(
+            m.arrivals_day[..2],
+            [MTSDP_EPOCH_MJD2000, MTSDP_EPOCH_MJD2000 + 30.0]
+        );
+        assert_eq!(m.dv_m_s.len(), m.ids.len() - 1);
+    }
+
+    #[test]
+    fn a_mission_without_debris_is_named_not_underflowed() {
+        let text = BLOCK.replacen(
+            "Removal num 8 : 101 36 15 116 80 84 13 48",
+            "Removal num 8 :",
+            1,
+        );
+        let e = parse_mtsdp(&text, "r741").unwrap_err();
+        assert_eq!(e.line, 6);
+        assert!(e.message.contains("names no debris"), "{e}");
+    }
 }
