@@ -121,11 +121,8 @@ pub(crate) fn same(a: f64, b: f64) -> bool {
 }
 
 impl ResultRow {
-    /// What can be checked of a row without its scenario: every figure finite and
-    /// non-negative, the sequence NORAD ids and `depot`s, `visits` and `refuels` its counts, a
-    /// tour's TTR its last arrival, a `max-visits` weight its visits. The message says what is
-    /// wrong.
-    pub fn check_alone(&self) -> Result<(), String> {
+    /// Every figure finite, non-negative and within what any plan has.
+    fn check_figures(&self) -> Result<(), String> {
         for (name, x) in [
             ("ttr_s", self.ttr_s),
             ("total_dv_km_s", Some(self.total_dv_km_s)),
@@ -149,6 +146,15 @@ impl ResultRow {
                 }
             }
         }
+        Ok(())
+    }
+
+    /// What can be checked of a row without its scenario: every figure finite and
+    /// non-negative, the sequence NORAD ids and `depot`s, `visits` and `refuels` its counts, a
+    /// tour's TTR its last arrival, a `max-visits` weight its visits. The message says what is
+    /// wrong.
+    pub fn check_alone(&self) -> Result<(), String> {
+        self.check_figures()?;
         use kessler_planners::Limit;
         if let Some(by) = &self.stopped_by {
             let names =
