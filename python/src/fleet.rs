@@ -61,13 +61,7 @@ impl PyFleetScenario {
         seed: u64,
         window_days: f64,
     ) -> PyResult<Vec<Self>> {
-        let source = FleetSource {
-            problem: problem.to_string(),
-            debris: None,
-            first: None,
-            window_days: kessler_planners::fleet::source::is_catalog(problem)
-                .then_some(window_days),
-        };
+        let source = FleetSource::new(problem, window_days);
         let base = FleetScenario::new(source.load().map_err(value_error)?).map_err(value_error)?;
         sample_fleets(&base, count, objects, seed)
             .map(|v| v.into_iter().map(Self::new).collect())
@@ -128,10 +122,9 @@ pub fn _plan_fleet(
         let (plan, timing) =
             kessler_eval::run_planner(scenario.as_ref(), named.planner.as_ref(), seed)
                 .map_err(value_error)?;
-        let problem = scenario.problem().map_err(value_error)?;
         to_json(&PlanJson::new(
             &named.label,
-            &PlanFrame::of_problem(&problem),
+            &PlanFrame::of_fleet(&scenario),
             &plan,
             timing,
         ))
@@ -184,15 +177,7 @@ pub fn _score_fleet(
 pub fn _fleet_check(py: Python<'_>, dir: PathBuf) -> PyResult<String> {
     require_file(&dir)?;
     py.detach(move || {
-        let recorded = dir.join("problem.json");
-        let source: FleetSource = if recorded.is_file() {
-            let text = std::fs::read_to_string(&recorded)
-                .map_err(|e| value_error(format!("{}: {e}", recorded.display())))?;
-            serde_json::from_str(&text)
-                .map_err(|e| value_error(format!("{}: {e}", recorded.display())))?
-        } else {
-            FleetSource::gtoc9()
-        };
+        let source = kessler_fleet::recorded_source(&dir).map_err(value_error)?;
         let problem = source.load().map_err(value_error)?;
         let report = check_dir(&problem, &dir).map_err(value_error)?;
         let missions: Vec<serde_json::Value> = report

@@ -11,11 +11,10 @@ use indicatif::{ProgressBar, ProgressStyle};
 use kessler_fleet::check::{check_dir, report_text};
 use kessler_fleet::published::{as_plans, parse_mtsdp};
 use kessler_fleet::report::write_fleet_report;
-use kessler_fleet::{SolveSpec, refly, solve};
-use kessler_planners::fleet::campaign::{CampaignEvent, Flight};
+use kessler_fleet::{CampaignReport, SolveSpec, recorded_source, refly, solve};
+use kessler_planners::fleet::campaign::{CampaignEvent, FlightOptions};
 use kessler_planners::fleet::planned::{PlannedCampaign, SearchOptions};
 use kessler_planners::fleet::search::variants;
-use kessler_planners::fleet::source::is_catalog;
 use kessler_planners::fleet::{FleetProblem, FleetSource};
 use kessler_transfers::drift_leg::DriftLegOptions;
 
@@ -127,10 +126,6 @@ fn parse_ids(s: &str) -> Result<Vec<u32>> {
         .collect()
 }
 
-fn load_problem(r: &FleetSource) -> Result<FleetProblem> {
-    Ok(r.load()?)
-}
-
 fn bar(len: usize, what: &str) -> ProgressBar {
     let bar = ProgressBar::new(len as u64);
     bar.set_style(
@@ -221,10 +216,9 @@ impl Progress {
 
 fn run_solve(a: &SolveArgs) -> Result<()> {
     let source = FleetSource {
-        problem: a.problem.clone(),
         debris: a.debris.as_deref().map(parse_ids).transpose()?,
         first: a.first,
-        window_days: is_catalog(&a.problem).then_some(a.window_days),
+        ..FleetSource::new(&a.problem, a.window_days)
     };
     let base = SearchOptions {
         beam_width: a.beam.unwrap_or(if a.quick { 24 } else { 64 }),
@@ -248,7 +242,7 @@ fn run_solve(a: &SolveArgs) -> Result<()> {
     let spec = SolveSpec {
         source,
         settings,
-        flight: Flight {
+        flight: FlightOptions {
             legs,
             refine_shifts_days,
         },
@@ -263,13 +257,20 @@ fn run_solve(a: &SolveArgs) -> Result<()> {
     write_check_and_report(&problem, &a.out)
 }
 
-/// DIR/check.txt and DIR/report.md of a flown campaign; an error when it breaks a rule.
-fn write_check_and_report(problem: &FleetProblem, out: &Path) -> Result<()> {
+/// DIR/check.txt and DIR/report.md (with its figures) of a flown campaign: the checker's
+/// report and its text.
+fn check_and_report(problem: &FleetProblem, out: &Path) -> Result<(CampaignReport, String)> {
     let report = check_dir(problem, out)?;
     let text = report_text(&report);
     write_atomic_str(&out.join("check.txt"), &text)?;
     let command: Vec<String> = std::env::args().collect();
     write_fleet_report(problem, &report, out, &command.join(" "))?;
+    Ok((report, text))
+}
+
+/// [`check_and_report`], printed; an error when the campaign breaks a rule.
+fn write_check_and_report(problem: &FleetProblem, out: &Path) -> Result<()> {
+    let (report, text) = check_and_report(problem, out)?;
     emit(&text)?;
     if !report.is_valid() {
         bail!(
@@ -299,14 +300,14 @@ fn run_refly(a: &ReflyArgs) -> Result<()> {
     let text = std::fs::read_to_string(&a.mtsdp)
         .with_context(|| format!("reading {}", a.mtsdp.display()))?;
     let published = parse_mtsdp(&text, &a.mtsdp.display().to_string())?;
-    let problem = load_problem(&FleetSource::gtoc9())?;
+    let problem = FleetSource::gtoc9().load()?;
     let missions = as_plans(&problem, &published).map_err(anyhow::Error::msg)?;
     let plan = PlannedCampaign {
         missions,
         est_j_meur: published.stated_j_meur,
         options: SearchOptions::default(),
     };
-    let flight = Flight {
+    let flight = FlightOptions {
         legs: DriftLegOptions {
             polish_evaluations: a.polish,
             ..DriftLegOptions::default()
@@ -320,11 +321,7 @@ fn run_refly(a: &ReflyArgs) -> Result<()> {
     });
     progress.finish();
     flown?;
-    let report = check_dir(&problem, &a.out)?;
-    let text = report_text(&report);
-    write_atomic_str(&a.out.join("check.txt"), &text)?;
-    let command: Vec<String> = std::env::args().collect();
-    write_fleet_report(&problem, &report, &a.out, &command.join(" "))?;
+    let (report, text) = check_and_report(&problem, &a.out)?;
     eprintln!(
         "MTS-DP states J = {:.3} MEUR on its analytic Δv; flown with kessler's J2 legs: J = {:.3} MEUR",
         published.stated_j_meur, report.j_meur
@@ -334,20 +331,14 @@ fn run_refly(a: &ReflyArgs) -> Result<()> {
 }
 
 fn run_check(a: &CheckArgs) -> Result<()> {
-    let recorded = a.dir.join("problem.json");
-    let mut reference = if recorded.exists() {
-        serde_json::from_slice(&std::fs::read(&recorded)?)
-            .with_context(|| format!("reading {}", recorded.display()))?
-    } else {
-        FleetSource::gtoc9()
-    };
+    let mut reference = recorded_source(&a.dir)?;
     if let Some(p) = &a.problem {
         reference.problem = p.clone();
     }
     if let Some(ids) = &a.debris {
         reference.debris = Some(parse_ids(ids)?);
     }
-    let problem = load_problem(&reference)?;
+    let problem = reference.load()?;
     let report = check_dir(&problem, &a.dir)?;
     if a.report {
         for name in ["report.md", "gantt.png", "raan.png"] {

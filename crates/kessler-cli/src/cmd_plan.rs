@@ -105,13 +105,7 @@ fn sample(args: &SampleArgs) -> Result<()> {
         }
     }
     if let Some(problem) = &args.problem {
-        let source = kessler_planners::fleet::FleetSource {
-            problem: problem.clone(),
-            debris: None,
-            first: None,
-            window_days: kessler_planners::fleet::source::is_catalog(problem)
-                .then_some(args.window_days),
-        };
+        let source = kessler_planners::fleet::FleetSource::new(problem, args.window_days);
         return crate::cmd_plan_fleet::sample(
             &source,
             (args.count, args.objects),

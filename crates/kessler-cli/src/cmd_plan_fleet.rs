@@ -5,9 +5,9 @@ use std::path::Path;
 
 use anyhow::{Result, anyhow, bail};
 use kessler_planfile::{PlanFrame, PlanJson};
-use kessler_planners::fleet::{FleetSource, FleetStop};
+use kessler_planners::fleet::{FleetSource, FleetStop, parse_fleet_stops};
 use kessler_planners::scenario::{FleetScenario, sample_fleets};
-use kessler_planners::{Dest, NamedPlanner, Objective};
+use kessler_planners::{NamedPlanner, Objective};
 
 use crate::output::{emit, emit_json, write_atomic_str};
 use crate::plan_print::{emit_plans_json_text, legs_table, report_failures};
@@ -103,17 +103,10 @@ pub fn run_plan(args: &PlanAsk, scenario: &FleetScenario) -> Result<()> {
     let planners = crate::planner_spec::build_list(args.planner, args.policy, Objective::MinCost)?;
     let mut outs = Vec::new();
     let mut failures = Vec::new();
+    let frame = PlanFrame::of_fleet(scenario);
     for NamedPlanner { label, planner, .. } in &planners {
         match kessler_eval::run_planner(scenario, planner.as_ref(), args.seed) {
-            Ok((plan, timing)) => {
-                let problem = scenario.problem()?;
-                outs.push(PlanJson::new(
-                    label,
-                    &PlanFrame::of_problem(&problem),
-                    &plan,
-                    timing,
-                ));
-            }
+            Ok((plan, timing)) => outs.push(PlanJson::new(label, &frame, &plan, timing)),
             Err(e) => failures.push(format!("{label}: {e:#}")),
         }
     }
@@ -130,43 +123,8 @@ pub fn run_plan(args: &PlanAsk, scenario: &FleetScenario) -> Result<()> {
 /// complete revolutions; default the scenario's).
 fn parse_stops(text: &str, scenario: &FleetScenario) -> Result<Vec<FleetStop>> {
     let f = scenario.fleet();
-    let mut stops: Vec<FleetStop> = Vec::new();
-    let mut launch_at: Option<usize> = None;
-    for tok in text
-        .split(|c: char| c.is_whitespace() || c == ',')
-        .filter(|s| !s.is_empty())
-    {
-        if tok.eq_ignore_ascii_case("launch") {
-            launch_at = Some(stops.len());
-            stops.push(FleetStop {
-                dest: Dest::Launch,
-                arrive_s: f64::NAN,
-                revs: 0,
-            });
-            continue;
-        }
-        let bad =
-            || anyhow!("--sequence: {tok:?} is neither `launch` nor ID@SECONDS or ID@SECONDS/REVS");
-        let (id, rest) = tok.split_once('@').ok_or_else(bad)?;
-        let (t, revs) = match rest.split_once('/') {
-            Some((t, r)) => (t, r.parse::<u32>().map_err(|_| bad())?),
-            None => (rest, f.flight.final_revs),
-        };
-        let id: u32 = id.parse().map_err(|_| bad())?;
-        let arrive_s: f64 = t.parse().map_err(|_| bad())?;
-        let index = f
-            .target_index(id)
-            .ok_or_else(|| anyhow!("--sequence: {id} is not a target of this scenario"))?;
-        // A launch's epoch is its mission's first rendezvous.
-        if let Some(k) = launch_at.take() {
-            stops[k].arrive_s = arrive_s;
-        }
-        stops.push(FleetStop {
-            dest: Dest::Object(index),
-            arrive_s,
-            revs,
-        });
-    }
+    let stops = parse_fleet_stops(text, f, Some(f.flight.final_revs))
+        .map_err(|e| anyhow!("--sequence: {e}"))?;
     if stops.is_empty() {
         bail!("--sequence is empty");
     }

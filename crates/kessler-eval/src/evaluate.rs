@@ -292,7 +292,11 @@ fn result_row(
                     .join(" "),
             )
         }
-        AnyScenario::Fleet(f) => crate::fleet_rows::frame_and_sequence(f, &plan.stops),
+        AnyScenario::Fleet(f) => {
+            let frame = kessler_planfile::PlanFrame::of_fleet(f);
+            let sequence = crate::fleet_rows::fleet_sequence(&frame.norads, &plan.stops);
+            (frame, sequence)
+        }
     };
     ResultRow {
         scenario: named.name.clone(),
@@ -436,7 +440,7 @@ impl Journals<ResultRow> {
                     format!("{} / {} appears twice", r.scenario, r.planner),
                 ));
             }
-            r.check(&scenarios[si].scenario)
+            crate::row_checks::check_row(r, &scenarios[si].scenario)
                 .map_err(|m| bad(path, i, m))?;
             if let Some(m) =
                 crate::row_checks::claims_error(r, planners[pj].planner.as_ref(), disturbed)

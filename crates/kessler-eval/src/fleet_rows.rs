@@ -4,26 +4,12 @@
 //! takes — so that a row is re-flown by `Problem::fly_fleet` exactly as any other row is by
 //! `Problem::fly`.
 
-use kessler_planners::fleet::FleetStop;
+use kessler_planners::fleet::{FleetStop, parse_fleet_stops};
 use kessler_planners::scenario::FleetScenario;
 use kessler_planners::{Dest, Problem};
 use kessler_transfers::Leg;
 
 use crate::rows::{ResultRow, finite, same};
-
-/// One `ID@T/R` token: (id, epoch s, revolutions).
-pub(crate) fn parse_fleet_stop(t: &str) -> Result<(u32, f64, u32), String> {
-    let bad = || format!("sequence: {t:?} is not a fleet's ID@SECONDS/REVS");
-    let (id, rest) = t.split_once('@').ok_or_else(bad)?;
-    let (at, revs) = rest.split_once('/').ok_or_else(bad)?;
-    let id = id.parse().map_err(|_| bad())?;
-    let at: f64 = at.parse().map_err(|_| bad())?;
-    let revs = revs.parse().map_err(|_| bad())?;
-    if !at.is_finite() {
-        return Err(bad());
-    }
-    Ok((id, at, revs))
-}
 
 /// A fleet plan's stops as a row's sequence.
 pub(crate) fn fleet_sequence(norads: &[u32], stops: &[(Dest, Leg)]) -> String {
@@ -38,58 +24,13 @@ pub(crate) fn fleet_sequence(norads: &[u32], stops: &[(Dest, Leg)]) -> String {
         .join(" ")
 }
 
-/// What a fleet row needs of its scenario (the targets' ids) and its sequence.
-pub(crate) fn frame_and_sequence(
-    f: &FleetScenario,
-    stops: &[(Dest, Leg)],
-) -> (kessler_planfile::PlanFrame, String) {
-    let norads: Vec<u32> = f.fleet().targets.iter().map(|t| t.id).collect();
-    let sequence = fleet_sequence(&norads, stops);
-    let frame = kessler_planfile::PlanFrame {
-        t0: kessler_planners::fleet::utc_of_day(f.fleet().rules.window_start_day),
-        norads,
-        rules: kessler_planners::Rules {
-            objective: kessler_planners::Objective::MinCost,
-            dv_budget_km_s: f64::INFINITY,
-            horizon_s: f64::INFINITY,
-            service_s: 0.0,
-            refuel: None,
-        },
-    };
-    (frame, sequence)
-}
-
 /// The row's stops on `problem` (a fleet's).
 fn stops(r: &ResultRow, problem: &Problem) -> Result<Vec<FleetStop>, String> {
     let fleet = problem
         .fleet_problem()
         .ok_or_else(|| "the scenario is not a fleet".to_string())?;
-    let mut out: Vec<FleetStop> = Vec::new();
-    let mut launch_at = None;
-    for t in r.sequence.split_whitespace() {
-        if t == "launch" {
-            launch_at = Some(out.len());
-            out.push(FleetStop {
-                dest: Dest::Launch,
-                arrive_s: 0.0,
-                revs: 0,
-            });
-            continue;
-        }
-        let (id, arrive_s, revs) = parse_fleet_stop(t)?;
-        let i = fleet
-            .target_index(id)
-            .ok_or_else(|| format!("sequence: {id} is not a target of scenario {}", r.scenario))?;
-        if let Some(k) = launch_at.take() {
-            out[k].arrive_s = arrive_s;
-        }
-        out.push(FleetStop {
-            dest: Dest::Object(i),
-            arrive_s,
-            revs,
-        });
-    }
-    Ok(out)
+    parse_fleet_stops(&r.sequence, fleet, None)
+        .map_err(|e| format!("sequence: {e} (scenario {})", r.scenario))
 }
 
 /// A fleet row carries its cost and missions, visits every target, and no tour or campaign

@@ -532,7 +532,7 @@ impl Grid {
                 }
                 match scenarios {
                     Some(s) => {
-                        r.check(&s[i].scenario).map_err(bad)?;
+                        crate::row_checks::check_row(&r, &s[i].scenario).map_err(bad)?;
                         // Re-flown, as evaluate re-flies a journal it resumes.
                         reflights.check(&r, i, &s[i].scenario).map_err(bad)?;
                     }

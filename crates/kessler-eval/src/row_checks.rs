@@ -45,7 +45,19 @@ impl Reflights {
                 e.insert(scenario.problem().map_err(|e| e.to_string())?)
             }
         };
-        r.refly(scenario, problem)
+        match scenario {
+            AnyScenario::Legs(s) => r.refly(s, problem),
+            AnyScenario::Fleet(_) => crate::fleet_rows::refly(r, problem),
+        }
+    }
+}
+
+/// Whether `r` is a complete, possible result on `scenario`, of either kind
+/// ([`ResultRow::check`] for a tour or campaign, its fleet twin for a fleet).
+pub(crate) fn check_row(r: &ResultRow, scenario: &AnyScenario) -> Result<(), String> {
+    match scenario {
+        AnyScenario::Legs(s) => r.check(s),
+        AnyScenario::Fleet(f) => crate::fleet_rows::check(r, f),
     }
 }
 

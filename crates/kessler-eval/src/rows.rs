@@ -1,5 +1,5 @@
 use kessler_orbits::display::shown;
-use kessler_planners::scenario::{AnyScenario, SequenceError};
+use kessler_planners::scenario::SequenceError;
 use serde::{Deserialize, Serialize};
 
 /// One planner on one scenario (a row of `results.csv`), whatever the problem: the one results
@@ -99,8 +99,6 @@ const MOST: [(&str, f64); 7] = [
     ("weight", 1e9),
 ];
 
-/// Whether two figures of the same flight agree (they are computed by the same code, so only
-/// a text round trip separates them).
 /// A metric of `rows` and of `base`'s row of the same scenario, for the scenarios both
 /// planned: (this planner's values, the base's), in `rows`' order.
 pub(crate) fn paired_values(
@@ -116,6 +114,8 @@ pub(crate) fn paired_values(
         .unzip()
 }
 
+/// Whether two figures of the same flight agree (they are computed by the same code, so only
+/// a text round trip separates them).
 pub(crate) fn same(a: f64, b: f64) -> bool {
     (a - b).abs() <= 1e-9 * a.abs().max(b.abs()) + 1e-9
 }
@@ -236,7 +236,7 @@ impl ResultRow {
             } else if t == "launch" {
                 launches += 1;
             } else if t.parse::<kessler_orbits::NoradId>().is_ok()
-                || crate::fleet_rows::parse_fleet_stop(t).is_ok()
+                || kessler_planners::fleet::parse_stop_token(t, None).is_ok()
             {
                 objects += 1;
             } else {
@@ -280,13 +280,9 @@ impl ResultRow {
 
     pub fn refly(
         &self,
-        scenario: &AnyScenario,
+        scenario: &kessler_planners::scenario::Scenario,
         problem: &kessler_planners::Problem,
     ) -> Result<(), String> {
-        let scenario = match scenario {
-            AnyScenario::Legs(s) => s,
-            AnyScenario::Fleet(_) => return crate::fleet_rows::refly(self, problem),
-        };
         let stops = self.stops(scenario)?;
         let flight = problem
             .fly(&stops, !problem.objective().visits_all())
@@ -320,14 +316,7 @@ impl ResultRow {
     /// Whether the row is a complete, possible result on `scenario`: [`ResultRow::check_alone`]
     /// and a sequence that visits each of its objects once (every one for a tour), within the
     /// campaign's rules. The message says what is wrong.
-    pub fn check(&self, scenario: &AnyScenario) -> Result<(), String> {
-        match scenario {
-            AnyScenario::Legs(s) => self.check_legs(s),
-            AnyScenario::Fleet(f) => crate::fleet_rows::check(self, f),
-        }
-    }
-
-    fn check_legs(&self, scenario: &kessler_planners::scenario::Scenario) -> Result<(), String> {
+    pub fn check(&self, scenario: &kessler_planners::scenario::Scenario) -> Result<(), String> {
         let objective = scenario.objective();
         let metrics = objective.metrics();
         if let Some(o) = &self.objective

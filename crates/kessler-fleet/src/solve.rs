@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 
 use kessler_io::Fingerprint;
 use kessler_planners::fleet::campaign::{
-    CampaignError, CampaignEvent, CampaignStore, Flight, fly_campaign, plan_and_fly,
+    CampaignError, CampaignEvent, CampaignStore, FlightOptions, fly_campaign, plan_and_fly,
 };
 use kessler_planners::fleet::planned::{PlannedCampaign, SearchOptions};
 use kessler_planners::fleet::realize::FlownMission;
@@ -109,7 +109,7 @@ pub struct SolveSpec {
     pub source: FleetSource,
     /// The search settings tried (the campaign of least estimated J is kept).
     pub settings: Vec<SearchOptions>,
-    pub flight: Flight,
+    pub flight: FlightOptions,
     pub out: PathBuf,
     /// Start afresh, replacing what the folder holds.
     pub force: bool,
@@ -180,6 +180,17 @@ fn check_fingerprints(spec: &SolveSpec, out: &Path) -> Result<(), SolveError> {
     Ok(())
 }
 
+/// The problem a folder of mission files records in its `problem.json` (`fleet solve` and
+/// `refly` write one), GTOC9 when it has none.
+pub fn recorded_source(dir: &Path) -> Result<FleetSource, SolveError> {
+    let recorded = dir.join("problem.json");
+    if !recorded.exists() {
+        return Ok(FleetSource::gtoc9());
+    }
+    let bytes = std::fs::read(&recorded).map_err(|e| io("reading", &recorded, e))?;
+    serde_json::from_slice(&bytes).map_err(|e| io("reading", &recorded, e))
+}
+
 fn write_json<T: serde::Serialize>(path: &Path, value: &T) -> Result<(), SolveError> {
     let text = serde_json::to_string_pretty(value).map_err(|e| io("writing", path, e))?;
     kessler_io::write_atomic(path, text.as_bytes()).map_err(|e| io("writing", path, e))
@@ -192,7 +203,7 @@ fn write_json<T: serde::Serialize>(path: &Path, value: &T) -> Result<(), SolveEr
 pub fn refly(
     problem: &FleetProblem,
     plan: &PlannedCampaign,
-    flight: &Flight,
+    flight: &FlightOptions,
     out: &Path,
     force: bool,
     events: &(dyn Fn(CampaignEvent) + Sync),

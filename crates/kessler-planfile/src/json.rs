@@ -6,7 +6,8 @@
 use chrono::{DateTime, Utc};
 use kessler_orbits::NoradId;
 use kessler_orbits::time::{add_seconds, format_utc};
-use kessler_planners::scenario::Scenario;
+use kessler_planners::fleet::{fleet_rules, utc_of_day};
+use kessler_planners::scenario::{FleetScenario, Scenario};
 use kessler_planners::{Dest, Flight, Limit, MissionCost, Outcome, Plan, Problem, Rules};
 use kessler_transfers::{Branch, Leg};
 use serde::Serialize;
@@ -73,6 +74,16 @@ impl PlanFrame {
             t0: scenario.t0(),
             norads: scenario.objects().iter().map(|o| o.norad).collect(),
             rules: scenario.rules(),
+        }
+    }
+
+    /// A fleet scenario's frame, without building its problem: t0 at the window's start.
+    pub fn of_fleet(scenario: &FleetScenario) -> Self {
+        let f = scenario.fleet();
+        Self {
+            t0: utc_of_day(f.rules.window_start_day),
+            norads: f.targets.iter().map(|t| t.id).collect(),
+            rules: fleet_rules(f),
         }
     }
 

@@ -107,9 +107,10 @@ impl Rules {
 /// fleet's spacecraft, cost and mission rules ([`Problem::fleet`]).
 #[derive(Debug)]
 pub struct Problem {
-    pub(crate) oracle: LegOracle,
-    pub(crate) rules: Rules,
-    pub(crate) weights: Vec<f64>,
+    oracle: LegOracle,
+    rules: Rules,
+    weights: Vec<f64>,
+    /// Set by `Problem::fleet` (fleet/fly.rs).
     pub(crate) fleet: Option<Arc<FleetProblem>>,
 }
 

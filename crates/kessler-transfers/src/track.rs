@@ -8,7 +8,6 @@ use std::sync::OnceLock;
 
 use chrono::{DateTime, Utc};
 use glam::DVec3;
-use kessler_orbits::j2::{J2Model, SecularJ2Orbit};
 use kessler_orbits::{Ephemeris, ParkingOrbit, PropagationError, StateVector};
 
 /// A state source over scenario time (seconds after `t0`).
@@ -50,28 +49,6 @@ impl Track for Sgp4Track {
     }
 }
 
-/// A body moving on mean elements that drift at the secular J2 rates (GTOC9's debris, rules.md
-/// §1.3), seen from a scenario epoch `t0_day` (MJD2000): its Keplerian state at the drifted
-/// elements.
-#[derive(Debug, Clone, Copy)]
-pub struct MeanJ2Track {
-    pub orbit: SecularJ2Orbit,
-    pub model: J2Model,
-    /// The scenario's `t0` on the orbit's day scale (MJD2000 for GTOC9).
-    pub t0_day: f64,
-}
-
-impl Track for MeanJ2Track {
-    fn state_at(&self, t_s: f64) -> Result<StateVector, PropagationError> {
-        if !t_s.is_finite() {
-            return Err(PropagationError::TimeOutOfRange);
-        }
-        Ok(self
-            .orbit
-            .state_at(&self.model, self.t0_day + t_s / 86_400.0))
-    }
-}
-
 /// Sample spacing of [`TabulatedTrack`], s. Six-point Lagrange interpolation of SGP4 LEO
 /// states at this spacing agrees with SGP4 to a few cm and < 0.1 mm/s (measured in the tests;
 /// a leg's Δv moves by far less than 1 mm/s). The spacing trades that against SGP4 calls:
@@ -110,8 +87,8 @@ impl TabulatedTrack {
         Self::of(Box::new(direct))
     }
 
-    /// The table of any track: an SGP4 ephemeris, a GTOC9 debris's secular-J2 motion
-    /// ([`MeanJ2Track`]), a synthetic orbit.
+    /// The table of any track: an SGP4 ephemeris, a GTOC9 debris's secular-J2 motion (a
+    /// fleet's targets, `kessler_planners::fleet`), a synthetic orbit.
     pub fn of(direct: Box<dyn Track>) -> Self {
         let n = (TABLE_SPAN_S / CHUNK_S).ceil() as usize;
         Self {

@@ -113,7 +113,7 @@ pub enum CampaignEvent<'a> {
 
 /// How the missions are flown.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Flight {
+pub struct FlightOptions {
     pub legs: DriftLegOptions,
     /// The final refinement's shifts of each rendezvous epoch, days (none: no refinement).
     pub refine_shifts_days: Vec<f64>,
@@ -125,7 +125,7 @@ pub struct Flight {
 pub fn plan_and_fly<S: CampaignStore>(
     problem: &FleetProblem,
     settings: &[SearchOptions],
-    flight: &Flight,
+    flight: &FlightOptions,
     store: &mut S,
     events: &(dyn Fn(CampaignEvent) + Sync),
 ) -> Result<PlannedCampaign, CampaignError<S::Error>> {
@@ -171,7 +171,7 @@ pub fn plan_and_fly<S: CampaignStore>(
 pub fn fly_campaign<S: CampaignStore>(
     problem: &FleetProblem,
     plan: &PlannedCampaign,
-    flight: &Flight,
+    flight: &FlightOptions,
     store: &mut S,
     events: &(dyn Fn(CampaignEvent) + Sync),
 ) -> Result<Option<Unflown>, CampaignError<S::Error>> {

@@ -5,8 +5,9 @@
 //!
 //! [`Problem::fly_fleet`] is a fleet's `fly`: it flies a stop list with its rendezvous epochs
 //! (and each final arc's revolutions) under every mission rule and prices it, as
-//! [`Problem::fly`] does a tour; planners end with it, and `kessler score` calls it, so the two
-//! agree to the bit.
+//! [`Problem::fly`] does a tour. A planner's plan is built from the missions it flew
+//! ([`flight_of`]); `kessler score` re-flies its stops, whose epochs pass through seconds after
+//! t0, so the two agree to rounding (the tests hold them within 1e-6 MEUR).
 
 use std::sync::Arc;
 
@@ -39,7 +40,20 @@ impl Track for TargetTrack {
         }
         Ok(self
             .target
-            .state_at_day(&self.model, self.t0_day + t_s / 86_400.0))
+            .state_at_day(&self.model, self.t0_day + t_s / DAY_S))
+    }
+}
+
+/// The rules of a fleet's [`Problem`] (`min-cost`): no Δv budget, the window as the horizon
+/// (t0 at its start), the stay as the service time.
+pub fn fleet_rules(fleet: &FleetProblem) -> Rules {
+    let r = &fleet.rules;
+    Rules {
+        objective: Objective::MinCost,
+        dv_budget_km_s: f64::INFINITY,
+        horizon_s: (r.window_end_day - r.window_start_day) * DAY_S,
+        service_s: r.stay_days * DAY_S,
+        refuel: None,
     }
 }
 
@@ -96,14 +110,7 @@ impl Problem {
             stay_s: r.stay_days * DAY_S,
         };
         let oracle = LegOracle::with_objects(t0, parking, objects, Arc::new(model))?;
-        let rules = Rules {
-            objective: Objective::MinCost,
-            dv_budget_km_s: f64::INFINITY,
-            horizon_s: (r.window_end_day - r.window_start_day) * DAY_S,
-            service_s: r.stay_days * DAY_S,
-            refuel: None,
-        };
-        let mut problem = Self::new(oracle, rules, Vec::new());
+        let mut problem = Self::new(oracle, fleet_rules(&fleet), Vec::new());
         problem.fleet = Some(Arc::new(fleet));
         Ok(problem)
     }
@@ -246,15 +253,8 @@ fn fly_given(fleet: &FleetProblem, m: &GivenMission, k: usize) -> Result<FlownMi
             .map_err(|e| mission_err(k, format!("transfer {j} ({} → {}): {e}", a.id, b.id)))?;
         legs.push(leg);
     }
-    let dv: Vec<f64> = legs.iter().map(|l| l.dv_km_s).collect();
-    let mass = fleet.mass.launch_mass(&dv).map_err(|e| mission_err(k, e))?;
-    Ok(FlownMission {
-        targets: m.targets.clone(),
-        arrivals_day: m.arrivals_day.clone(),
-        legs,
-        m0_kg: mass.m0_kg,
-        cost_meur: fleet.cost.mission_meur(mass.m0_kg, fleet.mass.dry_kg),
-    })
+    FlownMission::priced(fleet, m.targets.clone(), m.arrivals_day.clone(), legs)
+        .map_err(|e| mission_err(k, e))
 }
 
 /// Missions in launch order, each starting a mission gap after the one before ends.
@@ -268,7 +268,7 @@ fn check_gaps(fleet: &FleetProblem, missions: &[FlownMission]) -> Result<(), Fly
             .unwrap_or(f64::NAN)
             + r.stay_days;
         let start = missions[k].arrivals_day[0];
-        // A NaN gap (an empty mission before) breaks the rule too.
+        // Missions are never empty (`split_missions`); a NaN still breaks the rule.
         if (start - end).is_nan() || start - end < r.mission_gap_days {
             return Err(mission_err(
                 k,
@@ -310,8 +310,9 @@ pub fn flight_of(problem: &Problem, missions: &[FlownMission]) -> Flight {
         for &t in &m.targets {
             flight.visited[t] = true;
         }
+        let dv_km_s = m.dv_km_s();
         flight.visits += m.targets.len();
-        flight.dv_km_s += m.legs.iter().map(|l| l.dv_km_s).sum::<f64>();
+        flight.dv_km_s += dv_km_s;
         flight.cost_meur += m.cost_meur;
         let end = s_of(m.arrivals_day[m.arrivals_day.len() - 1]);
         flight.end_s = end;
@@ -319,7 +320,7 @@ pub fn flight_of(problem: &Problem, missions: &[FlownMission]) -> Flight {
         flight.missions.push(MissionCost {
             objects: m.targets.clone(),
             arrivals_s: m.arrivals_day.iter().map(|&d| s_of(d)).collect(),
-            dv_km_s: m.dv_km_s(),
+            dv_km_s,
             m0_kg: m.m0_kg,
             cost_meur: m.cost_meur,
         });
@@ -376,4 +377,61 @@ pub fn fleet_stops(stops: &[(Dest, Leg)]) -> Vec<FleetStop> {
             revs: l.revs,
         })
         .collect()
+}
+
+/// One `ID@T/R` token of a fleet's stops as text: (id, rendezvous epoch in s after t0, final
+/// arc's complete revolutions); `ID@T` takes `default_revs` when given.
+pub fn parse_stop_token(t: &str, default_revs: Option<u32>) -> Result<(u32, f64, u32), String> {
+    let bad = || format!("{t:?} is neither `launch` nor ID@SECONDS/REVS");
+    let (id, rest) = t.split_once('@').ok_or_else(bad)?;
+    let (at, revs) = match (rest.split_once('/'), default_revs) {
+        (Some((at, revs)), _) => (at, revs.parse().map_err(|_| bad())?),
+        (None, Some(revs)) => (rest, revs),
+        (None, None) => return Err(bad()),
+    };
+    let id = id.parse().map_err(|_| bad())?;
+    let at: f64 = at.parse().map_err(|_| bad())?;
+    if !at.is_finite() {
+        return Err(bad());
+    }
+    Ok((id, at, revs))
+}
+
+/// A fleet's stops as text — `launch` before each mission, then `ID@T/R` per target (a
+/// plan's legs' `arrive_s` and `revs`), separated by spaces or commas — as
+/// [`Problem::fly_fleet`] takes them: a launch's epoch is its mission's first rendezvous.
+pub fn parse_fleet_stops(
+    text: &str,
+    fleet: &FleetProblem,
+    default_revs: Option<u32>,
+) -> Result<Vec<FleetStop>, String> {
+    let mut stops: Vec<FleetStop> = Vec::new();
+    let mut launch_at = None;
+    for t in text
+        .split(|c: char| c.is_whitespace() || c == ',')
+        .filter(|s| !s.is_empty())
+    {
+        if t.eq_ignore_ascii_case("launch") {
+            launch_at = Some(stops.len());
+            stops.push(FleetStop {
+                dest: Dest::Launch,
+                arrive_s: 0.0,
+                revs: 0,
+            });
+            continue;
+        }
+        let (id, arrive_s, revs) = parse_stop_token(t, default_revs)?;
+        let i = fleet
+            .target_index(id)
+            .ok_or_else(|| format!("{id} is not a target of this fleet"))?;
+        if let Some(k) = launch_at.take() {
+            stops[k].arrive_s = arrive_s;
+        }
+        stops.push(FleetStop {
+            dest: Dest::Object(i),
+            arrive_s,
+            revs,
+        });
+    }
+    Ok(stops)
 }

@@ -23,7 +23,9 @@ pub mod repair;
 pub mod search;
 pub mod source;
 
-pub use fly::{FleetStop, fleet_stops, flight_of};
+pub use fly::{
+    FleetStop, fleet_rules, fleet_stops, flight_of, parse_fleet_stops, parse_stop_token,
+};
 pub use mass::{CostModel, GTOC9_COST, GTOC9_SPACECRAFT, MassError, MassModel, MissionMass};
 pub use planned::{PlannedCampaign, PlannedMission, SearchOptions};
 pub use planner::{FLEET_OBJECTIVES, FleetOptions, FleetPlanner};

@@ -13,7 +13,7 @@ use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
 
-use super::campaign::{CampaignError, Flight, InMemory, plan_and_fly};
+use super::campaign::{CampaignError, FlightOptions, InMemory, plan_and_fly};
 use super::fly::flight_of;
 use super::planned::SearchOptions;
 use crate::objective::Objective;
@@ -186,7 +186,7 @@ impl Planner for FleetPlanner {
         let fleet = problem
             .fleet_problem()
             .ok_or_else(|| other("the problem is not a fleet".into()))?;
-        let flight = Flight {
+        let flight = FlightOptions {
             legs: fleet.flight,
             refine_shifts_days: self.options.refine_shifts_days.clone(),
         };

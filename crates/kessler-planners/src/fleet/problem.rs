@@ -85,6 +85,36 @@ pub struct FleetTarget {
 }
 
 impl FleetTarget {
+    /// A catalogue object as a target: it moves by SGP4; its TLE's mean elements are the
+    /// estimates'.
+    pub fn of_catalog(o: &CatalogObject) -> Self {
+        let mu = GTOC9.mu_km3_s2;
+        let j2000 = chrono::NaiveDate::from_ymd_opt(2000, 1, 1)
+            .and_then(|d| d.and_hms_opt(0, 0, 0))
+            .unwrap_or_default();
+        let el = &o.elements;
+        let epoch_day = (el.datetime - j2000).num_milliseconds() as f64 / 86_400_000.0;
+        let n = el.mean_motion * std::f64::consts::TAU / 86_400.0;
+        Self {
+            id: o.norad,
+            name: o.label(),
+            mean: SecularJ2Orbit {
+                epoch_day,
+                a_km: (mu / (n * n)).cbrt(),
+                e: el.eccentricity,
+                i_rad: el.inclination.to_radians(),
+                raan_rad: el.right_ascension.to_radians(),
+                argp_rad: el.argument_of_perigee.to_radians(),
+                mean_anomaly_rad: el.mean_anomaly.to_radians(),
+            },
+            motion: TargetMotion::Sgp4 {
+                ephemeris: Box::new(o.ephemeris.clone()),
+                epoch_day,
+                elements: Box::new(o.elements.clone()),
+            },
+        }
+    }
+
     /// The target's state at `day`, km and km/s.
     pub fn state_at_day(&self, model: &J2Model, day: f64) -> StateVector {
         match &self.motion {
@@ -164,36 +194,7 @@ impl FleetProblem {
     /// elements), GTOC9's spacecraft, rules and cost, in a window of `window_days` from the
     /// day after the newest element set. Days are MJD2000 (days since 2000-01-01 00:00 UTC).
     pub fn from_catalog(name: &str, objects: &[CatalogObject], window_days: f64) -> Self {
-        let mu = GTOC9.mu_km3_s2;
-        let j2000 = chrono::NaiveDate::from_ymd_opt(2000, 1, 1)
-            .and_then(|d| d.and_hms_opt(0, 0, 0))
-            .unwrap_or_default();
-        let targets: Vec<FleetTarget> = objects
-            .iter()
-            .map(|o| {
-                let el = &o.elements;
-                let epoch_day = (el.datetime - j2000).num_milliseconds() as f64 / 86_400_000.0;
-                let n = el.mean_motion * std::f64::consts::TAU / 86_400.0;
-                FleetTarget {
-                    id: o.norad,
-                    name: o.label(),
-                    mean: SecularJ2Orbit {
-                        epoch_day,
-                        a_km: (mu / (n * n)).cbrt(),
-                        e: el.eccentricity,
-                        i_rad: el.inclination.to_radians(),
-                        raan_rad: el.right_ascension.to_radians(),
-                        argp_rad: el.argument_of_perigee.to_radians(),
-                        mean_anomaly_rad: el.mean_anomaly.to_radians(),
-                    },
-                    motion: TargetMotion::Sgp4 {
-                        ephemeris: Box::new(o.ephemeris.clone()),
-                        epoch_day,
-                        elements: Box::new(o.elements.clone()),
-                    },
-                }
-            })
-            .collect();
+        let targets: Vec<FleetTarget> = objects.iter().map(FleetTarget::of_catalog).collect();
         let start = targets
             .iter()
             .map(|t| t.mean.epoch_day)

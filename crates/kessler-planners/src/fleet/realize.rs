@@ -22,6 +22,25 @@ pub struct FlownMission {
 }
 
 impl FlownMission {
+    /// The mission of these legs, priced: its launch mass and cost, or why the spacecraft
+    /// cannot carry the propellant.
+    pub fn priced(
+        problem: &FleetProblem,
+        targets: Vec<usize>,
+        arrivals_day: Vec<f64>,
+        legs: Vec<DriftLeg>,
+    ) -> Result<Self, MassError> {
+        let dv: Vec<f64> = legs.iter().map(|l| l.dv_km_s).collect();
+        let m = problem.mass.launch_mass(&dv)?;
+        Ok(Self {
+            targets,
+            arrivals_day,
+            legs,
+            m0_kg: m.m0_kg,
+            cost_meur: problem.cost.mission_meur(m.m0_kg, problem.mass.dry_kg),
+        })
+    }
+
     pub fn dv_km_s(&self) -> f64 {
         // + 0.0: an empty sum of floats is −0.
         self.legs.iter().map(|l| l.dv_km_s).sum::<f64>() + 0.0
@@ -121,15 +140,12 @@ pub fn fly_mission(
     let legs = legs.into_iter().collect::<Result<Vec<_>, _>>()?;
     let mut arrivals = vec![planned.arrivals_day[0]];
     arrivals.extend(legs.iter().map(|l| l.arrive.epoch_day));
-    let dv: Vec<f64> = legs.iter().map(|l| l.dv_km_s).collect();
-    let m = problem.mass.launch_mass(&dv)?;
-    Ok(FlownMission {
-        targets: planned.targets.clone(),
-        arrivals_day: arrivals,
+    Ok(FlownMission::priced(
+        problem,
+        planned.targets.clone(),
+        arrivals,
         legs,
-        m0_kg: m.m0_kg,
-        cost_meur: problem.cost.mission_meur(m.m0_kg, problem.mass.dry_kg),
-    })
+    )?)
 }
 
 /// The final refinement of a flown mission's rendezvous epochs: each in turn (after the
@@ -193,9 +209,10 @@ pub fn refine_epochs(
             }
         }
     }
-    let dv: Vec<f64> = m.legs.iter().map(|l| l.dv_km_s).collect();
-    let mass = problem.mass.launch_mass(&dv)?;
-    m.m0_kg = mass.m0_kg;
-    m.cost_meur = problem.cost.mission_meur(mass.m0_kg, problem.mass.dry_kg);
-    Ok(m)
+    Ok(FlownMission::priced(
+        problem,
+        m.targets,
+        m.arrivals_day,
+        m.legs,
+    )?)
 }

@@ -45,6 +45,17 @@ pub enum SourceError {
 }
 
 impl FleetSource {
+    /// The whole problem `problem` (`gtoc9`, a debris file or a catalogue); `window_days` is
+    /// kept for a catalogue only (GTOC9's window is its rules').
+    pub fn new(problem: &str, window_days: f64) -> Self {
+        Self {
+            problem: problem.to_string(),
+            debris: None,
+            first: None,
+            window_days: is_catalog(problem).then_some(window_days),
+        }
+    }
+
     /// GTOC9 whole.
     pub fn gtoc9() -> Self {
         Self {

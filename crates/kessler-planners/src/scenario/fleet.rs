@@ -362,10 +362,10 @@ fn target_of(
     let name = t.name.clone().unwrap_or_else(|| format!("debris {}", t.id));
     if let Some(tle) = &t.tle {
         let object = parse_object(source_name, index, t.id, t.name.as_deref(), tle)?;
-        let mut fleet = FleetProblem::from_catalog("", std::slice::from_ref(&object), 1.0);
-        let mut target = fleet.targets.swap_remove(0);
-        target.name = name;
-        return Ok(target);
+        return Ok(FleetTarget {
+            name,
+            ..FleetTarget::of_catalog(&object)
+        });
     }
     let get = |field: &str, v: Option<f64>| -> Result<f64, ScenarioError> {
         match v {
