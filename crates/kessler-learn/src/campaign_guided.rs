@@ -219,60 +219,13 @@ pub fn campaign_guided_search(
     } else {
         (campaign.start(), None)
     };
-    let weights = campaign.weights();
-    let (budget, horizon) = (campaign.budget_km_s(), campaign.horizon_s());
     let mut beam = vec![campaign.start()];
     while !beam.is_empty() && stopped.is_none() {
         if ctx.out_of_time() {
             stopped = Some(Limit::TimeLimit);
             break;
         }
-        // Every (state, candidate) child, estimated.
-        let per_parent: Vec<Vec<Estimated>> = beam
-            .par_iter()
-            .enumerate()
-            .map(|(p, s)| {
-                let chaser = campaign
-                    .oracle()
-                    .track(s.at)
-                    .ok()
-                    .and_then(|t| t.state_at(s.ready_s).ok());
-                let mut out = Vec::new();
-                for (j, &w) in weights.iter().enumerate() {
-                    if s.visited[j] || w <= 0.0 {
-                        continue;
-                    }
-                    let dv = guide.estimate(campaign, s, chaser.as_ref(), j)?;
-                    let left = campaign.budget_left_km_s(s);
-                    // Only a learned or hand-made *estimate* above the budget left is kept:
-                    // the exact leg decides. The bound is a bound: what it rules out cannot fly.
-                    if matches!(guide, CampaignGuide::Bound) && dv > left {
-                        continue;
-                    }
-                    out.push(Estimated {
-                        parent: p,
-                        to: j,
-                        weight: s.weight + w,
-                        used: (s.dv_since_refuel_km_s + dv) / budget + s.ready_s / horizon,
-                    });
-                }
-                Ok(out)
-            })
-            .collect::<Result<_, PlanError>>()?;
-        let mut ranked: Vec<Estimated> = per_parent.into_iter().flatten().collect();
-        ranked.sort_by(|a, b| {
-            b.weight
-                .total_cmp(&a.weight)
-                .then(a.used.total_cmp(&b.used))
-                .then((a.parent, a.to).cmp(&(b.parent, b.to)))
-        });
-        // One child per (visited set, position): the best-estimated stands for the others.
-        let mut seen = HashSet::new();
-        ranked.retain(|e| {
-            let mut visited = beam[e.parent].visited.clone();
-            visited[e.to] = true;
-            seen.insert((visited, e.to))
-        });
+        let ranked = ranked_children(campaign, guide, &beam)?;
         let mut children: Vec<CampaignState> = Vec::new();
         // The depot from every state where refuelling can help, exactly.
         if campaign.refuels() {
@@ -303,6 +256,63 @@ pub fn campaign_guided_search(
         beam = next_beam(campaign, ctx, children, width, &mut best);
     }
     Ok((best, stopped))
+}
+
+/// Every (state, candidate) child of `beam`, estimated and ranked: more weight first, then
+/// less of the two resources, then parent and object; one per (visited set, position).
+fn ranked_children(
+    campaign: &Campaign,
+    guide: &CampaignGuide,
+    beam: &[CampaignState],
+) -> Result<Vec<Estimated>, PlanError> {
+    let weights = campaign.weights();
+    let (budget, horizon) = (campaign.budget_km_s(), campaign.horizon_s());
+    let per_parent: Vec<Vec<Estimated>> = beam
+        .par_iter()
+        .enumerate()
+        .map(|(p, s)| {
+            let chaser = campaign
+                .oracle()
+                .track(s.at)
+                .ok()
+                .and_then(|t| t.state_at(s.ready_s).ok());
+            let mut out = Vec::new();
+            for (j, &w) in weights.iter().enumerate() {
+                if s.visited[j] || w <= 0.0 {
+                    continue;
+                }
+                let dv = guide.estimate(campaign, s, chaser.as_ref(), j)?;
+                let left = campaign.budget_left_km_s(s);
+                // Only a learned or hand-made *estimate* above the budget left is kept:
+                // the exact leg decides. The bound is a bound: what it rules out cannot fly.
+                if matches!(guide, CampaignGuide::Bound) && dv > left {
+                    continue;
+                }
+                out.push(Estimated {
+                    parent: p,
+                    to: j,
+                    weight: s.weight + w,
+                    used: (s.dv_since_refuel_km_s + dv) / budget + s.ready_s / horizon,
+                });
+            }
+            Ok(out)
+        })
+        .collect::<Result<_, PlanError>>()?;
+    let mut ranked: Vec<Estimated> = per_parent.into_iter().flatten().collect();
+    ranked.sort_by(|a, b| {
+        b.weight
+            .total_cmp(&a.weight)
+            .then(a.used.total_cmp(&b.used))
+            .then((a.parent, a.to).cmp(&(b.parent, b.to)))
+    });
+    // One child per (visited set, position): the best-estimated stands for the others.
+    let mut seen = HashSet::new();
+    ranked.retain(|e| {
+        let mut visited = beam[e.parent].visited.clone();
+        visited[e.to] = true;
+        seen.insert((visited, e.to))
+    });
+    Ok(ranked)
 }
 
 impl Planner for CampaignGuidedPlanner {

@@ -367,63 +367,7 @@ pub fn train_guide(
         })
         .collect::<Result<_, _>>()?;
 
-    let has_run = dir.join(RUN).exists();
-    if has_run && !resume {
-        return Err(TrainError::Exists {
-            dir: dir.display().to_string(),
-        });
-    }
-    // Files of a run without its settings cannot be trusted, resumed or not.
-    if !has_run {
-        for name in [FINGERPRINT, PAIRS, CHUNKS, LOG, CHECKPOINT] {
-            if dir.join(name).exists() {
-                return Err(TrainError::Resume(format!(
-                    "{} holds {name} but no {RUN}: files of another or broken run; choose another \
-                     output directory",
-                    dir.display()
-                )));
-            }
-        }
-    }
-    std::fs::create_dir_all(dir).map_err(|e| kessler_io::IoError::Io {
-        path: dir.display().to_string(),
-        source: e,
-    })?;
-    // Everything but the epochs decides the pairs and the fit.
-    // One entry per setting, so that a refusal names what changed.
-    let mut fingerprint = Fingerprint::new();
-    if let Ok(serde_json::Value::Object(fields)) = serde_json::to_value(&spec) {
-        for (name, value) in fields {
-            if name != "epochs" && name != "catalogs" {
-                fingerprint = fingerprint.with(&name, value);
-            }
-        }
-    }
-    if has_run {
-        match Fingerprint::load(&dir.join(FINGERPRINT))? {
-            Some(earlier) => {
-                let changes = earlier.changes(&fingerprint);
-                if !changes.is_empty() {
-                    return Err(TrainError::Resume(format!(
-                        "{} holds a guide run of other settings ({}); only the epochs may change",
-                        dir.display(),
-                        changes.join(", ")
-                    )));
-                }
-            }
-            None => {
-                return Err(TrainError::Resume(format!(
-                    "{} has no {FINGERPRINT}: not a guide run",
-                    dir.display()
-                )));
-            }
-        }
-    }
-    fingerprint.store(&dir.join(FINGERPRINT))?;
-    let json = serde_json::to_string_pretty(&spec)
-        .map_err(|e| TrainError::Config(format!("cannot write the run file: {e}")))?;
-    write_atomic(&dir.join(RUN), json.as_bytes())?;
-
+    let has_run = open_run(dir, &spec, resume)?;
     let session = Instant::now();
     let rows = compute_pairs(dir, &spec, catalogs, &pools, progress)?;
     let (guide, layers, last) = fit(dir, &spec, &rows, &session, progress)?;
@@ -452,6 +396,68 @@ pub fn train_guide(
     })
 }
 
+/// Opens the run in `dir`, refusing what [`train_guide`] refuses, and records its settings.
+/// Whether a run was there.
+fn open_run(dir: &Path, spec: &GuideSpec, resume: bool) -> Result<bool, TrainError> {
+    let has_run = dir.join(RUN).exists();
+    if has_run && !resume {
+        return Err(TrainError::Exists {
+            dir: dir.display().to_string(),
+        });
+    }
+    // Files of a run without its settings cannot be trusted, resumed or not.
+    if !has_run {
+        for name in [FINGERPRINT, PAIRS, CHUNKS, LOG, CHECKPOINT] {
+            if dir.join(name).exists() {
+                return Err(TrainError::Resume(format!(
+                    "{} holds {name} but no {RUN}: files of another or broken run; choose another \
+                     output directory",
+                    dir.display()
+                )));
+            }
+        }
+    }
+    std::fs::create_dir_all(dir).map_err(|e| kessler_io::IoError::Io {
+        path: dir.display().to_string(),
+        source: e,
+    })?;
+    // Everything but the epochs decides the pairs and the fit.
+    // One entry per setting, so that a refusal names what changed.
+    let mut fingerprint = Fingerprint::new();
+    if let Ok(serde_json::Value::Object(fields)) = serde_json::to_value(spec) {
+        for (name, value) in fields {
+            if name != "epochs" && name != "catalogs" {
+                fingerprint = fingerprint.with(&name, value);
+            }
+        }
+    }
+    if has_run {
+        match Fingerprint::load(&dir.join(FINGERPRINT))? {
+            Some(earlier) => {
+                let changes = earlier.changes(&fingerprint);
+                if !changes.is_empty() {
+                    return Err(TrainError::Resume(format!(
+                        "{} holds a guide run of other settings ({}); only the epochs may change",
+                        dir.display(),
+                        changes.join(", ")
+                    )));
+                }
+            }
+            None => {
+                return Err(TrainError::Resume(format!(
+                    "{} has no {FINGERPRINT}: not a guide run",
+                    dir.display()
+                )));
+            }
+        }
+    }
+    fingerprint.store(&dir.join(FINGERPRINT))?;
+    let json = serde_json::to_string_pretty(spec)
+        .map_err(|e| TrainError::Config(format!("cannot write the run file: {e}")))?;
+    write_atomic(&dir.join(RUN), json.as_bytes())?;
+    Ok(has_run)
+}
+
 /// The labelled pairs of every scenario, computing those not yet journalled.
 fn compute_pairs(
     dir: &Path,
@@ -463,24 +469,7 @@ fn compute_pairs(
     let (chunks, done_rows) = CsvJournal::<ChunkRow>::open(&dir.join(CHUNKS))?;
     let (pairs, pair_rows) = CsvJournal::<PairRow>::open(&dir.join(PAIRS))?;
     let total = spec.scenarios();
-    let mut done = vec![false; total];
-    for c in &done_rows {
-        if c.scenario >= total {
-            return Err(TrainError::Resume(format!(
-                "{}: scenario {} is beyond the run's {total}",
-                chunks.path().display(),
-                c.scenario
-            )));
-        }
-        if done[c.scenario] {
-            return Err(TrainError::Resume(format!(
-                "{}: scenario {} is recorded twice",
-                chunks.path().display(),
-                c.scenario
-            )));
-        }
-        done[c.scenario] = true;
-    }
+    let done = done_scenarios(chunks.path(), &done_rows, total)?;
     // Rows of a batch whose scenarios were never recorded (a kill between the two appends)
     // are dropped from the journal: that batch is redone.
     let journalled = pair_rows.len();
@@ -520,10 +509,8 @@ fn compute_pairs(
         .collect::<Result<Vec<_>, _>>()?;
     let todo: Vec<usize> = (0..total).filter(|&k| !done[k]).collect();
     let mut finished = total - todo.len();
-    progress(GuideProgress::Pairs {
-        done: finished,
-        total,
-    });
+    let report = |done| progress(GuideProgress::Pairs { done, total });
+    report(finished);
     for batch in todo.chunks(BATCH_SCENARIOS) {
         let computed = batch
             .par_iter()
@@ -545,14 +532,34 @@ fn compute_pairs(
         chunks.append(&chunk_rows)?;
         rows.extend(new_rows);
         finished += batch.len();
-        progress(GuideProgress::Pairs {
-            done: finished,
-            total,
-        });
+        report(finished);
     }
     // Scenario order, whatever order the batches ran in.
     rows.sort_by_key(|r| r.scenario);
     Ok(rows)
+}
+
+/// Which of the run's `n` scenarios `chunks.csv` (at `path`) records as done.
+fn done_scenarios(path: &Path, rows: &[ChunkRow], n: usize) -> Result<Vec<bool>, TrainError> {
+    let mut done = vec![false; n];
+    for c in rows {
+        if c.scenario >= n {
+            return Err(TrainError::Resume(format!(
+                "{}: scenario {} is beyond the run's {n}",
+                path.display(),
+                c.scenario
+            )));
+        }
+        if done[c.scenario] {
+            return Err(TrainError::Resume(format!(
+                "{}: scenario {} is recorded twice",
+                path.display(),
+                c.scenario
+            )));
+        }
+        done[c.scenario] = true;
+    }
+    Ok(done)
 }
 
 /// The labelled pairs of scenario `k`.
@@ -651,27 +658,11 @@ fn fit(
     }
     let device = Device::flex().autodiff();
     let mut init_rng = kessler_planners::rng::rng(spec.seed, 0x06A1_DF17);
-    let mut model = Mlp::orthogonal(PAIR_FEATURES, &spec.hidden, 1, 1.0, &mut init_rng, &device);
-    let mut optim: ModuleOptimizer = AdamConfig::new().init();
+    let model = Mlp::orthogonal(PAIR_FEATURES, &spec.hidden, 1, 1.0, &mut init_rng, &device);
+    let optim: ModuleOptimizer = AdamConfig::new().init();
     let (log, logged) = CsvJournal::<EpochRow>::open(&dir.join(LOG))?;
-    let mut epoch = 0;
     let checkpoint = dir.join(CHECKPOINT);
-    if checkpoint.exists() {
-        let bytes = std::fs::read(&checkpoint).map_err(|e| kessler_io::IoError::Io {
-            path: checkpoint.display().to_string(),
-            source: e,
-        })?;
-        let (e, m, o) = restore(&bytes, model)?;
-        if e > spec.epochs {
-            return Err(TrainError::Resume(format!(
-                "the run has done {e} epochs, more than the {} asked for: ask for at least {e}",
-                spec.epochs
-            )));
-        }
-        epoch = e;
-        model = m;
-        optim = o;
-    }
+    let (mut epoch, mut model, mut optim) = resume_from(&checkpoint, spec, model, optim)?;
     // The wall time of earlier sessions: the last log row's (0 when none).
     let base_s = logged.last().map_or(0.0, |r| r.elapsed_s);
     // The log keeps the epochs the checkpoint holds, no more (a kill between the two).
@@ -680,7 +671,6 @@ fn fit(
     let mut last = logged.last().copied();
     let plain_device = device.clone().inner();
     let mut rng = kessler_planners::rng::rng(spec.seed, 0x6A1D_5EED + epoch as u64);
-    let mut order: Vec<usize> = Vec::with_capacity(train.len());
     progress(GuideProgress::Epoch {
         done: epoch,
         total: spec.epochs,
@@ -688,34 +678,15 @@ fn fit(
     });
     while epoch < spec.epochs {
         // Each epoch's order depends on its number only, so a resumed run draws the same.
-        order.clear();
-        order.extend(0..train.len());
-        kessler_planners::rng::shuffle(&mut rng, &mut order);
-        let (mut sum, mut count) = (0.0, 0usize);
-        for chunk in order.chunks(spec.batch_size) {
-            let batch: Vec<&PairRow> = chunk.iter().map(|&i| train[i]).collect();
-            let (x, y) = tensors(&batch, spec, &device);
-            let loss = (model.forward(x) - y).square().mean();
-            let scalar = f64::from(loss.clone().into_scalar::<f32>());
-            if !scalar.is_finite() {
-                return Err(TrainError::NonFinite("guide loss"));
-            }
-            sum += scalar * batch.len() as f64;
-            count += batch.len();
-            let grads = GradientsParams::from_grads(loss.backward(), &model);
-            model = optim.step(spec.learning_rate, model, grads);
-        }
+        let (trained, train_mse) = train_epoch(spec, &train, &mut rng, &device, model, &mut optim)?;
+        model = trained;
         epoch += 1;
         let plain = model.valid();
-        let check: Vec<&PairRow> = if val.is_empty() {
-            train.clone()
-        } else {
-            val.clone()
-        };
-        let (mae, rmse) = errors(&plain, &check, spec, &plain_device);
+        let check: &[&PairRow] = if val.is_empty() { &train } else { &val };
+        let (mae, rmse) = errors(&plain, check, spec, &plain_device);
         let row = EpochRow {
             epoch,
-            train_mse: sum / count.max(1) as f64,
+            train_mse,
             validation_mae: mae,
             validation_rmse: rmse,
             elapsed_s: base_s + session.elapsed().as_secs_f64(),
@@ -742,6 +713,58 @@ fn fit(
         .map_err(|e| TrainError::Checkpoint(format!("the fitted network: {e}")))?;
     let last = last.ok_or_else(|| TrainError::Checkpoint("no epoch was logged".into()))?;
     Ok((guide, layers, last))
+}
+
+/// The epoch, network and optimizer to go on from: the checkpoint's when there is one.
+fn resume_from(
+    checkpoint: &Path,
+    spec: &GuideSpec,
+    model: Mlp,
+    optim: ModuleOptimizer,
+) -> Result<(usize, Mlp, ModuleOptimizer), TrainError> {
+    if !checkpoint.exists() {
+        return Ok((0, model, optim));
+    }
+    let bytes = std::fs::read(checkpoint).map_err(|e| kessler_io::IoError::Io {
+        path: checkpoint.display().to_string(),
+        source: e,
+    })?;
+    let (e, m, o) = restore(&bytes, model)?;
+    if e > spec.epochs {
+        return Err(TrainError::Resume(format!(
+            "the run has done {e} epochs, more than the {} asked for: ask for at least {e}",
+            spec.epochs
+        )));
+    }
+    Ok((e, m, o))
+}
+
+/// One epoch's minibatches, in the order `rng` shuffles: the updated network and mean loss.
+fn train_epoch(
+    spec: &GuideSpec,
+    train: &[&PairRow],
+    rng: &mut rand_chacha::ChaCha8Rng,
+    device: &Device,
+    mut model: Mlp,
+    optim: &mut ModuleOptimizer,
+) -> Result<(Mlp, f64), TrainError> {
+    let mut order: Vec<usize> = (0..train.len()).collect();
+    kessler_planners::rng::shuffle(rng, &mut order);
+    let (mut sum, mut count) = (0.0, 0usize);
+    for chunk in order.chunks(spec.batch_size) {
+        let batch: Vec<&PairRow> = chunk.iter().map(|&i| train[i]).collect();
+        let (x, y) = tensors(&batch, spec, device);
+        let loss = (model.forward(x) - y).square().mean();
+        let scalar = f64::from(loss.clone().into_scalar::<f32>());
+        if !scalar.is_finite() {
+            return Err(TrainError::NonFinite("guide loss"));
+        }
+        sum += scalar * batch.len() as f64;
+        count += batch.len();
+        let grads = GradientsParams::from_grads(loss.backward(), &model);
+        model = optim.step(spec.learning_rate, model, grads);
+    }
+    Ok((model, sum / count.max(1) as f64))
 }
 
 fn save(epoch: usize, model: &Mlp, optim: &ModuleOptimizer) -> Result<Vec<u8>, TrainError> {

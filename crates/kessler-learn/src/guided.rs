@@ -186,102 +186,19 @@ pub fn guided_search(
         if ctx.out_of_time() {
             return Err(ctx.time_limit_error("ppo-search"));
         }
-        // Greedy's lane: every child exact; its shortest leg continues it.
         let lane_children = match &lane {
-            Some(l) => (0..n)
-                .filter(|&j| !l.visited[j])
-                .collect::<Vec<_>>()
-                .par_iter()
-                .map(|&j| {
-                    Ok(ctx
-                        .step(&l.stop, j)?
-                        .map(|(s, leg)| (leg.duration_s(), j, s)))
-                })
-                .collect::<Result<Vec<_>, PlanError>>()?
-                .into_iter()
-                .flatten()
-                .collect::<Vec<_>>(),
+            Some(l) => exact_children(ctx, l)?,
             None => Vec::new(),
         };
-        // Every child of the beam, ranked by its estimated arrival; ties by parent rank, then
-        // object.
-        let mut children: Vec<(f64, usize, usize)> = beam
-            .par_iter()
-            .enumerate()
-            .flat_map_iter(|(p, prefix)| {
-                let t = prefix.stop.ready_s;
-                let chaser = oracle
-                    .track(prefix.stop.origin)
-                    .ok()
-                    .and_then(|tr| tr.state_at(t).ok());
-                (0..n)
-                    .filter(|&j| !prefix.visited[j])
-                    .map(|j| {
-                        // A non-finite estimate ranks last, never first.
-                        let tau = guide.estimate(oracle, &chaser, j, t);
-                        let tau = if tau.is_finite() {
-                            tau.max(lower)
-                        } else {
-                            f64::INFINITY
-                        };
-                        (prefix.stop.ready_s + tau, p, j)
-                    })
-                    .collect::<Vec<_>>()
-            })
-            .collect();
-        children.sort_by(|a, b| a.0.total_cmp(&b.0).then((a.1, a.2).cmp(&(b.1, b.2))));
-        let lane_parent = beam.len();
-        let mut kept: Vec<Prefix> = Vec::new();
-        for (k, batch) in children.chunks(size.expand.max(1)).enumerate() {
-            let stepped = batch
-                .par_iter()
-                .map(|&(_, p, j)| Ok(ctx.step(&beam[p].stop, j)?.map(|(s, _)| (p, j, s))))
-                .collect::<Result<Vec<_>, PlanError>>()?;
-            let mut next: Vec<(usize, usize, Stop)> = stepped.into_iter().flatten().collect();
-            if k == 0 {
-                next.extend(lane_children.iter().map(|&(_, j, s)| (lane_parent, j, s)));
-            }
-            next.sort_by(|a, b| {
-                a.2.arrive_s
-                    .total_cmp(&b.2.arrive_s)
-                    .then((a.0, a.1).cmp(&(b.0, b.1)))
-            });
-            let mut seen: HashSet<(Vec<bool>, usize)> = HashSet::new();
-            for (p, j, s) in next {
-                if kept.len() == size.width {
-                    break;
-                }
-                let parent = match lane.as_ref() {
-                    Some(l) if p == lane_parent => l,
-                    _ => &beam[p],
-                };
-                let mut visited = parent.visited.clone();
-                visited[j] = true;
-                if !seen.insert((visited.clone(), j)) {
-                    continue;
-                }
-                let mut order = parent.order.clone();
-                order.push(j);
-                kept.push(Prefix {
-                    order,
-                    visited,
-                    stop: s,
-                });
-            }
-            if !kept.is_empty() {
-                break;
-            }
-        }
-        lane = lane.and_then(|l| {
-            let (_, j, s) = lane_children
-                .iter()
-                .min_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)))?;
-            let mut next = l;
-            next.visited[*j] = true;
-            next.order.push(*j);
-            next.stop = *s;
-            Some(next)
-        });
+        let children = ranked_children(ctx, guide, &beam, lower);
+        let step = SearchStep {
+            beam: &beam,
+            lane: lane.as_ref(),
+            lane_children: &lane_children,
+            children: &children,
+        };
+        let kept = keep_earliest(ctx, size, &step)?;
+        lane = lane.and_then(|l| advance_lane(l, &lane_children));
         // Greedy's lane, when alive, put its children in the first batch.
         if kept.is_empty() {
             return Ok(None);
@@ -298,6 +215,143 @@ pub fn guided_search(
         .filter(complete)
         .min_by(|a, b| a.stop.arrive_s.total_cmp(&b.stop.arrive_s))
         .map(|p| (p.order, p.stop.arrive_s)))
+}
+
+/// Greedy's lane: every child of `lane` exact, as (leg time, object, stop).
+fn exact_children(
+    ctx: &PlanContext<'_>,
+    lane: &Prefix,
+) -> Result<Vec<(f64, usize, Stop)>, PlanError> {
+    Ok((0..ctx.n)
+        .filter(|&j| !lane.visited[j])
+        .collect::<Vec<_>>()
+        .par_iter()
+        .map(|&j| {
+            Ok(ctx
+                .step(&lane.stop, j)?
+                .map(|(s, leg)| (leg.duration_s(), j, s)))
+        })
+        .collect::<Result<Vec<_>, PlanError>>()?
+        .into_iter()
+        .flatten()
+        .collect::<Vec<_>>())
+}
+
+/// Every child of the beam as (estimated arrival, parent rank, object), ranked by its
+/// estimated arrival; ties by parent rank, then object.
+fn ranked_children(
+    ctx: &PlanContext<'_>,
+    guide: &Guide,
+    beam: &[Prefix],
+    lower: f64,
+) -> Vec<(f64, usize, usize)> {
+    let oracle = ctx.oracle;
+    let n = ctx.n;
+    let mut children: Vec<(f64, usize, usize)> = beam
+        .par_iter()
+        .enumerate()
+        .flat_map_iter(|(p, prefix)| {
+            let t = prefix.stop.ready_s;
+            let chaser = oracle
+                .track(prefix.stop.origin)
+                .ok()
+                .and_then(|tr| tr.state_at(t).ok());
+            (0..n)
+                .filter(|&j| !prefix.visited[j])
+                .map(|j| {
+                    // A non-finite estimate ranks last, never first.
+                    let tau = guide.estimate(oracle, &chaser, j, t);
+                    let tau = if tau.is_finite() {
+                        tau.max(lower)
+                    } else {
+                        f64::INFINITY
+                    };
+                    (prefix.stop.ready_s + tau, p, j)
+                })
+                .collect::<Vec<_>>()
+        })
+        .collect();
+    children.sort_by(|a, b| a.0.total_cmp(&b.0).then((a.1, a.2).cmp(&(b.1, b.2))));
+    children
+}
+
+/// One step's candidates: the beam, greedy's lane with its exact children, and the beam's
+/// children ranked by estimate.
+struct SearchStep<'a> {
+    beam: &'a [Prefix],
+    lane: Option<&'a Prefix>,
+    lane_children: &'a [(f64, usize, Stop)],
+    children: &'a [(f64, usize, usize)],
+}
+
+/// The `width` earliest exact arrivals, merged by visited set and current object, from the
+/// first batch of `expand` ranked children that has a feasible one (empty at a dead end).
+fn keep_earliest(
+    ctx: &PlanContext<'_>,
+    size: GuidedWidth,
+    step: &SearchStep<'_>,
+) -> Result<Vec<Prefix>, PlanError> {
+    let beam = step.beam;
+    // The lane's children are told apart by a parent rank past the beam's.
+    let lane_parent = beam.len();
+    let mut kept: Vec<Prefix> = Vec::new();
+    for (k, batch) in step.children.chunks(size.expand.max(1)).enumerate() {
+        let stepped = batch
+            .par_iter()
+            .map(|&(_, p, j)| Ok(ctx.step(&beam[p].stop, j)?.map(|(s, _)| (p, j, s))))
+            .collect::<Result<Vec<_>, PlanError>>()?;
+        let mut next: Vec<(usize, usize, Stop)> = stepped.into_iter().flatten().collect();
+        if k == 0 {
+            next.extend(
+                step.lane_children
+                    .iter()
+                    .map(|&(_, j, s)| (lane_parent, j, s)),
+            );
+        }
+        next.sort_by(|a, b| {
+            a.2.arrive_s
+                .total_cmp(&b.2.arrive_s)
+                .then((a.0, a.1).cmp(&(b.0, b.1)))
+        });
+        let mut seen: HashSet<(Vec<bool>, usize)> = HashSet::new();
+        for (p, j, s) in next {
+            if kept.len() == size.width {
+                break;
+            }
+            let parent = match step.lane {
+                Some(l) if p == lane_parent => l,
+                _ => &beam[p],
+            };
+            let mut visited = parent.visited.clone();
+            visited[j] = true;
+            if !seen.insert((visited.clone(), j)) {
+                continue;
+            }
+            let mut order = parent.order.clone();
+            order.push(j);
+            kept.push(Prefix {
+                order,
+                visited,
+                stop: s,
+            });
+        }
+        if !kept.is_empty() {
+            break;
+        }
+    }
+    Ok(kept)
+}
+
+/// Greedy's lane continued by its shortest leg (ties to the lower index); `None` when it has
+/// no feasible child.
+fn advance_lane(mut lane: Prefix, lane_children: &[(f64, usize, Stop)]) -> Option<Prefix> {
+    let (_, j, s) = lane_children
+        .iter()
+        .min_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)))?;
+    lane.visited[*j] = true;
+    lane.order.push(*j);
+    lane.stop = *s;
+    Some(lane)
 }
 
 /// Online re-planning by guided search: the next object of the best tour completing `done`
