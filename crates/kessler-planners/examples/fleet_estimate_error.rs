@@ -13,6 +13,10 @@ use rand_chacha::ChaCha8Rng;
 use rand_chacha::rand_core::{RngCore, SeedableRng};
 use rayon::prelude::*;
 
+/// A drawn leg: from target, to target, arrival day at the first, days of the leg, and the
+/// estimated Δv, km/s.
+type Case = (usize, usize, f64, f64, f64);
+
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let n: usize = args.get(1).and_then(|s| s.parse().ok()).unwrap_or(80);
@@ -22,6 +26,28 @@ fn main() {
         std::process::exit(1);
     };
     let p = FleetProblem::gtoc9(&debris);
+    let cases = draw_cases(&p, n, seed);
+    let opts = DriftLegOptions::default();
+    let flown: Vec<(f64, Option<f64>)> = cases
+        .par_iter()
+        .map(|&(a, b, t, days, est)| {
+            (
+                est,
+                fly_transfer(&p, a, b, t, t + days, &opts)
+                    .ok()
+                    .map(|l| l.dv_km_s),
+            )
+        })
+        .collect();
+    let ok: Vec<(f64, f64)> = flown
+        .iter()
+        .filter_map(|&(e, f)| f.map(|f| (e, f)))
+        .collect();
+    print_report(n, seed, &ok);
+}
+
+/// `n` random legs whose estimate is within the search's cap, drawn from `seed`.
+fn draw_cases(p: &FleetProblem, n: usize, seed: u64) -> Vec<Case> {
     let cap = SearchOptions::default().max_transfer_km_s;
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut unit = move || (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64;
@@ -46,22 +72,11 @@ fn main() {
             cases.push((a, b, arrive_a, days, est));
         }
     }
-    let opts = DriftLegOptions::default();
-    let flown: Vec<(f64, Option<f64>)> = cases
-        .par_iter()
-        .map(|&(a, b, t, days, est)| {
-            (
-                est,
-                fly_transfer(&p, a, b, t, t + days, &opts)
-                    .ok()
-                    .map(|l| l.dv_km_s),
-            )
-        })
-        .collect();
-    let ok: Vec<(f64, f64)> = flown
-        .iter()
-        .filter_map(|&(e, f)| f.map(|f| (e, f)))
-        .collect();
+    cases
+}
+
+/// Prints how the flown Δv of the legs that flew (estimate, flown) compares with the estimate.
+fn print_report(n: usize, seed: u64, ok: &[(f64, f64)]) {
     let mut ratio: Vec<f64> = ok.iter().map(|(e, f)| f / e).collect();
     ratio.sort_by(f64::total_cmp);
     let q = |x: f64| ratio[((ratio.len() - 1) as f64 * x).round() as usize];

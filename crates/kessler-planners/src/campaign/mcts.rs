@@ -128,19 +128,7 @@ impl Planner for CampaignMcts {
         let mut r = rng::rng(seed, 0xC3A7);
         let objective = campaign.objective();
         let (mut best, mut stopped) = greedy_from(campaign, &ctx, campaign.start())?;
-        let min_weight = campaign
-            .weights()
-            .iter()
-            .copied()
-            .filter(|w| *w > 0.0)
-            .fold(f64::INFINITY, f64::min);
-        let unit = if best.weight > 0.0 {
-            best.weight
-        } else if min_weight.is_finite() {
-            min_weight
-        } else {
-            1.0
-        };
+        let unit = value_unit(campaign, best.weight);
         let mut tree = vec![Node {
             parent: None,
             state: campaign.start(),
@@ -158,56 +146,8 @@ impl Planner for CampaignMcts {
                 stopped = Some(Limit::TimeLimit);
                 break;
             }
-            // Selection by UCT, past exhausted subtrees.
-            let mut k = 0;
-            loop {
-                if tree[k].untried.is_none() {
-                    let mut kids = children(campaign, &ctx, &tree[k].state)?;
-                    rng::shuffle(&mut r, &mut kids);
-                    tree[k].untried = Some(kids);
-                }
-                if tree[k].untried.as_ref().is_some_and(|u| !u.is_empty())
-                    || tree[k].children.is_empty()
-                {
-                    break;
-                }
-                let ln_n = f64::from(tree[k].visits.max(1)).ln();
-                let mut pick = None;
-                let mut score = f64::NEG_INFINITY;
-                for &c in &tree[k].children {
-                    let node = &tree[c];
-                    if node.exhausted {
-                        continue;
-                    }
-                    let s = if node.visits == 0 {
-                        f64::INFINITY
-                    } else {
-                        node.value / f64::from(node.visits)
-                            + self.options.exploration * (ln_n / f64::from(node.visits)).sqrt()
-                    };
-                    if s > score {
-                        score = s;
-                        pick = Some(c);
-                    }
-                }
-                let Some(c) = pick else { break };
-                k = c;
-            }
-            // Expansion: the next untried child.
-            if let Some(child) = tree[k].untried.as_mut().and_then(Vec::pop) {
-                tree.push(Node {
-                    parent: Some(k),
-                    state: child,
-                    children: Vec::new(),
-                    untried: None,
-                    visits: 0,
-                    value: 0.0,
-                    exhausted: false,
-                });
-                let c = tree.len() - 1;
-                tree[k].children.push(c);
-                k = c;
-            }
+            let k = select(campaign, &ctx, &mut tree, self.options.exploration, &mut r)?;
+            let k = expand(&mut tree, k);
             // Rollout.
             let end = match self.options.rollout {
                 Rollout::Greedy => {
@@ -221,26 +161,110 @@ impl Planner for CampaignMcts {
             if objective.beats(&end.outcome(), &best.outcome()) {
                 best = end.clone();
             }
-            let value = end.weight / unit;
-            // A leaf with no child flies no further: its subtree is searched.
-            if tree[k].untried.as_ref().is_some_and(Vec::is_empty) && tree[k].children.is_empty() {
-                tree[k].exhausted = true;
-            }
-            let mut up = Some(k);
-            while let Some(u) = up {
-                tree[u].visits += 1;
-                tree[u].value += value;
-                if !tree[u].exhausted
-                    && tree[u].untried.as_ref().is_some_and(Vec::is_empty)
-                    && tree[u].children.iter().all(|&c| tree[c].exhausted)
-                {
-                    tree[u].exhausted = true;
-                }
-                up = tree[u].parent;
-            }
+            back_up(&mut tree, k, end.weight / unit);
         }
         // Past the time limit a node's children may have been listed in part: no proof then.
         let proven = (tree[0].exhausted && stopped.is_none() && !ctx.out_of_time()).then_some(true);
         ctx.finish_stops(self.name(), &trim_depot(best.dests()), proven, stopped)
+    }
+}
+
+/// The unit of a rollout's value: greedy's weight, else the least positive weight, else 1.
+fn value_unit(campaign: &Campaign, greedy_weight: f64) -> f64 {
+    let min_weight = campaign
+        .weights()
+        .iter()
+        .copied()
+        .filter(|w| *w > 0.0)
+        .fold(f64::INFINITY, f64::min);
+    if greedy_weight > 0.0 {
+        greedy_weight
+    } else if min_weight.is_finite() {
+        min_weight
+    } else {
+        1.0
+    }
+}
+
+/// Selection by UCT, past exhausted subtrees; a node's children are listed (and shuffled by
+/// `r`) when it is first reached. The node reached.
+fn select(
+    campaign: &Campaign,
+    ctx: &PlanContext,
+    tree: &mut [Node],
+    exploration: f64,
+    r: &mut rand_chacha::ChaCha8Rng,
+) -> Result<usize, PlanError> {
+    let mut k = 0;
+    loop {
+        if tree[k].untried.is_none() {
+            let mut kids = children(campaign, ctx, &tree[k].state)?;
+            rng::shuffle(r, &mut kids);
+            tree[k].untried = Some(kids);
+        }
+        if tree[k].untried.as_ref().is_some_and(|u| !u.is_empty()) || tree[k].children.is_empty() {
+            break;
+        }
+        let ln_n = f64::from(tree[k].visits.max(1)).ln();
+        let mut pick = None;
+        let mut score = f64::NEG_INFINITY;
+        for &c in &tree[k].children {
+            let node = &tree[c];
+            if node.exhausted {
+                continue;
+            }
+            let s = if node.visits == 0 {
+                f64::INFINITY
+            } else {
+                node.value / f64::from(node.visits)
+                    + exploration * (ln_n / f64::from(node.visits)).sqrt()
+            };
+            if s > score {
+                score = s;
+                pick = Some(c);
+            }
+        }
+        let Some(c) = pick else { break };
+        k = c;
+    }
+    Ok(k)
+}
+
+/// Expansion: the next untried child of node `k`, or `k` itself when none is left.
+fn expand(tree: &mut Vec<Node>, k: usize) -> usize {
+    let Some(child) = tree[k].untried.as_mut().and_then(Vec::pop) else {
+        return k;
+    };
+    tree.push(Node {
+        parent: Some(k),
+        state: child,
+        children: Vec::new(),
+        untried: None,
+        visits: 0,
+        value: 0.0,
+        exhausted: false,
+    });
+    let c = tree.len() - 1;
+    tree[k].children.push(c);
+    c
+}
+
+/// Backpropagation of `value` from node `k`, marking the subtrees now searched to the end.
+fn back_up(tree: &mut [Node], k: usize, value: f64) {
+    // A leaf with no child flies no further: its subtree is searched.
+    if tree[k].untried.as_ref().is_some_and(Vec::is_empty) && tree[k].children.is_empty() {
+        tree[k].exhausted = true;
+    }
+    let mut up = Some(k);
+    while let Some(u) = up {
+        tree[u].visits += 1;
+        tree[u].value += value;
+        if !tree[u].exhausted
+            && tree[u].untried.as_ref().is_some_and(Vec::is_empty)
+            && tree[u].children.iter().all(|&c| tree[c].exhausted)
+        {
+            tree[u].exhausted = true;
+        }
+        up = tree[u].parent;
     }
 }

@@ -212,33 +212,7 @@ impl Planner for CampaignGa {
                     stopped = Some(Limit::TimeLimit);
                     break 'generations;
                 }
-                let mut pick = || {
-                    let mut best = below(&mut r, population.len());
-                    for _ in 1..o.tournament {
-                        let c = below(&mut r, population.len());
-                        if better(
-                            campaign.objective(),
-                            &population[c].state,
-                            &population[best].state,
-                        )
-                        .is_lt()
-                        {
-                            best = c;
-                        }
-                    }
-                    best
-                };
-                let (a, b) = (pick(), pick());
-                let (mut lo, mut hi) = (below(&mut r, n), below(&mut r, n));
-                if lo > hi {
-                    std::mem::swap(&mut lo, &mut hi);
-                }
-                let mut child =
-                    order_crossover(&population[a].order, &population[b].order, lo, hi + 1);
-                if chance(&mut r, o.mutation_rate) {
-                    let (from, to) = (below(&mut r, n), below(&mut r, n));
-                    insertion_move(&mut child, from, to);
-                }
+                let child = offspring(&mut r, &population, &o, campaign);
                 children.push(score(child, &ctx)?);
             }
             population.extend(children);
@@ -247,21 +221,70 @@ impl Planner for CampaignGa {
             });
             population.truncate(o.population);
         }
-        let best = population
-            .iter()
-            .min_by(|a, b| {
-                better(campaign.objective(), &a.state, &b.state).then_with(|| a.order.cmp(&b.order))
-            })
-            .map_or_else(|| campaign.start(), |s| s.state.clone());
-        let best = if campaign
-            .objective()
-            .beats(&greedy.outcome(), &best.outcome())
-        {
-            greedy
-        } else {
-            best
-        };
+        let best = best_or_greedy(campaign, &population, greedy);
         ctx.finish_stops(self.name(), &trim_depot(best.dests()), None, stopped)
+    }
+}
+
+/// A tournament of `tournament` entrants drawn by `r`: the index of the best.
+fn tournament_winner(
+    r: &mut rand_chacha::ChaCha8Rng,
+    population: &[Scored],
+    tournament: usize,
+    objective: Objective,
+) -> usize {
+    let mut best = below(r, population.len());
+    for _ in 1..tournament {
+        let c = below(r, population.len());
+        if better(objective, &population[c].state, &population[best].state).is_lt() {
+            best = c;
+        }
+    }
+    best
+}
+
+/// A child's order: OX1 crossover of two tournament winners over a slice drawn by `r`, then
+/// at the mutation rate an insertion move.
+fn offspring(
+    r: &mut rand_chacha::ChaCha8Rng,
+    population: &[Scored],
+    o: &CampaignGaOptions,
+    campaign: &Campaign,
+) -> Vec<usize> {
+    let (n, objective) = (campaign.len(), campaign.objective());
+    let a = tournament_winner(r, population, o.tournament, objective);
+    let b = tournament_winner(r, population, o.tournament, objective);
+    let (mut lo, mut hi) = (below(r, n), below(r, n));
+    if lo > hi {
+        std::mem::swap(&mut lo, &mut hi);
+    }
+    let mut child = order_crossover(&population[a].order, &population[b].order, lo, hi + 1);
+    if chance(r, o.mutation_rate) {
+        let (from, to) = (below(r, n), below(r, n));
+        insertion_move(&mut child, from, to);
+    }
+    child
+}
+
+/// The population's best (ties to the lesser order), or greedy's plan where it beats that.
+fn best_or_greedy(
+    campaign: &Campaign,
+    population: &[Scored],
+    greedy: CampaignState,
+) -> CampaignState {
+    let best = population
+        .iter()
+        .min_by(|a, b| {
+            better(campaign.objective(), &a.state, &b.state).then_with(|| a.order.cmp(&b.order))
+        })
+        .map_or_else(|| campaign.start(), |s| s.state.clone());
+    if campaign
+        .objective()
+        .beats(&greedy.outcome(), &best.outcome())
+    {
+        greedy
+    } else {
+        best
     }
 }
 

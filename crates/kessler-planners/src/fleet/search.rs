@@ -127,8 +127,46 @@ pub fn best_chains(
             score: 0.0,
         })
         .collect();
-    let mut best: Vec<(f64, Chain)> = Vec::new();
-    let consider = |c: &Chain, best: &mut Vec<(f64, Chain)>| {
+    let mut shortlist = Shortlist {
+        best: Vec::new(),
+        min_targets,
+        count,
+    };
+    for c in &beam {
+        shortlist.consider(problem, o, c);
+    }
+    let window = (start_day, end_day);
+    while !beam.is_empty() {
+        let children = next_chains(problem, free, window, o, &beam);
+        for c in &children {
+            shortlist.consider(problem, o, c);
+        }
+        beam = children;
+    }
+    shortlist
+        .best
+        .into_iter()
+        .map(|(_, c)| PlannedMission {
+            targets: c.targets,
+            arrivals_day: c.arrivals,
+            est_dv_km_s: c.dvs,
+        })
+        .collect()
+}
+
+/// The best missions seen so far, best first, each with its estimated cost per target (plus
+/// a penalty per target short of `min_targets`).
+struct Shortlist {
+    best: Vec<(f64, Chain)>,
+    min_targets: usize,
+    count: usize,
+}
+
+impl Shortlist {
+    /// Keeps `c` when it is among the `count` best, in place of a worse chain of the same
+    /// targets (none of a better one).
+    fn consider(&mut self, problem: &FleetProblem, o: &SearchOptions, c: &Chain) {
+        let (best, count) = (&mut self.best, self.count);
         let m = PlannedMission {
             targets: c.targets.clone(),
             arrivals_day: c.arrivals.clone(),
@@ -136,7 +174,7 @@ pub fn best_chains(
         };
         if let Some((_, cost)) = m.estimated_cost(problem, o.dv_calibration) {
             // Short of `min_targets`, length comes first.
-            let short = min_targets.saturating_sub(c.targets.len()) as f64;
+            let short = self.min_targets.saturating_sub(c.targets.len()) as f64;
             let per = cost / c.targets.len() as f64 + 1e6 * short;
             if best.len() < count || best.last().is_some_and(|(b, _)| per < *b) {
                 let mut set = c.targets.clone();
@@ -158,61 +196,59 @@ pub fn best_chains(
                 best.truncate(count);
             }
         }
-    };
-    for c in &beam {
-        consider(c, &mut best);
     }
-    while !beam.is_empty() {
-        let mut children: Vec<Chain> = beam
-            .par_iter()
-            .flat_map_iter(|c| {
-                let last = *c.targets.last().unwrap_or(&0);
-                let t = *c.arrivals.last().unwrap_or(&start_day);
-                let mut kids: Vec<Chain> = (0..problem.targets.len())
-                    .filter(|&j| free[j] && !c.targets.contains(&j))
-                    .filter_map(|j| {
-                        let (tj, dv, s) = best_arrival(problem, last, j, t, end_day, o)?;
-                        if dv > o.max_transfer_km_s {
-                            return None;
-                        }
-                        let mut k = c.clone();
-                        k.targets.push(j);
-                        k.arrivals.push(tj);
-                        k.dvs.push(dv);
-                        k.score += s;
-                        let m = calibrated_launch_mass(problem, &k.dvs, o.dv_calibration)?;
-                        (m.m0_kg <= o.max_launch_kg).then_some(k)
-                    })
-                    .collect();
-                kids.sort_by(|a, b| a.score.total_cmp(&b.score));
-                kids.truncate(o.children_per_chain);
-                kids
-            })
-            .collect();
-        // One chain per (set visited, last target): the best.
-        let mut seen: HashMap<(Vec<usize>, usize), usize> = HashMap::new();
-        children.sort_by(|a, b| a.score.total_cmp(&b.score));
-        children.retain(|c| {
-            let mut set = c.targets.clone();
-            set.sort_unstable();
-            let key = (set, *c.targets.last().unwrap_or(&0));
-            let n = seen.entry(key).or_insert(0);
-            *n += 1;
-            *n == 1
-        });
-        children.truncate(o.beam_width);
-        for c in &children {
-            consider(c, &mut best);
-        }
-        beam = children;
-    }
-    best.into_iter()
-        .map(|(_, c)| PlannedMission {
-            targets: c.targets,
-            arrivals_day: c.arrivals,
-            est_dv_km_s: c.dvs,
+}
+
+/// The beam's next step: each chain extended by every free target it can reach within
+/// `window` (start and end day), its `children_per_chain` best kept, then one chain per (set
+/// visited, last target) and the `beam_width` best of those.
+fn next_chains(
+    problem: &FleetProblem,
+    free: &[bool],
+    window: (f64, f64),
+    o: &SearchOptions,
+    beam: &[Chain],
+) -> Vec<Chain> {
+    let (start_day, end_day) = window;
+    let mut children: Vec<Chain> = beam
+        .par_iter()
+        .flat_map_iter(|c| {
+            let last = *c.targets.last().unwrap_or(&0);
+            let t = *c.arrivals.last().unwrap_or(&start_day);
+            let mut kids: Vec<Chain> = (0..problem.targets.len())
+                .filter(|&j| free[j] && !c.targets.contains(&j))
+                .filter_map(|j| {
+                    let (tj, dv, s) = best_arrival(problem, last, j, t, end_day, o)?;
+                    if dv > o.max_transfer_km_s {
+                        return None;
+                    }
+                    let mut k = c.clone();
+                    k.targets.push(j);
+                    k.arrivals.push(tj);
+                    k.dvs.push(dv);
+                    k.score += s;
+                    let m = calibrated_launch_mass(problem, &k.dvs, o.dv_calibration)?;
+                    (m.m0_kg <= o.max_launch_kg).then_some(k)
+                })
+                .collect();
+            kids.sort_by(|a, b| a.score.total_cmp(&b.score));
+            kids.truncate(o.children_per_chain);
+            kids
         })
-        .collect()
+        .collect();
+    // One chain per (set visited, last target): the best.
+    let mut seen: HashMap<(Vec<usize>, usize), usize> = HashMap::new();
+    children.sort_by(|a, b| a.score.total_cmp(&b.score));
+    children.retain(|c| {
+        let mut set = c.targets.clone();
+        set.sort_unstable();
+        let key = (set, *c.targets.last().unwrap_or(&0));
+        let n = seen.entry(key).or_insert(0);
+        *n += 1;
+        *n == 1
+    });
+    children.truncate(o.beam_width);
+    children
 }
 
 /// Where a synthesis stands: the missions so far, the targets still free, the next start.

@@ -269,29 +269,7 @@ fn dp_layers(
                 finished: false,
             });
         }
-        // Merge in (parent, object) order; a strictly earlier arrival replaces.
-        let mut index: HashMap<(u32, usize), usize> = HashMap::new();
-        let mut next: Vec<State> = Vec::new();
-        for (parent, children) in expanded.into_iter().enumerate() {
-            let mask = layer[parent].mask;
-            for (j, stop) in children {
-                let key = (mask | (1 << j), j);
-                let cand = State {
-                    mask: key.0,
-                    last: j,
-                    stop,
-                    parent,
-                };
-                match index.get(&key) {
-                    Some(&k) if next[k].stop.arrive_s <= stop.arrive_s => {}
-                    Some(&k) => next[k] = cand,
-                    None => {
-                        index.insert(key, next.len());
-                        next.push(cand);
-                    }
-                }
-            }
-        }
+        let next = merge_children(layer, expanded);
         if next.is_empty() {
             // Nothing can beat the incumbent (or nothing is feasible).
             return Ok(Outcome {
@@ -301,6 +279,46 @@ fn dp_layers(
         }
         layers.push(next);
     }
+    let best = earliest_tour(&layers);
+    ctx.count_tour();
+    Ok(Outcome {
+        best: Some(best),
+        finished: true,
+    })
+}
+
+/// The states of the next layer from each parent's children, merged in (parent, object)
+/// order; a strictly earlier arrival replaces.
+fn merge_children(layer: &[State], expanded: Vec<Vec<(usize, Stop)>>) -> Vec<State> {
+    let mut index: HashMap<(u32, usize), usize> = HashMap::new();
+    let mut next: Vec<State> = Vec::new();
+    for (parent, children) in expanded.into_iter().enumerate() {
+        let mask = layer[parent].mask;
+        for (j, stop) in children {
+            let key = (mask | (1 << j), j);
+            let cand = State {
+                mask: key.0,
+                last: j,
+                stop,
+                parent,
+            };
+            match index.get(&key) {
+                Some(&k) if next[k].stop.arrive_s <= stop.arrive_s => {}
+                Some(&k) => next[k] = cand,
+                None => {
+                    index.insert(key, next.len());
+                    next.push(cand);
+                }
+            }
+        }
+    }
+    next
+}
+
+/// The order and TTR of the earliest arrival in the last layer (ties to the first state),
+/// traced back through its parents.
+fn earliest_tour(layers: &[Vec<State>]) -> (Vec<usize>, f64) {
+    let n = layers.len() - 1;
     let last = &layers[n];
     let mut best = 0;
     for (k, s) in last.iter().enumerate() {
@@ -317,11 +335,7 @@ fn dp_layers(
         k = s.parent;
     }
     order.reverse();
-    ctx.count_tour();
-    Ok(Outcome {
-        best: Some((order, ttr)),
-        finished: true,
-    })
+    (order, ttr)
 }
 
 struct Bnb<'c, 'a> {

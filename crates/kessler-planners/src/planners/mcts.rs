@@ -170,15 +170,7 @@ impl Planner for MctsPlanner {
         let ctx = PlanContext::new(problem, self.time_limit_s);
         let n = ctx.n;
         let mut r = rng::rng(seed, 0x3C75);
-        // Greedy's tour, when it flies: the first incumbent and the value's unit (else the
-        // first complete rollout's TTR is the unit).
-        let mut greedy = Vec::with_capacity(n);
-        let mut unvisited = remaining(n, &[]);
-        let mut best: Option<(Vec<usize>, f64)> = None;
-        if complete_greedily(&ctx, Stop::START, &mut greedy, &mut unvisited)? {
-            let walk = ctx.walk(Stop::START, &greedy, 0, f64::INFINITY)?;
-            best = Some((greedy, walk.stop.arrive_s));
-        }
+        let mut best = greedy_incumbent(&ctx)?;
         let mut unit = best.as_ref().map(|b| b.1.max(1.0));
         let mut tree = vec![Node {
             parent: None,
@@ -200,58 +192,8 @@ impl Planner for MctsPlanner {
                 stopped_by = Some(Limit::TimeLimit);
                 break;
             }
-            // Selection: down the fully expanded nodes by UCT (ties to the earlier child),
-            // past the subtrees already searched to the end.
-            let mut k = 0;
-            while tree[k].untried.is_empty() && !tree[k].children.is_empty() {
-                let ln_n = f64::from(tree[k].visits.max(1)).ln();
-                let mut pick = None;
-                let mut score = f64::NEG_INFINITY;
-                for &c in &tree[k].children {
-                    let node = &tree[c];
-                    if node.exhausted {
-                        continue;
-                    }
-                    let s = if node.visits == 0 {
-                        f64::INFINITY
-                    } else {
-                        node.value / f64::from(node.visits)
-                            + self.exploration * (ln_n / f64::from(node.visits)).sqrt()
-                    };
-                    if s > score {
-                        score = s;
-                        pick = Some(c);
-                    }
-                }
-                // Not exhausted, so some child is not.
-                let Some(c) = pick else { break };
-                k = c;
-            }
-            // Expansion: one untried object whose leg exists.
-            while !tree[k].untried.is_empty() {
-                let i = rng::below(&mut r, tree[k].untried.len());
-                let j = tree[k].untried.swap_remove(i);
-                if let Some((stop, _)) = ctx.step(&tree[k].stop, j)? {
-                    let mut visited = tree[k].visited.clone();
-                    visited[j] = true;
-                    let untried = (0..n).filter(|&u| !visited[u]).collect();
-                    tree.push(Node {
-                        parent: Some(k),
-                        object: Some(j),
-                        stop,
-                        visited,
-                        children: Vec::new(),
-                        untried,
-                        visits: 0,
-                        value: 0.0,
-                        exhausted: false,
-                    });
-                    let child = tree.len() - 1;
-                    tree[k].children.push(child);
-                    k = child;
-                    break;
-                }
-            }
+            let k = select(&tree, self.exploration);
+            let k = expand(&ctx, &mut tree, k, &mut r)?;
             // Rollout: the value of a complete tour through the node (0 at a dead end).
             let value = match complete(&ctx, self.rollout, &tree[k].visited, tree[k].stop, &mut r)?
             {
@@ -265,23 +207,7 @@ impl Planner for MctsPlanner {
                 }
                 None => 0.0,
             };
-            // Backpropagation, and which subtrees are now searched to the end: a complete
-            // tour or a dead end, then every parent whose children all are.
-            if tree[k].untried.is_empty() && tree[k].children.is_empty() {
-                tree[k].exhausted = true;
-            }
-            let mut up = Some(k);
-            while let Some(u) = up {
-                tree[u].visits += 1;
-                tree[u].value += value;
-                if !tree[u].exhausted
-                    && tree[u].untried.is_empty()
-                    && tree[u].children.iter().all(|&c| tree[c].exhausted)
-                {
-                    tree[u].exhausted = true;
-                }
-                up = tree[u].parent;
-            }
+            back_up(&mut tree, k, value);
         }
         let Some((order, _)) = best else {
             return Err(ctx.infeasible(
@@ -295,5 +221,105 @@ impl Planner for MctsPlanner {
         // A tree searched to the end tried every order: its best is the optimum.
         let proven = tree[0].exhausted.then_some(true);
         ctx.finish(self.name(), order, proven, stopped_by)
+    }
+}
+
+/// Greedy's tour and its TTR, when it flies: the first incumbent and the value's unit (else
+/// the first complete rollout's TTR is the unit).
+fn greedy_incumbent(ctx: &PlanContext<'_>) -> Result<Option<(Vec<usize>, f64)>, PlanError> {
+    let n = ctx.n;
+    let mut greedy = Vec::with_capacity(n);
+    let mut unvisited = remaining(n, &[]);
+    let mut best: Option<(Vec<usize>, f64)> = None;
+    if complete_greedily(ctx, Stop::START, &mut greedy, &mut unvisited)? {
+        let walk = ctx.walk(Stop::START, &greedy, 0, f64::INFINITY)?;
+        best = Some((greedy, walk.stop.arrive_s));
+    }
+    Ok(best)
+}
+
+/// Selection: down the fully expanded nodes by UCT (ties to the earlier child), past the
+/// subtrees already searched to the end; the node reached.
+fn select(tree: &[Node], exploration: f64) -> usize {
+    let mut k = 0;
+    while tree[k].untried.is_empty() && !tree[k].children.is_empty() {
+        let ln_n = f64::from(tree[k].visits.max(1)).ln();
+        let mut pick = None;
+        let mut score = f64::NEG_INFINITY;
+        for &c in &tree[k].children {
+            let node = &tree[c];
+            if node.exhausted {
+                continue;
+            }
+            let s = if node.visits == 0 {
+                f64::INFINITY
+            } else {
+                node.value / f64::from(node.visits)
+                    + exploration * (ln_n / f64::from(node.visits)).sqrt()
+            };
+            if s > score {
+                score = s;
+                pick = Some(c);
+            }
+        }
+        // Not exhausted, so some child is not.
+        let Some(c) = pick else { break };
+        k = c;
+    }
+    k
+}
+
+/// Expansion: one untried object of node `k` whose leg exists, drawn by `r`; the new child,
+/// or `k` itself when no untried leg exists.
+fn expand(
+    ctx: &PlanContext<'_>,
+    tree: &mut Vec<Node>,
+    k: usize,
+    r: &mut ChaCha8Rng,
+) -> Result<usize, PlanError> {
+    let n = ctx.n;
+    while !tree[k].untried.is_empty() {
+        let i = rng::below(r, tree[k].untried.len());
+        let j = tree[k].untried.swap_remove(i);
+        if let Some((stop, _)) = ctx.step(&tree[k].stop, j)? {
+            let mut visited = tree[k].visited.clone();
+            visited[j] = true;
+            let untried = (0..n).filter(|&u| !visited[u]).collect();
+            tree.push(Node {
+                parent: Some(k),
+                object: Some(j),
+                stop,
+                visited,
+                children: Vec::new(),
+                untried,
+                visits: 0,
+                value: 0.0,
+                exhausted: false,
+            });
+            let child = tree.len() - 1;
+            tree[k].children.push(child);
+            return Ok(child);
+        }
+    }
+    Ok(k)
+}
+
+/// Backpropagation of `value` from node `k`, and which subtrees are now searched to the end:
+/// a complete tour or a dead end, then every parent whose children all are.
+fn back_up(tree: &mut [Node], k: usize, value: f64) {
+    if tree[k].untried.is_empty() && tree[k].children.is_empty() {
+        tree[k].exhausted = true;
+    }
+    let mut up = Some(k);
+    while let Some(u) = up {
+        tree[u].visits += 1;
+        tree[u].value += value;
+        if !tree[u].exhausted
+            && tree[u].untried.is_empty()
+            && tree[u].children.iter().all(|&c| tree[c].exhausted)
+        {
+            tree[u].exhausted = true;
+        }
+        up = tree[u].parent;
     }
 }
