@@ -188,18 +188,7 @@ pub fn run(args: &EvaluateArgs) -> Result<()> {
     if args.jobs == Some(0) {
         bail!("--jobs must be at least 1");
     }
-    let mut objective = Objective::MinTime;
-    if let Some(dir) = &args.scenarios {
-        let scenarios = load_scenarios(dir)?;
-        note_migrated(&scenarios);
-        objective = kessler_eval::one_objective(&scenarios)?;
-        if !objective.visits_all() && args.disturb.is_some() {
-            bail!(
-                "--disturb applies to tours (every object visited, re-planned online); these \
-                 scenarios are campaigns (objective {objective})"
-            );
-        }
-    }
+    let objective = scenarios_objective(args)?;
     // A bad shard or bad planner specs fail before any work.
     let shard = if args.no_shard {
         None
@@ -262,6 +251,24 @@ pub fn run(args: &EvaluateArgs) -> Result<()> {
         Ok(())
     };
     with_jobs(args.jobs, work)
+}
+
+/// The objective the planners are built for: that of the given scenarios (one for all of
+/// them), else a tour's (sampled scenarios are tours). Campaigns refuse `--disturb`.
+fn scenarios_objective(args: &EvaluateArgs) -> Result<Objective> {
+    let mut objective = Objective::MinTime;
+    if let Some(dir) = &args.scenarios {
+        let scenarios = load_scenarios(dir)?;
+        note_migrated(&scenarios);
+        objective = kessler_eval::one_objective(&scenarios)?;
+        if !objective.visits_all() && args.disturb.is_some() {
+            bail!(
+                "--disturb applies to tours (every object visited, re-planned online); these \
+                 scenarios are campaigns (objective {objective})"
+            );
+        }
+    }
+    Ok(objective)
 }
 
 /// Runs `work` on `jobs` worker threads (default: the global pool, all cores).

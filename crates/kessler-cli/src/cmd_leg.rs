@@ -8,7 +8,9 @@ use clap::Args;
 use kessler_orbits::time::{format_utc, parse_utc};
 use kessler_orbits::{Catalog, CatalogObject, NoradId, ParkingOrbit};
 use kessler_planfile::{LegFrom, LegJson};
-use kessler_transfers::{LegOracle, Origin, PaperModel, PhasingModel, PorkchopGrid};
+use kessler_transfers::{
+    Leg, LegError, LegOracle, Origin, PaperModel, PhasingModel, PorkchopGrid, TransferModel,
+};
 use serde::Serialize;
 
 use crate::catalog_source::{CatalogArgs, resolve_catalog};
@@ -129,27 +131,7 @@ pub fn run_leg(args: &LegArgs) -> Result<()> {
     let oracle = LegOracle::new(t0, parking, &objects, model.clone())?;
     let leg = match oracle.leg(origin, 0, args.ready)? {
         Ok(leg) => leg,
-        Err(e) => {
-            // A leg "without an arc" is often an object without a state: say which, and why.
-            let horizon = args.ready + model.max_leg_duration_s();
-            let dead: Vec<String> = [args.ready, horizon]
-                .iter()
-                .flat_map(|&t| oracle.unavailable_at(t))
-                .map(|(n, why)| {
-                    format!("object {n} has no valid state ({why}): decayed or invalid elements")
-                })
-                .collect();
-            let mut message = format!(
-                "no {} leg from {} to {}: {e}",
-                model.name(),
-                args.from,
-                args.to
-            );
-            if let Some(first) = dead.first() {
-                message = format!("{message}; {first}");
-            }
-            bail!(message);
-        }
+        Err(e) => bail!(no_leg_message(args, &oracle, model.as_ref(), &e)),
     };
     let j = SingleLegJson {
         model: model.name(),
@@ -167,6 +149,39 @@ pub fn run_leg(args: &LegArgs) -> Result<()> {
     if args.json {
         return emit_json(&j);
     }
+    emit_leg_table(&j, &leg)
+}
+
+/// Why `leg` found no leg: the model's error and, since a leg "without an arc" is often an
+/// object without a state, the first object without one at the ready time or the horizon.
+fn no_leg_message(
+    args: &LegArgs,
+    oracle: &LegOracle,
+    model: &dyn TransferModel,
+    e: &LegError,
+) -> String {
+    let horizon = args.ready + model.max_leg_duration_s();
+    let dead: Vec<String> = [args.ready, horizon]
+        .iter()
+        .flat_map(|&t| oracle.unavailable_at(t))
+        .map(|(n, why)| {
+            format!("object {n} has no valid state ({why}): decayed or invalid elements")
+        })
+        .collect();
+    let mut message = format!(
+        "no {} leg from {} to {}: {e}",
+        model.name(),
+        args.from,
+        args.to
+    );
+    if let Some(first) = dead.first() {
+        message = format!("{message}; {first}");
+    }
+    message
+}
+
+/// `leg`'s table.
+fn emit_leg_table(j: &SingleLegJson, leg: &Leg) -> Result<()> {
     emit(&format!(
         "{} leg {} -> {}   (t0 {})\n\
          ready   {:>12.3} s\n\

@@ -9,7 +9,7 @@ use std::path::PathBuf;
 use anyhow::{Result, anyhow};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
-use kessler_learn::run::{default_n_steps, read_episodes};
+use kessler_learn::run::{TrainOutcome, default_n_steps, read_episodes};
 use kessler_learn::{
     Architecture, Opened, POINTER, PointerConfig, PolicyConfig, PpoConfig, SEED_MLP, TrainConfig,
     TrainRun, TrainSpec, WarmProgress, WarmStart,
@@ -219,41 +219,7 @@ fn run_arch<A: Architecture>(args: &TrainArgs, policy: A) -> Result<()> {
     let catalog = resolve_catalog(&args.catalog)?;
     let out = &args.out;
     let mut run = TrainRun::open(out, spec, &catalog, args.resume)?;
-    if let Some(w) = run
-        .spec()
-        .warm_start
-        .clone()
-        .filter(|_| run.warm_start_pending())
-    {
-        let bar = ProgressBar::new(w.scenarios as u64);
-        bar.set_style(
-            ProgressStyle::with_template(
-                "{spinner} [{elapsed_precise}] {bar:32} {pos}/{len} {msg}",
-            )
-            .unwrap_or_else(|_| ProgressStyle::default_bar()),
-        );
-        bar.set_message(format!("warm start: scenarios planned by {}", w.expert));
-        let report = run.warm_start(&|p| match p {
-            WarmProgress::Expert { done, .. } => bar.set_position(done as u64),
-            WarmProgress::Epoch { done, total } => {
-                if done == 0 {
-                    bar.set_length(total as u64);
-                    bar.set_message("warm start: behaviour-cloning epochs");
-                }
-                bar.set_position(done as u64);
-            }
-        })?;
-        bar.finish_and_clear();
-        if let Some(r) = report {
-            eprintln!(
-                "warm start: {} stops imitated (expert mean TTR {:.0} s), agreement {:.1} %, {:.0} s",
-                r.demonstrations,
-                r.expert_mean_ttr_s,
-                100.0 * r.agreement,
-                r.wall_time_s
-            );
-        }
-    }
+    warm_start(&mut run)?;
     match run.opened() {
         Opened::New => {}
         Opened::NothingToResume => eprintln!(
@@ -265,6 +231,65 @@ fn run_arch<A: Architecture>(args: &TrainArgs, policy: A) -> Result<()> {
         }
     }
 
+    let outcome = train_with_progress(&mut run)?;
+
+    let curve = out.join(LEARNING_CURVE);
+    kessler_eval::plot::learning_curve(&curve, &read_episodes(out)?)?;
+    eprintln!(
+        "trained {} steps in {:.0} s ({:.0} steps/s); wrote {}, {}, {}, {}",
+        outcome.steps,
+        outcome.wall_time_s,
+        outcome.steps as f64 / outcome.wall_time_s.max(1e-9),
+        outcome.policy.display(),
+        outcome.train_log.display(),
+        outcome.episodes_log.display(),
+        curve.display()
+    );
+    Ok(())
+}
+
+/// The run's warm start, with a progress bar, when it asks for one not done yet.
+fn warm_start<A: Architecture>(run: &mut TrainRun<A>) -> Result<()> {
+    let Some(w) = run
+        .spec()
+        .warm_start
+        .clone()
+        .filter(|_| run.warm_start_pending())
+    else {
+        return Ok(());
+    };
+    let bar = ProgressBar::new(w.scenarios as u64);
+    bar.set_style(
+        ProgressStyle::with_template("{spinner} [{elapsed_precise}] {bar:32} {pos}/{len} {msg}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    bar.set_message(format!("warm start: scenarios planned by {}", w.expert));
+    let report = run.warm_start(&|p| match p {
+        WarmProgress::Expert { done, .. } => bar.set_position(done as u64),
+        WarmProgress::Epoch { done, total } => {
+            if done == 0 {
+                bar.set_length(total as u64);
+                bar.set_message("warm start: behaviour-cloning epochs");
+            }
+            bar.set_position(done as u64);
+        }
+    })?;
+    bar.finish_and_clear();
+    if let Some(r) = report {
+        eprintln!(
+            "warm start: {} stops imitated (expert mean TTR {:.0} s), agreement {:.1} %, {:.0} s",
+            r.demonstrations,
+            r.expert_mean_ttr_s,
+            100.0 * r.agreement,
+            r.wall_time_s
+        );
+    }
+    Ok(())
+}
+
+/// PPO to the run's total steps, with a progress bar of the mean reward of the last 500
+/// episodes.
+fn train_with_progress<A: Architecture>(run: &mut TrainRun<A>) -> Result<TrainOutcome> {
     let bar = ProgressBar::new(run.total_steps());
     bar.set_style(
         ProgressStyle::with_template(
@@ -290,18 +315,5 @@ fn run_arch<A: Architecture>(args: &TrainArgs, policy: A) -> Result<()> {
         ));
     })?;
     bar.finish();
-
-    let curve = out.join(LEARNING_CURVE);
-    kessler_eval::plot::learning_curve(&curve, &read_episodes(out)?)?;
-    eprintln!(
-        "trained {} steps in {:.0} s ({:.0} steps/s); wrote {}, {}, {}, {}",
-        outcome.steps,
-        outcome.wall_time_s,
-        outcome.steps as f64 / outcome.wall_time_s.max(1e-9),
-        outcome.policy.display(),
-        outcome.train_log.display(),
-        outcome.episodes_log.display(),
-        curve.display()
-    );
-    Ok(())
+    Ok(outcome)
 }

@@ -9,6 +9,7 @@ use anyhow::{Result, anyhow};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use kessler_learn::guide_train::{GUIDE_FILE, GuideProgress, GuideSpec, train_guide};
+use kessler_orbits::Catalog;
 use kessler_planners::scenario::sampling::DEFAULT_SPLIT_SEED;
 
 use crate::catalog_source::{LoadArgs, load_catalog_or_builtin};
@@ -82,34 +83,8 @@ pub struct TrainGuideArgs {
 pub fn run(args: &TrainGuideArgs) -> Result<()> {
     let hidden = crate::cmd_train::parse_hidden(&args.hidden)?;
     let model = args.model.spec()?;
-    // Inputs are never outputs: no catalogue may sit where the run writes.
-    for c in &args.catalog {
-        if let (Ok(c), Ok(out)) = (c.canonicalize(), args.out.canonicalize())
-            && (c == out || c.parent() == Some(out.as_path()))
-        {
-            return Err(anyhow!(
-                "--catalog {} is inside --out {}: the run writes there; choose another output directory",
-                c.display(),
-                out.display()
-            ));
-        }
-    }
-    let (names, catalogs) = if args.catalog.is_empty() {
-        let c = load_catalog_or_builtin(None, args.load.options())?;
-        (vec!["built-in".to_string()], vec![c])
-    } else {
-        let mut catalogs = Vec::new();
-        for path in &args.catalog {
-            catalogs.push(load_catalog_or_builtin(Some(path), args.load.options())?);
-        }
-        (
-            args.catalog
-                .iter()
-                .map(|p| p.display().to_string())
-                .collect(),
-            catalogs,
-        )
-    };
+    check_catalogs_outside_out(args)?;
+    let (names, catalogs) = load_catalogs(args)?;
     let spec = GuideSpec {
         catalogs: names,
         split: args.split.clone(),
@@ -145,25 +120,7 @@ pub fn run(args: &TrainGuideArgs) -> Result<()> {
         &catalogs,
         args.resume,
         &command.join(" "),
-        &|p| match p {
-            GuideProgress::Pairs { done, total } => {
-                bar.set_message("exact legs (scenarios)");
-                bar.set_length(total as u64);
-                bar.set_position(done as u64);
-            }
-            GuideProgress::Epoch { done, total, row } => {
-                let msg = match row {
-                    Some(r) => format!(
-                        "fitting: held-out error {:.3} {unit} mean, {:.3} {unit} rms; epochs",
-                        r.validation_mae, r.validation_rmse
-                    ),
-                    None => "fitting: epochs".into(),
-                };
-                bar.set_message(msg);
-                bar.set_length(total as u64);
-                bar.set_position(done as u64);
-            }
-        },
+        &|p| show_progress(&bar, unit, p),
     )?;
     bar.finish_and_clear();
     eprintln!(
@@ -177,4 +134,61 @@ pub fn run(args: &TrainGuideArgs) -> Result<()> {
         if outcome.resumed { " (resumed)" } else { "" }
     );
     Ok(())
+}
+
+/// Inputs are never outputs: no catalogue may sit where the run writes.
+fn check_catalogs_outside_out(args: &TrainGuideArgs) -> Result<()> {
+    for c in &args.catalog {
+        if let (Ok(c), Ok(out)) = (c.canonicalize(), args.out.canonicalize())
+            && (c == out || c.parent() == Some(out.as_path()))
+        {
+            return Err(anyhow!(
+                "--catalog {} is inside --out {}: the run writes there; choose another output directory",
+                c.display(),
+                out.display()
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// The training catalogues with the names the run records: those given, else the built-in.
+fn load_catalogs(args: &TrainGuideArgs) -> Result<(Vec<String>, Vec<Catalog>)> {
+    if args.catalog.is_empty() {
+        let c = load_catalog_or_builtin(None, args.load.options())?;
+        return Ok((vec!["built-in".to_string()], vec![c]));
+    }
+    let mut catalogs = Vec::new();
+    for path in &args.catalog {
+        catalogs.push(load_catalog_or_builtin(Some(path), args.load.options())?);
+    }
+    let names = args
+        .catalog
+        .iter()
+        .map(|p| p.display().to_string())
+        .collect();
+    Ok((names, catalogs))
+}
+
+/// The progress bar's message, length and position for a step of the run.
+fn show_progress(bar: &ProgressBar, unit: &str, p: GuideProgress) {
+    match p {
+        GuideProgress::Pairs { done, total } => {
+            bar.set_message("exact legs (scenarios)");
+            bar.set_length(total as u64);
+            bar.set_position(done as u64);
+        }
+        GuideProgress::Epoch { done, total, row } => {
+            let msg = match row {
+                Some(r) => format!(
+                    "fitting: held-out error {:.3} {unit} mean, {:.3} {unit} rms; epochs",
+                    r.validation_mae, r.validation_rmse
+                ),
+                None => "fitting: epochs".into(),
+            };
+            bar.set_message(msg);
+            bar.set_length(total as u64);
+            bar.set_position(done as u64);
+        }
+    }
 }
