@@ -516,22 +516,9 @@ pub fn evaluate(
             .shard
             .is_none_or(|k| k.contains(Shard::cell(i, j, scenarios.len())))
     };
-    // Per scenario, the planners (of this shard) still to run. Scenarios run in parallel; one
-    // scenario's planners one after another, so that each timing sees the same machine load.
-    let to_run: Vec<Vec<&NamedPlanner>> = scenarios
-        .iter()
-        .enumerate()
-        .map(|(i, s)| {
-            planners
-                .iter()
-                .enumerate()
-                .filter(|&(j, p)| {
-                    in_shard(i, j) && !done.contains(&(s.name.clone(), p.label.clone()))
-                })
-                .map(|(_, p)| p)
-                .collect()
-        })
-        .collect();
+    // Scenarios run in parallel; one scenario's planners one after another, so that each
+    // timing sees the same machine load.
+    let to_run = runs_to_do(scenarios, planners, &done, &in_shard);
     progress(Progress::Start {
         to_do: to_run.iter().map(Vec::len).sum(),
         resumed: done.len(),
@@ -576,6 +563,29 @@ pub fn evaluate(
         rows,
         failures: failed,
     })
+}
+
+/// Per scenario, the planners (of this shard: `in_shard` of their indices) still to run.
+fn runs_to_do<'p>(
+    scenarios: &[NamedScenario],
+    planners: &'p [NamedPlanner],
+    done: &HashSet<(String, String)>,
+    in_shard: &dyn Fn(usize, usize) -> bool,
+) -> Vec<Vec<&'p NamedPlanner>> {
+    scenarios
+        .iter()
+        .enumerate()
+        .map(|(i, s)| {
+            planners
+                .iter()
+                .enumerate()
+                .filter(|&(j, p)| {
+                    in_shard(i, j) && !done.contains(&(s.name.clone(), p.label.clone()))
+                })
+                .map(|(_, p)| p)
+                .collect()
+        })
+        .collect()
 }
 
 /// The one objective of a set of scenarios (`min-time` for none): an evaluation compares

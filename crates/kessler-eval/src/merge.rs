@@ -227,43 +227,7 @@ fn check_out(out: &Path, dirs: &[PathBuf], force: bool) -> Result<PathBuf> {
                      --force replaces only an earlier evaluation; merge elsewhere"
                 )));
             }
-            // --force replaces the whole folder: only what an evaluation writes may be in it
-            // (its fingerprint, tables, summaries, figures, report and sampled scenarios);
-            // anything else — scenario files, notes, folders of the user's — would be lost.
-            let foreign = std::fs::read_dir(&out_abs)
-                .map_err(|e| invalid(format!("cannot read {o}: {e}")))?
-                .filter_map(|e| e.ok())
-                .filter(|e| {
-                    let name = e.file_name().to_string_lossy().into_owned();
-                    let is_dir = e.file_type().is_ok_and(|t| t.is_dir());
-                    let written = if is_dir {
-                        name == "scenarios"
-                    } else {
-                        name == FINGERPRINT
-                            || [".csv", ".md", ".png", ".svg", ".html"]
-                                .iter()
-                                .any(|x| name.ends_with(x))
-                    };
-                    !written
-                })
-                .map(|e| e.file_name().to_string_lossy().into_owned())
-                .min();
-            // And its scenarios/ holds only the scenario files an evaluation samples.
-            let scenarios = out_abs.join("scenarios");
-            let foreign = foreign.or_else(|| {
-                let entries = std::fs::read_dir(&scenarios).ok()?;
-                entries
-                    .filter_map(|e| e.ok())
-                    .filter(|e| {
-                        let name = e.file_name().to_string_lossy().into_owned();
-                        !(e.file_type().is_ok_and(|t| t.is_file())
-                            && name.starts_with("scenario-")
-                            && name.ends_with(".json"))
-                    })
-                    .map(|e| format!("scenarios/{}", e.file_name().to_string_lossy()))
-                    .min()
-            });
-            if let Some(name) = foreign {
+            if let Some(name) = foreign_entry(out, &out_abs)? {
                 return Err(invalid(format!(
                     "--out {o} holds {name}, which no evaluation writes: --force would delete \
                      it with the folder; merge elsewhere"
@@ -272,6 +236,49 @@ fn check_out(out: &Path, dirs: &[PathBuf], force: bool) -> Result<PathBuf> {
         }
     }
     Ok(out_abs)
+}
+
+/// The first entry (by name) of the evaluation folder `out_abs` (given as `out`) that no
+/// evaluation writes, if any.
+fn foreign_entry(out: &Path, out_abs: &Path) -> Result<Option<String>> {
+    let o = out.display();
+    // --force replaces the whole folder: only what an evaluation writes may be in it
+    // (its fingerprint, tables, summaries, figures, report and sampled scenarios);
+    // anything else — scenario files, notes, folders of the user's — would be lost.
+    let foreign = std::fs::read_dir(out_abs)
+        .map_err(|e| invalid(format!("cannot read {o}: {e}")))?
+        .filter_map(|e| e.ok())
+        .filter(|e| {
+            let name = e.file_name().to_string_lossy().into_owned();
+            let is_dir = e.file_type().is_ok_and(|t| t.is_dir());
+            let written = if is_dir {
+                name == "scenarios"
+            } else {
+                name == FINGERPRINT
+                    || [".csv", ".md", ".png", ".svg", ".html"]
+                        .iter()
+                        .any(|x| name.ends_with(x))
+            };
+            !written
+        })
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .min();
+    // And its scenarios/ holds only the scenario files an evaluation samples.
+    let scenarios = out_abs.join("scenarios");
+    let foreign = foreign.or_else(|| {
+        let entries = std::fs::read_dir(&scenarios).ok()?;
+        entries
+            .filter_map(|e| e.ok())
+            .filter(|e| {
+                let name = e.file_name().to_string_lossy().into_owned();
+                !(e.file_type().is_ok_and(|t| t.is_file())
+                    && name.starts_with("scenario-")
+                    && name.ends_with(".json"))
+            })
+            .map(|e| format!("scenarios/{}", e.file_name().to_string_lossy()))
+            .min()
+    });
+    Ok(foreign)
 }
 
 /// A hidden sibling of `out` (same folder, so a rename moves it into place).

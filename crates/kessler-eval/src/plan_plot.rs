@@ -108,21 +108,7 @@ fn timeline(area: &Png<'_>, problem: &Problem, plan: &Plan) -> std::result::Resu
     let (unit, unit_name) = time_unit(span_s);
     let t_end = (span_s / unit).max(0.1);
     let n = plan.stops.len();
-    let mut from = "parking".to_string();
-    let labels: Vec<String> = plan
-        .stops
-        .iter()
-        .map(|(d, _)| {
-            let to = match d {
-                Dest::Object(i) => problem.objects()[*i].norad.to_string(),
-                Dest::Depot => "depot".into(),
-                Dest::Launch => "launch".into(),
-            };
-            let l = format!("{from} → {to}");
-            from = to;
-            l
-        })
-        .collect();
+    let labels = stop_labels(problem, plan);
     let mut chart = ChartBuilder::on(area)
         .caption(caption(problem, plan), (FONT, 20))
         .margin(12)
@@ -179,6 +165,24 @@ fn timeline(area: &Png<'_>, problem: &Problem, plan: &Plan) -> std::result::Resu
     }
     let depot = plan.stops.iter().any(|(d, _)| *d == Dest::Depot);
     timeline_legend(&mut chart, rules.horizon_s / unit, n, depot).map_err(err)
+}
+
+/// Each stop's row label: where its leg comes from and goes to.
+fn stop_labels(problem: &Problem, plan: &Plan) -> Vec<String> {
+    let mut from = "parking".to_string();
+    plan.stops
+        .iter()
+        .map(|(d, _)| {
+            let to = match d {
+                Dest::Object(i) => problem.objects()[*i].norad.to_string(),
+                Dest::Depot => "depot".into(),
+                Dest::Launch => "launch".into(),
+            };
+            let l = format!("{from} → {to}");
+            from = to;
+            l
+        })
+        .collect()
 }
 
 /// The horizon line (when there is one) and what the bar colours mean.

@@ -147,22 +147,7 @@ pub fn reproduce(
         sampled: sample,
     });
 
-    let (policy_path, policy_name, curve) = match &study.policy {
-        PolicySource::Shipped => (
-            None,
-            "`ppo` is the learned fast mode and `ppo-search` the learned guided search (the shipped leg-time guide steering a search, docs/guided-search.md); `ppo[policy=seed-mlp]` is the shipped seed-faithful MLP (docs/ppo.md)".to_string(),
-            None,
-        ),
-        PolicySource::File(p) => (Some(p.clone()), p.display().to_string(), None),
-        PolicySource::Train { steps } => {
-            let (policy, curve) = train_policy(study, catalog, *steps, progress)?;
-            (
-                Some(policy),
-                format!("trained here for {steps} steps"),
-                Some(curve),
-            )
-        }
-    };
+    let (policy_path, policy_name, curve) = study_policy(study, catalog, progress)?;
     let registry = kessler_learn::registry(policy_path.as_deref());
     let planners = registry.build_list(&study.planners, kessler_planners::Objective::MinTime)?;
     let labels: Vec<String> = planners.iter().map(|p| p.label.clone()).collect();
@@ -175,16 +160,7 @@ pub fn reproduce(
             restart: study.restart,
             sequential: false,
             disturb: None,
-            provenance: vec![
-                (
-                    "catalog".into(),
-                    serde_json::json!({
-                        "label": study.catalog_label,
-                        "sha256": catalog.content_digest(),
-                    }),
-                ),
-                ("policy".into(), serde_json::json!(policy_name)),
-            ],
+            provenance: study_provenance(study, catalog, &policy_name),
             shard: None,
         },
         &|p| progress(StudyProgress::Evaluation(p)),
@@ -225,6 +201,50 @@ pub fn reproduce(
         summary: out.join("summary.md"),
         report: out.join("report.html"),
     })
+}
+
+/// The study's policy: its file (none: the shipped one), how the summary names it, and the
+/// learning curve of one trained here.
+fn study_policy(
+    study: &Study,
+    catalog: &Catalog,
+    progress: &(dyn Fn(StudyProgress<'_>) + Sync),
+) -> Result<(Option<PathBuf>, String, Option<PathBuf>)> {
+    Ok(match &study.policy {
+        PolicySource::Shipped => (
+            None,
+            "`ppo` is the learned fast mode and `ppo-search` the learned guided search (the shipped leg-time guide steering a search, docs/guided-search.md); `ppo[policy=seed-mlp]` is the shipped seed-faithful MLP (docs/ppo.md)".to_string(),
+            None,
+        ),
+        PolicySource::File(p) => (Some(p.clone()), p.display().to_string(), None),
+        PolicySource::Train { steps } => {
+            let (policy, curve) = train_policy(study, catalog, *steps, progress)?;
+            (
+                Some(policy),
+                format!("trained here for {steps} steps"),
+                Some(curve),
+            )
+        }
+    })
+}
+
+/// The inputs besides the scenarios that the study's results depend on: the catalogue and
+/// the policy.
+fn study_provenance(
+    study: &Study,
+    catalog: &Catalog,
+    policy_name: &str,
+) -> Vec<(String, serde_json::Value)> {
+    vec![
+        (
+            "catalog".into(),
+            serde_json::json!({
+                "label": study.catalog_label,
+                "sha256": catalog.content_digest(),
+            }),
+        ),
+        ("policy".into(), serde_json::json!(policy_name)),
+    ]
 }
 
 /// Trains (or resumes, or reuses) the study's policy in `OUT/training`; returns the policy

@@ -140,12 +140,19 @@ pub fn summary_markdown(table: &Table, title: &str, seed_reference: Option<&str>
         out += r;
         out += "\n";
     }
+    anova_section(&mut out, table);
+    paired_section(&mut out, table);
+    out
+}
+
+/// The one-way ANOVA of TTR across the planners.
+fn anova_section(out: &mut String, table: &Table) {
     let groups: Vec<&[f64]> = table
         .planners
         .iter()
         .map(|p| table.ttr[p].as_slice())
         .collect();
-    out += "### One-way ANOVA of TTR across planners\n\n";
+    *out += "### One-way ANOVA of TTR across planners\n\n";
     match one_way_anova(&groups) {
         Some(a) => {
             let _ = writeln!(
@@ -154,14 +161,18 @@ pub fn summary_markdown(table: &Table, title: &str, seed_reference: Option<&str>
                 a.df_between, a.df_within, a.f, a.p
             );
         }
-        None => out += "undefined (fewer than two planners or no variance)\n\n",
+        None => *out += "undefined (fewer than two planners or no variance)\n\n",
     }
-    out += "### Paired comparisons of TTR\n\n\
+}
+
+/// Each pair of planners compared on TTR, scenario by scenario.
+fn paired_section(out: &mut String, table: &Table) {
+    *out += "### Paired comparisons of TTR\n\n\
             Each pair of planners once, the one with the lower mean TTR as A. Mean reduction = \
             100 · (mean TTR of B − mean TTR of A) / mean TTR of B. Δ = mean per-scenario \
             difference B − A with its 95 % confidence interval; p from a paired t-test; W/L = \
             scenarios where A is shorter / longer.\n\n";
-    out += "| A | B | mean reduction | Δ [s] | 95 % CI [s] | t | p | W/L |\n|---|---|---:|---:|---|---:|---:|---:|\n";
+    *out += "| A | B | mean reduction | Δ [s] | 95 % CI [s] | t | p | W/L |\n|---|---|---:|---:|---|---:|---:|---:|\n";
     let mean = |p: &String| Moments::of(&table.ttr[p]).mean;
     for (i, x) in table.planners.iter().enumerate() {
         for y in &table.planners[i + 1..] {
@@ -194,7 +205,6 @@ pub fn summary_markdown(table: &Table, title: &str, seed_reference: Option<&str>
         }
     }
     out.push('\n');
-    out
 }
 
 /// The summary section on disturbed runs (empty without them).

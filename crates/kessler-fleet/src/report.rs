@@ -140,12 +140,8 @@ fn gantt(problem: &FleetProblem, r: &CampaignReport, path: &Path) -> Result<()> 
     })
 }
 
-fn raan(problem: &FleetProblem, r: &CampaignReport, path: &Path) -> Result<()> {
-    let rules = &problem.rules;
-    let t0 = rules.window_start_day;
-    let span = rules.window_end_day - t0;
-    // Nodes seen from a frame turning at the targets' mean nodal rate: each target is a slow
-    // line, and a chain shows how the spacecraft crosses them.
+/// The targets' mean nodal (RAAN) rate, deg/day.
+fn mean_nodal_rate_deg_day(problem: &FleetProblem) -> f64 {
     let rates: Vec<f64> = problem
         .targets
         .iter()
@@ -156,9 +152,16 @@ fn raan(problem: &FleetProblem, r: &CampaignReport, path: &Path) -> Result<()> {
                 .0
         })
         .collect();
-    let mean_rate_deg_day =
-        rates.iter().sum::<f64>() / rates.len().max(1) as f64 * 86_400.0 * 180.0
-            / std::f64::consts::PI;
+    rates.iter().sum::<f64>() / rates.len().max(1) as f64 * 86_400.0 * 180.0 / std::f64::consts::PI
+}
+
+fn raan(problem: &FleetProblem, r: &CampaignReport, path: &Path) -> Result<()> {
+    let rules = &problem.rules;
+    let t0 = rules.window_start_day;
+    let span = rules.window_end_day - t0;
+    // Nodes seen from a frame turning at the targets' mean nodal rate: each target is a slow
+    // line, and a chain shows how the spacecraft crosses them.
+    let mean_rate_deg_day = mean_nodal_rate_deg_day(problem);
     let relative = |raan_rad: f64, day: f64| -> f64 {
         (raan_rad.to_degrees() - mean_rate_deg_day * (day - t0)).rem_euclid(360.0)
     };

@@ -58,6 +58,34 @@ pub fn load_debris(path: &Path) -> Result<Vec<Gtoc9Debris>, Gtoc9Error> {
     parse_debris(&text, &shown)
 }
 
+/// The semi-major axis of a debris line's values `v` (in [`FIELDS`] order), km, once its
+/// orbit is checked to be an Earth orbit clear of the Earth; else what is wrong.
+fn checked_a_km(v: &[f64; 8]) -> Result<f64, String> {
+    let a_km = v[2] / 1000.0;
+    if !(6_378.137..1e6).contains(&a_km) {
+        return Err(format!(
+            "a_m = {} is not an Earth orbit's semi-major axis",
+            v[2]
+        ));
+    }
+    if !(0.0..1.0).contains(&v[3]) {
+        return Err(format!(
+            "e = {} is not an ellipse's eccentricity (0 ≤ e < 1)",
+            v[3]
+        ));
+    }
+    if !(0.0..=std::f64::consts::PI).contains(&v[4]) {
+        return Err(format!("i_rad = {} is outside [0, π]", v[4]));
+    }
+    if a_km * (1.0 - v[3]) < 6_378.137 {
+        return Err(format!(
+            "the perigee ({:.1} km) is inside the Earth",
+            a_km * (1.0 - v[3])
+        ));
+    }
+    Ok(a_km)
+}
+
 /// Parses the text of a debris file; `source` names it in errors.
 pub fn parse_debris(text: &str, source: &str) -> Result<Vec<Gtoc9Debris>, Gtoc9Error> {
     let mut out: Vec<Gtoc9Debris> = Vec::new();
@@ -102,28 +130,7 @@ pub fn parse_debris(text: &str, source: &str) -> Result<Vec<Gtoc9Debris>, Gtoc9E
         if out.iter().any(|d| d.id == id) {
             return Err(fail(format!("debris {id} appears twice")));
         }
-        let a_km = v[2] / 1000.0;
-        if !(6_378.137..1e6).contains(&a_km) {
-            return Err(fail(format!(
-                "a_m = {} is not an Earth orbit's semi-major axis",
-                v[2]
-            )));
-        }
-        if !(0.0..1.0).contains(&v[3]) {
-            return Err(fail(format!(
-                "e = {} is not an ellipse's eccentricity (0 ≤ e < 1)",
-                v[3]
-            )));
-        }
-        if !(0.0..=std::f64::consts::PI).contains(&v[4]) {
-            return Err(fail(format!("i_rad = {} is outside [0, π]", v[4])));
-        }
-        if a_km * (1.0 - v[3]) < 6_378.137 {
-            return Err(fail(format!(
-                "the perigee ({:.1} km) is inside the Earth",
-                a_km * (1.0 - v[3])
-            )));
-        }
+        let a_km = checked_a_km(&v).map_err(fail)?;
         out.push(Gtoc9Debris {
             id,
             orbit: SecularJ2Orbit {

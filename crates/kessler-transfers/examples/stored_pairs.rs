@@ -94,14 +94,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         seed
     };
     let mut w = std::io::BufWriter::new(std::fs::File::create(&out)?);
-    if phasing {
-        writeln!(
-            w,
-            "catalog,from,ready_s,target_norad,depart_s,tau_s,revs,dv_km_s"
-        )?;
-    } else {
-        writeln!(w, "catalog,from,ready_s,target_norad,tau_s,dv_km_s")?;
-    }
+    write_header(&mut w, phasing)?;
     for _ in 0..pairs {
         let cloud = &clouds[(next() % 2) as usize];
         let n = cloud.objects.len() as u64;
@@ -130,16 +123,33 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         };
         let leg = leg?;
         let head = format!("{},{from},{ready_s:.3},{}", cloud.file, cloud.objects[j].0);
-        if phasing {
-            writeln!(
-                w,
-                "{head},{:.6},{:.6},{},{:.9}",
-                leg.depart_s, leg.tof_s, leg.revs, leg.dv_km_s
-            )?;
-        } else {
-            writeln!(w, "{head},{:.17e},{:.17e}", leg.tof_s, leg.dv_km_s)?;
-        }
+        write_leg(&mut w, phasing, &head, &leg)?;
     }
     w.flush()?;
     Ok(())
+}
+
+/// The file's column names: a `phasing` row also has the departure and revolutions.
+fn write_header(w: &mut impl Write, phasing: bool) -> std::io::Result<()> {
+    if phasing {
+        writeln!(
+            w,
+            "catalog,from,ready_s,target_norad,depart_s,tau_s,revs,dv_km_s"
+        )
+    } else {
+        writeln!(w, "catalog,from,ready_s,target_norad,tau_s,dv_km_s")
+    }
+}
+
+/// One pair's row: `head` (catalogue, origin, ready time, target), then its leg.
+fn write_leg(w: &mut impl Write, phasing: bool, head: &str, leg: &Leg) -> std::io::Result<()> {
+    if phasing {
+        writeln!(
+            w,
+            "{head},{:.6},{:.6},{},{:.9}",
+            leg.depart_s, leg.tof_s, leg.revs, leg.dv_km_s
+        )
+    } else {
+        writeln!(w, "{head},{:.17e},{:.17e}", leg.tof_s, leg.dv_km_s)
+    }
 }
