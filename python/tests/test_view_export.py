@@ -119,8 +119,9 @@ def test_csv_rows_are_kesslers_states(campaign, run_cli):
         rows = list(csv.DictReader(f))
     assert list(rows[0]) == [
         "t_s", "utc", "segment", "kind", "leg", "from", "to",
-        "x_km", "y_km", "z_km", "vx_km_s", "vy_km_s", "vz_km_s",
+        "x_km", "y_km", "z_km", "vx_km_s", "vy_km_s", "vz_km_s", "spacecraft",
     ]
+    assert {r["spacecraft"] for r in rows} == {"1"}
     inside = [r for r in rows if r["kind"] != "leg" or float(r["t_s"]) < float(rows[-1]["t_s"])]
     sample = inside[:: max(1, len(inside) // 50)]
     ours = k.chaser_states(k.Scenario.load(scenario_path), plans[0]["sequence"], [float(r["t_s"]) for r in sample])
@@ -313,3 +314,124 @@ def test_the_view_in_a_real_browser(campaign, run_cli, tmp_path):
             driver.save_screenshot(shot)
     finally:
         driver.quit()
+
+
+# ------------------------------------------------------------------------------ a fleet
+
+BEST = Path(__file__).resolve().parents[2] / "docs" / "gtoc9" / "best"
+
+
+def mission_events(path: Path) -> list[list[float]]:
+    """A GTOC9 mission file's event lines: epoch [MJD2000], x y z [m], vx vy vz [m/s], Δv, id."""
+    return [list(map(float, line.split())) for line in path.read_text().splitlines() if line and not line.startswith("#")]
+
+
+def j2_propagate(state_km: np.ndarray, dt_s: float, step_s: float = 5.0) -> np.ndarray:
+    """Kepler + J2 (GTOC9's constants), RK4: the independent flight of a short piece."""
+    mu, j2, re = 398600.4418, 1.08262668e-3, 6378.137
+
+    def f(y):
+        r = y[:3]
+        r2 = r @ r
+        rn = math.sqrt(r2)
+        z2 = r[2] ** 2 / r2
+        k = -1.5 * j2 * mu * re * re / (r2 * r2 * rn)
+        a = -mu / (r2 * rn) * r + k * np.array([r[0] * (1 - 5 * z2), r[1] * (1 - 5 * z2), r[2] * (3 - 5 * z2)])
+        return np.concatenate([y[3:], a])
+
+    n = max(1, math.ceil(abs(dt_s) / step_s))
+    h = dt_s / n
+    y = state_km.astype(float)
+    for _ in range(n):
+        k1 = f(y)
+        k2 = f(y + h / 2 * k1)
+        k3 = f(y + h / 2 * k2)
+        k4 = f(y + h * k3)
+        y = y + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    return y
+
+
+def at_time(driver, t_s: float) -> dict:
+    """The page at exactly `t_s` (the slider's own value may round an epoch off a boundary)."""
+    return driver.execute_script("window.kesslerView.setTime(arguments[0]); return window.kesslerView.chaser();", t_s)
+
+
+def test_the_view_of_a_fleet_folder_in_a_real_browser(run_cli, tmp_path):
+    """The shipped GTOC9 campaign (docs/gtoc9/best): every mission on the page, the spacecraft
+    where its mission file puts it (at its events, and inside short pieces flown here under
+    Kepler + J2), none between missions, and the Earth and orbits drawn."""
+    page = tmp_path / "fleet.html"
+    done = run_cli("view", BEST, "--out", page)
+    assert "1 plan" in done.stderr
+    files = sorted(BEST.glob("mission-*.txt"))
+    missions = [mission_events(f) for f in files]
+    data = json.loads(page.read_text().split('id="kessler-data">', 1)[1].split("</script>", 1)[0])
+    assert data["kind"] == "fleet"
+    t0 = 23467.0  # GTOC9's window opens at MJD2000 23467 (t0 of the page)
+    assert data["t0_utc"].startswith("2064-04-01")
+    driver = browser()
+    try:
+        open_page(driver, page)
+        assert severe(driver) == []
+        stats = driver.execute_script("return window.kesslerView.canvasStats()")
+        assert stats["webgl"] and stats["lit"] > 0.03, stats
+        shown = driver.execute_script("return window.kesslerView.missions()")
+        assert len(shown) == len(files) == 16
+        assert sum(len(m["targets"]) for m in shown) == 123
+        # The page's costs are the checker's: J = Σ missions (check.txt ends with it).
+        j_checked = float((BEST / "check.txt").read_text().strip().splitlines()[-1].split()[2])
+        assert abs(sum(m["cost_meur"] for m in shown) - j_checked) < 0.01
+        rng = random.Random(7)
+        for k, events in enumerate(missions):
+            # Each event's epoch: the spacecraft at the file's state (the state before it).
+            for ev in rng.sample(events, min(3, len(events))):
+                t = (ev[0] - t0) * 86400
+                got = at_time(driver, t)
+                assert got["spacecraft"] == k, (files[k].name, got)
+                err = math.dist(got["position_km"], [x / 1000 for x in ev[1:4]])
+                assert err < 0.05, (files[k].name, ev[0], err)
+            # A quarter into a short piece between two impulses, flown here independently.
+            pieces = [(a, b) for a, b in zip(events, events[1:]) if 600 < (b[0] - a[0]) * 86400 < 7200]
+            for a, b in rng.sample(pieces, min(2, len(pieces))):
+                dt = 0.25 * (b[0] - a[0]) * 86400
+                start = np.array(a[1:7]) / 1000 + np.concatenate([[0, 0, 0], np.array(a[7:10]) / 1000])
+                want = j2_propagate(start, dt)
+                got = at_time(driver, (a[0] - t0) * 86400 + dt)
+                assert got["kind"] == "leg", got
+                err = math.dist(got["position_km"], want[:3])
+                # The page steps two-body from its nearest flown sample (docs/viewer.md).
+                assert err < 15.0, (files[k].name, a[0], err)
+        # Between two missions no spacecraft flies, and none is drawn.
+        gap = 0.5 * (shown[0]["end_s"] + shown[1]["start_s"])
+        got = move_slider(driver, gap)
+        assert got["kind"] == "idle" and got["position_km"] is None, got
+        assert "Between missions" in driver.find_element("id", "leg").text
+        assert severe(driver) == []
+    finally:
+        driver.quit()
+
+
+def test_a_fleet_folder_exports_one_spacecraft_per_mission(run_cli, tmp_path):
+    oem = tmp_path / "fleet.oem"
+    run_cli("export", BEST, "--format", "oem", "--step-s", 3600, "--out", oem)
+    text = oem.read_text()
+    names = {line.split("=", 1)[1].strip() for line in text.splitlines() if line.startswith("OBJECT_ID")}
+    assert names == {f"KESSLER-SC-{k:02}" for k in range(1, 17)}
+    czml = tmp_path / "fleet.czml"
+    run_cli("export", BEST, "--format", "czml", "--step-s", 3600, "--out", czml)
+    packets = json.loads(czml.read_text())
+    craft = [p for p in packets if p["id"].startswith("spacecraft-")]
+    assert len(craft) == 16
+    assert len([p for p in packets if p["id"].startswith("target-")]) == 123
+    csv_path = tmp_path / "fleet.csv"
+    run_cli("export", BEST, "--format", "csv", "--step-s", 3600, "--out", csv_path)
+    with csv_path.open() as f:
+        rows = list(csv.DictReader(f))
+    assert {r["spacecraft"] for r in rows} == {str(k) for k in range(1, 17)}
+    # Each mission's first event is its first rendezvous: the CSV's first state of that
+    # spacecraft is there.
+    for k, path in enumerate(sorted(BEST.glob("mission-*.txt"))):
+        first = mission_events(path)[0]
+        row = next(r for r in rows if r["spacecraft"] == str(k + 1))
+        err = math.dist([float(row[c]) for c in ("x_km", "y_km", "z_km")], [x / 1000 for x in first[1:4]])
+        assert err < 1e-3, (path.name, err)

@@ -1,15 +1,18 @@
 //! `kessler view` and `kessler export`: a plan seen in 3D in a browser, or written in the
-//! formats other tools read (OEM, CZML, CSV). Both take the JSON of `plan --json`; `view` can
+//! formats other tools read (OEM, CZML, CSV). Both take the JSON of `plan --json` (a tour's, a
+//! campaign's or a fleet's) or a folder of fleet mission files (`fleet solve`'s); `view` can
 //! also plan a scenario itself.
 
 use std::path::{Path, PathBuf};
 
 use anyhow::{Result, bail};
 use clap::{Args, ValueEnum};
-use kessler_planfile::file::{PlanFile, read_plan_file};
-use kessler_planners::NamedPlanner;
+use kessler_planfile::file::{AnyPlanFile, PlanFile, read_any_plan_file};
+use kessler_planners::scenario::AnyScenario;
+use kessler_planners::{NamedPlanner, Problem};
 use kessler_trajectory::export::{DEFAULT_STEP_S, ExportFormat, ExportMeta, export};
-use kessler_trajectory::trajectory::Trajectory;
+use kessler_trajectory::fleet_view::{FleetViewPlan, fleet_view_html};
+use kessler_trajectory::trajectory::{MissionEvent, Trajectory, flown_events};
 use kessler_trajectory::view::{ViewPlan, view_html};
 
 use crate::cmd_plan::load_scenario;
@@ -17,15 +20,16 @@ use crate::output::write_atomic_str;
 
 #[derive(Args, Debug)]
 pub struct ViewArgs {
-    /// A plan file: the JSON of `kessler plan --json` (every plan in it can be shown). Or
-    /// give --scenario with --planner instead.
+    /// A plan file: the JSON of `kessler plan --json` (every plan in it can be shown), or a
+    /// folder of fleet mission files (`kessler fleet solve`'s). Or give --scenario with
+    /// --planner instead.
     pub plan: Option<PathBuf>,
     /// Scenario file: planned now with --planner; with PLAN.json, the scenario its plans were
     /// made on (for files without their scenario).
     #[arg(long)]
     pub scenario: Option<PathBuf>,
     /// Planner(s) to run on --scenario, as `plan --planner` takes them (comma-separated; the
-    /// page switches between them) [default: greedy].
+    /// page switches between them) [default: greedy; fleet-greedy for a fleet scenario].
     #[arg(long)]
     pub planner: Option<String>,
     /// Seed of the randomised planners.
@@ -45,13 +49,77 @@ pub struct ViewArgs {
     pub force: bool,
 }
 
-/// The plans of a view: read from a file, or made now.
-struct Planned {
-    file: PlanFile,
-    source: String,
+/// The plans of a view or an export: read from a file or a folder, or made now.
+// One value per command: the variants' sizes do not matter.
+#[allow(clippy::large_enum_variant)]
+enum Shown {
+    Legs(PlanFile),
+    Fleet {
+        problem: Problem,
+        /// Each plan's label and its missions' events.
+        plans: Vec<(String, Vec<Vec<MissionEvent>>)>,
+    },
 }
 
-fn planned_now(scenario_path: &Path, spec: &str, args: &ViewArgs) -> Result<Planned> {
+impl Shown {
+    fn planners(&self) -> Vec<&str> {
+        match self {
+            Self::Legs(f) => f.plans.iter().map(|p| p.planner.as_str()).collect(),
+            Self::Fleet { plans, .. } => plans.iter().map(|p| p.0.as_str()).collect(),
+        }
+    }
+}
+
+/// The plans of `path`: a fleet folder, or a plan file of any kind (`scenario` replacing its
+/// own).
+fn read_shown(path: &Path, scenario: Option<&Path>) -> Result<Shown> {
+    if path.is_dir() {
+        if scenario.is_some() {
+            bail!(
+                "{}: a fleet folder holds its problem (problem.json); --scenario is for plan files",
+                path.display()
+            );
+        }
+        let folder = kessler_fleet::folder::read_fleet_folder(path)?;
+        let name = path.file_name().map_or_else(
+            || path.display().to_string(),
+            |n| n.to_string_lossy().into_owned(),
+        );
+        return Ok(Shown::Fleet {
+            problem: folder.problem,
+            plans: vec![(name, folder.missions)],
+        });
+    }
+    let scenario = scenario.map(AnyScenario::load).transpose()?;
+    Ok(match read_any_plan_file(path, scenario)? {
+        AnyPlanFile::Legs(file) => Shown::Legs(file),
+        AnyPlanFile::Fleet(file) => {
+            let plans = file
+                .plans
+                .iter()
+                .map(|p| {
+                    let missions = p
+                        .missions
+                        .iter()
+                        .map(|m| flown_events(&file.problem, m))
+                        .collect();
+                    (p.planner.clone(), missions)
+                })
+                .collect();
+            Shown::Fleet {
+                problem: file.problem,
+                plans,
+            }
+        }
+    })
+}
+
+/// Plans `scenario_path` now with every planner of `spec`.
+fn planned_now(scenario_path: &Path, spec: Option<&str>, args: &ViewArgs) -> Result<Shown> {
+    if let AnyScenario::Fleet(fleet) = AnyScenario::load(scenario_path)? {
+        return fleet_planned_now(&fleet, spec.unwrap_or("fleet-greedy"), args);
+    }
+    let spec = spec.unwrap_or("greedy");
     let scenario = load_scenario(scenario_path)?;
     let planners =
         crate::planner_spec::build_list(spec, args.policy.as_deref(), scenario.objective())?;
@@ -74,14 +142,41 @@ fn planned_now(scenario_path: &Path, spec: &str, args: &ViewArgs) -> Result<Plan
     if plans.is_empty() {
         bail!("no plan to show: every planner failed");
     }
-    Ok(Planned {
-        file: PlanFile {
-            scenario,
-            problem,
-            plans,
-        },
-        source: scenario_path.display().to_string(),
-    })
+    Ok(Shown::Legs(PlanFile {
+        scenario,
+        problem,
+        plans,
+    }))
+}
+
+/// A fleet scenario planned now: each plan's missions flown with every impulse.
+fn fleet_planned_now(
+    fleet: &kessler_planners::scenario::FleetScenario,
+    spec: &str,
+    args: &ViewArgs,
+) -> Result<Shown> {
+    let planners = crate::planner_spec::build_list(
+        spec,
+        args.policy.as_deref(),
+        kessler_planners::Objective::MinCost,
+    )?;
+    let problem = fleet.problem()?;
+    let mut plans = Vec::new();
+    for NamedPlanner { label, planner, .. } in &planners {
+        match kessler_eval::run_planner(fleet, planner.as_ref(), args.seed) {
+            Ok((plan, _)) => {
+                let stops = kessler_planners::fleet::fleet_stops(&plan.stops);
+                let missions = problem.fly_fleet_missions(&stops)?;
+                let events = missions.iter().map(|m| flown_events(&problem, m)).collect();
+                plans.push((label.clone(), events));
+            }
+            Err(e) => eprintln!("warning: {label}: {e:#} (left out of the page)"),
+        }
+    }
+    if plans.is_empty() {
+        bail!("no plan to show: every planner failed");
+    }
+    Ok(Shown::Fleet { problem, plans })
 }
 
 pub fn run_view(args: &ViewArgs) -> Result<()> {
@@ -106,7 +201,7 @@ pub fn run_view(args: &ViewArgs) -> Result<()> {
     inputs.extend(args.policy.as_deref());
     inputs.extend(named.iter().map(PathBuf::as_path));
     kessler_io::check_output(&args.out, args.force, &inputs)?;
-    let planned = match (&args.plan, &args.scenario, &args.planner) {
+    let (shown, source) = match (&args.plan, &args.scenario, &args.planner) {
         (Some(_), _, Some(_)) => bail!(
             "give either PLAN.json or --scenario with --planner, not both: --planner plans the scenario now"
         ),
@@ -117,29 +212,53 @@ pub fn run_view(args: &ViewArgs) -> Result<()> {
                     plan.display()
                 );
             }
-            let scenario = scenario.as_deref().map(load_scenario).transpose()?;
-            Planned {
-                file: read_plan_file(plan, scenario)?,
-                source: plan.display().to_string(),
-            }
+            (
+                read_shown(plan, scenario.as_deref())?,
+                plan.display().to_string(),
+            )
         }
-        (None, Some(scenario), planner) => {
-            planned_now(scenario, planner.as_deref().unwrap_or("greedy"), args)?
-        }
+        (None, Some(scenario), planner) => (
+            planned_now(scenario, planner.as_deref(), args)?,
+            scenario.display().to_string(),
+        ),
         (None, None, _) => bail!(
-            "nothing to show: give a plan file (kessler view PLAN.json --out F.html) or a scenario (kessler view --scenario F --planner P --out F.html)"
+            "nothing to show: give a plan file (kessler view PLAN.json --out F.html), a fleet folder (kessler view DIR --out F.html) or a scenario (kessler view --scenario F --planner P --out F.html)"
         ),
     };
-    for p in planned
-        .file
-        .plans
-        .iter()
-        .filter(|p| p.flight.stops.is_empty())
-    {
+    let title = args.title.clone().unwrap_or_else(|| {
+        let name = Path::new(&source)
+            .file_name()
+            .map_or_else(|| source.clone(), |n| n.to_string_lossy().into_owned());
+        format!("kessler view — {name}")
+    });
+    let (html, count) = match &shown {
+        Shown::Legs(file) => legs_page(file, &source, &title)?,
+        Shown::Fleet { problem, plans } => {
+            let plans: Vec<FleetViewPlan> = plans
+                .iter()
+                .map(|(planner, missions)| FleetViewPlan { planner, missions })
+                .collect();
+            let html = fleet_view_html(problem, &plans, &title)
+                .map_err(|e| anyhow::anyhow!("{source}: {e}"))?;
+            (html, plans.len())
+        }
+    };
+    write_atomic_str(&args.out, &html)?;
+    eprintln!(
+        "wrote {} ({count} plan{}, {:.0} kB): open it in a browser",
+        args.out.display(),
+        if count == 1 { "" } else { "s" },
+        html.len() as f64 / 1000.0
+    );
+    Ok(())
+}
+
+/// The page of a tour's or a campaign's plans: those with legs.
+fn legs_page(file: &PlanFile, source: &str, title: &str) -> Result<(String, usize)> {
+    for p in file.plans.iter().filter(|p| p.flight.stops.is_empty()) {
         eprintln!("note: plan {} has no legs: left out of the page", p.planner);
     }
-    let plans: Vec<ViewPlan> = planned
-        .file
+    let plans: Vec<ViewPlan> = file
         .plans
         .iter()
         .filter(|p| !p.flight.stops.is_empty())
@@ -149,34 +268,11 @@ pub fn run_view(args: &ViewArgs) -> Result<()> {
         })
         .collect();
     if plans.is_empty() {
-        bail!(
-            "{}: no plan has a leg: there is nothing to draw",
-            planned.source
-        );
+        bail!("{source}: no plan has a leg: there is nothing to draw");
     }
-    let title = args.title.clone().unwrap_or_else(|| {
-        let name = Path::new(&planned.source).file_name().map_or_else(
-            || planned.source.clone(),
-            |n| n.to_string_lossy().into_owned(),
-        );
-        format!("kessler view — {name}")
-    });
-    let html = view_html(
-        &planned.file.scenario,
-        &planned.file.problem,
-        &plans,
-        &title,
-    )
-    .map_err(|e| anyhow::anyhow!("{}: {e}", planned.source))?;
-    write_atomic_str(&args.out, &html)?;
-    eprintln!(
-        "wrote {} ({} plan{}, {:.0} kB): open it in a browser",
-        args.out.display(),
-        plans.len(),
-        if plans.len() == 1 { "" } else { "s" },
-        html.len() as f64 / 1000.0
-    );
-    Ok(())
+    let html = view_html(&file.scenario, &file.problem, &plans, title)
+        .map_err(|e| anyhow::anyhow!("{source}: {e}"))?;
+    Ok((html, plans.len()))
 }
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
@@ -191,7 +287,8 @@ pub enum FormatArg {
 
 #[derive(Args, Debug)]
 pub struct ExportArgs {
-    /// A plan file: the JSON of `kessler plan --json`.
+    /// A plan file: the JSON of `kessler plan --json`, or a folder of fleet mission files
+    /// (`kessler fleet solve`'s: one OEM segment list and one CZML object per spacecraft).
     pub plan: PathBuf,
     /// The format to write.
     #[arg(long, value_enum)]
@@ -237,69 +334,77 @@ pub fn run_export(args: &ExportArgs) -> Result<()> {
             extensions[0]
         );
     }
-    let scenario = args.scenario.as_deref().map(load_scenario).transpose()?;
-    let file = read_plan_file(&args.plan, scenario)?;
-    let names: Vec<&str> = file.plans.iter().map(|p| p.planner.as_str()).collect();
-    let index = match &args.planner {
-        None => {
-            if names.len() > 1 {
-                eprintln!(
-                    "note: {} holds {} plans ({}); exporting the first, {} (choose with --planner)",
-                    args.plan.display(),
-                    names.len(),
-                    names.join(", "),
-                    names[0]
-                );
-            }
-            0
-        }
-        Some(want) => {
-            let named: Vec<usize> = (0..names.len()).filter(|&i| names[i] == want).collect();
-            let numbered = want
-                .parse::<usize>()
-                .ok()
-                .filter(|k| (1..=names.len()).contains(k));
-            match (named.as_slice(), numbered) {
-                ([i], None) => *i,
-                ([], Some(k)) => k - 1,
-                ([i], Some(k)) if *i == k - 1 => *i,
-                ([_], Some(k)) => bail!(
-                    "--planner {want}: ambiguous in {}: a plan is named {want:?} and another is plan {k}",
-                    args.plan.display()
-                ),
-                ([_, ..], _) => bail!(
-                    "--planner {want}: {} holds {} plans of that name; choose one by its position (1 to {})",
-                    args.plan.display(),
-                    named.len(),
-                    names.len()
-                ),
-                ([], None) => bail!(
-                    "--planner {want}: {} holds no such plan; it holds {} (or give a position, 1 to {})",
-                    args.plan.display(),
-                    names.join(", "),
-                    names.len()
-                ),
-            }
-        }
+    let shown = read_shown(&args.plan, args.scenario.as_deref())?;
+    let index = choose_plan(&shown.planners(), args.planner.as_deref(), &args.plan)?;
+    let planner = shown.planners()[index].to_string();
+    let at =
+        |e: &dyn std::fmt::Display| anyhow::anyhow!("{} ({planner}): {e}", args.plan.display());
+    let (problem, trajectory) = match &shown {
+        Shown::Legs(file) => (
+            &file.problem,
+            Trajectory::new(&file.problem, &file.plans[index].flight.stops).map_err(|e| at(&e))?,
+        ),
+        Shown::Fleet { problem, plans } => (
+            problem,
+            Trajectory::fleet(problem, &plans[index].1).map_err(|e| at(&e))?,
+        ),
     };
-    let plan = &file.plans[index];
-    let trajectory = Trajectory::new(&file.problem, &plan.flight.stops)
-        .map_err(|e| anyhow::anyhow!("{} ({}): {e}", args.plan.display(), plan.planner))?;
     let source = args.plan.display().to_string();
     let meta = ExportMeta {
-        planner: &plan.planner,
+        planner: &planner,
         source: &source,
     };
-    let text = export(format, &file.problem, &trajectory, &meta, args.step_s)
-        .map_err(|e| anyhow::anyhow!("{} ({}): {e}", args.plan.display(), plan.planner))?;
+    let text = export(format, problem, &trajectory, &meta, args.step_s).map_err(|e| at(&e))?;
     write_atomic_str(&args.out, &text)?;
     eprintln!(
-        "wrote {} ({} of {}, {} segments, {:.0} kB)",
+        "wrote {} ({} of {planner}, {} segments, {:.0} kB)",
         args.out.display(),
         format!("{:?}", args.format).to_lowercase(),
-        plan.planner,
         trajectory.segments().len(),
         text.len() as f64 / 1000.0
     );
     Ok(())
+}
+
+/// Which plan of `path` `--planner` names: by label, or by 1-based position; the first when
+/// it names none.
+fn choose_plan(names: &[&str], want: Option<&str>, path: &Path) -> Result<usize> {
+    let Some(want) = want else {
+        if names.len() > 1 {
+            eprintln!(
+                "note: {} holds {} plans ({}); exporting the first, {} (choose with --planner)",
+                path.display(),
+                names.len(),
+                names.join(", "),
+                names[0]
+            );
+        }
+        return Ok(0);
+    };
+    let named: Vec<usize> = (0..names.len()).filter(|&i| names[i] == want).collect();
+    let numbered = want
+        .parse::<usize>()
+        .ok()
+        .filter(|k| (1..=names.len()).contains(k));
+    match (named.as_slice(), numbered) {
+        ([i], None) => Ok(*i),
+        ([], Some(k)) => Ok(k - 1),
+        ([i], Some(k)) if *i == k - 1 => Ok(*i),
+        ([_], Some(k)) => bail!(
+            "--planner {want}: ambiguous in {}: a plan is named {want:?} and another is plan {k}",
+            path.display()
+        ),
+        ([_, ..], _) => bail!(
+            "--planner {want}: {} holds {} plans of that name; choose one by its position (1 to {})",
+            path.display(),
+            named.len(),
+            names.len()
+        ),
+        ([], None) => bail!(
+            "--planner {want}: {} holds no such plan; it holds {} (or give a position, 1 to {})",
+            path.display(),
+            names.join(", "),
+            names.len()
+        ),
+    }
 }

@@ -2,6 +2,7 @@
 //! "Kessler Run"), above the problem model and its fleet planners (`kessler-planners`).
 //!
 //! - [`files`]: mission files in GTOC9's submission format, read and written.
+//! - [`folder`]: a folder of mission files as the missions `view` and `export` draw.
 //! - [`check`]: every event of a mission file re-flown under every rule; a campaign's J.
 //! - [`report`]: `report.md`, the Gantt chart and the chains over the nodal drift.
 //! - [`published`]: a published campaign (MTS-DP's result741) read as plans.
@@ -9,6 +10,7 @@
 
 pub mod check;
 pub mod files;
+pub mod folder;
 pub mod published;
 pub mod report;
 pub mod solve;

@@ -2,15 +2,18 @@
 //! temporary file beside the target, renamed into place, so a failure or a kill never leaves a
 //! partial output), and append-only CSV journals ([`CsvJournal`]) that long runs write as they
 //! go, so an interrupted run resumes without losing finished work, and run fingerprints
-//! ([`Fingerprint`]) that let a run resume only with the inputs that made its journal.
+//! ([`Fingerprint`]) that let a run resume only with the inputs that made its journal; and
+//! user files read whole but bounded ([`read_text_bounded`]).
 
 mod atomic;
 mod fingerprint;
 mod journal;
+mod read;
 
 pub use atomic::{check_output, produce_atomic, write_atomic};
 pub use fingerprint::{Fingerprint, digest_hex};
 pub use journal::{CsvJournal, read_csv_rows, to_csv};
+pub use read::read_text_bounded;
 
 /// What went wrong with a file.
 #[derive(Debug, thiserror::Error)]
@@ -39,6 +42,16 @@ pub enum IoError {
 }
 
 impl IoError {
+    /// What is wrong, without the path (for callers that name the file themselves).
+    pub fn reason(&self) -> String {
+        match self {
+            Self::Io { source, .. } => source.to_string(),
+            Self::BadRow { line, message, .. } => format!("line {line}: {message}"),
+            Self::Mismatch { changes, .. } => format!("other inputs ({changes})"),
+            Self::Other { message, .. } => message.clone(),
+        }
+    }
+
     pub(crate) fn io(path: &std::path::Path, source: std::io::Error) -> Self {
         Self::Io {
             path: path.display().to_string(),

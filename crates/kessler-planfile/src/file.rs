@@ -2,13 +2,19 @@
 //! plans, each re-flown on the scenario so that what is drawn or exported is what kessler
 //! flies, and refused when the file's figures are not.
 //!
+//! A fleet's plan file (`plan --json` on a fleet scenario) is read the same way: its launches
+//! and targets with each leg's rendezvous epoch and revolutions, re-flown into missions with
+//! every impulse ([`read_any_plan_file`]).
+//!
 //! Accepted shapes: `plan --json`'s `{"plans": [...], "scenario": {...}}`; the same without
 //! `scenario` (older files) with the scenario given apart; one plan object (`score --json`,
 //! or one element of `plans`) with the scenario given apart.
 
 use std::path::Path;
 
-use kessler_planners::scenario::Scenario;
+use kessler_planners::fleet::realize::FlownMission;
+use kessler_planners::fleet::{FleetStop, flight_of};
+use kessler_planners::scenario::{AnyScenario, FleetScenario, Scenario};
 use kessler_planners::{Dest, Flight, Problem};
 use serde::Deserialize;
 use serde_json::Value;
@@ -56,29 +62,59 @@ pub struct PlanFile {
 
 #[derive(Deserialize)]
 struct PlanEntry {
-    #[serde(default)]
-    planner: Option<String>,
     sequence: Vec<Value>,
     #[serde(default)]
     total_dv_km_s: Option<f64>,
     #[serde(default)]
     end_s: Option<f64>,
+    #[serde(default)]
+    cost_meur: Option<f64>,
 }
 
 /// Figures of the file and of the re-flight agree to within this (the JSON's 17 digits hold
 /// far more; a hand-edited or foreign file does not).
 const AGREE: f64 = 1e-6;
 
-/// Reads `path`; `scenario` (from `--scenario`) replaces the file's own.
-pub fn read_plan_file(path: &Path, scenario: Option<Scenario>) -> Result<PlanFile, PlanFileError> {
+/// A fleet plan of the file, re-flown: its missions with every impulse.
+#[derive(Debug)]
+pub struct FleetFlownPlan {
+    pub planner: String,
+    pub missions: Vec<FlownMission>,
+    pub flight: Flight,
+}
+
+/// A fleet plan file: its scenario, the problem, the plans.
+#[derive(Debug)]
+pub struct FleetPlanFile {
+    pub scenario: FleetScenario,
+    pub problem: Problem,
+    pub plans: Vec<FleetFlownPlan>,
+}
+
+/// A plan file of either kind.
+#[derive(Debug)]
+pub enum AnyPlanFile {
+    Legs(PlanFile),
+    Fleet(FleetPlanFile),
+}
+
+/// The file's plan entries and its embedded scenario, if any.
+struct RawFile {
+    shown: String,
+    entries: Vec<Value>,
+    embedded: Option<Value>,
+}
+
+fn read_raw(path: &Path) -> Result<RawFile, PlanFileError> {
     let shown = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|e| PlanFileError::Read {
-        path: shown.clone(),
-        message: e.to_string(),
+    // A byte-order mark (some editors write one) is not JSON: the reader drops it.
+    let text = kessler_io::read_text_bounded(path, MAX_PLAN_FILE_BYTES).map_err(|e| {
+        PlanFileError::Read {
+            path: shown.clone(),
+            message: e.reason(),
+        }
     })?;
-    // A byte-order mark (some editors write one) is not JSON.
-    let text = text.strip_prefix('\u{feff}').unwrap_or(&text);
-    let value: Value = serde_json::from_str(text).map_err(|e| PlanFileError::Shape {
+    let value: Value = serde_json::from_str(&text).map_err(|e| PlanFileError::Shape {
         path: shown.clone(),
         message: e.to_string(),
     })?;
@@ -104,63 +140,82 @@ pub fn read_plan_file(path: &Path, scenario: Option<Scenario>) -> Result<PlanFil
     if entries.is_empty() {
         return Err(PlanFileError::Empty { path: shown });
     }
-    let scenario = match (scenario, embedded) {
+    Ok(RawFile {
+        shown,
+        entries,
+        embedded,
+    })
+}
+
+/// The most a plan file may hold: far above any plan (a 123-target fleet's is about 200 kB).
+const MAX_PLAN_FILE_BYTES: u64 = 256 << 20;
+
+/// Reads `path`, a tour's, a campaign's or a fleet's plan file; `scenario` (from
+/// `--scenario`) replaces the file's own.
+pub fn read_any_plan_file(
+    path: &Path,
+    scenario: Option<AnyScenario>,
+) -> Result<AnyPlanFile, PlanFileError> {
+    let raw = read_raw(path)?;
+    let scenario = match (scenario, &raw.embedded) {
         (Some(s), _) => s,
-        (None, Some(v)) => Scenario::from_json(&v.to_string(), &format!("{shown} (scenario)"))
-            .map_err(|e| PlanFileError::Scenario {
-                path: shown.clone(),
-                message: e.to_string(),
-            })?,
-        (None, None) => return Err(PlanFileError::NoScenario { path: shown }),
+        (None, Some(v)) => {
+            AnyScenario::from_json(&v.to_string(), &format!("{} (scenario)", raw.shown)).map_err(
+                |e| PlanFileError::Scenario {
+                    path: raw.shown.clone(),
+                    message: e.to_string(),
+                },
+            )?
+        }
+        (None, None) => return Err(PlanFileError::NoScenario { path: raw.shown }),
     };
+    match scenario {
+        AnyScenario::Legs(s) => legs_file(raw, s).map(AnyPlanFile::Legs),
+        AnyScenario::Fleet(f) => fleet_file(raw, f).map(AnyPlanFile::Fleet),
+    }
+}
+
+/// Reads `path`, a tour's or a campaign's plan file; `scenario` (from `--scenario`) replaces
+/// the file's own.
+pub fn read_plan_file(path: &Path, scenario: Option<Scenario>) -> Result<PlanFile, PlanFileError> {
+    match read_any_plan_file(path, scenario.map(AnyScenario::from))? {
+        AnyPlanFile::Legs(file) => Ok(file),
+        AnyPlanFile::Fleet(_) => Err(PlanFileError::Scenario {
+            path: path.display().to_string(),
+            message: "a fleet's plans (min-cost): read them as a fleet plan file".into(),
+        }),
+    }
+}
+
+/// The plan's label: its `planner`, or `plan N`.
+fn planner_of(raw: &Value, index: usize) -> String {
+    raw.get("planner")
+        .and_then(Value::as_str)
+        .map_or_else(|| format!("plan {index}"), str::to_string)
+}
+
+fn legs_file(raw: RawFile, scenario: Scenario) -> Result<PlanFile, PlanFileError> {
+    let shown = raw.shown;
     let problem = scenario.problem().map_err(|e| PlanFileError::Scenario {
         path: shown.clone(),
         message: e.to_string(),
     })?;
-    let mut plans = Vec::with_capacity(entries.len());
-    for (k, raw) in entries.into_iter().enumerate() {
+    let mut plans = Vec::with_capacity(raw.entries.len());
+    for (k, entry) in raw.entries.into_iter().enumerate() {
         let index = k + 1;
-        let named = raw
-            .get("planner")
-            .and_then(Value::as_str)
-            .map_or_else(|| format!("plan {index}"), str::to_string);
-        let entry: PlanEntry = serde_json::from_value(raw).map_err(|e| PlanFileError::Plan {
-            path: shown.clone(),
-            index,
-            planner: named.clone(),
-            message: e.to_string(),
-        })?;
-        let planner = entry
-            .planner
-            .clone()
-            .unwrap_or_else(|| format!("plan {index}"));
+        let planner = planner_of(&entry, index);
         let fail = |message: String| PlanFileError::Plan {
             path: shown.clone(),
             index,
             planner: planner.clone(),
             message,
         };
+        let entry: PlanEntry = serde_json::from_value(entry).map_err(|e| fail(e.to_string()))?;
         let stops = parse_sequence(&entry.sequence, &scenario).map_err(fail)?;
         let flight = problem
             .fly(&stops, true)
             .map_err(|e| fail(format!("does not fly on this scenario: {e}")))?;
-        let agree = |a: f64, b: f64| (a - b).abs() <= AGREE * (1.0 + b.abs());
-        if let Some(dv) = entry.total_dv_km_s
-            && !agree(flight.dv_km_s, dv)
-        {
-            return Err(fail(format!(
-                "the file says total_dv_km_s {dv} but its sequence flies {} km/s on this scenario: the plan was made on another scenario or edited",
-                flight.dv_km_s
-            )));
-        }
-        if let Some(end) = entry.end_s
-            && !agree(flight.end_s, end)
-        {
-            return Err(fail(format!(
-                "the file says end_s {end} but its sequence ends at {} s on this scenario: the plan was made on another scenario or edited",
-                flight.end_s
-            )));
-        }
+        check_figures(&entry, &flight).map_err(fail)?;
         plans.push(FlownPlan {
             planner,
             stops,
@@ -172,6 +227,136 @@ pub fn read_plan_file(path: &Path, scenario: Option<Scenario>) -> Result<PlanFil
         problem,
         plans,
     })
+}
+
+/// The file's figures against the re-flight's.
+fn check_figures(entry: &PlanEntry, flight: &Flight) -> Result<(), String> {
+    let agree = |a: f64, b: f64| (a - b).abs() <= AGREE * (1.0 + b.abs());
+    if let Some(dv) = entry.total_dv_km_s
+        && !agree(flight.dv_km_s, dv)
+    {
+        return Err(format!(
+            "the file says total_dv_km_s {dv} but its sequence flies {} km/s on this scenario: the plan was made on another scenario or edited",
+            flight.dv_km_s
+        ));
+    }
+    if let Some(end) = entry.end_s
+        && !agree(flight.end_s, end)
+    {
+        return Err(format!(
+            "the file says end_s {end} but its sequence ends at {} s on this scenario: the plan was made on another scenario or edited",
+            flight.end_s
+        ));
+    }
+    if let Some(cost) = entry.cost_meur
+        && !agree(flight.cost_meur, cost)
+    {
+        return Err(format!(
+            "the file says cost_meur {cost} but its plan costs {} MEUR on this scenario: the plan was made on another scenario or edited",
+            flight.cost_meur
+        ));
+    }
+    Ok(())
+}
+
+/// A fleet plan's legs: each stop's rendezvous epoch and final-arc revolutions.
+#[derive(Deserialize)]
+struct FleetLegEntry {
+    arrive_s: f64,
+    #[serde(default)]
+    revs: u32,
+}
+
+fn fleet_file(raw: RawFile, scenario: FleetScenario) -> Result<FleetPlanFile, PlanFileError> {
+    let shown = raw.shown;
+    let problem = scenario.problem().map_err(|e| PlanFileError::Scenario {
+        path: shown.clone(),
+        message: e.to_string(),
+    })?;
+    let mut plans = Vec::with_capacity(raw.entries.len());
+    for (k, entry) in raw.entries.into_iter().enumerate() {
+        let index = k + 1;
+        let planner = planner_of(&entry, index);
+        let fail = |message: String| PlanFileError::Plan {
+            path: shown.clone(),
+            index,
+            planner: planner.clone(),
+            message,
+        };
+        let legs: Vec<FleetLegEntry> = entry
+            .get("legs")
+            .cloned()
+            .map(serde_json::from_value)
+            .transpose()
+            .map_err(|e| fail(format!("its legs: {e}")))?
+            .ok_or_else(|| {
+                fail("a fleet plan needs its legs (each stop's arrive_s and revs)".into())
+            })?;
+        let entry: PlanEntry = serde_json::from_value(entry).map_err(|e| fail(e.to_string()))?;
+        let stops = fleet_sequence(&entry.sequence, &legs, &problem).map_err(fail)?;
+        let missions = problem
+            .fly_fleet_missions(&stops)
+            .map_err(|e| fail(format!("does not fly on this scenario: {e}")))?;
+        let flight = flight_of(&problem, &missions);
+        check_figures(&entry, &flight).map_err(fail)?;
+        plans.push(FleetFlownPlan {
+            planner,
+            missions,
+            flight,
+        });
+    }
+    Ok(FleetPlanFile {
+        scenario,
+        problem,
+        plans,
+    })
+}
+
+/// A fleet plan's `sequence` (`"launch"` and target ids) with its legs' epochs and revolutions.
+fn fleet_sequence(
+    sequence: &[Value],
+    legs: &[FleetLegEntry],
+    problem: &Problem,
+) -> Result<Vec<FleetStop>, String> {
+    if legs.len() != sequence.len() {
+        return Err(format!(
+            "{} stops in its sequence but {} legs: each stop needs its leg",
+            sequence.len(),
+            legs.len()
+        ));
+    }
+    sequence
+        .iter()
+        .zip(legs)
+        .enumerate()
+        .map(|(k, (v, leg))| {
+            let dest = match v {
+                Value::String(s) if s.eq_ignore_ascii_case("launch") => Dest::Launch,
+                Value::Number(n) => n
+                    .as_u64()
+                    .and_then(|n| {
+                        problem
+                            .objects()
+                            .iter()
+                            .position(|o| u64::from(o.norad) == n)
+                    })
+                    .map(Dest::Object)
+                    .ok_or_else(|| {
+                        format!("sequence[{k}] = {n} is not a target of the scenario")
+                    })?,
+                other => {
+                    return Err(format!(
+                        "sequence[{k}] = {other} is neither a target id nor \"launch\""
+                    ));
+                }
+            };
+            Ok(FleetStop {
+                dest,
+                arrive_s: leg.arrive_s,
+                revs: leg.revs,
+            })
+        })
+        .collect()
 }
 
 /// A plan's `sequence`: NORAD ids of the scenario and `"depot"`.

@@ -133,23 +133,68 @@ fn estimated_samples(format: ExportFormat, trajectory: &Trajectory, step_s: f64)
         .sum();
     match format {
         ExportFormat::Czml => {
-            let objects = visited_objects(trajectory).len() as f64;
-            path + objects * (trajectory.end_s() / step_s.max(CZML_OBJECT_STEP_S)).ceil()
+            let spans = spacecraft_spans(trajectory);
+            let objects: f64 = visited_objects(trajectory)
+                .iter()
+                .map(|&(_, k)| {
+                    let (start, end) = spans.get(k).map_or((0.0, 0.0), |s| (s.1, s.2));
+                    ((end - start) / step_s.max(CZML_OBJECT_STEP_S)).ceil()
+                })
+                .sum();
+            path + objects
         }
         _ => path,
     }
 }
 
-fn visited_objects(trajectory: &Trajectory) -> Vec<usize> {
-    let mut seen = Vec::new();
+/// The objects the plan visits, each with the spacecraft that visits it, in visiting order.
+fn visited_objects(trajectory: &Trajectory) -> Vec<(usize, usize)> {
+    let mut seen: Vec<(usize, usize)> = Vec::new();
     for seg in trajectory.segments() {
-        if let Some(Dest::Object(i)) = seg.to
-            && !seen.contains(&i)
-        {
-            seen.push(i);
+        // A fleet mission's first target is reached by its launch, not by a leg.
+        let with = match (seg.kind, seg.at) {
+            (SegmentKind::Coast, Origin::Object(i)) => Some(i),
+            _ => None,
+        };
+        let to = match seg.to {
+            Some(Dest::Object(i)) => Some(i),
+            _ => None,
+        };
+        for i in [with, to].into_iter().flatten() {
+            if !seen.iter().any(|s| s.0 == i) {
+                seen.push((i, seg.spacecraft));
+            }
         }
     }
     seen
+}
+
+/// Each spacecraft's (spacecraft, first, last) instant, s after t0: a tour's one chaser from
+/// t0, a fleet's missions from their first rendezvous to the end of their last stay.
+fn spacecraft_spans(trajectory: &Trajectory) -> Vec<(usize, f64, f64)> {
+    let mut spans: Vec<(usize, f64, f64)> = Vec::new();
+    for seg in trajectory.segments() {
+        match spans.last_mut() {
+            Some(last) if last.0 == seg.spacecraft => last.2 = seg.end_s,
+            _ => spans.push((seg.spacecraft, seg.start_s, seg.end_s)),
+        }
+    }
+    spans
+}
+
+/// What an export calls the spacecraft of a segment: a tour's chaser, a fleet's missions.
+fn spacecraft_names(problem: &Problem, planner: &str, k: usize) -> (String, String) {
+    if problem.fleet_problem().is_some() {
+        (
+            format!("KESSLER SPACECRAFT {} {}", k + 1, kvn_text(planner)),
+            format!("KESSLER-SC-{:02}", k + 1),
+        )
+    } else {
+        (
+            format!("KESSLER CHASER {}", kvn_text(planner)),
+            "KESSLER-CHASER".into(),
+        )
+    }
 }
 
 /// Text for an OEM header line: printable ASCII on one line, at most 60 characters (KVN
@@ -185,8 +230,24 @@ fn dest_name(problem: &Problem, to: Option<Dest>) -> String {
     to.map_or_else(String::new, |d| origin_name(problem, d.origin()))
 }
 
-/// A human line for a segment: "leg 3: 24946 -> 25001", "coast with 24946 after leg 2".
+/// A human line for a segment: "leg 3: 24946 -> 25001", "coast with 24946 after leg 2"; a
+/// fleet's say their mission.
 fn describe(problem: &Problem, seg: &Segment) -> String {
+    if problem.fleet_problem().is_some() {
+        let what = match seg.kind {
+            SegmentKind::Leg => format!(
+                "transfer {}: {} -> {} (Kepler + J2 between two impulses)",
+                seg.leg.map_or(0, |k| k + 1),
+                origin_name(problem, seg.at),
+                dest_name(problem, seg.to)
+            ),
+            _ => format!(
+                "with {} (the stay, then the wait)",
+                origin_name(problem, seg.at)
+            ),
+        };
+        return format!("mission {}: {what}", seg.spacecraft + 1);
+    }
     match seg.kind {
         SegmentKind::Parking => "in the parking orbit before the first burn".into(),
         SegmentKind::Coast => format!(
@@ -243,12 +304,9 @@ fn oem(
         let _ = writeln!(out);
         let _ = writeln!(out, "META_START");
         let _ = writeln!(out, "COMMENT {}", describe(problem, &s.segment));
-        let _ = writeln!(
-            out,
-            "OBJECT_NAME = KESSLER CHASER {}",
-            kvn_text(meta.planner)
-        );
-        let _ = writeln!(out, "OBJECT_ID = KESSLER-CHASER");
+        let (name, id) = spacecraft_names(problem, meta.planner, s.segment.spacecraft);
+        let _ = writeln!(out, "OBJECT_NAME = {name}");
+        let _ = writeln!(out, "OBJECT_ID = {id}");
         let _ = writeln!(out, "CENTER_NAME = EARTH");
         let _ = writeln!(out, "REF_FRAME = TEME");
         let _ = writeln!(out, "TIME_SYSTEM = UTC");
@@ -281,8 +339,9 @@ fn csv(
     sampled: &[SampledSegment],
     t0: &DateTime<Utc>,
 ) -> Result<String, ExportError> {
-    let mut out =
-        String::from("t_s,utc,segment,kind,leg,from,to,x_km,y_km,z_km,vx_km_s,vy_km_s,vz_km_s\n");
+    let mut out = String::from(
+        "t_s,utc,segment,kind,leg,from,to,x_km,y_km,z_km,vx_km_s,vy_km_s,vz_km_s,spacecraft\n",
+    );
     for (k, s) in sampled.iter().enumerate() {
         let seg = &s.segment;
         let leg = seg.leg.map_or_else(String::new, |l| (l + 1).to_string());
@@ -293,11 +352,12 @@ fn csv(
         for (t, st) in &s.states {
             let _ = writeln!(
                 out,
-                "{t:.6},{}Z,{},{},{leg},{from},{to},{}",
+                "{t:.6},{}Z,{},{},{leg},{from},{to},{},{}",
                 epoch(t0, *t)?,
                 k + 1,
                 seg.kind.name(),
-                state_text(st, ',')
+                state_text(st, ','),
+                seg.spacecraft + 1
             );
         }
     }
@@ -339,6 +399,7 @@ fn czml(
     let end_s = trajectory.end_s();
     let iso = |t: f64| epoch(t0, t).map(|e| format!("{e}Z"));
     let whole = format!("{}/{}", iso(0.0)?, iso(end_s)?);
+    let fleet = problem.fleet_problem().is_some();
     let mut packets = vec![json!({
         "id": "document",
         "name": format!("kessler plan {} ({})", meta.planner, meta.source),
@@ -346,11 +407,51 @@ fn czml(
         "clock": {
             "interval": whole,
             "currentTime": iso(0.0)?,
-            "multiplier": 60,
+            "multiplier": if fleet { 3600 } else { 60 },
             "range": "LOOP_STOP",
             "step": "SYSTEM_CLOCK_MULTIPLIER"
         }
     })];
+    let spans = spacecraft_spans(trajectory);
+    for &(k, start, end) in &spans {
+        let mine: Vec<&SampledSegment> = sampled
+            .iter()
+            .filter(|s| s.segment.spacecraft == k)
+            .collect();
+        packets.push(spacecraft_packet(
+            t0,
+            meta,
+            fleet,
+            (k, start, end),
+            &mine,
+            step_s,
+        )?);
+    }
+    // The objects the plan visits, sampled while their spacecraft flies (until one decays:
+    // SGP4 has no state for it after that).
+    for (i, k) in visited_objects(trajectory) {
+        let (start, end) = spans
+            .iter()
+            .find(|s| s.0 == k)
+            .map_or((0.0, end_s), |s| (s.1, s.2));
+        packets.push(object_packet(problem, t0, i, (start, end), step_s)?);
+    }
+    let mut text = serde_json::to_string(&packets).unwrap_or_default();
+    text.push('\n');
+    Ok(text)
+}
+
+/// One spacecraft's packet: its segments as position intervals, available while it flies (a
+/// tour's chaser from t0).
+fn spacecraft_packet(
+    t0: &DateTime<Utc>,
+    meta: &ExportMeta,
+    fleet: bool,
+    (k, start, end): (usize, f64, f64),
+    sampled: &[&SampledSegment],
+    step_s: f64,
+) -> Result<Value, ExportError> {
+    let iso = |t: f64| epoch(t0, t).map(|e| format!("{e}Z"));
     let mut positions = Vec::new();
     for s in sampled {
         let seg = &s.segment;
@@ -367,14 +468,32 @@ fn czml(
             )?,
         }));
     }
-    packets.push(json!({
-        "id": "chaser",
-        "name": format!("chaser ({})", meta.planner),
-        "description": "The chaser's path: TEME states from kessler, rotated to Earth-fixed by GMST.",
-        "availability": whole,
+    let (id, name, label) = if fleet {
+        let n = format!("spacecraft {}", k + 1);
+        (
+            format!("spacecraft-{:02}", k + 1),
+            format!("{n} ({})", meta.planner),
+            n,
+        )
+    } else {
+        (
+            "chaser".into(),
+            format!("chaser ({})", meta.planner),
+            "chaser".into(),
+        )
+    };
+    Ok(json!({
+        "id": id,
+        "name": name,
+        "description": if fleet {
+            "One mission's spacecraft: TEME states from kessler (Kepler + J2 between impulses), rotated to Earth-fixed by GMST."
+        } else {
+            "The chaser's path: TEME states from kessler, rotated to Earth-fixed by GMST."
+        },
+        "availability": format!("{}/{}", iso(start)?, iso(end)?),
         "position": positions,
         "point": {"pixelSize": 9, "color": {"rgba": [255, 120, 0, 255]}},
-        "label": {"text": "chaser", "font": "12pt sans-serif", "pixelOffset": {"cartesian2": [12, 0]}},
+        "label": {"text": label, "font": "12pt sans-serif", "pixelOffset": {"cartesian2": [12, 0]}},
         "path": {
             "material": {"solidColor": {"color": {"rgba": [255, 170, 0, 255]}}},
             "width": 2,
@@ -382,43 +501,53 @@ fn czml(
             "trailTime": 6000,
             "resolution": step_s
         }
-    }));
-    // The objects the plan visits, sampled over the whole plan (until one decays: SGP4 has
-    // no state for it after that).
-    let n = ((end_s / step_s.max(CZML_OBJECT_STEP_S)).ceil() as usize).max(1);
-    for i in visited_objects(trajectory) {
-        let mut states = Vec::with_capacity(n + 1);
-        for k in 0..=n {
-            let t = if k == n {
-                end_s
-            } else {
-                end_s * k as f64 / n as f64
-            };
-            match state_of(problem, Origin::Object(i), t) {
-                Ok(s) => states.push((t, s.position_km)),
-                Err(_) if states.len() >= 2 => break,
-                Err(e) => return Err(e.into()),
-            }
+    }))
+}
+
+/// A visited object's packet, sampled over `[start, end]`.
+fn object_packet(
+    problem: &Problem,
+    t0: &DateTime<Utc>,
+    i: usize,
+    (start, end): (f64, f64),
+    step_s: f64,
+) -> Result<Value, ExportError> {
+    let iso = |t: f64| epoch(t0, t).map(|e| format!("{e}Z"));
+    let span = end - start;
+    let n = ((span / step_s.max(CZML_OBJECT_STEP_S)).ceil() as usize).max(1);
+    let mut states = Vec::with_capacity(n + 1);
+    for k in 0..=n {
+        let t = if k == n {
+            end
+        } else {
+            start + span * k as f64 / n as f64
+        };
+        match state_of(problem, Origin::Object(i), t) {
+            Ok(s) => states.push((t, s.position_km)),
+            Err(_) if states.len() >= 2 => break,
+            Err(e) => return Err(e.into()),
         }
-        let until = states.last().map_or(end_s, |s| s.0);
-        let n = states.len() - 1;
-        let name = origin_name(problem, Origin::Object(i));
-        packets.push(json!({
-            "id": format!("NORAD-{name}"),
-            "name": format!("NORAD {name}"),
-            "availability": format!("{}/{}", iso(0.0)?, iso(until)?),
-            "position": {
-                "epoch": iso(0.0)?,
-                "referenceFrame": "FIXED",
-                "interpolationAlgorithm": "LAGRANGE",
-                "interpolationDegree": CZML_INTERPOLATION_DEGREE.min(n),
-                "cartesian": fixed_samples(t0, 0.0, states)?,
-            },
-            "point": {"pixelSize": 5, "color": {"rgba": [120, 200, 255, 255]}},
-            "label": {"text": name, "font": "10pt sans-serif", "pixelOffset": {"cartesian2": [8, 0]}}
-        }));
     }
-    let mut text = serde_json::to_string(&packets).unwrap_or_default();
-    text.push('\n');
-    Ok(text)
+    let until = states.last().map_or(end, |s| s.0);
+    let n = states.len() - 1;
+    let name = origin_name(problem, Origin::Object(i));
+    let (id, title) = if problem.fleet_problem().is_some() {
+        (format!("target-{name}"), format!("target {name}"))
+    } else {
+        (format!("NORAD-{name}"), format!("NORAD {name}"))
+    };
+    Ok(json!({
+        "id": id,
+        "name": title,
+        "availability": format!("{}/{}", iso(start)?, iso(until)?),
+        "position": {
+            "epoch": iso(start)?,
+            "referenceFrame": "FIXED",
+            "interpolationAlgorithm": "LAGRANGE",
+            "interpolationDegree": CZML_INTERPOLATION_DEGREE.min(n),
+            "cartesian": fixed_samples(t0, start, states)?,
+        },
+        "point": {"pixelSize": 5, "color": {"rgba": [120, 200, 255, 255]}},
+        "label": {"text": name, "font": "10pt sans-serif", "pixelOffset": {"cartesian2": [8, 0]}}
+    }))
 }

@@ -79,7 +79,14 @@ pub fn view_html(
     plans: &[ViewPlan],
     title: &str,
 ) -> Result<String, TrajectoryError> {
-    let data = view_data(scenario, problem, plans, title)?;
+    Ok(page_html(
+        &view_data(scenario, problem, plans, title)?,
+        title,
+    ))
+}
+
+/// The self-contained page around a data block.
+pub(crate) fn page_html(data: &Value, title: &str) -> String {
     // No `<` at all inside the script block: `</script>` would end it and `<!--<script>` would
     // swallow the page's own script. `<` occurs only inside JSON strings, where `\u003c` is it.
     let data = data.to_string().replace('<', "\\u003c");
@@ -87,7 +94,7 @@ pub fn view_html(
     let three =
         format!("/*! three.js r187 (https://threejs.org), vendored:\n{license}*/\n{THREE_JS}");
     let title = escape_html(title);
-    let html = fill(
+    fill(
         TEMPLATE,
         &[
             ("TITLE", &title),
@@ -96,8 +103,7 @@ pub fn view_html(
             ("VIEWER", VIEWER_JS),
             ("DATA", &data),
         ],
-    );
-    Ok(html)
+    )
 }
 
 /// The template with each `{{NAME}}` replaced in one pass, so that no value is searched for
@@ -137,12 +143,12 @@ fn escape_html(s: &str) -> String {
         .replace('"', "&quot;")
 }
 
-fn round(x: f64, digits: i32) -> f64 {
+pub(crate) fn round(x: f64, digits: i32) -> f64 {
     let f = 10f64.powi(digits);
     (x * f).round() / f
 }
 
-fn state_array(s: &StateVector) -> [f64; 6] {
+pub(crate) fn state_array(s: &StateVector) -> [f64; 6] {
     let r = s.position_km;
     let v = s.velocity_km_s;
     [
@@ -172,12 +178,11 @@ pub fn view_data(
         .map(Trajectory::end_s)
         .fold(0.0, f64::max)
         .max(3600.0);
-    let has_depot = problem.depot().is_some();
     let mut bodies: Vec<(Origin, Value)> = vec![(
         Origin::Parking,
         json!({"id": "parking", "name": "parking orbit"}),
     )];
-    if has_depot {
+    if problem.depot().is_some() {
         bodies.push((Origin::Depot, json!({"id": "depot", "name": "depot"})));
     }
     for (i, o) in scenario.objects().iter().enumerate() {
@@ -200,118 +205,15 @@ pub fn view_data(
             .position(|(o, _)| *o == at)
             .unwrap_or_default()
     };
-    let mut tracks = Vec::with_capacity(bodies.len());
-    for (at, meta) in &bodies {
-        let mut states = Vec::with_capacity(6 * (n + 1));
-        let mut decayed_s = None;
-        let mut s0 = None;
-        for k in 0..=n {
-            match state_of(problem, *at, k as f64 * step_s) {
-                Ok(s) => {
-                    s0.get_or_insert(s);
-                    states.extend(state_array(&s));
-                }
-                // A body that decays before the plan ends (SGP4 says where): its track ends
-                // there; the page hides it from then on.
-                Err(_) if k > 0 => {
-                    decayed_s = Some(k as f64 * step_s);
-                    break;
-                }
-                Err(e) => return Err(e),
-            }
-        }
-        let mut meta = meta.clone();
-        if let (Some(d), Value::Object(m)) = (decayed_s, &mut meta) {
-            m.insert("decayed_s".into(), json!(d));
-        }
-        // The elements at t0, from the first sample (unrounded).
-        let elements = s0.map(|s| KeplerElements::from_state(&s, MU_EARTH_KM3_S2));
-        if let (Some(Ok(el)), Value::Object(m)) = (elements, &mut meta) {
-            let a = el.semi_major_axis_km;
-            let e = el.eccentricity;
-            m.insert(
-                "elements".into(),
-                json!({
-                    "a_km": round(a, 3),
-                    "e": round(e, 6),
-                    "i_deg": round(el.inclination_rad.to_degrees(), 4),
-                    "raan_deg": round(el.raan_rad.to_degrees(), 4),
-                    "argp_deg": round(el.arg_periapsis_rad.to_degrees(), 4),
-                    "perigee_alt_km": round(a * (1.0 - e) - 6378.137, 1),
-                    "apogee_alt_km": round(a * (1.0 + e) - 6378.137, 1),
-                }),
-            );
-        }
-        if let Value::Object(m) = &mut meta {
-            m.insert("states".into(), json!(states));
-        }
-        tracks.push(meta);
-    }
-    let utc = |s: f64| {
-        add_seconds(&t0, s)
-            .map(|t| format_utc(&t))
-            .unwrap_or_default()
-    };
-    let mut plan_data = Vec::with_capacity(plans.len());
-    for (p, traj) in plans.iter().zip(&trajectories) {
-        let mut legs = Vec::with_capacity(p.flight.stops.len());
-        let mut at = Origin::Parking;
-        let mut prev_arrive = 0.0;
-        // The path already holds each leg's state after its first burn, in leg order.
-        let departs = traj.segments().iter().filter_map(|s| s.depart());
-        for ((dest, leg), dep) in p.flight.stops.iter().zip(departs) {
-            legs.push(json!({
-                "from": origin_name(problem, at),
-                "to": origin_name(problem, dest.origin()),
-                "from_track": track_of(at),
-                "to_track": track_of(dest.origin()),
-                "refuel": matches!(dest, Dest::Depot),
-                "previous_arrive_s": prev_arrive,
-                "ready_s": leg.ready_s,
-                "depart_s": leg.depart_s,
-                "arrive_s": leg.arrive_s,
-                "depart_utc": utc(leg.depart_s),
-                "arrive_utc": utc(leg.arrive_s),
-                "wait_s": leg.wait_s,
-                "tof_s": leg.tof_s,
-                "revs": leg.revs,
-                "dv_km_s": leg.dv_km_s,
-                "dv_depart_km_s": leg.dv_depart_km_s.length(),
-                "dv_arrive_km_s": leg.dv_arrive_km_s.length(),
-                // Full precision: a metre of rounding grows to a kilometre over a day of arc.
-                "depart_state": [dep.position_km.x, dep.position_km.y, dep.position_km.z,
-                    dep.velocity_km_s.x, dep.velocity_km_s.y, dep.velocity_km_s.z],
-            }));
-            at = dest.origin();
-            prev_arrive = leg.arrive_s;
-        }
-        let segments: Vec<Value> = traj
-            .segments()
-            .iter()
-            .map(|s| {
-                json!({
-                    "kind": s.kind.name(),
-                    "start_s": s.start_s,
-                    "end_s": s.end_s,
-                    "track": if s.kind == SegmentKind::Leg { Value::Null } else { json!(track_of(s.at)) },
-                    "leg": s.leg,
-                })
-            })
-            .collect();
-        let f = p.flight;
-        plan_data.push(json!({
-            "planner": p.planner,
-            "visits": f.visits,
-            "refuels": f.refuels,
-            "total_dv_km_s": f.dv_km_s,
-            "weight": f.weight,
-            "end_s": f.end_s,
-            "end_utc": utc(f.end_s),
-            "legs": legs,
-            "segments": segments,
-            "final_track": track_of(at),
-        }));
-    }
+    let tracks = bodies
+        .iter()
+        .map(|(at, meta)| sampled_track(problem, *at, meta, n, step_s))
+        .collect::<Result<Vec<_>, _>>()?;
+    let plan_data: Vec<Value> = plans
+        .iter()
+        .zip(&trajectories)
+        .map(|(p, traj)| plan_json(problem, &t0, p, traj, &track_of))
+        .collect();
     let rules = problem.rules();
     let finite = |x: f64| if x.is_finite() { json!(x) } else { Value::Null };
     Ok(json!({
@@ -332,4 +234,135 @@ pub fn view_data(
         "tracks": tracks,
         "plans": plan_data,
     }))
+}
+
+/// A body's track: its states every `step_s` from t0 (`n` steps) and its elements at t0.
+fn sampled_track(
+    problem: &Problem,
+    at: Origin,
+    meta: &Value,
+    n: usize,
+    step_s: f64,
+) -> Result<Value, TrajectoryError> {
+    let mut states = Vec::with_capacity(6 * (n + 1));
+    let mut decayed_s = None;
+    let mut s0 = None;
+    for k in 0..=n {
+        match state_of(problem, at, k as f64 * step_s) {
+            Ok(s) => {
+                s0.get_or_insert(s);
+                states.extend(state_array(&s));
+            }
+            // A body that decays before the plan ends (SGP4 says where): its track ends
+            // there; the page hides it from then on.
+            Err(_) if k > 0 => {
+                decayed_s = Some(k as f64 * step_s);
+                break;
+            }
+            Err(e) => return Err(e),
+        }
+    }
+    let mut meta = meta.clone();
+    if let Value::Object(m) = &mut meta {
+        if let Some(d) = decayed_s {
+            m.insert("decayed_s".into(), json!(d));
+        }
+        // The elements at t0, from the first sample (unrounded).
+        if let Some(el) = s0.and_then(|s| elements_json(&s)) {
+            m.insert("elements".into(), el);
+        }
+        m.insert("states".into(), json!(states));
+    }
+    Ok(meta)
+}
+
+/// The osculating elements of a state, as the page's info panel shows them.
+pub(crate) fn elements_json(s: &StateVector) -> Option<Value> {
+    let el = KeplerElements::from_state(s, MU_EARTH_KM3_S2).ok()?;
+    let a = el.semi_major_axis_km;
+    let e = el.eccentricity;
+    Some(json!({
+        "a_km": round(a, 3),
+        "e": round(e, 6),
+        "i_deg": round(el.inclination_rad.to_degrees(), 4),
+        "raan_deg": round(el.raan_rad.to_degrees(), 4),
+        "argp_deg": round(el.arg_periapsis_rad.to_degrees(), 4),
+        "perigee_alt_km": round(a * (1.0 - e) - 6378.137, 1),
+        "apogee_alt_km": round(a * (1.0 + e) - 6378.137, 1),
+    }))
+}
+
+/// A UTC instant `s` after `t0`, as the page prints it.
+pub(crate) fn utc_after(t0: &chrono::DateTime<chrono::Utc>, s: f64) -> String {
+    add_seconds(t0, s)
+        .map(|t| format_utc(&t))
+        .unwrap_or_default()
+}
+
+/// One plan's legs and segments as the page draws them.
+fn plan_json(
+    problem: &Problem,
+    t0: &chrono::DateTime<chrono::Utc>,
+    p: &ViewPlan,
+    traj: &Trajectory,
+    track_of: &dyn Fn(Origin) -> usize,
+) -> Value {
+    let utc = |s: f64| utc_after(t0, s);
+    let mut legs = Vec::with_capacity(p.flight.stops.len());
+    let mut at = Origin::Parking;
+    let mut prev_arrive = 0.0;
+    // The path already holds each leg's state after its first burn, in leg order.
+    let departs = traj.segments().iter().filter_map(|s| s.depart());
+    for ((dest, leg), dep) in p.flight.stops.iter().zip(departs) {
+        legs.push(json!({
+            "from": origin_name(problem, at),
+            "to": origin_name(problem, dest.origin()),
+            "from_track": track_of(at),
+            "to_track": track_of(dest.origin()),
+            "refuel": matches!(dest, Dest::Depot),
+            "previous_arrive_s": prev_arrive,
+            "ready_s": leg.ready_s,
+            "depart_s": leg.depart_s,
+            "arrive_s": leg.arrive_s,
+            "depart_utc": utc(leg.depart_s),
+            "arrive_utc": utc(leg.arrive_s),
+            "wait_s": leg.wait_s,
+            "tof_s": leg.tof_s,
+            "revs": leg.revs,
+            "dv_km_s": leg.dv_km_s,
+            "dv_depart_km_s": leg.dv_depart_km_s.length(),
+            "dv_arrive_km_s": leg.dv_arrive_km_s.length(),
+            // Full precision: a metre of rounding grows to a kilometre over a day of arc.
+            "depart_state": [dep.position_km.x, dep.position_km.y, dep.position_km.z,
+                dep.velocity_km_s.x, dep.velocity_km_s.y, dep.velocity_km_s.z],
+        }));
+        at = dest.origin();
+        prev_arrive = leg.arrive_s;
+    }
+    let segments: Vec<Value> = traj
+        .segments()
+        .iter()
+        .map(|s| {
+            json!({
+                "kind": s.kind.name(),
+                "start_s": s.start_s,
+                "end_s": s.end_s,
+                "track": if s.kind == SegmentKind::Leg { Value::Null } else { json!(track_of(s.at)) },
+                "leg": s.leg,
+            })
+        })
+        .collect();
+    let f = p.flight;
+    json!({
+        "planner": p.planner,
+        "visits": f.visits,
+        "refuels": f.refuels,
+        "total_dv_km_s": f.dv_km_s,
+        "weight": f.weight,
+        "end_s": f.end_s,
+        "end_utc": utc(f.end_s),
+        "legs": legs,
+        "segments": segments,
+        "final_track": track_of(at),
+    })
 }

@@ -163,7 +163,7 @@ fn exports_hold_the_path_and_name_their_frame() {
     let mut rows = csv.lines();
     assert_eq!(
         rows.next().unwrap(),
-        "t_s,utc,segment,kind,leg,from,to,x_km,y_km,z_km,vx_km_s,vy_km_s,vz_km_s"
+        "t_s,utc,segment,kind,leg,from,to,x_km,y_km,z_km,vx_km_s,vy_km_s,vz_km_s,spacecraft"
     );
     let mut n = 0;
     for row in rows {

@@ -125,6 +125,23 @@ impl Problem {
     /// (each target once, the stay, the rendezvous and mission gaps, the window, the
     /// propellant); every target must be removed unless `partial`.
     pub fn fly_fleet(&self, stops: &[FleetStop], partial: bool) -> Result<Flight, FlyError> {
+        let flown = self.fly_fleet_missions(stops)?;
+        let flight = flight_of(self, &flown);
+        if !partial && flight.visits < self.len() {
+            return Err(FlyError::Incomplete {
+                visited: flight.visits,
+                objects: self.len(),
+                objective: Objective::MinCost,
+            });
+        }
+        Ok(flight)
+    }
+}
+
+impl Problem {
+    /// The missions of a fleet plan, flown as [`Problem::fly_fleet`] flies them (every rule
+    /// but completeness): each with its drift legs' impulses, for a picture or an export.
+    pub fn fly_fleet_missions(&self, stops: &[FleetStop]) -> Result<Vec<FlownMission>, FlyError> {
         let fleet = self
             .fleet_problem()
             .ok_or_else(|| FlyError::Fleet("the problem is not a fleet (min-cost)".into()))?;
@@ -135,15 +152,7 @@ impl Problem {
             .map(|(k, m)| fly_given(fleet, m, k))
             .collect::<Result<_, _>>()?;
         check_gaps(fleet, &flown)?;
-        let flight = flight_of(self, &flown);
-        if !partial && flight.visits < self.len() {
-            return Err(FlyError::Incomplete {
-                visited: flight.visits,
-                objects: self.len(),
-                objective: Objective::MinCost,
-            });
-        }
-        Ok(flight)
+        Ok(flown)
     }
 }
 

@@ -5,6 +5,9 @@
 // sample; the chaser on a leg is a two-body step from the state just after the leg's first
 // burn, the arc kessler flew; between legs it is with the body it reached. Scene units are
 // Earth radii, TEME (x, y, z) drawn as three.js (x, z, -y) so that the pole points up.
+// A fleet's page (data.kind === 'fleet'): the targets move on their secular-J2 mean elements,
+// a spacecraft on a leg is a two-body step from the nearest of its flown (Kepler + J2)
+// samples, and between missions no spacecraft is drawn.
 (function () {
   'use strict';
   const errors = [];
@@ -63,7 +66,41 @@
     return [r[0], r[1], r[2], fd * s[0] + gd * s[3], fd * s[1] + gd * s[4], fd * s[2] + gd * s[5]];
   }
 
+  const FLEET = data.kind === 'fleet';
+
+  // Kepler's equation, then the state of elements (a km, e, i, Ω, ω, M rad).
+  function elementsState(a, e, i, raan, argp, m) {
+    let E = e < 0.8 ? m : Math.PI;
+    for (let k = 0; k < 50; k++) {
+      const d = (E - e * Math.sin(E) - m) / (1 - e * Math.cos(E));
+      E -= d;
+      if (Math.abs(d) < 1e-13) break;
+    }
+    const nu = 2 * Math.atan2(Math.sqrt(1 + e) * Math.sin(E / 2), Math.sqrt(1 - e) * Math.cos(E / 2));
+    const p = a * (1 - e * e);
+    const r = p / (1 + e * Math.cos(nu));
+    const h = Math.sqrt(MU / p);
+    const px = r * Math.cos(nu), py = r * Math.sin(nu);
+    const vx = -h * Math.sin(nu), vy = h * (e + Math.cos(nu));
+    const cO = Math.cos(raan), sO = Math.sin(raan), cw = Math.cos(argp), sw = Math.sin(argp), ci = Math.cos(i), si = Math.sin(i);
+    const R = [
+      [cO * cw - sO * sw * ci, -cO * sw - sO * cw * ci],
+      [sO * cw + cO * sw * ci, -sO * sw + cO * cw * ci],
+      [sw * si, cw * si],
+    ];
+    return [
+      R[0][0] * px + R[0][1] * py, R[1][0] * px + R[1][1] * py, R[2][0] * px + R[2][1] * py,
+      R[0][0] * vx + R[0][1] * vy, R[1][0] * vx + R[1][1] * vy, R[2][0] * vx + R[2][1] * vy,
+    ];
+  }
+
+  // A fleet target: its mean elements at t0 moved by their secular J2 rates (GTOC9's model).
+  function secularState(el, t) {
+    return elementsState(el.a_km, el.e, el.i_rad, el.raan_rad + el.raan_dot_rad_s * t, el.argp_rad + el.argp_dot_rad_s * t, el.m_rad + el.n_rad_s * t);
+  }
+
   function trackState(track, t) {
+    if (data.tracks[track].secular) return secularState(data.tracks[track].secular, t);
     const st = data.tracks[track].states;
     const k = Math.max(0, Math.min(st.length / 6 - 1, Math.round(t / STEP)));
     return kepler(st.slice(6 * k, 6 * k + 6), t - k * STEP);
@@ -99,9 +136,22 @@
     return seg;
   }
 
+  // A fleet's leg piece: a two-body step from its nearest flown sample.
+  function sampledState(seg, time) {
+    const n = seg.states.length / 6;
+    const dt = n > 1 ? (seg.end_s - seg.start_s) / (n - 1) : 0;
+    const k = dt > 0 ? Math.max(0, Math.min(n - 1, Math.round((time - seg.start_s) / dt))) : 0;
+    return kepler(seg.states.slice(6 * k, 6 * k + 6), time - (seg.start_s + k * dt));
+  }
+
   function chaserState(p, time) {
     const seg = segmentAt(p, time);
+    if (seg === null && FLEET && time < p.end_s) return { state: null, kind: 'idle', leg: null, spacecraft: null };
     if (seg === null) return { state: trackState(p.final_track, time), kind: 'done', leg: null };
+    if (FLEET) {
+      const state = seg.states ? sampledState(seg, time) : trackState(seg.track, time);
+      return { state, kind: seg.kind, leg: seg.leg, spacecraft: seg.spacecraft };
+    }
     if (seg.kind === 'leg') {
       const leg = p.legs[seg.leg];
       if (time === seg.end_s && seg === p.segments[p.segments.length - 1]) {
@@ -203,7 +253,13 @@
     legLines = [];
     visitColor.clear();
     const p = plan();
+    if (FLEET) {
+      // Each target in its mission's colour.
+      for (const seg of p.segments) if (seg.track !== null && !visitColor.has(seg.track)) visitColor.set(seg.track, PALETTE[seg.spacecraft % PALETTE.length]);
+      linesOf = -1; // built for the spacecraft flying now, in render()
+    }
     p.legs.forEach((leg, k) => {
+      if (FLEET) return;
       if (!leg.refuel && !visitColor.has(leg.to_track)) visitColor.set(leg.to_track, PALETTE[visitColor.size % PALETTE.length]);
       const n = Math.max(32, Math.min(3000, Math.ceil(leg.tof_s / 60)));
       const pts = new Float32Array(3 * (n + 1));
@@ -227,6 +283,37 @@
     });
     markerGeometry.attributes.color.needsUpdate = true;
     orbitEpoch = -1;
+  }
+
+  // A fleet's legs are drawn for the spacecraft flying now only: years of drift orbits at
+  // once would hide the Earth (and cost a software renderer seconds a frame).
+  let linesOf = -1;
+  function buildMissionLines(k) {
+    for (const l of legLines) { scene.remove(l); l.geometry.dispose(); }
+    legLines = [];
+    linesOf = k;
+    if (k === null || k < 0) return;
+    for (const seg of plan().segments) {
+      if (!seg.states || seg.spacecraft !== k) continue;
+      // Each flown sample, stepped two-body towards the next: the piece as flown.
+      const n = seg.states.length / 6, sub = 6;
+      const dt = n > 1 ? (seg.end_s - seg.start_s) / (n - 1) : 0;
+      const pts = new Float32Array(3 * ((n - 1) * sub + 1));
+      let q = 0;
+      for (let m = 0; m < n; m++) {
+        const s0 = seg.states.slice(6 * m, 6 * m + 6);
+        for (let j = 0; j < (m === n - 1 ? 1 : sub); j++) {
+          const v = toScene(kepler(s0, (dt * j) / sub));
+          pts[q++] = v.x; pts[q++] = v.y; pts[q++] = v.z;
+        }
+      }
+      const g = new THREE.BufferGeometry();
+      g.setAttribute('position', new THREE.BufferAttribute(pts, 3));
+      const line = new THREE.Line(g, new THREE.LineBasicMaterial({ color: '#ff8c1a', transparent: true, opacity: 0.45 }));
+      line.userData.leg = seg.leg;
+      legLines.push(line);
+      scene.add(line);
+    }
   }
 
   function updateOrbits() {
@@ -279,6 +366,7 @@
   function render() {
     const p = plan();
     current = chaserState(p, t);
+    if (FLEET && current.spacecraft !== null && current.spacecraft !== linesOf) buildMissionLines(current.spacecraft);
     updateOrbits();
     earth.rotation.y = data.gmst0_rad + EARTH_RATE * t;
     objectTracks.forEach((i, m) => {
@@ -288,7 +376,8 @@
     });
     markerGeometry.attributes.position.needsUpdate = true;
     markerGeometry.computeBoundingSphere();
-    const cv = toScene(current.state);
+    chaser.visible = current.state !== null;
+    const cv = current.state === null ? new THREE.Vector3(0, 0, 0) : toScene(current.state);
     chaserGeometry.attributes.position.setXYZ(0, cv.x, cv.y, cv.z);
     chaserGeometry.attributes.position.needsUpdate = true;
     chaserGeometry.computeBoundingSphere();
@@ -313,6 +402,7 @@
     const p = plan();
     const y = 18 * dpr, h = 18 * dpr;
     p.legs.forEach((leg, k) => {
+      if (FLEET) return;
       const wasRefuel = k > 0 && p.legs[k - 1].refuel;
       const parts = [
         [leg.previous_arrive_s, leg.ready_s, wasRefuel ? COLORS.refuel : COLORS.service],
@@ -331,15 +421,28 @@
     });
     g.fillStyle = '#dfe6f5';
     g.font = `${11 * dpr}px system-ui, sans-serif`;
-    g.fillText('timeline — service, wait, flight (coloured by target), refuel', 8, 12 * dpr);
+    if (FLEET) {
+      // The missions, one bar each from the first rendezvous to the end of the last stay.
+      for (const m of p.missions) {
+        const x0 = chartX(c, m.start_s), x1 = chartX(c, m.end_s);
+        g.fillStyle = PALETTE[(m.mission - 1) % PALETTE.length];
+        g.globalAlpha = current && current.spacecraft === m.mission - 1 ? 1 : 0.55;
+        g.fillRect(x0, y, Math.max(2, x1 - x0), h);
+        g.globalAlpha = 1;
+        g.fillStyle = '#05070f';
+        if (x1 - x0 > 14 * dpr) g.fillText(String(m.mission), x0 + 2 * dpr, y + 13 * dpr);
+      }
+      g.fillStyle = '#dfe6f5';
+      g.fillText(`missions — ${p.missions.length} spacecraft, one after another (click to go there)`, 8, 12 * dpr);
+    } else g.fillText('timeline — service, wait, flight (coloured by target), refuel', 8, 12 * dpr);
     // Ticks in hours for a plan of up to two days, in days beyond.
-    const unit = data.span_s <= 2 * 86400 ? 3600 : 86400;
+    const unit = data.span_s <= 2 * 86400 ? 3600 : data.span_s <= 60 * 86400 ? 86400 : 365.25 * 86400;
     const every = Math.max(1, Math.ceil(data.span_s / unit / 12));
     for (let k = 0; k * unit <= data.span_s; k += every) {
       const x = chartX(c, k * unit);
       g.fillStyle = '#8a96b3';
       g.fillRect(x, y + h + 2 * dpr, 1, 4 * dpr);
-      g.fillText(`${k} ${unit === 3600 ? 'h' : 'd'}`, x + 2, y + h + 14 * dpr);
+      g.fillText(`${k} ${unit === 3600 ? 'h' : unit === 86400 ? 'd' : 'y'}`, x + 2, y + h + 14 * dpr);
     }
     cursor(c, g);
   }
@@ -354,9 +457,14 @@
     // Δv since the last refuel, burn by burn: the figure the budget limits.
     const steps = [[0, 0]];
     let since = 0;
+    let mission = 0;
     for (const leg of p.legs) {
+      // A fleet's Δv is its mission's: each launch starts from nothing.
+      if (FLEET && leg.mission !== mission) { mission = leg.mission; since = 0; steps.push([leg.previous_arrive_s, 0]); }
       since += leg.dv_depart_km_s; steps.push([leg.depart_s, since]);
-      since += leg.dv_arrive_km_s; steps.push([leg.arrive_s, since]);
+      // A fleet's transfer has deep-space manoeuvres: all of it is spent by the rendezvous.
+      since += FLEET ? leg.dv_km_s - leg.dv_depart_km_s : leg.dv_arrive_km_s;
+      steps.push([leg.arrive_s, since]);
       if (leg.refuel) { since = 0; steps.push([leg.arrive_s, 0]); }
     }
     const top = Math.max(budget || 0, ...steps.map((s) => s[1]), 1e-3) * 1.12;
@@ -384,7 +492,8 @@
     g.fillStyle = '#dfe6f5';
     g.font = `${11 * dpr}px system-ui, sans-serif`;
     const b = budget === null ? 'no budget' : `budget ${budget.toFixed(3)} km/s (dashed)`;
-    g.fillText(`Δv since the last refuel: ${now.toFixed(3)} km/s — ${b}; total ${p.total_dv_km_s.toFixed(3)} km/s`, 8, 12 * dpr);
+    if (FLEET) g.fillText(`Δv of this mission: ${now.toFixed(3)} km/s — total ${p.total_dv_km_s.toFixed(3)} km/s over ${p.missions.length} missions`, 8, 12 * dpr);
+    else g.fillText(`Δv since the last refuel: ${now.toFixed(3)} km/s — ${b}; total ${p.total_dv_km_s.toFixed(3)} km/s`, 8, 12 * dpr);
     cursor(c, g);
   }
 
@@ -403,6 +512,17 @@
 
   function showSummary() {
     const p = plan();
+    if (FLEET) {
+      document.getElementById('summary').innerHTML = `<h2>${escapeHtml(p.planner)}</h2>` + rows([
+        ['objective', data.objective],
+        ['removed', `${p.visits} of ${data.candidates} targets`],
+        ['missions', String(p.missions.length)],
+        ['cost', p.cost_meur === null ? '– (a mission needs more propellant than it carries)' : `${p.cost_meur.toFixed(3)} MEUR`],
+        ['Δv', `${p.total_dv_km_s.toFixed(4)} km/s`],
+        ['last stay ends', p.end_utc],
+      ]);
+      return;
+    }
     const budget = data.dv_budget_km_s === null ? '' : ` of ${data.dv_budget_km_s.toFixed(3)}`;
     document.getElementById('summary').innerHTML = `<h2>${escapeHtml(p.planner)}</h2>` + rows([
       ['objective', data.objective],
@@ -417,6 +537,7 @@
     const p = plan();
     const el = document.getElementById('leg');
     if (!current) return;
+    if (FLEET) { showFleetLeg(p, el); return; }
     if (current.leg === null) {
       el.innerHTML = '<h2>Before the first burn</h2><p>In the parking orbit.</p>';
       return;
@@ -434,6 +555,28 @@
     ]);
   }
 
+  function showFleetLeg(p, el) {
+    if (current.kind === 'idle') {
+      el.innerHTML = '<h2>Between missions</h2><p>No spacecraft flies now.</p>';
+      return;
+    }
+    const m = current.spacecraft === undefined || current.spacecraft === null ? null : p.missions[current.spacecraft];
+    const head = m ? `mission ${m.mission}: ${m.targets.length} targets, ${fmt(m.dv_km_s, 4)} km/s, m0 ${fmt(m.m0_kg, 1)} kg, ${fmt(m.cost_meur, 3)} MEUR` : '';
+    if (current.leg === null || (current.kind !== 'leg' && p.legs[current.leg] && p.legs[current.leg].mission !== current.spacecraft)) {
+      el.innerHTML = `<h2>${escapeHtml(head)}</h2><p>At its first target, where the launch put it.</p>`;
+      return;
+    }
+    const leg = p.legs[current.leg];
+    const what = current.kind === 'leg' ? `flying transfer ${current.leg + 1}` : `with ${leg.to} after transfer ${current.leg + 1}`;
+    el.innerHTML = `<h2>${escapeHtml(head)}</h2><p>${escapeHtml(what)}</p>` + rows([
+      ['transfer', `${leg.from} → ${leg.to}`],
+      ['departs', leg.depart_utc],
+      ['arrives', leg.arrive_utc],
+      ['flight', `${(leg.tof_s / 86400).toFixed(2)} d, ${leg.impulses} impulses`],
+      ['Δv', `${leg.dv_km_s.toFixed(4)} km/s`],
+    ]);
+  }
+
   function escapeHtml(s) {
     return String(s).replace(/[&<>"]/g, (ch) => ({ '&': '&amp;', '<': '&lt;', '>': '&gt;', '"': '&quot;' })[ch]);
   }
@@ -443,8 +586,13 @@
     const el = tr.elements || {};
     const p = plan();
     const k = p.legs.findIndex((l) => l.to_track === track);
-    const leg = k < 0 ? 'not visited by this plan' : `leg ${k + 1}: arrives ${p.legs[k].arrive_utc}`;
-    return { title: `NORAD ${tr.norad}${tr.name ? ' — ' + tr.name : ''}`, pairs: [
+    let leg = k < 0 ? 'not visited by this plan' : `leg ${k + 1}: arrives ${p.legs[k].arrive_utc}`;
+    if (FLEET) {
+      const m = p.missions.find((q) => q.targets.includes(tr.id));
+      leg = m ? `removed by mission ${m.mission}` + (k < 0 ? ' (its first target)' : `: arrives ${p.legs[k].arrive_utc}`) : 'not removed by this plan';
+    }
+    const who = FLEET ? `target ${tr.norad}` : `NORAD ${tr.norad}`;
+    return { title: `${who}${tr.name ? ' — ' + tr.name : ''}`, pairs: [
       ['a', `${fmt(el.a_km, 1)} km`], ['e', fmt(el.e, 5)], ['i', `${fmt(el.i_deg, 3)}°`],
       ['RAAN', `${fmt(el.raan_deg, 3)}°`], ['ω', `${fmt(el.argp_deg, 3)}°`],
       ['perigee / apogee', `${fmt(el.perigee_alt_km, 0)} / ${fmt(el.apogee_alt_km, 0)} km alt`],
@@ -494,10 +642,24 @@
   data.plans.forEach((p, i) => {
     const o = document.createElement('option');
     o.value = String(i);
-    o.textContent = `${p.planner} — ${p.visits} visits, ${p.total_dv_km_s.toFixed(3)} km/s, ${hours(p.end_s)}`;
+    o.textContent = FLEET
+      ? `${p.planner} — ${p.visits} removed, ${p.missions.length} missions, ${p.cost_meur === null ? '–' : p.cost_meur.toFixed(1)} MEUR`
+      : `${p.planner} — ${p.visits} visits, ${p.total_dv_km_s.toFixed(3)} km/s, ${hours(p.end_s)}`;
     select.appendChild(o);
   });
   select.addEventListener('change', () => selectPlan(Number(select.value)));
+
+  if (FLEET) {
+    // A campaign spans years: faster speeds, a day a second to begin with.
+    const speed = document.getElementById('speed');
+    for (const [v, label] of [[864000, '10 days / s'], [2592000, '30 days / s']]) {
+      const o = document.createElement('option');
+      o.value = String(v);
+      o.textContent = label;
+      speed.appendChild(o);
+    }
+    speed.value = '86400';
+  }
 
   let playing = false, lastFrame = null;
   const playButton = document.getElementById('play');
@@ -567,7 +729,9 @@
     selectPlan,
     plan: () => planIndex,
     // The chaser as drawn: TEME km, the segment it is in and its leg (0-based).
-    chaser: () => ({ t_s: t, position_km: current.state.slice(0, 3), velocity_km_s: current.state.slice(3, 6), kind: current.kind, leg: current.leg }),
+    chaser: () => ({ t_s: t, position_km: current.state === null ? null : current.state.slice(0, 3), velocity_km_s: current.state === null ? null : current.state.slice(3, 6), kind: current.kind, leg: current.leg, spacecraft: current.spacecraft === undefined ? 0 : current.spacecraft }),
+    // A fleet's missions (empty for a tour): number, targets, span, Δv, m0, cost.
+    missions: () => plan().missions || [],
     // The candidates where they are drawn now: NORAD id and TEME position, km.
     objects: () => objectTracks.map((i) => ({ norad: data.tracks[i].norad, position_km: trackState(i, t).slice(0, 3) })),
     tooltip: () => (tooltip.hidden ? null : tooltip.textContent),
