@@ -224,6 +224,7 @@ fn fleet_scenarios_plan_and_score_to_the_checked_j() {
         (pilot - checked_j).abs() < 1e-3,
         "fleet-pilot {pilot} vs fleet check {checked_j}"
     );
+    view_and_export(&out, &o_plan_json(&json, dir.path()), &json, checked_j);
     // A stop list that breaks a rule is refused with the rule named.
     let o = kessler(&[
         "score",
@@ -261,4 +262,138 @@ fn fleet_scenarios_plan_and_score_to_the_checked_j() {
     assert_eq!(s0["kind"], "fleet");
     assert_eq!(s0["targets"].as_array().unwrap().len(), 6);
     assert!(samples.join("scenario-001.json").exists());
+}
+
+/// The plan JSON written to a file.
+fn o_plan_json(json: &serde_json::Value, dir: &std::path::Path) -> std::path::PathBuf {
+    let path = dir.join("plan.json");
+    std::fs::write(&path, serde_json::to_string(json).unwrap()).unwrap();
+    path
+}
+
+/// The page's data block.
+fn page_data(page: &std::path::Path) -> serde_json::Value {
+    let html = std::fs::read_to_string(page).unwrap();
+    let data = html
+        .split("id=\"kessler-data\">")
+        .nth(1)
+        .and_then(|r| r.split("</script>").next())
+        .unwrap();
+    serde_json::from_str(data).unwrap()
+}
+
+/// `view` and `export` of a fleet: the folder `fleet solve` wrote and the plan file of its
+/// scenario show every mission at the checked cost; the OEM has each spacecraft's segments,
+/// the CZML one object per spacecraft; an edited plan file is refused.
+fn view_and_export(
+    folder: &std::path::Path,
+    plan: &std::path::Path,
+    json: &serde_json::Value,
+    checked_j: f64,
+) {
+    let dir = plan.parent().unwrap();
+    let page = dir.join("folder.html");
+    let o = kessler(&[
+        "view",
+        folder.to_str().unwrap(),
+        "--out",
+        page.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let data = page_data(&page);
+    assert_eq!(data["kind"], "fleet");
+    let shown = &data["plans"][0];
+    let cost = shown["cost_meur"].as_f64().unwrap();
+    assert!((cost - checked_j).abs() < 1e-3, "{cost} vs {checked_j}");
+    assert_eq!(shown["visits"], 10);
+    let page = dir.join("plans.html");
+    let o = kessler(&[
+        "view",
+        plan.to_str().unwrap(),
+        "--out",
+        page.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let data = page_data(&page);
+    let plans = json["plans"].as_array().unwrap();
+    assert_eq!(data["plans"].as_array().unwrap().len(), plans.len());
+    for (shown, p) in data["plans"].as_array().unwrap().iter().zip(plans) {
+        let (a, b) = (
+            shown["cost_meur"].as_f64().unwrap(),
+            p["cost_meur"].as_f64().unwrap(),
+        );
+        assert!((a - b).abs() < 1e-3, "{}: {a} vs {b}", p["planner"]);
+        assert_eq!(
+            shown["missions"].as_array().unwrap().len(),
+            p["missions"].as_array().unwrap().len()
+        );
+    }
+    let oem = dir.join("pilot.oem");
+    let o = kessler(&[
+        "export",
+        plan.to_str().unwrap(),
+        "--format",
+        "oem",
+        "--planner",
+        "fleet-pilot",
+        "--step-s",
+        "600",
+        "--out",
+        oem.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let text_oem = std::fs::read_to_string(&oem).unwrap();
+    let mut ids: Vec<&str> = text_oem
+        .lines()
+        .filter_map(|l| l.strip_prefix("OBJECT_ID = "))
+        .collect();
+    ids.dedup();
+    let missions = plans[2]["missions"].as_array().unwrap().len();
+    assert_eq!(ids.len(), missions, "{ids:?}");
+    assert!(ids.iter().all(|i| i.starts_with("KESSLER-SC-")), "{ids:?}");
+    let czml = dir.join("folder.czml");
+    let o = kessler(&[
+        "export",
+        folder.to_str().unwrap(),
+        "--format",
+        "czml",
+        "--step-s",
+        "600",
+        "--out",
+        czml.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let packets: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&czml).unwrap()).unwrap();
+    let craft = packets
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|p| p["id"].as_str().unwrap().starts_with("spacecraft-"))
+        .count();
+    let targets = packets
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|p| p["id"].as_str().unwrap().starts_with("target-"))
+        .count();
+    assert_eq!(craft, data_missions(&page_data(&dir.join("folder.html"))));
+    assert_eq!(targets, 10);
+    // A plan whose cost was edited is not drawn.
+    let mut edited = json.clone();
+    edited["plans"][0]["cost_meur"] = serde_json::json!(1.0);
+    let bad = dir.join("edited.json");
+    std::fs::write(&bad, serde_json::to_string(&edited).unwrap()).unwrap();
+    let o = kessler(&[
+        "view",
+        bad.to_str().unwrap(),
+        "--out",
+        dir.join("bad.html").to_str().unwrap(),
+    ]);
+    assert!(!o.status.success());
+    assert!(text(&o).contains("cost_meur"), "{}", text(&o));
+}
+
+fn data_missions(data: &serde_json::Value) -> usize {
+    data["plans"][0]["missions"].as_array().unwrap().len()
 }

@@ -271,6 +271,95 @@ pub fn fly(
             days: total_s / DAY_S,
         });
     }
+    let dep = departure(
+        model,
+        from,
+        earliest_depart_day,
+        delta_i_rad,
+        delta_raan_rad,
+    );
+    let b_end = to.state_at(model, arrive_day);
+    let drift = Drift {
+        model,
+        dep: &dep,
+        b_end: &b_end,
+        b_a_km: b_mean.a_km,
+        arrive_day,
+        total_s,
+        final_revs: options.final_revs,
+    };
+    let (v_new, mid, v_mid, end, final_s, da) = drift.phase(delta_a_km, period_b_s)?;
+    let dsm_day = arrive_day - final_s / DAY_S;
+    let leg: J2Leg = best_j2_leg(
+        model,
+        &end,
+        &b_end,
+        final_s,
+        options.final_revs + 1,
+        &options.shooting,
+    )?
+    .ok_or(DriftLegError::NoFinalArc)?;
+    let s = dep.state;
+    let dv1 = v_new - s.velocity_km_s;
+    let dv_mid = v_mid - mid.velocity_km_s;
+    check_perigees(
+        mu,
+        &[
+            StateVector::new(s.position_km, v_new),
+            StateVector::new(mid.position_km, v_mid),
+            StateVector::new(end.position_km, leg.v_depart_km_s),
+        ],
+        options.min_perigee_km,
+    )?;
+    Ok(DriftLeg {
+        depart: Impulse {
+            epoch_day: dep.day,
+            state: s,
+            dv_km_s: dv1,
+        },
+        raise: Impulse {
+            epoch_day: dep.mid_day,
+            state: mid,
+            dv_km_s: dv_mid,
+        },
+        dsm: Impulse {
+            epoch_day: dsm_day,
+            state: end,
+            dv_km_s: leg.dv_depart_km_s,
+        },
+        arrive: Impulse {
+            epoch_day: arrive_day,
+            state: StateVector::new(b_end.position_km, b_end.velocity_km_s - leg.dv_arrive_km_s),
+            dv_km_s: leg.dv_arrive_km_s,
+        },
+        dv_km_s: dv1.length() + dv_mid.length() + leg.dv_km_s,
+        final_revs: leg.revs,
+        delta_a_km: da,
+    })
+}
+
+/// Where and how a leg leaves A: on the line where A's plane meets the drift plane.
+struct Departure {
+    day: f64,
+    /// A's state there.
+    state: StateVector,
+    /// A's velocity turned into the drift plane.
+    v_turned: DVec3,
+    /// A's osculating semi-major axis there, km.
+    a_osc: f64,
+    /// Half a revolution, s: the second burn's delay.
+    half_s: f64,
+    mid_day: f64,
+}
+
+fn departure(
+    model: &J2Model,
+    from: &dyn Target,
+    earliest_depart_day: f64,
+    delta_i_rad: f64,
+    delta_raan_rad: f64,
+) -> Departure {
+    let mu = model.mu_km3_s2;
     // The drift plane, from A's plane at the earliest departure.
     let s0 = from.state_at(model, earliest_depart_day);
     let h_a = s0.angular_momentum().normalize();
@@ -303,127 +392,126 @@ pub fn fly(
     // Two burns half a revolution apart change a without making the orbit eccentric (a
     // Hohmann transfer): the first turns the plane and starts the change, the second ends it.
     let half_s = PI * (a_osc.powi(3) / mu).sqrt();
-    let with_a = |pos: DVec3, vel: DVec3, a_new: f64| -> Result<DVec3, DriftLegError> {
-        let rn = pos.length();
-        let v2 = mu * (2.0 / rn - 1.0 / a_new);
-        if !(a_new > 0.0 && v2 > 0.0) {
-            return Err(DriftLegError::BadDriftOrbit {
-                delta_a_km: a_new - a_osc,
-            });
+    Departure {
+        day: depart_day,
+        state: s,
+        v_turned,
+        a_osc,
+        half_s,
+        mid_day: depart_day + half_s / DAY_S,
+    }
+}
+
+/// The velocity at `pos` along `vel` of an orbit of semi-major axis `a_new`.
+fn with_a(mu: f64, a_osc: f64, pos: DVec3, vel: DVec3, a_new: f64) -> Result<DVec3, DriftLegError> {
+    let rn = pos.length();
+    let v2 = mu * (2.0 / rn - 1.0 / a_new);
+    if !(a_new > 0.0 && v2 > 0.0) {
+        return Err(DriftLegError::BadDriftOrbit {
+            delta_a_km: a_new - a_osc,
+        });
+    }
+    Ok(vel * (v2.sqrt() / vel.length()))
+}
+
+/// The drift from the departure to the start of the final arc.
+struct Drift<'a> {
+    model: &'a J2Model,
+    dep: &'a Departure,
+    /// B at arrival.
+    b_end: &'a StateVector,
+    b_a_km: f64,
+    arrive_day: f64,
+    total_s: f64,
+    final_revs: u32,
+}
+
+/// The drift's burns and states: the first burn's velocity, the raise's state and velocity,
+/// the state at the final arc's start, the final arc's duration and the drift's Δa.
+type Phased = (DVec3, StateVector, DVec3, StateVector, f64, f64);
+
+impl Drift<'_> {
+    /// The final arc starts where the drift plane meets B's, so that its first burn turns the
+    /// plane, and flies (revs + ψ/2π) of a transfer orbit to B: ψ near 180° makes it a
+    /// Hohmann-like change of a and e. The drift's a is trimmed until the spacecraft is on
+    /// that line when the arc must start.
+    fn phase(&self, delta_a_km: f64, period_b_s: f64) -> Result<Phased, DriftLegError> {
+        let (model, dep) = (self.model, self.dep);
+        let mu = model.mu_km3_s2;
+        let (s, a_osc) = (&dep.state, dep.a_osc);
+        let h_b = self.b_end.angular_momentum().normalize();
+        let mut da = delta_a_km;
+        let mut final_s = (self.final_revs as f64 + 0.5) * period_b_s;
+        let mut flown = None;
+        for _ in 0..8 {
+            let v_new = with_a(mu, a_osc, s.position_km, dep.v_turned, a_osc + 0.5 * da)?;
+            let mid = model.propagate(&StateVector::new(s.position_km, v_new), dep.half_s)?;
+            let v_mid = with_a(mu, a_osc, mid.position_km, mid.velocity_km_s, a_osc + da)?;
+            let drift_s = (self.arrive_day - dep.mid_day) * DAY_S - final_s;
+            if drift_s <= 0.0 {
+                return Err(DriftLegError::TooShort {
+                    days: self.total_s / DAY_S,
+                });
+            }
+            let end = model.propagate(&StateVector::new(mid.position_km, v_mid), drift_s)?;
+            let h_s = end.angular_momentum().normalize();
+            let k = self.arc_line(&end, h_s, h_b);
+            let psi = angle_about(k, self.b_end.position_km, h_b);
+            let a_t = 0.5 * (a_osc + da + self.b_a_km);
+            let n_t = (mu / a_t.powi(3)).sqrt();
+            let want_s = (TAU * self.final_revs as f64 + psi) / n_t;
+            let miss = wrap_pi(angle_about(k, end.position_km, h_s));
+            flown = Some((v_new, mid, v_mid, end, final_s));
+            let a_new = a_osc + da;
+            let n = (mu / a_new.powi(3)).sqrt();
+            if miss.abs() < 2e-4 && (want_s - final_s).abs() < 30.0 {
+                break;
+            }
+            // Reaching the line `miss` late means the drift should be shorter or faster.
+            da += (miss - n * (want_s - final_s)) * a_new / (1.5 * n * drift_s);
+            final_s = want_s;
         }
-        Ok(vel * (v2.sqrt() / vel.length()))
-    };
-    let b_end = to.state_at(model, arrive_day);
-    let h_b = b_end.angular_momentum().normalize();
-    let mid_day = depart_day + half_s / DAY_S;
-    // The final arc starts where the drift plane meets B's, so that its first burn turns the
-    // plane, and flies (revs + ψ/2π) of a transfer orbit to B: ψ near 180° makes it a
-    // Hohmann-like change of a and e. The drift's a is trimmed until the spacecraft is on that
-    // line when the arc must start.
-    let mut da = delta_a_km;
-    let mut final_s = (options.final_revs as f64 + 0.5) * period_b_s;
-    let mut flown = None;
-    for _ in 0..8 {
-        let v_new = with_a(s.position_km, v_turned, a_osc + 0.5 * da)?;
-        let mid = model.propagate(&StateVector::new(s.position_km, v_new), half_s)?;
-        let v_mid = with_a(mid.position_km, mid.velocity_km_s, a_osc + da)?;
-        let drift_s = (arrive_day - mid_day) * DAY_S - final_s;
-        if drift_s <= 0.0 {
-            return Err(DriftLegError::TooShort {
-                days: total_s / DAY_S,
-            });
-        }
-        let end = model.propagate(&StateVector::new(mid.position_km, v_mid), drift_s)?;
-        let h_s = end.angular_momentum().normalize();
+        let Some((v_new, mid, v_mid, end, final_s)) = flown else {
+            return Err(DriftLegError::NoFinalArc);
+        };
+        Ok((v_new, mid, v_mid, end, final_s, da))
+    }
+
+    /// The line where the drift plane (normal `h_s`) meets B's (`h_b`): of its two ends, the
+    /// one that puts B (at arrival) nearest 180° further on, but not within a few degrees of
+    /// it, where the arc's plane is undefined.
+    fn arc_line(&self, end: &StateVector, h_s: DVec3, h_b: DVec3) -> DVec3 {
         let line = h_s.cross(h_b);
         let k = if line.length() > 1e-9 {
             line.normalize()
         } else {
             end.position_km.normalize()
         };
-        // Of the line's two ends, the one that puts B (at arrival) nearest 180° further on,
-        // but not within a few degrees of it, where the arc's plane is undefined.
-        let psi_of = |k: DVec3| angle_about(k, b_end.position_km, h_b);
+        let psi_of = |k: DVec3| angle_about(k, self.b_end.position_km, h_b);
         let score = |psi: f64| {
             let off = (psi - PI).abs();
             if off < 0.1 { 0.2 - off } else { off }
         };
-        let k = if score(psi_of(k)) <= score(psi_of(-k)) {
+        if score(psi_of(k)) <= score(psi_of(-k)) {
             k
         } else {
             -k
-        };
-        let psi = psi_of(k);
-        let a_t = 0.5 * (a_osc + da + b_mean.a_km);
-        let n_t = (mu / a_t.powi(3)).sqrt();
-        let want_s = (TAU * options.final_revs as f64 + psi) / n_t;
-        let miss = wrap_pi(angle_about(k, end.position_km, h_s));
-        flown = Some((v_new, mid, v_mid, end, final_s));
-        let a_new = a_osc + da;
-        let n = (mu / a_new.powi(3)).sqrt();
-        if miss.abs() < 2e-4 && (want_s - final_s).abs() < 30.0 {
-            break;
         }
-        // Reaching the line `miss` late means the drift should be shorter or faster.
-        da += (miss - n * (want_s - final_s)) * a_new / (1.5 * n * drift_s);
-        final_s = want_s;
     }
-    let Some((v_new, mid, v_mid, end, final_s)) = flown else {
-        return Err(DriftLegError::NoFinalArc);
-    };
-    let dsm_day = arrive_day - final_s / DAY_S;
-    let leg: J2Leg = best_j2_leg(
-        model,
-        &end,
-        &b_end,
-        final_s,
-        options.final_revs + 1,
-        &options.shooting,
-    )?
-    .ok_or(DriftLegError::NoFinalArc)?;
-    let dv1 = v_new - s.velocity_km_s;
-    let dv_mid = v_mid - mid.velocity_km_s;
-    for after in [
-        StateVector::new(s.position_km, v_new),
-        StateVector::new(mid.position_km, v_mid),
-        StateVector::new(end.position_km, leg.v_depart_km_s),
-    ] {
-        let perigee_km = match KeplerElements::from_state(&after, mu) {
+}
+
+/// Every state after an impulse keeps its perigee at or above `min_km`.
+fn check_perigees(mu: f64, after: &[StateVector], min_km: f64) -> Result<(), DriftLegError> {
+    for s in after {
+        let perigee_km = match KeplerElements::from_state(s, mu) {
             Ok(e) if e.eccentricity < 1.0 => e.semi_major_axis_km * (1.0 - e.eccentricity),
             _ => 0.0,
         };
-        if perigee_km < options.min_perigee_km {
-            return Err(DriftLegError::LowPerigee {
-                perigee_km,
-                min_km: options.min_perigee_km,
-            });
+        if perigee_km < min_km {
+            return Err(DriftLegError::LowPerigee { perigee_km, min_km });
         }
     }
-    Ok(DriftLeg {
-        depart: Impulse {
-            epoch_day: depart_day,
-            state: s,
-            dv_km_s: dv1,
-        },
-        raise: Impulse {
-            epoch_day: mid_day,
-            state: mid,
-            dv_km_s: dv_mid,
-        },
-        dsm: Impulse {
-            epoch_day: dsm_day,
-            state: end,
-            dv_km_s: leg.dv_depart_km_s,
-        },
-        arrive: Impulse {
-            epoch_day: arrive_day,
-            state: StateVector::new(b_end.position_km, b_end.velocity_km_s - leg.dv_arrive_km_s),
-            dv_km_s: leg.dv_arrive_km_s,
-        },
-        dv_km_s: dv1.length() + dv_mid.length() + leg.dv_km_s,
-        final_revs: leg.revs,
-        delta_a_km: da,
-    })
+    Ok(())
 }
 
 /// The transfer model of a fleet problem (GTOC9's long legs, this module): a leg's
