@@ -176,7 +176,6 @@ fn fleet_plan_json(
 ) -> Result<Value, TrajectoryError> {
     let t0 = problem.t0();
     let utc = |s: f64| utc_after(&t0, s);
-    let stay_s = problem.rules().service_s;
     let flying: f64 = traj
         .segments()
         .iter()
@@ -184,84 +183,9 @@ fn fleet_plan_json(
         .map(|s| s.end_s - s.start_s)
         .sum();
     let step_s = ((flying / CHASER_BUDGET / 60.0).ceil() * 60.0).max(MIN_CHASER_STEP_S);
-    let mut segments = Vec::with_capacity(traj.segments().len());
-    for seg in traj.segments() {
-        let mut v = json!({
-            "kind": seg.kind.name(),
-            "start_s": seg.start_s,
-            "end_s": seg.end_s,
-            "track": if seg.kind == SegmentKind::Leg { Value::Null } else { json!(object_track(seg.at)) },
-            "leg": seg.leg,
-            "spacecraft": seg.spacecraft,
-        });
-        if seg.kind == SegmentKind::Leg {
-            let states: Vec<f64> = traj
-                .sample_segment(seg, step_s)?
-                .iter()
-                .flat_map(|(_, s)| state_array(s))
-                .collect();
-            if let Value::Object(m) = &mut v {
-                m.insert("states".into(), json!(states));
-            }
-        }
-        segments.push(v);
-    }
+    let segments = segments_json(traj, step_s)?;
     let transfer_list: Vec<Vec<Transfer>> = p.missions.iter().map(|m| transfers(m)).collect();
-    let mut legs = Vec::new();
-    for seg in traj.segments() {
-        let Some(k) = seg
-            .leg
-            .filter(|&k| seg.kind == SegmentKind::Leg && k == legs.len())
-        else {
-            continue;
-        };
-        // The pieces of this leg: from its first impulse to its rendezvous.
-        let pieces: Vec<_> = traj
-            .segments()
-            .iter()
-            .filter(|s| s.kind == SegmentKind::Leg && s.leg == Some(k))
-            .collect();
-        let arrive_s = pieces.last().map_or(seg.end_s, |s| s.end_s);
-        let previous_arrive_s = traj
-            .segments()
-            .iter()
-            .rev()
-            .find(|s| s.kind == SegmentKind::Coast && s.end_s <= seg.start_s)
-            .map_or(seg.start_s, |s| s.start_s);
-        let ready_s = (previous_arrive_s + stay_s).min(seg.start_s);
-        let mission_first = traj
-            .segments()
-            .iter()
-            .filter(|s| s.spacecraft == seg.spacecraft && s.kind == SegmentKind::Leg)
-            .filter_map(|s| s.leg)
-            .min()
-            .unwrap_or(k);
-        let tr = transfer_list
-            .get(seg.spacecraft)
-            .and_then(|t| t.get(k - mission_first));
-        let to = seg.to.map(|d| d.origin()).unwrap_or(seg.at);
-        legs.push(json!({
-            "from": origin_name(problem, seg.at),
-            "to": origin_name(problem, to),
-            "from_track": object_track(seg.at),
-            "to_track": object_track(to),
-            "refuel": false,
-            "mission": seg.spacecraft,
-            "previous_arrive_s": previous_arrive_s,
-            "ready_s": ready_s,
-            "depart_s": seg.start_s,
-            "arrive_s": arrive_s,
-            "depart_utc": utc(seg.start_s),
-            "arrive_utc": utc(arrive_s),
-            "wait_s": seg.start_s - ready_s,
-            "tof_s": arrive_s - seg.start_s,
-            "revs": Value::Null,
-            "impulses": tr.map_or(0, |t| t.impulses),
-            "dv_km_s": tr.map_or(0.0, |t| t.dv_km_s),
-            "dv_depart_km_s": tr.map_or(0.0, |t| t.first_km_s),
-            "dv_arrive_km_s": tr.map_or(0.0, |t| t.last_km_s),
-        }));
-    }
+    let legs = legs_json(problem, traj, &transfer_list);
     let missions = missions_json(problem, fleet, p, traj, &transfer_list);
     let total_dv: f64 = transfer_list.iter().flatten().map(|t| t.dv_km_s).sum();
     let cost: Option<f64> = missions
@@ -343,4 +267,95 @@ fn missions_json(
             })
         })
         .collect()
+}
+
+/// The segments as the page draws them, each leg piece with its flown states `step_s` apart
+/// at most.
+fn segments_json(traj: &Trajectory, step_s: f64) -> Result<Vec<Value>, TrajectoryError> {
+    let mut segments = Vec::with_capacity(traj.segments().len());
+    for seg in traj.segments() {
+        let mut v = json!({
+            "kind": seg.kind.name(),
+            "start_s": seg.start_s,
+            "end_s": seg.end_s,
+            "track": if seg.kind == SegmentKind::Leg { Value::Null } else { json!(object_track(seg.at)) },
+            "leg": seg.leg,
+            "spacecraft": seg.spacecraft,
+        });
+        if seg.kind == SegmentKind::Leg {
+            let states: Vec<f64> = traj
+                .sample_segment(seg, step_s)?
+                .iter()
+                .flat_map(|(_, s)| state_array(s))
+                .collect();
+            if let Value::Object(m) = &mut v {
+                m.insert("states".into(), json!(states));
+            }
+        }
+        segments.push(v);
+    }
+    Ok(segments)
+}
+
+/// Each transfer (a leg of the page): its ends, times and Δv.
+fn legs_json(problem: &Problem, traj: &Trajectory, transfer_list: &[Vec<Transfer>]) -> Vec<Value> {
+    let t0 = problem.t0();
+    let utc = |s: f64| utc_after(&t0, s);
+    let stay_s = problem.rules().service_s;
+    let mut legs = Vec::new();
+    for seg in traj.segments() {
+        let Some(k) = seg
+            .leg
+            .filter(|&k| seg.kind == SegmentKind::Leg && k == legs.len())
+        else {
+            continue;
+        };
+        // The pieces of this leg: from its first impulse to its rendezvous.
+        let pieces: Vec<_> = traj
+            .segments()
+            .iter()
+            .filter(|s| s.kind == SegmentKind::Leg && s.leg == Some(k))
+            .collect();
+        let arrive_s = pieces.last().map_or(seg.end_s, |s| s.end_s);
+        let previous_arrive_s = traj
+            .segments()
+            .iter()
+            .rev()
+            .find(|s| s.kind == SegmentKind::Coast && s.end_s <= seg.start_s)
+            .map_or(seg.start_s, |s| s.start_s);
+        let ready_s = (previous_arrive_s + stay_s).min(seg.start_s);
+        let mission_first = traj
+            .segments()
+            .iter()
+            .filter(|s| s.spacecraft == seg.spacecraft && s.kind == SegmentKind::Leg)
+            .filter_map(|s| s.leg)
+            .min()
+            .unwrap_or(k);
+        let tr = transfer_list
+            .get(seg.spacecraft)
+            .and_then(|t| t.get(k - mission_first));
+        let to = seg.to.map(|d| d.origin()).unwrap_or(seg.at);
+        legs.push(json!({
+            "from": origin_name(problem, seg.at),
+            "to": origin_name(problem, to),
+            "from_track": object_track(seg.at),
+            "to_track": object_track(to),
+            "refuel": false,
+            "mission": seg.spacecraft,
+            "previous_arrive_s": previous_arrive_s,
+            "ready_s": ready_s,
+            "depart_s": seg.start_s,
+            "arrive_s": arrive_s,
+            "depart_utc": utc(seg.start_s),
+            "arrive_utc": utc(arrive_s),
+            "wait_s": seg.start_s - ready_s,
+            "tof_s": arrive_s - seg.start_s,
+            "revs": Value::Null,
+            "impulses": tr.map_or(0, |t| t.impulses),
+            "dv_km_s": tr.map_or(0.0, |t| t.dv_km_s),
+            "dv_depart_km_s": tr.map_or(0.0, |t| t.first_km_s),
+            "dv_arrive_km_s": tr.map_or(0.0, |t| t.last_km_s),
+        }));
+    }
+    legs
 }

@@ -388,6 +388,35 @@ pub fn state_of(problem: &Problem, at: Origin, t_s: f64) -> Result<StateVector, 
     })
 }
 
+/// A mission's events are finite, in time order, at the problem's targets, and begin with a
+/// rendezvous: its target, or the event (0-based) that is wrong and why.
+fn check_events(problem: &Problem, events: &[MissionEvent]) -> Result<usize, (usize, String)> {
+    let Some(first) = events.first() else {
+        return Err((0, "the mission has no events".into()));
+    };
+    let Some(at) = first.object else {
+        return Err((
+            0,
+            "a mission starts at a rendezvous, not a manoeuvre".into(),
+        ));
+    };
+    for (j, e) in events.iter().enumerate() {
+        if !(e.t_s.is_finite() && e.state.is_finite() && e.dv_km_s.is_finite()) {
+            return Err((j, "its epoch, state or impulse is not finite".into()));
+        }
+        if e.object.is_some_and(|i| i >= problem.len()) {
+            return Err((j, "its target is not one of the problem's".into()));
+        }
+        if j > 0 && e.t_s < events[j - 1].t_s {
+            return Err((
+                j,
+                format!("its epoch {} s is before the event before it", e.t_s),
+            ));
+        }
+    }
+    Ok(at)
+}
+
 /// One fleet mission's segments (`spacecraft` `k`); `legs` counts the transfers before it.
 fn mission_segments(
     problem: &Problem,
@@ -401,29 +430,7 @@ fn mission_segments(
         event: event + 1,
         message,
     };
-    let Some(first) = events.first() else {
-        return Err(bad(0, "the mission has no events".into()));
-    };
-    let Some(mut at) = first.object else {
-        return Err(bad(
-            0,
-            "a mission starts at a rendezvous, not a manoeuvre".into(),
-        ));
-    };
-    for (j, e) in events.iter().enumerate() {
-        if !(e.t_s.is_finite() && e.state.is_finite() && e.dv_km_s.is_finite()) {
-            return Err(bad(j, "its epoch, state or impulse is not finite".into()));
-        }
-        if e.object.is_some_and(|i| i >= problem.len()) {
-            return Err(bad(j, "its target is not one of the problem's".into()));
-        }
-        if j > 0 && e.t_s < events[j - 1].t_s {
-            return Err(bad(
-                j,
-                format!("its epoch {} s is before the event before it", e.t_s),
-            ));
-        }
-    }
+    let mut at = check_events(problem, events).map_err(|(j, m)| bad(j, m))?;
     let mut segments = Vec::with_capacity(2 * events.len());
     let mut to = None;
     // The transfer a coast follows: this mission's last, none at its first target.

@@ -300,8 +300,6 @@ pub fn fly(
     )?
     .ok_or(DriftLegError::NoFinalArc)?;
     let s = dep.state;
-    let dv1 = v_new - s.velocity_km_s;
-    let dv_mid = v_mid - mid.velocity_km_s;
     check_perigees(
         mu,
         &[
@@ -311,27 +309,22 @@ pub fn fly(
         ],
         options.min_perigee_km,
     )?;
+    let dv1 = v_new - s.velocity_km_s;
+    let dv_mid = v_mid - mid.velocity_km_s;
+    let impulse = |epoch_day: f64, state: StateVector, dv_km_s: DVec3| Impulse {
+        epoch_day,
+        state,
+        dv_km_s,
+    };
     Ok(DriftLeg {
-        depart: Impulse {
-            epoch_day: dep.day,
-            state: s,
-            dv_km_s: dv1,
-        },
-        raise: Impulse {
-            epoch_day: dep.mid_day,
-            state: mid,
-            dv_km_s: dv_mid,
-        },
-        dsm: Impulse {
-            epoch_day: dsm_day,
-            state: end,
-            dv_km_s: leg.dv_depart_km_s,
-        },
-        arrive: Impulse {
-            epoch_day: arrive_day,
-            state: StateVector::new(b_end.position_km, b_end.velocity_km_s - leg.dv_arrive_km_s),
-            dv_km_s: leg.dv_arrive_km_s,
-        },
+        depart: impulse(dep.day, s, dv1),
+        raise: impulse(dep.mid_day, mid, dv_mid),
+        dsm: impulse(dsm_day, end, leg.dv_depart_km_s),
+        arrive: impulse(
+            arrive_day,
+            StateVector::new(b_end.position_km, b_end.velocity_km_s - leg.dv_arrive_km_s),
+            leg.dv_arrive_km_s,
+        ),
         dv_km_s: dv1.length() + dv_mid.length() + leg.dv_km_s,
         final_revs: leg.revs,
         delta_a_km: da,
