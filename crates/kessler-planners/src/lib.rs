@@ -28,6 +28,7 @@
 //! problem reuses its legs. Give each planner a fresh
 //! [`Scenario::problem`](scenario::Scenario::problem) when comparing execution times.
 
+mod beam_depth;
 pub mod campaign;
 pub mod disturb;
 pub mod fleet;

@@ -1,7 +1,5 @@
 //! Campaign beam search.
 
-use std::collections::HashMap;
-
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -79,7 +77,7 @@ pub fn next_beam(
     width: usize,
     best: &mut CampaignState,
 ) -> Vec<CampaignState> {
-    let mut kept: HashMap<(Vec<bool>, kessler_transfers::Origin), CampaignState> = HashMap::new();
+    let mut all = Vec::new();
     for child in children {
         ctx.count_tour();
         if campaign
@@ -88,19 +86,15 @@ pub fn next_beam(
         {
             *best = child.clone();
         }
-        let key = (child.visited.clone(), child.at);
-        match kept.get(&key) {
-            Some(old) if rank(campaign, old, &child).is_le() => {}
-            _ => {
-                kept.insert(key, child);
-            }
-        }
+        all.push(child);
     }
-    // A total order (the stop lists break every tie): the map's order does not matter.
-    let mut next: Vec<CampaignState> = kept.into_values().collect();
-    next.sort_by(|a, b| rank(campaign, a, b));
-    next.truncate(width);
-    next
+    // A total order (the stop lists break every tie): the best of a key is its first.
+    crate::beam_depth::next_depth(
+        all,
+        width,
+        |c| Some((c.visited.clone(), c.at)),
+        |a, b| rank(campaign, a, b),
+    )
 }
 
 /// Every state one stop after `state`.

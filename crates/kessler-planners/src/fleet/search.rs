@@ -10,7 +10,6 @@
 //!   deducted), and the next starts a mission gap after its end. Several settings of the planned
 //!   size and the time price are tried and the campaign of least estimated J is kept.
 
-use std::collections::HashMap;
 
 use rayon::prelude::*;
 
@@ -210,7 +209,7 @@ fn next_chains(
     beam: &[Chain],
 ) -> Vec<Chain> {
     let (start_day, end_day) = window;
-    let mut children: Vec<Chain> = beam
+    let children: Vec<Chain> = beam
         .par_iter()
         .flat_map_iter(|c| {
             let last = *c.targets.last().unwrap_or(&0);
@@ -237,18 +236,16 @@ fn next_chains(
         })
         .collect();
     // One chain per (set visited, last target): the best.
-    let mut seen: HashMap<(Vec<usize>, usize), usize> = HashMap::new();
-    children.sort_by(|a, b| a.score.total_cmp(&b.score));
-    children.retain(|c| {
-        let mut set = c.targets.clone();
-        set.sort_unstable();
-        let key = (set, *c.targets.last().unwrap_or(&0));
-        let n = seen.entry(key).or_insert(0);
-        *n += 1;
-        *n == 1
-    });
-    children.truncate(o.beam_width);
-    children
+    crate::beam_depth::next_depth(
+        children,
+        o.beam_width,
+        |c| {
+            let mut set = c.targets.clone();
+            set.sort_unstable();
+            Some((set, *c.targets.last().unwrap_or(&0)))
+        },
+        |a, b| a.score.total_cmp(&b.score),
+    )
 }
 
 /// Where a synthesis stands: the missions so far, the targets still free, the next start.

@@ -1,6 +1,5 @@
 //! Beam search over partial tours.
 
-use std::collections::HashSet;
 
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -92,34 +91,36 @@ fn beam_search_from(
             .par_iter()
             .map(|&(p, j)| Ok(ctx.step(&beam[p].stop, j)?.map(|(s, _)| (p, j, s))))
             .collect::<Result<Vec<_>, PlanError>>()?;
-        let mut next: Vec<(usize, usize, Stop)> = stepped.into_iter().flatten().collect();
-        // Earliest arrival first; ties by parent rank then object index (deterministic).
-        next.sort_by(|a, b| {
-            a.2.arrive_s
-                .total_cmp(&b.2.arrive_s)
-                .then(a.0.cmp(&b.0))
-                .then(a.1.cmp(&b.1))
-        });
-        let mut seen: HashSet<(Vec<bool>, usize)> = HashSet::new();
-        let mut kept = Vec::with_capacity(width);
-        for (p, j, stop) in next {
-            if kept.len() == width {
-                break;
-            }
-            if merge {
-                let mut set = vec![false; n];
-                for &i in &beam[p].order {
-                    set[i] = true;
-                }
-                set[j] = true;
-                if !seen.insert((set, j)) {
-                    continue;
-                }
-            }
+        let next: Vec<(usize, usize, Stop)> = stepped.into_iter().flatten().collect();
+        // Earliest arrival first; ties by parent rank then object index (deterministic). With
+        // `merge`, one prefix per (visited set, last object).
+        let kept: Vec<Prefix> = crate::beam_depth::next_depth(
+            next,
+            width,
+            |&(p, j, _)| {
+                merge.then(|| {
+                    let mut set = vec![false; n];
+                    for &i in &beam[p].order {
+                        set[i] = true;
+                    }
+                    set[j] = true;
+                    (set, j)
+                })
+            },
+            |a, b| {
+                a.2.arrive_s
+                    .total_cmp(&b.2.arrive_s)
+                    .then(a.0.cmp(&b.0))
+                    .then(a.1.cmp(&b.1))
+            },
+        )
+        .into_iter()
+        .map(|(p, j, stop)| {
             let mut order = beam[p].order.clone();
             order.push(j);
-            kept.push(Prefix { order, stop });
-        }
+            Prefix { order, stop }
+        })
+        .collect();
         if kept.is_empty() {
             return Ok(None);
         }
