@@ -194,34 +194,54 @@ fn planner_of(raw: &Value, index: usize) -> String {
         .map_or_else(|| format!("plan {index}"), str::to_string)
 }
 
-fn legs_file(raw: RawFile, scenario: Scenario) -> Result<PlanFile, PlanFileError> {
+/// Each plan entry of `raw` through `read` (its label and the entry; an `Err` is said with
+/// the file, the plan's position and label).
+fn each_plan<T>(
+    raw: RawFile,
+    mut read: impl FnMut(String, Value) -> Result<T, String>,
+) -> Result<Vec<T>, PlanFileError> {
     let shown = raw.shown;
-    let problem = scenario.problem().map_err(|e| PlanFileError::Scenario {
-        path: shown.clone(),
+    raw.entries
+        .into_iter()
+        .enumerate()
+        .map(|(k, entry)| {
+            let planner = planner_of(&entry, k + 1);
+            read(planner.clone(), entry).map_err(|message| PlanFileError::Plan {
+                path: shown.clone(),
+                index: k + 1,
+                planner,
+                message,
+            })
+        })
+        .collect()
+}
+
+/// The scenario's problem, or why it has none.
+fn problem_of(
+    raw: &RawFile,
+    problem: Result<Problem, impl std::fmt::Display>,
+) -> Result<Problem, PlanFileError> {
+    problem.map_err(|e| PlanFileError::Scenario {
+        path: raw.shown.clone(),
         message: e.to_string(),
-    })?;
-    let mut plans = Vec::with_capacity(raw.entries.len());
-    for (k, entry) in raw.entries.into_iter().enumerate() {
-        let index = k + 1;
-        let planner = planner_of(&entry, index);
-        let fail = |message: String| PlanFileError::Plan {
-            path: shown.clone(),
-            index,
-            planner: planner.clone(),
-            message,
-        };
-        let entry: PlanEntry = serde_json::from_value(entry).map_err(|e| fail(e.to_string()))?;
-        let stops = parse_sequence(&entry.sequence, &scenario).map_err(fail)?;
+    })
+}
+
+fn legs_file(raw: RawFile, scenario: Scenario) -> Result<PlanFile, PlanFileError> {
+    let problem = problem_of(&raw, scenario.problem())?;
+    let plans = each_plan(raw, |planner, entry| {
+        let entry: PlanEntry = serde_json::from_value(entry).map_err(|e| e.to_string())?;
+        let stops = parse_sequence(&entry.sequence, &scenario)?;
         let flight = problem
             .fly(&stops, true)
-            .map_err(|e| fail(format!("does not fly on this scenario: {e}")))?;
-        check_figures(&entry, &flight).map_err(fail)?;
-        plans.push(FlownPlan {
+            .map_err(|e| format!("does not fly on this scenario: {e}"))?;
+        check_figures(&entry, &flight)?;
+        Ok(FlownPlan {
             planner,
             stops,
             flight,
-        });
-    }
+        })
+    })?;
     Ok(PlanFile {
         scenario,
         problem,
@@ -268,43 +288,28 @@ struct FleetLegEntry {
 }
 
 fn fleet_file(raw: RawFile, scenario: FleetScenario) -> Result<FleetPlanFile, PlanFileError> {
-    let shown = raw.shown;
-    let problem = scenario.problem().map_err(|e| PlanFileError::Scenario {
-        path: shown.clone(),
-        message: e.to_string(),
-    })?;
-    let mut plans = Vec::with_capacity(raw.entries.len());
-    for (k, entry) in raw.entries.into_iter().enumerate() {
-        let index = k + 1;
-        let planner = planner_of(&entry, index);
-        let fail = |message: String| PlanFileError::Plan {
-            path: shown.clone(),
-            index,
-            planner: planner.clone(),
-            message,
-        };
+    let problem = problem_of(&raw, scenario.problem())?;
+    let plans = each_plan(raw, |planner, entry| {
         let legs: Vec<FleetLegEntry> = entry
             .get("legs")
             .cloned()
             .map(serde_json::from_value)
             .transpose()
-            .map_err(|e| fail(format!("its legs: {e}")))?
-            .ok_or_else(|| {
-                fail("a fleet plan needs its legs (each stop's arrive_s and revs)".into())
-            })?;
-        let entry: PlanEntry = serde_json::from_value(entry).map_err(|e| fail(e.to_string()))?;
-        let stops = fleet_sequence(&entry.sequence, &legs, &problem).map_err(fail)?;
+            .map_err(|e| format!("its legs: {e}"))?
+            .ok_or("a fleet plan needs its legs (each stop's arrive_s and revs)")?;
+        let entry: PlanEntry = serde_json::from_value(entry).map_err(|e| e.to_string())?;
+        let stops = fleet_sequence(&entry.sequence, &legs, &problem)?;
         let missions = problem
             .fly_fleet_missions(&stops)
-            .map_err(|e| fail(format!("does not fly on this scenario: {e}")))?;
+            .map_err(|e| format!("does not fly on this scenario: {e}"))?;
         let flight = flight_of(&problem, &missions);
-        check_figures(&entry, &flight).map_err(fail)?;
-        plans.push(FleetFlownPlan {
+        check_figures(&entry, &flight)?;
+        Ok(FleetFlownPlan {
             planner,
             missions,
             flight,
-        });
-    }
+        })
+    })?;
     Ok(FleetPlanFile {
         scenario,
         problem,

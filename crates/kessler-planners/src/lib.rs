@@ -39,6 +39,7 @@ pub mod problem;
 pub mod registry;
 pub mod rng;
 pub mod scenario;
+mod uct;
 
 pub use objective::{Objective, Outcome};
 pub use plan::{

@@ -205,25 +205,13 @@ fn select(
         if tree[k].untried.as_ref().is_some_and(|u| !u.is_empty()) || tree[k].children.is_empty() {
             break;
         }
-        let ln_n = f64::from(tree[k].visits.max(1)).ln();
-        let mut pick = None;
-        let mut score = f64::NEG_INFINITY;
-        for &c in &tree[k].children {
-            let node = &tree[c];
-            if node.exhausted {
-                continue;
-            }
-            let s = if node.visits == 0 {
-                f64::INFINITY
-            } else {
-                node.value / f64::from(node.visits)
-                    + exploration * (ln_n / f64::from(node.visits)).sqrt()
-            };
-            if s > score {
-                score = s;
-                pick = Some(c);
-            }
-        }
+        let stats = tree[k].children.iter().map(|&c| crate::uct::ChildStats {
+            visits: tree[c].visits,
+            value: tree[c].value,
+            exhausted: tree[c].exhausted,
+        });
+        let pick =
+            crate::uct::uct_child(tree[k].visits, stats, exploration).map(|i| tree[k].children[i]);
         let Some(c) = pick else { break };
         k = c;
     }

@@ -243,25 +243,13 @@ fn greedy_incumbent(ctx: &PlanContext<'_>) -> Result<Option<(Vec<usize>, f64)>, 
 fn select(tree: &[Node], exploration: f64) -> usize {
     let mut k = 0;
     while tree[k].untried.is_empty() && !tree[k].children.is_empty() {
-        let ln_n = f64::from(tree[k].visits.max(1)).ln();
-        let mut pick = None;
-        let mut score = f64::NEG_INFINITY;
-        for &c in &tree[k].children {
-            let node = &tree[c];
-            if node.exhausted {
-                continue;
-            }
-            let s = if node.visits == 0 {
-                f64::INFINITY
-            } else {
-                node.value / f64::from(node.visits)
-                    + exploration * (ln_n / f64::from(node.visits)).sqrt()
-            };
-            if s > score {
-                score = s;
-                pick = Some(c);
-            }
-        }
+        let stats = tree[k].children.iter().map(|&c| crate::uct::ChildStats {
+            visits: tree[c].visits,
+            value: tree[c].value,
+            exhausted: tree[c].exhausted,
+        });
+        let pick =
+            crate::uct::uct_child(tree[k].visits, stats, exploration).map(|i| tree[k].children[i]);
         // Not exhausted, so some child is not.
         let Some(c) = pick else { break };
         k = c;
