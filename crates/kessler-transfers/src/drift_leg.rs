@@ -43,6 +43,9 @@ pub struct DriftEstimate {
     pub delta_a_km: f64,
     pub delta_i_rad: f64,
     pub delta_raan_rad: f64,
+    /// The two burns' magnitudes: at departure (into the drift orbit) and at arrival, km/s.
+    pub departure_km_s: f64,
+    pub arrival_km_s: f64,
 }
 
 /// The estimated Δv of a leg from `from` (departing at `depart_day`) to `to` (arriving at
@@ -101,9 +104,12 @@ pub fn estimate_transfer(
         w2 = 1.0 / n2.max(1e-9);
     }
     let u2 = target - a_mat * u1;
-    let dv =
-        (u1.length_squared() + e1 * e1).sqrt() + (u2.length_squared() + (ecc - e1).powi(2)).sqrt();
+    let departure_km_s = (u1.length_squared() + e1 * e1).sqrt();
+    let arrival_km_s = (u2.length_squared() + (ecc - e1).powi(2)).sqrt();
+    let dv = departure_km_s + arrival_km_s;
     DriftEstimate {
+        departure_km_s,
+        arrival_km_s,
         dv_km_s: dv,
         delta_a_km: 2.0 * a * u1.y / v,
         delta_i_rad: u1.z / v,
