@@ -10,7 +10,6 @@
 //!   deducted), and the next starts a mission gap after its end. Several settings of the planned
 //!   size and the time price are tried and the campaign of least estimated J is kept.
 
-
 use rayon::prelude::*;
 
 use kessler_transfers::drift_leg::estimate_transfer;

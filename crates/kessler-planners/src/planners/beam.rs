@@ -1,6 +1,5 @@
 //! Beam search over partial tours.
 
-
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
