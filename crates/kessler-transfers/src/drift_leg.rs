@@ -230,8 +230,15 @@ pub fn drift_leg(
         earliest_depart_day,
         arrive_day,
     );
-    let start = [est.delta_a_km, est.delta_i_rad, est.delta_raan_rad];
-    let fly_at = |p: &[f64; 3]| {
+    // The drift orbit's a, i and Ω from the estimate, and no shaping of e at first.
+    let start = [
+        est.delta_a_km,
+        est.delta_i_rad,
+        est.delta_raan_rad,
+        0.0,
+        0.0,
+    ];
+    let fly_at = |p: &[f64; 5]| {
         fly(
             model,
             from,
@@ -244,11 +251,11 @@ pub fn drift_leg(
     };
     let mut best = fly_at(&start);
     if options.polish_evaluations > 0 {
-        let cost = |p: &[f64; 3]| match fly_at(p) {
+        let cost = |p: &[f64; 5]| match fly_at(p) {
             Ok(leg) => leg.dv_km_s,
             Err(_) => f64::INFINITY,
         };
-        let scale = [2.0, 5e-4, 5e-4];
+        let scale = [2.0, 5e-4, 5e-4, E_SHAPE_STEP_KM_S, E_SHAPE_STEP_KM_S];
         let (p, f) = nelder_mead(cost, start, scale, options.polish_evaluations);
         if f.is_finite() && best.as_ref().map_or(true, |b| f < b.dv_km_s) {
             best = fly_at(&p);
@@ -257,15 +264,29 @@ pub fn drift_leg(
     best
 }
 
+/// The first simplex's step of the departure burn's shaping of e, km/s (measured on 40
+/// pairs: 3–30 m/s all do about as well; docs/gtoc9/README.md).
+const E_SHAPE_STEP_KM_S: f64 = 0.01;
+
 /// The leg with drift-orbit parameters (Δa km, Δi rad, ΔΩ rad) relative to A's osculating
-/// orbit at `earliest_depart_day`.
+/// orbit at `earliest_depart_day`, and the departure burn's shaping of e: a tangential excess
+/// (the raise takes it back out of a, so it moves e along the departure point's radius) and
+/// a radial part (moving e across it), km/s. The final arc has to remove what the drift orbit
+/// leaves of the eccentricity vectors' difference, at burns placed for the plane, not for e:
+/// the departure is the cheaper place to change it.
 pub fn fly(
     model: &J2Model,
     from: &dyn Target,
     to: &dyn Target,
     earliest_depart_day: f64,
     arrive_day: f64,
-    [delta_a_km, delta_i_rad, delta_raan_rad]: [f64; 3],
+    [
+        delta_a_km,
+        delta_i_rad,
+        delta_raan_rad,
+        along_km_s,
+        radial_km_s,
+    ]: [f64; 5],
     options: &DriftLegOptions,
 ) -> Result<DriftLeg, DriftLegError> {
     let mu = model.mu_km3_s2;
@@ -277,13 +298,14 @@ pub fn fly(
             days: total_s / DAY_S,
         });
     }
-    let dep = departure(
+    let mut dep = departure(
         model,
         from,
         earliest_depart_day,
         delta_i_rad,
         delta_raan_rad,
     );
+    dep.e_shape_km_s = (along_km_s, radial_km_s);
     let b_end = to.state_at(model, arrive_day);
     let drift = Drift {
         model,
@@ -349,6 +371,8 @@ struct Departure {
     /// Half a revolution, s: the second burn's delay.
     half_s: f64,
     mid_day: f64,
+    /// The departure burn's tangential excess and radial part, km/s (its shaping of e).
+    e_shape_km_s: (f64, f64),
 }
 
 fn departure(
@@ -398,6 +422,7 @@ fn departure(
         a_osc,
         half_s,
         mid_day: depart_day + half_s / DAY_S,
+        e_shape_km_s: (0.0, 0.0),
     }
 }
 
@@ -444,6 +469,8 @@ impl Drift<'_> {
         let mut flown = None;
         for _ in 0..8 {
             let v_new = with_a(mu, a_osc, s.position_km, dep.v_turned, a_osc + 0.5 * da)?;
+            let (along, radial) = dep.e_shape_km_s;
+            let v_new = v_new + v_new.normalize() * along + s.position_km.normalize() * radial;
             let mid = model.propagate(&StateVector::new(s.position_km, v_new), dep.half_s)?;
             let v_mid = with_a(mu, a_osc, mid.position_km, mid.velocity_km_s, a_osc + da)?;
             let drift_s = (self.arrive_day - dep.mid_day) * DAY_S - final_s;

@@ -62,48 +62,48 @@ pub(crate) fn golden_section(
     }
 }
 
-/// Nelder–Mead on `f` over three parameters from `start`, the first simplex `scale` apart on
+/// Nelder–Mead on `f` over `N` parameters from `start`, the first simplex `scale` apart on
 /// each axis, for at most `evaluations` calls: (best point, its value). Infinite values (a leg
 /// that cannot be flown) are simply worse than any finite one.
-pub(crate) fn nelder_mead(
-    f: impl Fn(&[f64; 3]) -> f64,
-    start: [f64; 3],
-    scale: [f64; 3],
+pub(crate) fn nelder_mead<const N: usize>(
+    f: impl Fn(&[f64; N]) -> f64,
+    start: [f64; N],
+    scale: [f64; N],
     evaluations: usize,
-) -> ([f64; 3], f64) {
-    let at = |p: [f64; 3]| (p, f(&p));
-    let mut simplex: Vec<([f64; 3], f64)> = vec![at(start)];
-    for k in 0..3 {
+) -> ([f64; N], f64) {
+    let at = |p: [f64; N]| (p, f(&p));
+    let mut simplex: Vec<([f64; N], f64)> = vec![at(start)];
+    for k in 0..N {
         let mut p = start;
         p[k] += scale[k];
         simplex.push(at(p));
     }
-    let mut used = 4;
-    let combine = |a: &[f64; 3], b: &[f64; 3], t: f64| -> [f64; 3] {
-        [0, 1, 2].map(|k| a[k] + t * (b[k] - a[k]))
+    let mut used = N + 1;
+    let combine = |a: &[f64; N], b: &[f64; N], t: f64| -> [f64; N] {
+        std::array::from_fn(|k| a[k] + t * (b[k] - a[k]))
     };
     while used + 2 <= evaluations {
         simplex.sort_by(|a, b| a.1.total_cmp(&b.1));
-        let worst = simplex[3];
-        let centroid =
-            [0, 1, 2].map(|k| (simplex[0].0[k] + simplex[1].0[k] + simplex[2].0[k]) / 3.0);
+        let worst = simplex[N];
+        let centroid: [f64; N] =
+            std::array::from_fn(|k| simplex[..N].iter().map(|v| v.0[k]).sum::<f64>() / N as f64);
         let reflected = at(combine(&centroid, &worst.0, -1.0));
         used += 1;
         if reflected.1 < simplex[0].1 {
             let expanded = at(combine(&centroid, &worst.0, -2.0));
             used += 1;
-            simplex[3] = if expanded.1 < reflected.1 {
+            simplex[N] = if expanded.1 < reflected.1 {
                 expanded
             } else {
                 reflected
             };
-        } else if reflected.1 < simplex[2].1 {
-            simplex[3] = reflected;
+        } else if reflected.1 < simplex[N - 1].1 {
+            simplex[N] = reflected;
         } else {
             let contracted = at(combine(&centroid, &worst.0, 0.5));
             used += 1;
             if contracted.1 < worst.1 {
-                simplex[3] = contracted;
+                simplex[N] = contracted;
             } else {
                 let best = simplex[0].0;
                 for v in simplex.iter_mut().skip(1) {
