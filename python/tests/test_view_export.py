@@ -376,7 +376,7 @@ def test_the_view_of_a_fleet_folder_in_a_real_browser(run_cli, tmp_path):
         stats = driver.execute_script("return window.kesslerView.canvasStats()")
         assert stats["webgl"] and stats["lit"] > 0.03, stats
         shown = driver.execute_script("return window.kesslerView.missions()")
-        assert len(shown) == len(files) == 16
+        assert len(shown) == len(files) > 1
         assert sum(len(m["targets"]) for m in shown) == 123
         # The page's costs are the checker's: J = Σ missions (check.txt ends with it).
         j_checked = float((BEST / "check.txt").read_text().strip().splitlines()[-1].split()[2])
@@ -416,18 +416,19 @@ def test_a_fleet_folder_exports_one_spacecraft_per_mission(run_cli, tmp_path):
     run_cli("export", BEST, "--format", "oem", "--step-s", 3600, "--out", oem)
     text = oem.read_text()
     names = {line.split("=", 1)[1].strip() for line in text.splitlines() if line.startswith("OBJECT_ID")}
-    assert names == {f"KESSLER-SC-{k:02}" for k in range(1, 17)}
+    files = sorted(BEST.glob("mission-*.txt"))
+    assert names == {f"KESSLER-SC-{k:02}" for k in range(1, len(files) + 1)}
     czml = tmp_path / "fleet.czml"
     run_cli("export", BEST, "--format", "czml", "--step-s", 3600, "--out", czml)
     packets = json.loads(czml.read_text())
     craft = [p for p in packets if p["id"].startswith("spacecraft-")]
-    assert len(craft) == 16
+    assert len(craft) == len(files)
     assert len([p for p in packets if p["id"].startswith("target-")]) == 123
     csv_path = tmp_path / "fleet.csv"
     run_cli("export", BEST, "--format", "csv", "--step-s", 3600, "--out", csv_path)
     with csv_path.open() as f:
         rows = list(csv.DictReader(f))
-    assert {r["spacecraft"] for r in rows} == {str(k) for k in range(1, 17)}
+    assert {r["spacecraft"] for r in rows} == {str(k) for k in range(1, len(files) + 1)}
     # Each mission's first event is its first rendezvous: the CSV's first state of that
     # spacecraft is there.
     for k, path in enumerate(sorted(BEST.glob("mission-*.txt"))):
