@@ -105,6 +105,10 @@ pub struct CheckArgs {
     /// Replace an existing report.
     #[arg(long)]
     pub force: bool,
+    /// Check a partial set of missions: exit 0 when they keep every rule, though some targets
+    /// are not removed (without it an incomplete campaign is not a valid one).
+    #[arg(long)]
+    pub partial: bool,
 }
 
 pub fn run(c: &FleetCommand) -> Result<()> {
@@ -348,7 +352,12 @@ fn run_check(a: &CheckArgs) -> Result<()> {
         write_fleet_report(&problem, &report, &a.dir, &command.join(" "))?;
     }
     emit(&report_text(&report))?;
-    if !report.is_valid() {
+    let accepted = if a.partial {
+        report.rules_kept()
+    } else {
+        report.is_valid()
+    };
+    if !accepted {
         std::process::exit(1);
     }
     Ok(())

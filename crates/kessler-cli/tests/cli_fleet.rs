@@ -96,6 +96,20 @@ fn solve_check_resume_and_refuse() {
         text(&o)
     );
 
+    // Checked against a problem with two targets more, the campaign is incomplete: not
+    // valid, and said so; --partial checks the missions that are there.
+    let more = format!("{IDS},1,2");
+    let o = kessler(&["fleet", "check", out_s, "--debris", &more]);
+    assert!(!o.status.success(), "{}", text(&o));
+    assert!(
+        text(&o).contains("INCOMPLETE: 2 target(s) no mission removes (1 2)")
+            && text(&o).contains("10 of 12 targets removed (incomplete)"),
+        "{}",
+        text(&o)
+    );
+    let o = kessler(&["fleet", "check", out_s, "--debris", &more, "--partial"]);
+    assert!(o.status.success(), "{}", text(&o));
+
     // A broken file: the check fails and names the rule.
     let m1 = out.join("mission-01.txt");
     let body = std::fs::read_to_string(&m1).unwrap();

@@ -68,12 +68,24 @@ pub struct CampaignReport {
     pub violations: Vec<Violation>,
     pub removed: usize,
     pub targets: usize,
+    /// The problem's targets no mission removes (ids, in the problem's order).
+    pub missing: Vec<u32>,
     pub j_meur: f64,
 }
 
 impl CampaignReport {
+    /// Every rule kept and every target removed: a campaign of the problem.
     pub fn is_valid(&self) -> bool {
+        self.rules_kept() && self.is_complete()
+    }
+
+    /// Every rule kept by the missions there are (a partial set may be checked so).
+    pub fn rules_kept(&self) -> bool {
         self.violations.is_empty() && self.missions.iter().all(|m| m.violations.is_empty())
+    }
+
+    pub fn is_complete(&self) -> bool {
+        self.missing.is_empty()
     }
 }
 
@@ -485,12 +497,19 @@ pub fn check_campaign(
     }
     seen.sort();
     seen.dedup_by(|a, b| a.0 == b.0);
+    let missing = problem
+        .targets
+        .iter()
+        .map(|t| t.id)
+        .filter(|id| seen.binary_search_by(|(s, _)| s.cmp(id)).is_err())
+        .collect();
     let j_meur = reports.iter().filter_map(|m| m.cost_meur).sum();
     CampaignReport {
         missions: reports,
         violations,
         removed: seen.len(),
         targets: problem.targets.len(),
+        missing,
         j_meur,
     }
 }
@@ -557,12 +576,26 @@ pub fn report_text(r: &CampaignReport) -> String {
     for v in &r.violations {
         out.push_str(&format!("BROKEN {v}\n"));
     }
+    if !r.missing.is_empty() {
+        let ids: Vec<String> = r.missing.iter().take(20).map(|t| t.to_string()).collect();
+        let more = if r.missing.len() > 20 { " …" } else { "" };
+        out.push_str(&format!(
+            "INCOMPLETE: {} target(s) no mission removes ({}{more}): a campaign removes every target\n",
+            r.missing.len(),
+            ids.join(" ")
+        ));
+    }
     let broken = r.violations.len() + r.missions.iter().map(|m| m.violations.len()).sum::<usize>();
     out.push_str(&format!(
-        "{} missions, {} of {} targets removed, {}\n",
+        "{} missions, {} of {} targets removed{}, {}\n",
         r.missions.len(),
         r.removed,
         r.targets,
+        if r.missing.is_empty() {
+            ""
+        } else {
+            " (incomplete)"
+        },
         if broken == 0 {
             "every rule kept".to_string()
         } else {

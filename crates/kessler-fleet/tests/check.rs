@@ -100,6 +100,30 @@ fn the_small_instance_is_solved_and_every_broken_rule_is_caught() {
     assert!((j - good.j_meur).abs() < 1e-9 && j > 55.0 * files.len() as f64);
     let text = report_text(&good);
     assert!(text.trim_end().lines().last().unwrap().starts_with("J = "));
+    assert!(good.is_complete() && good.missing.is_empty());
+
+    // A campaign with a mission file missing keeps every rule but is not a campaign of the
+    // problem: it says which targets are left, and is not valid.
+    let partial = check(&p, &files[1..]);
+    assert!(partial.rules_kept() && !partial.is_complete() && !partial.is_valid());
+    let left: Vec<u32> = good
+        .missions
+        .iter()
+        .find(|m| m.file == files[0].0)
+        .unwrap()
+        .targets
+        .clone();
+    let mut missing = partial.missing.clone();
+    missing.sort_unstable();
+    let mut want = left;
+    want.sort_unstable();
+    assert_eq!(missing, want);
+    let text = report_text(&partial);
+    assert!(
+        text.contains("INCOMPLETE") && text.contains("(incomplete)"),
+        "{text}"
+    );
+    assert!(partial.j_meur < good.j_meur);
 
     // The longest mission is the one edited.
     let k = (0..files.len())
