@@ -37,3 +37,20 @@ pub(crate) fn uct_child(
     }
     pick
 }
+
+/// A tree node as UCT sees it.
+pub(crate) trait UctNode {
+    fn stats(&self) -> ChildStats;
+}
+
+/// The child of `parent` (a node of `tree`, its children's indices in `children`) that UCT
+/// picks: [`uct_child`] over their stats.
+pub(crate) fn uct_pick<N: UctNode>(
+    tree: &[N],
+    parent_visits: u32,
+    children: &[usize],
+    exploration: f64,
+) -> Option<usize> {
+    let stats = children.iter().map(|&c| tree[c].stats());
+    uct_child(parent_visits, stats, exploration).map(|i| children[i])
+}

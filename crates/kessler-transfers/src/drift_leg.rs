@@ -280,15 +280,10 @@ pub fn fly(
     to: &dyn Target,
     earliest_depart_day: f64,
     arrive_day: f64,
-    [
-        delta_a_km,
-        delta_i_rad,
-        delta_raan_rad,
-        along_km_s,
-        radial_km_s,
-    ]: [f64; 5],
+    params: [f64; 5],
     options: &DriftLegOptions,
 ) -> Result<DriftLeg, DriftLegError> {
+    let delta_a_km = params[0];
     let mu = model.mu_km3_s2;
     let b_mean = to.mean_orbit();
     let period_b_s = TAU * (b_mean.a_km.powi(3) / mu).sqrt();
@@ -298,14 +293,7 @@ pub fn fly(
             days: total_s / DAY_S,
         });
     }
-    let mut dep = departure(
-        model,
-        from,
-        earliest_depart_day,
-        delta_i_rad,
-        delta_raan_rad,
-    );
-    dep.e_shape_km_s = (along_km_s, radial_km_s);
+    let dep = departure(model, from, earliest_depart_day, &params);
     let b_end = to.state_at(model, arrive_day);
     let drift = Drift {
         model,
@@ -375,13 +363,14 @@ struct Departure {
     e_shape_km_s: (f64, f64),
 }
 
+/// The departure of a leg with `params` (see [`fly`]).
 fn departure(
     model: &J2Model,
     from: &dyn Target,
     earliest_depart_day: f64,
-    delta_i_rad: f64,
-    delta_raan_rad: f64,
+    params: &[f64; 5],
 ) -> Departure {
+    let [_, delta_i_rad, delta_raan_rad, along_km_s, radial_km_s] = *params;
     let mu = model.mu_km3_s2;
     // The drift plane, from A's plane at the earliest departure.
     let s0 = from.state_at(model, earliest_depart_day);
@@ -422,7 +411,7 @@ fn departure(
         a_osc,
         half_s,
         mid_day: depart_day + half_s / DAY_S,
-        e_shape_km_s: (0.0, 0.0),
+        e_shape_km_s: (along_km_s, radial_km_s),
     }
 }
 

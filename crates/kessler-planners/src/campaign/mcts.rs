@@ -205,13 +205,7 @@ fn select(
         if tree[k].untried.as_ref().is_some_and(|u| !u.is_empty()) || tree[k].children.is_empty() {
             break;
         }
-        let stats = tree[k].children.iter().map(|&c| crate::uct::ChildStats {
-            visits: tree[c].visits,
-            value: tree[c].value,
-            exhausted: tree[c].exhausted,
-        });
-        let pick =
-            crate::uct::uct_child(tree[k].visits, stats, exploration).map(|i| tree[k].children[i]);
+        let pick = crate::uct::uct_pick(tree, tree[k].visits, &tree[k].children, exploration);
         let Some(c) = pick else { break };
         k = c;
     }
@@ -254,5 +248,15 @@ fn back_up(tree: &mut [Node], k: usize, value: f64) {
             tree[u].exhausted = true;
         }
         up = tree[u].parent;
+    }
+}
+
+impl crate::uct::UctNode for Node {
+    fn stats(&self) -> crate::uct::ChildStats {
+        crate::uct::ChildStats {
+            visits: self.visits,
+            value: self.value,
+            exhausted: self.exhausted,
+        }
     }
 }

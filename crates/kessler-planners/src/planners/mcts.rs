@@ -243,13 +243,7 @@ fn greedy_incumbent(ctx: &PlanContext<'_>) -> Result<Option<(Vec<usize>, f64)>, 
 fn select(tree: &[Node], exploration: f64) -> usize {
     let mut k = 0;
     while tree[k].untried.is_empty() && !tree[k].children.is_empty() {
-        let stats = tree[k].children.iter().map(|&c| crate::uct::ChildStats {
-            visits: tree[c].visits,
-            value: tree[c].value,
-            exhausted: tree[c].exhausted,
-        });
-        let pick =
-            crate::uct::uct_child(tree[k].visits, stats, exploration).map(|i| tree[k].children[i]);
+        let pick = crate::uct::uct_pick(tree, tree[k].visits, &tree[k].children, exploration);
         // Not exhausted, so some child is not.
         let Some(c) = pick else { break };
         k = c;
@@ -309,5 +303,15 @@ fn back_up(tree: &mut [Node], k: usize, value: f64) {
             tree[u].exhausted = true;
         }
         up = tree[u].parent;
+    }
+}
+
+impl crate::uct::UctNode for Node {
+    fn stats(&self) -> crate::uct::ChildStats {
+        crate::uct::ChildStats {
+            visits: self.visits,
+            value: self.value,
+            exhausted: self.exhausted,
+        }
     }
 }
