@@ -136,6 +136,19 @@ fn solve_check_resume_and_refuse() {
     );
 
     // Bad input: a clear error, no panic.
+    for (flag, value, says) in [
+        ("--beam", "0", "beam_width is 0"),
+        ("--pilot", "0", "pilot_candidates is 0"),
+    ] {
+        let o = kessler(&[
+            "fleet", "solve", "--debris", IDS, "--out", out_s, "--quick", flag, value,
+        ]);
+        assert!(
+            !o.status.success() && text(&o).contains(says),
+            "{flag} {value}: {}",
+            text(&o)
+        );
+    }
     let o = kessler(&["fleet", "solve", "--debris", "1,x", "--out", out_s]);
     assert!(
         !o.status.success() && text(&o).contains("`x` is not a debris id"),

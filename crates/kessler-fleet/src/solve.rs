@@ -121,6 +121,10 @@ pub fn solve(
     spec: &SolveSpec,
     events: &(dyn Fn(CampaignEvent) + Sync),
 ) -> Result<FleetProblem, SolveError> {
+    // Before anything is read or written: a setting out of range is the first thing said.
+    for settings in &spec.settings {
+        settings.validate().map_err(SolveError::Io)?;
+    }
     let mut problem = spec
         .source
         .load()

@@ -40,6 +40,43 @@ pub struct SearchOptions {
     pub pilot_beam_width: usize,
 }
 
+impl SearchOptions {
+    /// Every setting within its range, or what is wrong (by field; `fleet solve`'s `--beam`
+    /// is `beam_width`, its `--pilot` `pilot_candidates`).
+    pub fn validate(&self) -> Result<(), String> {
+        let count = |name: &str, v: usize, max: usize| {
+            if (1..=max).contains(&v) {
+                Ok(())
+            } else {
+                Err(format!(
+                    "the search's {name} is {v}: it must be in 1..={max}"
+                ))
+            }
+        };
+        count("beam_width", self.beam_width, 4096)?;
+        count("children_per_chain", self.children_per_chain, 256)?;
+        count("pilot_candidates", self.pilot_candidates, 256)?;
+        count("pilot_beam_width", self.pilot_beam_width, 4096)?;
+        let number = |name: &str, v: f64, lo: f64, hi: f64| {
+            if v.is_finite() && (lo..=hi).contains(&v) {
+                Ok(())
+            } else {
+                Err(format!(
+                    "the search's {name} is {v}: it must be a number in [{lo}, {hi}]"
+                ))
+            }
+        };
+        number("day_price_km_s", self.day_price_km_s, 0.0, 1.0)?;
+        number("arrival_step_days", self.arrival_step_days, 0.01, 30.0)?;
+        number("min_transfer_days", self.min_transfer_days, 0.0, 30.0)?;
+        number("dv_calibration", self.dv_calibration, 0.1, 10.0)?;
+        number("max_launch_kg", self.max_launch_kg, 1.0, 1e6)?;
+        number("max_transfer_km_s", self.max_transfer_km_s, 0.0, 10.0)?;
+        number("targets_per_mission", self.targets_per_mission, 1.0, 1000.0)?;
+        number("time_slack", self.time_slack, 0.01, 100.0)
+    }
+}
+
 impl Default for SearchOptions {
     fn default() -> Self {
         Self {
