@@ -229,13 +229,6 @@ fn run_solve(a: &SolveArgs) -> Result<()> {
         pilot_candidates: a.pilot.unwrap_or(if a.quick { 4 } else { 8 }),
         ..SearchOptions::default()
     };
-    base.validate().map_err(|e| {
-        anyhow::anyhow!(
-            "--beam {} / --pilot {}: {e}",
-            base.beam_width,
-            base.pilot_candidates
-        )
-    })?;
     let settings = if a.quick {
         vec![base]
     } else {

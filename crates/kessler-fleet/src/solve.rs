@@ -123,7 +123,9 @@ pub fn solve(
 ) -> Result<FleetProblem, SolveError> {
     // Before anything is read or written: a setting out of range is the first thing said.
     for settings in &spec.settings {
-        settings.validate().map_err(SolveError::Io)?;
+        settings
+            .validate()
+            .map_err(|e| SolveError::Io(e.to_string()))?;
     }
     let mut problem = spec
         .source

@@ -1,6 +1,8 @@
 //! The leg estimate against flown J2 drift legs on a random sample of GTOC9 pairs and times
 //! (issue 26, deliverable 3). Pairs whose estimate exceeds the search's cap are redrawn: the
-//! estimate only has to rank what the search may choose.
+//! estimate only has to rank what the search may choose. It also says where the flown legs
+//! spend more than the estimate: the estimate's departure and arrival burns against the flown
+//! leg's departure side (departure + raise) and arrival side (the final arc's two burns).
 //!
 //!     cargo run --release -p kessler-planners --example fleet_estimate_error -- 80 1
 
@@ -8,14 +10,17 @@ use kessler_orbits::gtoc9::builtin_debris;
 use kessler_planners::fleet::FleetProblem;
 use kessler_planners::fleet::planned::SearchOptions;
 use kessler_planners::fleet::realize::fly_transfer;
-use kessler_transfers::drift_leg::{DriftLegOptions, estimate_transfer};
+use kessler_transfers::drift_leg::{DriftEstimate, DriftLegOptions, estimate_transfer};
 use rand_chacha::ChaCha8Rng;
 use rand_chacha::rand_core::{RngCore, SeedableRng};
 use rayon::prelude::*;
 
 /// A drawn leg: from target, to target, arrival day at the first, days of the leg, and the
 /// estimated Δv, km/s.
-type Case = (usize, usize, f64, f64, f64);
+type Case = (usize, usize, f64, f64, DriftEstimate);
+
+/// A leg that flew: its estimate, and its flown Δv, departure side and arrival side.
+type Flown = (DriftEstimate, f64, f64, f64);
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
@@ -28,22 +33,33 @@ fn main() {
     let p = FleetProblem::gtoc9(&debris);
     let cases = draw_cases(&p, n, seed);
     let opts = DriftLegOptions::default();
-    let flown: Vec<(f64, Option<f64>)> = cases
+    let flown: Vec<Flown> = cases
         .par_iter()
-        .map(|&(a, b, t, days, est)| {
-            (
-                est,
-                fly_transfer(&p, a, b, t, t + days, &opts)
-                    .ok()
-                    .map(|l| l.dv_km_s),
-            )
+        .filter_map(|&(a, b, t, days, est)| {
+            let l = fly_transfer(&p, a, b, t, t + days, &opts).ok()?;
+            let departure = l.depart.dv_km_s.length() + l.raise.dv_km_s.length();
+            let arrival = l.dsm.dv_km_s.length() + l.arrive.dv_km_s.length();
+            Some((est, l.dv_km_s, departure, arrival))
         })
         .collect();
-    let ok: Vec<(f64, f64)> = flown
-        .iter()
-        .filter_map(|&(e, f)| f.map(|f| (e, f)))
-        .collect();
+    let ok: Vec<(f64, f64)> = flown.iter().map(|f| (f.0.dv_km_s, f.1)).collect();
     print_report(n, seed, &ok);
+    print_sides(&flown);
+}
+
+/// Prints the estimate's two burns against the flown leg's two sides, summed over the legs.
+fn print_sides(flown: &[Flown]) {
+    let sum = |f: &dyn Fn(&Flown) -> f64| flown.iter().map(f).sum::<f64>() * 1e3;
+    let (ed, ea) = (sum(&|f| f.0.departure_km_s), sum(&|f| f.0.arrival_km_s));
+    let (fd, fa) = (sum(&|f| f.2), sum(&|f| f.3));
+    println!(
+        "departure side (departure + raise): estimate {ed:.1} m/s, flown {fd:.1} m/s ({:.3}×)",
+        fd / ed
+    );
+    println!(
+        "arrival side (final arc's two burns): estimate {ea:.1} m/s, flown {fa:.1} m/s ({:.3}×)",
+        fa / ea
+    );
 }
 
 /// `n` random legs whose estimate is within the search's cap, drawn from `seed`.
@@ -66,9 +82,8 @@ fn draw_cases(p: &FleetProblem, n: usize, seed: u64) -> Vec<Case> {
             &p.targets[b].mean,
             arrive_a + 5.0,
             arrive_a + days,
-        )
-        .dv_km_s;
-        if est <= cap {
+        );
+        if est.dv_km_s <= cap {
             cases.push((a, b, arrive_a, days, est));
         }
     }

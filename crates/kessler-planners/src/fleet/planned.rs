@@ -40,39 +40,54 @@ pub struct SearchOptions {
     pub pilot_beam_width: usize,
 }
 
+/// A search setting out of its range: which field of [`SearchOptions`], its value, and the
+/// range it must be in.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("the search's {field} is {value}: it must be {range}")]
+pub struct SettingError {
+    pub field: &'static str,
+    pub value: String,
+    pub range: String,
+}
+
 impl SearchOptions {
-    /// Every setting within its range, or what is wrong (by field; `fleet solve`'s `--beam`
-    /// is `beam_width`, its `--pilot` `pilot_candidates`).
-    pub fn validate(&self) -> Result<(), String> {
-        let count = |name: &str, v: usize, max: usize| {
+    /// Every setting within its range, or the first that is not (by field; `fleet solve`'s
+    /// `--beam` is `beam_width`, its `--pilot` `pilot_candidates`; the fleet planners'
+    /// options name them as `FleetOptions` does).
+    pub fn validate(&self) -> Result<(), SettingError> {
+        let count = |field: &'static str, v: usize, max: usize| {
             if (1..=max).contains(&v) {
                 Ok(())
             } else {
-                Err(format!(
-                    "the search's {name} is {v}: it must be in 1..={max}"
-                ))
+                Err(SettingError {
+                    field,
+                    value: v.to_string(),
+                    range: format!("in 1..={max}"),
+                })
             }
         };
         count("beam_width", self.beam_width, 4096)?;
         count("children_per_chain", self.children_per_chain, 256)?;
         count("pilot_candidates", self.pilot_candidates, 256)?;
         count("pilot_beam_width", self.pilot_beam_width, 4096)?;
-        let number = |name: &str, v: f64, lo: f64, hi: f64| {
+        let number = |field: &'static str, v: f64, lo: f64, hi: f64| {
             if v.is_finite() && (lo..=hi).contains(&v) {
                 Ok(())
             } else {
-                Err(format!(
-                    "the search's {name} is {v}: it must be a number in [{lo}, {hi}]"
-                ))
+                Err(SettingError {
+                    field,
+                    value: v.to_string(),
+                    range: format!("a number in {lo}..={hi}"),
+                })
             }
         };
+        number("targets_per_mission", self.targets_per_mission, 1.0, 1000.0)?;
         number("day_price_km_s", self.day_price_km_s, 0.0, 1.0)?;
         number("arrival_step_days", self.arrival_step_days, 0.01, 30.0)?;
         number("min_transfer_days", self.min_transfer_days, 0.0, 30.0)?;
         number("dv_calibration", self.dv_calibration, 0.1, 10.0)?;
         number("max_launch_kg", self.max_launch_kg, 1.0, 1e6)?;
         number("max_transfer_km_s", self.max_transfer_km_s, 0.0, 10.0)?;
-        number("targets_per_mission", self.targets_per_mission, 1.0, 1000.0)?;
         number("time_slack", self.time_slack, 0.01, 100.0)
     }
 }

@@ -78,37 +78,17 @@ impl FleetOptions {
     }
 
     pub fn validate(&self, planner: &str) -> Result<(), PlanError> {
-        let count = |option: &'static str, v: usize, max: usize| {
-            if (1..=max).contains(&v) {
-                Ok(())
-            } else {
-                Err(bad_option(
-                    planner,
-                    option,
-                    format!("{v} must be in 1..={max}"),
-                ))
-            }
-        };
-        count("beam", self.beam, 4096)?;
-        count("children", self.children, 256)?;
-        count("pilot", self.pilot, 256)?;
-        count("pilot_beam", self.pilot_beam, 4096)?;
-        let t = self.targets_per_mission;
-        if !(t.is_finite() && (1.0..=1000.0).contains(&t)) {
-            return Err(bad_option(
-                planner,
-                "targets_per_mission",
-                format!("{t} must be a number in 1..=1000"),
-            ));
-        }
-        let p = self.day_price_km_s;
-        if !(p.is_finite() && (0.0..=1.0).contains(&p)) {
-            return Err(bad_option(
-                planner,
-                "day_price_km_s",
-                format!("{p} must be a number in 0..=1"),
-            ));
-        }
+        // The search's own check, said with these options' names.
+        self.search().validate().map_err(|e| {
+            let option = match e.field {
+                "beam_width" => "beam",
+                "children_per_chain" => "children",
+                "pilot_candidates" => "pilot",
+                "pilot_beam_width" => "pilot_beam",
+                field => field,
+            };
+            bad_option(planner, option, format!("{} must be {}", e.value, e.range))
+        })?;
         if let Some(x) = self
             .refine_shifts_days
             .iter()
