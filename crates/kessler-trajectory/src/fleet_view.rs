@@ -132,8 +132,15 @@ fn target_track(
     Ok(track)
 }
 
-/// One transfer of a mission, from its events: the Δv of its impulses.
+/// One transfer of a mission, from its events: its targets (problem indices), when the
+/// spacecraft reached the first, left it and reached the second (s after t0), and the Δv of
+/// its impulses.
 struct Transfer {
+    from: usize,
+    to: usize,
+    previous_arrive_s: f64,
+    depart_s: f64,
+    arrive_s: f64,
     dv_km_s: f64,
     first_km_s: f64,
     last_km_s: f64,
@@ -154,13 +161,19 @@ fn transfers(events: &[MissionEvent]) -> Vec<Transfer> {
             .find(|&d| events[d].object == Some(at))
             .unwrap_or(j);
         let dv: Vec<f64> = events[d..=m].iter().map(|e| e.dv_km_s.length()).collect();
+        let to = events[m].object.unwrap_or(at);
         out.push(Transfer {
+            from: at,
+            to,
+            previous_arrive_s: events[j].t_s,
+            depart_s: events[d].t_s,
+            arrive_s: events[m].t_s,
             dv_km_s: dv.iter().sum(),
             first_km_s: dv[0],
             last_km_s: dv[dv.len() - 1],
             impulses: dv.iter().filter(|&&x| x > 0.0).count(),
         });
-        at = events[m].object.unwrap_or(at);
+        at = to;
         j = m;
     }
     out
@@ -185,7 +198,7 @@ fn fleet_plan_json(
     let step_s = ((flying / CHASER_BUDGET / 60.0).ceil() * 60.0).max(MIN_CHASER_STEP_S);
     let segments = segments_json(traj, step_s)?;
     let transfer_list: Vec<Vec<Transfer>> = p.missions.iter().map(|m| transfers(m)).collect();
-    let legs = legs_json(problem, traj, &transfer_list);
+    let legs = legs_json(problem, &transfer_list);
     let missions = missions_json(problem, fleet, p, traj, &transfer_list);
     let total_dv: f64 = transfer_list.iter().flatten().map(|t| t.dv_km_s).sum();
     let cost: Option<f64> = missions
@@ -297,65 +310,38 @@ fn segments_json(traj: &Trajectory, step_s: f64) -> Result<Vec<Value>, Trajector
     Ok(segments)
 }
 
-/// Each transfer (a leg of the page): its ends, times and Δv.
-fn legs_json(problem: &Problem, traj: &Trajectory, transfer_list: &[Vec<Transfer>]) -> Vec<Value> {
+/// Each transfer (a leg of the page), mission by mission: its ends, times and Δv.
+fn legs_json(problem: &Problem, transfer_list: &[Vec<Transfer>]) -> Vec<Value> {
     let t0 = problem.t0();
     let utc = |s: f64| utc_after(&t0, s);
     let stay_s = problem.rules().service_s;
+    let name = |i: usize| origin_name(problem, Origin::Object(i));
     let mut legs = Vec::new();
-    for seg in traj.segments() {
-        let Some(k) = seg
-            .leg
-            .filter(|&k| seg.kind == SegmentKind::Leg && k == legs.len())
-        else {
-            continue;
-        };
-        // The pieces of this leg: from its first impulse to its rendezvous.
-        let pieces: Vec<_> = traj
-            .segments()
-            .iter()
-            .filter(|s| s.kind == SegmentKind::Leg && s.leg == Some(k))
-            .collect();
-        let arrive_s = pieces.last().map_or(seg.end_s, |s| s.end_s);
-        let previous_arrive_s = traj
-            .segments()
-            .iter()
-            .rev()
-            .find(|s| s.kind == SegmentKind::Coast && s.end_s <= seg.start_s)
-            .map_or(seg.start_s, |s| s.start_s);
-        let ready_s = (previous_arrive_s + stay_s).min(seg.start_s);
-        let mission_first = traj
-            .segments()
-            .iter()
-            .filter(|s| s.spacecraft == seg.spacecraft && s.kind == SegmentKind::Leg)
-            .filter_map(|s| s.leg)
-            .min()
-            .unwrap_or(k);
-        let tr = transfer_list
-            .get(seg.spacecraft)
-            .and_then(|t| t.get(k - mission_first));
-        let to = seg.to.map(|d| d.origin()).unwrap_or(seg.at);
-        legs.push(json!({
-            "from": origin_name(problem, seg.at),
-            "to": origin_name(problem, to),
-            "from_track": object_track(seg.at),
-            "to_track": object_track(to),
-            "refuel": false,
-            "mission": seg.spacecraft,
-            "previous_arrive_s": previous_arrive_s,
-            "ready_s": ready_s,
-            "depart_s": seg.start_s,
-            "arrive_s": arrive_s,
-            "depart_utc": utc(seg.start_s),
-            "arrive_utc": utc(arrive_s),
-            "wait_s": seg.start_s - ready_s,
-            "tof_s": arrive_s - seg.start_s,
-            "revs": Value::Null,
-            "impulses": tr.map_or(0, |t| t.impulses),
-            "dv_km_s": tr.map_or(0.0, |t| t.dv_km_s),
-            "dv_depart_km_s": tr.map_or(0.0, |t| t.first_km_s),
-            "dv_arrive_km_s": tr.map_or(0.0, |t| t.last_km_s),
-        }));
+    for (mission, transfers) in transfer_list.iter().enumerate() {
+        for t in transfers {
+            let ready_s = (t.previous_arrive_s + stay_s).min(t.depart_s);
+            legs.push(json!({
+                "from": name(t.from),
+                "to": name(t.to),
+                "from_track": t.from,
+                "to_track": t.to,
+                "refuel": false,
+                "mission": mission,
+                "previous_arrive_s": t.previous_arrive_s,
+                "ready_s": ready_s,
+                "depart_s": t.depart_s,
+                "arrive_s": t.arrive_s,
+                "depart_utc": utc(t.depart_s),
+                "arrive_utc": utc(t.arrive_s),
+                "wait_s": t.depart_s - ready_s,
+                "tof_s": t.arrive_s - t.depart_s,
+                "revs": Value::Null,
+                "impulses": t.impulses,
+                "dv_km_s": t.dv_km_s,
+                "dv_depart_km_s": t.first_km_s,
+                "dv_arrive_km_s": t.last_km_s,
+            }));
+        }
     }
     legs
 }
