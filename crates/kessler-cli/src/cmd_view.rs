@@ -8,8 +8,9 @@ use std::path::{Path, PathBuf};
 use anyhow::{Result, bail};
 use clap::{Args, ValueEnum};
 use kessler_planfile::file::{AnyPlanFile, PlanFile, read_any_plan_file};
-use kessler_planners::scenario::AnyScenario;
-use kessler_planners::{NamedPlanner, Problem};
+use kessler_planners::fleet::realize::FlownMission;
+use kessler_planners::scenario::{AnyScenario, ProblemSource};
+use kessler_planners::{NamedPlanner, Plan, Problem};
 use kessler_trajectory::export::{DEFAULT_STEP_S, ExportFormat, ExportMeta, export};
 use kessler_trajectory::fleet_view::{FleetViewPlan, fleet_view_html};
 use kessler_trajectory::trajectory::{MissionEvent, Trajectory, flown_events};
@@ -97,14 +98,7 @@ fn read_shown(path: &Path, scenario: Option<&Path>) -> Result<Shown> {
             let plans = file
                 .plans
                 .iter()
-                .map(|p| {
-                    let missions = p
-                        .missions
-                        .iter()
-                        .map(|m| flown_events(&file.problem, m))
-                        .collect();
-                    (p.planner.clone(), missions)
-                })
+                .map(|p| (p.planner.clone(), events_of(&file.problem, &p.missions)))
                 .collect();
             Shown::Fleet {
                 problem: file.problem,
@@ -124,24 +118,15 @@ fn planned_now(scenario_path: &Path, spec: Option<&str>, args: &ViewArgs) -> Res
     let planners =
         crate::planner_spec::build_list(spec, args.policy.as_deref(), scenario.objective())?;
     let problem = scenario.problem()?;
-    let mut plans = Vec::new();
-    for NamedPlanner { label, planner, .. } in &planners {
-        match kessler_eval::run_planner(&scenario, planner.as_ref(), args.seed) {
-            Ok((plan, _)) => {
-                let stops: Vec<_> = plan.stops.iter().map(|s| s.0).collect();
-                let flight = problem.fly(&stops, true)?;
-                plans.push(kessler_planfile::file::FlownPlan {
-                    planner: label.clone(),
-                    stops,
-                    flight,
-                });
-            }
-            Err(e) => eprintln!("warning: {label}: {e:#} (left out of the page)"),
-        }
-    }
-    if plans.is_empty() {
-        bail!("no plan to show: every planner failed");
-    }
+    let plans = each_planned(&scenario, &planners, args.seed, |label, plan| {
+        let stops: Vec<_> = plan.stops.iter().map(|s| s.0).collect();
+        let flight = problem.fly(&stops, true)?;
+        Ok(kessler_planfile::file::FlownPlan {
+            planner: label.to_string(),
+            stops,
+            flight,
+        })
+    })?;
     Ok(Shown::Legs(PlanFile {
         scenario,
         problem,
@@ -161,22 +146,38 @@ fn fleet_planned_now(
         kessler_planners::Objective::MinCost,
     )?;
     let problem = fleet.problem()?;
-    let mut plans = Vec::new();
-    for NamedPlanner { label, planner, .. } in &planners {
-        match kessler_eval::run_planner(fleet, planner.as_ref(), args.seed) {
-            Ok((plan, _)) => {
-                let stops = kessler_planners::fleet::fleet_stops(&plan.stops);
-                let missions = problem.fly_fleet_missions(&stops)?;
-                let events = missions.iter().map(|m| flown_events(&problem, m)).collect();
-                plans.push((label.clone(), events));
-            }
+    let plans = each_planned(fleet, &planners, args.seed, |label, plan| {
+        let stops = kessler_planners::fleet::fleet_stops(&plan.stops);
+        let missions = problem.fly_fleet_missions(&stops)?;
+        Ok((label.to_string(), events_of(&problem, &missions)))
+    })?;
+    Ok(Shown::Fleet { problem, plans })
+}
+
+/// Each planner run on `scenario`, its plan made into what the page shows by `show`; a planner
+/// that fails is left out with a warning, and none left is an error.
+fn each_planned<S: ProblemSource + ?Sized, T>(
+    scenario: &S,
+    planners: &[NamedPlanner],
+    seed: u64,
+    mut show: impl FnMut(&str, Plan) -> Result<T>,
+) -> Result<Vec<T>> {
+    let mut shown = Vec::new();
+    for NamedPlanner { label, planner, .. } in planners {
+        match kessler_eval::run_planner(scenario, planner.as_ref(), seed) {
+            Ok((plan, _)) => shown.push(show(label, plan)?),
             Err(e) => eprintln!("warning: {label}: {e:#} (left out of the page)"),
         }
     }
-    if plans.is_empty() {
+    if shown.is_empty() {
         bail!("no plan to show: every planner failed");
     }
-    Ok(Shown::Fleet { problem, plans })
+    Ok(shown)
+}
+
+/// A fleet plan's missions as the events the page and the exports draw.
+fn events_of(problem: &Problem, missions: &[FlownMission]) -> Vec<Vec<MissionEvent>> {
+    missions.iter().map(|m| flown_events(problem, m)).collect()
 }
 
 pub fn run_view(args: &ViewArgs) -> Result<()> {
