@@ -11,7 +11,9 @@ use indicatif::{ProgressBar, ProgressStyle};
 use kessler_fleet::check::{check_dir, report_text};
 use kessler_fleet::published::{as_plans, parse_mtsdp};
 use kessler_fleet::report::write_fleet_report;
-use kessler_fleet::{CampaignReport, SolveSpec, recorded_source, refly, solve};
+use kessler_fleet::{
+    CampaignReport, SolveSpec, recorded_source, refly, refuse_input_in_output, solve,
+};
 use kessler_planners::fleet::campaign::{CampaignEvent, FlightOptions};
 use kessler_planners::fleet::planned::{PlannedCampaign, SearchOptions};
 use kessler_planners::fleet::search::variants;
@@ -33,6 +35,13 @@ pub enum FleetCommand {
     Refly(ReflyArgs),
 }
 
+/// The most a published campaign's file may hold (result741's final block is 60 kB).
+const MAX_PUBLISHED_BYTES: u64 = 16 << 20;
+
+/// The NLP's flights per leg in a full solve and a refly (measured on 10 legs: 300 gets
+/// within 0.4 % of what 900 gets; docs/gtoc9/README.md).
+const DEFAULT_NLP_EVALUATIONS: usize = 300;
+
 #[derive(Args, Debug)]
 pub struct ReflyArgs {
     /// MTS-DP's final block (testdata/gtoc9/mtsdp-result741-final.txt).
@@ -44,6 +53,10 @@ pub struct ReflyArgs {
     /// Flown-leg evaluations spent polishing each leg's drift orbit.
     #[arg(long, default_value_t = 80)]
     pub polish: usize,
+    /// Flights of each leg spent by the NLP over all its impulses (L-BFGS under the J2
+    /// flight, warm-started from the polished leg); 0: none.
+    #[arg(long, value_name = "N", default_value_t = DEFAULT_NLP_EVALUATIONS)]
+    pub nlp: usize,
     /// Replace what DIR holds.
     #[arg(long)]
     pub force: bool,
@@ -77,9 +90,19 @@ pub struct SolveArgs {
     /// completion of the campaign [default: 4 quick, 8 otherwise; 1: greedy].
     #[arg(long)]
     pub pilot: Option<usize>,
+    /// The search prices each leg at this many times its estimate (flown legs cost more than
+    /// the linear estimate; a mission flown over the propellant limit raises it and plans
+    /// again) [default: 1.45].
+    #[arg(long, value_name = "X")]
+    pub calibration: Option<f64>,
     /// Flown-leg evaluations spent polishing each leg's drift orbit [default: 20 quick, 80].
     #[arg(long)]
     pub polish: Option<usize>,
+    /// Flights of each leg spent by the NLP over all its impulses, once each mission's
+    /// epochs are chosen (L-BFGS under the J2 flight, warm-started from the polished leg)
+    /// [default: 0 quick, 300]; 0: none.
+    #[arg(long, value_name = "N")]
+    pub nlp: Option<usize>,
     /// The final refinement: each rendezvous epoch is tried this many days earlier and later
     /// (comma-separated), its two legs flown again [default: none quick, "-1,1" otherwise].
     #[arg(long, value_name = "DAYS")]
@@ -227,6 +250,9 @@ fn run_solve(a: &SolveArgs) -> Result<()> {
     let base = SearchOptions {
         beam_width: a.beam.unwrap_or(if a.quick { 24 } else { 64 }),
         pilot_candidates: a.pilot.unwrap_or(if a.quick { 4 } else { 8 }),
+        dv_calibration: a
+            .calibration
+            .unwrap_or(SearchOptions::default().dv_calibration),
         ..SearchOptions::default()
     };
     let settings = if a.quick {
@@ -236,6 +262,9 @@ fn run_solve(a: &SolveArgs) -> Result<()> {
     };
     let legs = DriftLegOptions {
         polish_evaluations: a.polish.unwrap_or(if a.quick { 20 } else { 80 }),
+        impulse_evaluations: a
+            .nlp
+            .unwrap_or(if a.quick { 0 } else { DEFAULT_NLP_EVALUATIONS }),
         ..DriftLegOptions::default()
     };
     let refine_shifts_days = match &a.refine_shifts {
@@ -301,8 +330,8 @@ fn parse_shifts(t: &str) -> Result<Vec<f64>> {
 }
 
 fn run_refly(a: &ReflyArgs) -> Result<()> {
-    let text = std::fs::read_to_string(&a.mtsdp)
-        .with_context(|| format!("reading {}", a.mtsdp.display()))?;
+    refuse_input_in_output(&a.mtsdp, &a.out, "--mtsdp").map_err(anyhow::Error::msg)?;
+    let text = kessler_io::read_text_bounded(&a.mtsdp, MAX_PUBLISHED_BYTES)?;
     let published = parse_mtsdp(&text, &a.mtsdp.display().to_string())?;
     let problem = FleetSource::gtoc9().load()?;
     let missions = as_plans(&problem, &published).map_err(anyhow::Error::msg)?;
@@ -314,6 +343,7 @@ fn run_refly(a: &ReflyArgs) -> Result<()> {
     let flight = FlightOptions {
         legs: DriftLegOptions {
             polish_evaluations: a.polish,
+            impulse_evaluations: a.nlp,
             ..DriftLegOptions::default()
         },
         refine_shifts_days: Vec::new(),
@@ -342,12 +372,17 @@ fn run_check(a: &CheckArgs) -> Result<()> {
     if let Some(ids) = &a.debris {
         reference.debris = Some(parse_ids(ids)?);
     }
+    // Before the check: a report that may not be written is said at once, and an input
+    // (the problem file) is never written over.
+    if a.report {
+        let problem_file = Path::new(&reference.problem);
+        for name in ["report.md", "gantt.png", "raan.png"] {
+            kessler_io::check_output(&a.dir.join(name), a.force, &[problem_file])?;
+        }
+    }
     let problem = reference.load()?;
     let report = check_dir(&problem, &a.dir)?;
     if a.report {
-        for name in ["report.md", "gantt.png", "raan.png"] {
-            kessler_io::check_output(&a.dir.join(name), a.force, &[])?;
-        }
         let command: Vec<String> = std::env::args().collect();
         write_fleet_report(&problem, &report, &a.dir, &command.join(" "))?;
     }

@@ -18,4 +18,4 @@ pub mod solve;
 pub use check::{CampaignReport, MissionReport, Violation, check_campaign, check_dir, report_text};
 pub use files::{MissionEvent, MissionFileError, mission_text, parse_mission};
 pub use report::write_fleet_report;
-pub use solve::{SolveError, SolveSpec, recorded_source, refly, solve};
+pub use solve::{SolveError, SolveSpec, recorded_source, refly, refuse_input_in_output, solve};

@@ -127,6 +127,8 @@ pub fn solve(
             .validate()
             .map_err(|e| SolveError::Io(e.to_string()))?;
     }
+    refuse_input_in_output(Path::new(&spec.source.problem), &spec.out, "--problem")
+        .map_err(SolveError::Io)?;
     let mut problem = spec
         .source
         .load()
@@ -158,6 +160,22 @@ pub fn solve(
     Ok(problem)
 }
 
+/// An input (`flag`'s file) inside the folder a fleet command writes, replaces and removes
+/// files in is refused before anything is written: it could be one of them (a mission file
+/// removed by `--force`, a report written over).
+pub fn refuse_input_in_output(input: &Path, out: &Path, flag: &str) -> Result<(), String> {
+    if input.is_file() && kessler_io::lies_under(input, out) {
+        return Err(format!(
+            "{flag} {} lies inside the output folder {}, where this command writes, replaces \
+             and removes files (mission files, report.md, check.txt, …): move it out, or \
+             write elsewhere",
+            input.display(),
+            out.display()
+        ));
+    }
+    Ok(())
+}
+
 /// Two stages, two fingerprints: the plan depends on the search's inputs, the mission files
 /// also on the flight's.
 fn check_fingerprints(spec: &SolveSpec, out: &Path) -> Result<(), SolveError> {
@@ -168,6 +186,7 @@ fn check_fingerprints(spec: &SolveSpec, out: &Path) -> Result<(), SolveError> {
     let flight_fp = search_fp
         .clone()
         .with("polish_evaluations", spec.flight.legs.polish_evaluations)
+        .with("impulse_evaluations", spec.flight.legs.impulse_evaluations)
         .with("final_revs", spec.flight.legs.final_revs)
         .with("refine_shifts_days", &spec.flight.refine_shifts_days);
     let state = out.join(".fleet");

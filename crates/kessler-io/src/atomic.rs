@@ -180,3 +180,13 @@ mod tests {
         check_output(&out, true, &[&input]).unwrap();
     }
 }
+
+/// Whether `input` is `dir` or lies anywhere under it, both resolved (links, `..`); false
+/// when either does not exist. A command that writes, replaces or removes files in `dir`
+/// refuses such an input: it could be the file it replaces.
+pub fn lies_under(input: &Path, dir: &Path) -> bool {
+    match (std::fs::canonicalize(input), std::fs::canonicalize(dir)) {
+        (Ok(i), Ok(d)) => i.starts_with(d),
+        _ => false,
+    }
+}

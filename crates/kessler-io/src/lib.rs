@@ -10,7 +10,7 @@ mod fingerprint;
 mod journal;
 mod read;
 
-pub use atomic::{check_output, produce_atomic, write_atomic};
+pub use atomic::{check_output, lies_under, produce_atomic, write_atomic};
 pub use fingerprint::{Fingerprint, digest_hex};
 pub use journal::{CsvJournal, read_csv_rows, to_csv};
 pub use read::read_text_bounded;

@@ -11,6 +11,7 @@ use kessler_planners::fleet::FleetProblem;
 use kessler_planners::fleet::planned::SearchOptions;
 use kessler_planners::fleet::realize::fly_transfer;
 use kessler_transfers::drift_leg::{DriftEstimate, DriftLegOptions, estimate_transfer};
+use kessler_transfers::impulse_nlp::{ImpulseNlpOptions, optimise_impulses};
 use rand_chacha::ChaCha8Rng;
 use rand_chacha::rand_core::{RngCore, SeedableRng};
 use rayon::prelude::*;
@@ -33,10 +34,19 @@ fn main() {
     let p = FleetProblem::gtoc9(&debris);
     let cases = draw_cases(&p, n, seed);
     let opts = DriftLegOptions::default();
+    let nlp_evaluations: usize = args.get(3).and_then(|s| s.parse().ok()).unwrap_or(0);
+    let nlp = ImpulseNlpOptions {
+        evaluations: nlp_evaluations,
+        min_perigee_km: p.rules.min_perigee_km,
+        ..ImpulseNlpOptions::default()
+    };
     let flown: Vec<Flown> = cases
         .par_iter()
         .filter_map(|&(a, b, t, days, est)| {
             let l = fly_transfer(&p, a, b, t, t + days, &opts).ok()?;
+            let (ta, tb) = (&p.targets[a], &p.targets[b]);
+            let depart = t + p.rules.stay_days;
+            let l = optimise_impulses(&p.model, ta, tb, depart, &l, &nlp);
             let departure = l.depart.dv_km_s.length() + l.raise.dv_km_s.length();
             let arrival = l.dsm.dv_km_s.length() + l.arrive.dv_km_s.length();
             Some((est, l.dv_km_s, departure, arrival))

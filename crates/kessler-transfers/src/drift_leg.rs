@@ -163,6 +163,9 @@ pub struct DriftLegOptions {
     pub final_revs: u32,
     /// Nelder–Mead evaluations of the flown leg spent on the drift orbit.
     pub polish_evaluations: usize,
+    /// Flights of the leg spent optimising every impulse afterwards
+    /// ([`crate::impulse_nlp::optimised_drift_leg`]); 0: none.
+    pub impulse_evaluations: usize,
     /// The least osculating perigee radius after any impulse, km (GTOC9: 6600).
     pub min_perigee_km: f64,
     pub shooting: Shooting,
@@ -173,6 +176,7 @@ impl Default for DriftLegOptions {
         Self {
             final_revs: 1,
             polish_evaluations: 60,
+            impulse_evaluations: 0,
             min_perigee_km: 0.0,
             shooting: Shooting::default(),
         }
@@ -516,7 +520,11 @@ impl Drift<'_> {
 }
 
 /// Every state after an impulse keeps its perigee at or above `min_km`.
-fn check_perigees(mu: f64, after: &[StateVector], min_km: f64) -> Result<(), DriftLegError> {
+pub(crate) fn check_perigees(
+    mu: f64,
+    after: &[StateVector],
+    min_km: f64,
+) -> Result<(), DriftLegError> {
     for s in after {
         let perigee_km = match KeplerElements::from_state(s, mu) {
             Ok(e) if e.eccentricity < 1.0 => e.semi_major_axis_km * (1.0 - e.eccentricity),

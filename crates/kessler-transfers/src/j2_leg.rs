@@ -119,6 +119,34 @@ pub fn best_j2_leg(
         .min_by(|a, b| a.dv_km_s.total_cmp(&b.dv_km_s)))
 }
 
+/// An arc shot from a guess: the velocity after its first impulse and its two impulses, km/s.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ShotArc {
+    pub v_depart_km_s: DVec3,
+    pub dv_depart_km_s: DVec3,
+    pub dv_arrive_km_s: DVec3,
+}
+
+/// The arc from `from` to `to` in `tof_s` shot from a guessed departure velocity (a nearby
+/// arc's): the continuation an optimiser of the arc's ends needs, where a fresh Lambert guess
+/// could jump to another branch.
+pub fn shoot_from_guess(
+    model: &J2Model,
+    from: &StateVector,
+    to: &StateVector,
+    tof_s: f64,
+    guess_km_s: DVec3,
+    shooting: &Shooting,
+) -> Result<ShotArc, J2LegError> {
+    let (v, _, _) = shoot(model, from, to, tof_s, guess_km_s, shooting)?;
+    let end = model.propagate(&StateVector::new(from.position_km, v), tof_s)?;
+    Ok(ShotArc {
+        v_depart_km_s: v,
+        dv_depart_km_s: v - from.velocity_km_s,
+        dv_arrive_km_s: to.velocity_km_s - end.velocity_km_s,
+    })
+}
+
 /// Newton on the departure velocity: (velocity, miss, iterations).
 fn shoot(
     model: &J2Model,

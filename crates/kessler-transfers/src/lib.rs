@@ -16,6 +16,7 @@
 
 pub mod bound;
 pub mod drift_leg;
+pub mod impulse_nlp;
 mod izzo;
 pub mod j2_leg;
 pub mod lambert;

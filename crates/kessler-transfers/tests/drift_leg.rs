@@ -1,10 +1,16 @@
 //! Drift legs between GTOC9 debris: flown again from their impulses by a tighter integrator
-//! they meet the target within GTOC9's tolerances, cheaper than a direct two-impulse leg; the estimate is zero for no change and Hohmann's for a change of a alone.
+//! they meet the target within GTOC9's tolerances, cheaper than a direct two-impulse leg, and
+//! the NLP over their impulses keeps that and never costs more; the estimate is zero for no
+//! change and Hohmann's for a change of a alone.
 
 use kessler_orbits::StateVector;
+use kessler_orbits::elements::KeplerElements;
 use kessler_orbits::gtoc9::builtin_debris;
 use kessler_orbits::j2::{GTOC9, J2Model, SecularJ2Orbit};
-use kessler_transfers::drift_leg::{DriftLegOptions, Target, drift_leg, estimate_transfer};
+use kessler_transfers::drift_leg::{
+    DriftLeg, DriftLegOptions, Target, drift_leg, estimate_transfer,
+};
+use kessler_transfers::impulse_nlp::optimised_drift_leg;
 use kessler_transfers::j2_leg::{Shooting, best_j2_leg};
 
 const T0: f64 = 23_467.0;
@@ -17,29 +23,10 @@ fn a_drift_leg_flown_again_meets_its_target() {
     let leg = drift_leg(&GTOC9, a, b, depart, arrive, &DriftLegOptions::default()).unwrap();
     assert!(leg.depart.epoch_day >= depart && leg.depart.epoch_day < depart + 0.07);
     assert_eq!(leg.arrive.epoch_day, arrive);
-    // An independent flight: a tighter integrator, impulse after impulse.
-    let tight = J2Model {
-        rtol: 1e-13,
-        atol_km: 1e-11,
-        ..GTOC9
-    };
     let start = a.state_at(&GTOC9, leg.depart.epoch_day);
     assert!((start.position_km - leg.depart.state.position_km).length() < 1e-9);
-    let mut s = StateVector::new(start.position_km, start.velocity_km_s + leg.depart.dv_km_s);
-    let mut t = leg.depart.epoch_day;
-    for next in [&leg.raise, &leg.dsm] {
-        s = tight
-            .propagate(&s, (next.epoch_day - t) * 86_400.0)
-            .unwrap();
-        assert!((s.position_km - next.state.position_km).length() < 1e-3);
-        s = StateVector::new(s.position_km, s.velocity_km_s + next.dv_km_s);
-        t = next.epoch_day;
-    }
-    let end = tight.propagate(&s, (arrive - t) * 86_400.0).unwrap();
-    let target = Target::state_at(b, &GTOC9, arrive);
-    let miss_m = (end.position_km - target.position_km).length() * 1000.0;
+    let (miss_m, v_err) = reflown_miss(&leg, a, b);
     assert!(miss_m < 100.0, "{miss_m} m from debris 47");
-    let v_err = (end.velocity_km_s + leg.arrive.dv_km_s - target.velocity_km_s).length() * 1000.0;
     assert!(v_err < 1.0, "{v_err} m/s off debris 47's velocity");
     let total = leg.depart.dv_km_s.length()
         + leg.raise.dv_km_s.length()
@@ -72,6 +59,103 @@ fn a_drift_leg_flown_again_meets_its_target() {
         "{} km/s, direct {direct}",
         leg.dv_km_s
     );
+}
+
+/// The leg flown again from A's state at its departure, impulse after impulse, by a tighter
+/// integrator than the one that built it: its miss of B at arrival, m, and the velocity
+/// error after the rendezvous burn, m/s.
+fn reflown_miss(leg: &DriftLeg, a: &SecularJ2Orbit, b: &SecularJ2Orbit) -> (f64, f64) {
+    let tight = J2Model {
+        rtol: 1e-13,
+        atol_km: 1e-11,
+        ..GTOC9
+    };
+    let start = a.state_at(&GTOC9, leg.depart.epoch_day);
+    let mut s = StateVector::new(start.position_km, start.velocity_km_s + leg.depart.dv_km_s);
+    let mut t = leg.depart.epoch_day;
+    for next in [&leg.raise, &leg.dsm] {
+        s = tight
+            .propagate(&s, (next.epoch_day - t) * 86_400.0)
+            .unwrap();
+        assert!((s.position_km - next.state.position_km).length() < 1e-3);
+        s = StateVector::new(s.position_km, s.velocity_km_s + next.dv_km_s);
+        t = next.epoch_day;
+    }
+    let arrive = leg.arrive.epoch_day;
+    let end = tight.propagate(&s, (arrive - t) * 86_400.0).unwrap();
+    let target = Target::state_at(b, &GTOC9, arrive);
+    let miss_m = (end.position_km - target.position_km).length() * 1000.0;
+    let v_err = (end.velocity_km_s + leg.arrive.dv_km_s - target.velocity_km_s).length() * 1000.0;
+    (miss_m, v_err)
+}
+
+/// The least osculating perigee radius just after the leg's first three impulses, km.
+fn least_perigee_km(leg: &DriftLeg) -> f64 {
+    [&leg.depart, &leg.raise, &leg.dsm]
+        .iter()
+        .map(|i| {
+            let after = StateVector::new(i.state.position_km, i.state.velocity_km_s + i.dv_km_s);
+            let e = KeplerElements::from_state(&after, GTOC9.mu_km3_s2).unwrap();
+            e.semi_major_axis_km * (1.0 - e.eccentricity)
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+#[test]
+fn the_nlp_over_the_impulses_keeps_the_rendezvous_and_never_costs_more() {
+    let debris = builtin_debris().unwrap();
+    // Legs of docs/gtoc9/best's mission 3 (debris, the stay's end, the next rendezvous, in
+    // days after the window's start): 2, 12 and 25 days.
+    let cases = [
+        (45, 115, 357.119, 359.119),
+        (71, 41, 376.025, 378.588),
+        (47, 85, 394.681, 418.381),
+    ];
+    let built = DriftLegOptions {
+        min_perigee_km: 6_600.0,
+        ..DriftLegOptions::default()
+    };
+    let optimised = DriftLegOptions {
+        impulse_evaluations: 300,
+        ..built
+    };
+    let (mut warm_sum, mut nlp_sum) = (0.0, 0.0);
+    for (i, j, depart, arrive) in cases {
+        let (a, b) = (&debris[i].orbit, &debris[j].orbit);
+        let (depart, arrive) = (T0 + depart, T0 + arrive);
+        let warm = drift_leg(&GTOC9, a, b, depart, arrive, &built).unwrap();
+        let leg = optimised_drift_leg(&GTOC9, a, b, depart, arrive, &optimised).unwrap();
+        assert!(
+            leg.dv_km_s <= warm.dv_km_s,
+            "{i}→{j}: {} > {}",
+            leg.dv_km_s,
+            warm.dv_km_s
+        );
+        assert!(
+            leg.depart.epoch_day >= depart,
+            "{i}→{j} leaves before the stay ends"
+        );
+        assert_eq!(leg.arrive.epoch_day, arrive);
+        assert!(
+            least_perigee_km(&leg) >= 6_600.0,
+            "{i}→{j}: {}",
+            least_perigee_km(&leg)
+        );
+        let (miss_m, v_err) = reflown_miss(&leg, a, b);
+        assert!(
+            miss_m < 100.0 && v_err < 1.0,
+            "{i}→{j}: {miss_m} m, {v_err} m/s"
+        );
+        let total: f64 = [&leg.depart, &leg.raise, &leg.dsm, &leg.arrive]
+            .iter()
+            .map(|b| b.dv_km_s.length())
+            .sum();
+        assert!((total - leg.dv_km_s).abs() < 1e-12);
+        warm_sum += warm.dv_km_s;
+        nlp_sum += leg.dv_km_s;
+    }
+    // What it is for: the built leg's fixed shape leaves several per cent on these pairs.
+    assert!(nlp_sum < 0.97 * warm_sum, "{nlp_sum} vs {warm_sum} km/s");
 }
 
 #[test]

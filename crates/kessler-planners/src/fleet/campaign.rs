@@ -11,7 +11,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use kessler_transfers::drift_leg::DriftLegOptions;
 
-use super::planned::{PlannedCampaign, SearchOptions};
+use super::planned::{PlannedCampaign, PlannedMission, SearchOptions};
 use super::problem::FleetProblem;
 use super::realize::{FlownMission, RealizeError, fly_mission, refine_epochs};
 use super::repair::mission_bounds;
@@ -39,6 +39,19 @@ pub enum Unflown {
 }
 
 impl Unflown {
+    /// Why mission `mission` (1-based) did not fly.
+    fn of(mission: usize, error: RealizeError) -> Self {
+        match error {
+            RealizeError::Mass(_) => Self::TooHeavy { mission, error },
+            RealizeError::Leg { from, to, .. } => Self::Leg {
+                mission,
+                from,
+                to,
+                error,
+            },
+        }
+    }
+
     /// The settings of the next plan: the transfer banned, or the estimates priced higher.
     pub fn adjust(&self, settings: &mut [SearchOptions]) {
         for s in settings {
@@ -131,16 +144,35 @@ pub fn plan_and_fly<S: CampaignStore>(
 ) -> Result<PlannedCampaign, CampaignError<S::Error>> {
     let mut settings = settings.to_vec();
     let mut replans = 0;
+    // A plan made after a failed flight: the failed plan and its flown missions stay in the
+    // store until it exists, so that a run killed while it is searched resumes from them
+    // (it flies the failing mission again, and plans again) rather than from nothing.
+    let mut replanned: Option<PlannedCampaign> = None;
     loop {
-        let (plan, resumed) = match store.plan().map_err(CampaignError::Store)? {
-            Some(p) => (p, true),
-            None => {
-                let plan = best_campaign(problem, &settings, &|done, of| {
-                    events(CampaignEvent::Searched { done, of })
-                })?;
-                store.keep_plan(&plan).map_err(CampaignError::Store)?;
-                (plan, false)
+        let (plan, resumed) = match replanned.take() {
+            Some(p) => {
+                store.discard().map_err(CampaignError::Store)?;
+                store.keep_plan(&p).map_err(CampaignError::Store)?;
+                (p, false)
             }
+            None => match store.plan().map_err(CampaignError::Store)? {
+                Some(p) => {
+                    // A resumed plan may be a re-plan: its adjustments (the transfers banned,
+                    // the calibration raised; the same in every setting) carry on.
+                    for s in &mut settings {
+                        s.banned.clone_from(&p.options.banned);
+                        s.dv_calibration = p.options.dv_calibration;
+                    }
+                    (p, true)
+                }
+                None => {
+                    let plan = best_campaign(problem, &settings, &|done, of| {
+                        events(CampaignEvent::Searched { done, of })
+                    })?;
+                    store.keep_plan(&plan).map_err(CampaignError::Store)?;
+                    (plan, false)
+                }
+            },
         };
         events(CampaignEvent::Planned {
             plan: &plan,
@@ -162,7 +194,9 @@ pub fn plan_and_fly<S: CampaignStore>(
             why: &why,
             remedy: &remedy,
         });
-        store.discard().map_err(CampaignError::Store)?;
+        replanned = Some(best_campaign(problem, &settings, &|done, of| {
+            events(CampaignEvent::Searched { done, of })
+        })?);
     }
 }
 
@@ -193,22 +227,31 @@ pub fn fly_campaign<S: CampaignStore>(
             })
         };
         tell(false);
-        let flown = match fly_mission(problem, m, &flight.legs, &|| {
+        // The epochs are chosen with the built legs; the optimisation of their impulses (the
+        // dearest part of a flight) is spent once, on the mission's final epochs.
+        let built = DriftLegOptions {
+            impulse_evaluations: 0,
+            ..flight.legs
+        };
+        let flown = match fly_mission(problem, m, &built, &|| {
             done.fetch_add(1, Ordering::Relaxed);
             tell(false);
         }) {
             Ok(f) => f,
-            Err(error @ RealizeError::Mass(_)) => {
-                return Ok(Some(Unflown::TooHeavy { mission, error }));
+            // The optimised legs may bring it under the limit: at the planned epochs.
+            Err(RealizeError::Mass(_)) if flight.legs.impulse_evaluations > 0 => {
+                tell(true);
+                match fly_mission(problem, m, &flight.legs, &|| {}) {
+                    Ok(f) => {
+                        store
+                            .keep_mission(k, of, &f)
+                            .map_err(CampaignError::Store)?;
+                        continue;
+                    }
+                    Err(error) => return Ok(Some(Unflown::of(mission, error))),
+                }
             }
-            Err(error @ RealizeError::Leg { from, to, .. }) => {
-                return Ok(Some(Unflown::Leg {
-                    mission,
-                    from,
-                    to,
-                    error,
-                }));
-            }
+            Err(error) => return Ok(Some(Unflown::of(mission, error))),
         };
         let flown = if flight.refine_shifts_days.is_empty() {
             flown
@@ -219,11 +262,25 @@ pub fn fly_campaign<S: CampaignStore>(
                 problem,
                 flown,
                 latest,
-                &flight.legs,
+                &built,
                 &flight.refine_shifts_days,
                 &|| {},
             )
             .map_err(|error| CampaignError::Refine { mission, error })?
+        };
+        let flown = if flight.legs.impulse_evaluations == 0 {
+            flown
+        } else {
+            tell(true);
+            let chosen = PlannedMission {
+                targets: flown.targets.clone(),
+                arrivals_day: flown.arrivals_day.clone(),
+                est_dv_km_s: m.est_dv_km_s.clone(),
+            };
+            match fly_mission(problem, &chosen, &flight.legs, &|| {}) {
+                Ok(f) => f,
+                Err(error) => return Ok(Some(Unflown::of(mission, error))),
+            }
         };
         store
             .keep_mission(k, of, &flown)

@@ -16,7 +16,8 @@ use rayon::prelude::*;
 use kessler_orbits::StateVector;
 use kessler_orbits::j2::J2Model;
 use kessler_orbits::parking::ParkingOrbit;
-use kessler_transfers::drift_leg::{DriftLeg, DriftLegOptions, drift_leg};
+use kessler_transfers::drift_leg::{DriftLeg, DriftLegOptions};
+use kessler_transfers::impulse_nlp::optimised_drift_leg;
 use kessler_transfers::oracle::{OracleError, OracleObject};
 use kessler_transfers::track::{TabulatedTrack, Track};
 use kessler_transfers::{Branch, DriftModel, Leg, LegOracle};
@@ -258,7 +259,7 @@ fn fly_given(fleet: &FleetProblem, m: &GivenMission, k: usize) -> Result<FlownMi
             &fleet.targets[m.targets[j - 1]],
             &fleet.targets[m.targets[j]],
         );
-        let leg = drift_leg(&fleet.model, a, b, t_prev + r.stay_days, t, &options)
+        let leg = optimised_drift_leg(&fleet.model, a, b, t_prev + r.stay_days, t, &options)
             .map_err(|e| mission_err(k, format!("transfer {j} ({} → {}): {e}", a.id, b.id)))?;
         legs.push(leg);
     }

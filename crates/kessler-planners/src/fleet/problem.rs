@@ -51,6 +51,7 @@ pub const GTOC9_RULES: MissionRules = MissionRules {
 pub const DEFAULT_FLIGHT: DriftLegOptions = DriftLegOptions {
     final_revs: 1,
     polish_evaluations: 20,
+    impulse_evaluations: 0,
     min_perigee_km: 0.0,
     shooting: Shooting {
         tol_km: 1e-3,

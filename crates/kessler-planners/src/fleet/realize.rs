@@ -5,7 +5,8 @@
 
 use rayon::prelude::*;
 
-use kessler_transfers::drift_leg::{DriftLeg, DriftLegError, DriftLegOptions, drift_leg};
+use kessler_transfers::drift_leg::{DriftLeg, DriftLegError, DriftLegOptions};
+use kessler_transfers::impulse_nlp::optimised_drift_leg;
 
 use super::mass::MassError;
 use super::planned::PlannedMission;
@@ -88,7 +89,7 @@ pub fn fly_transfer(
                 min_perigee_km: options.min_perigee_km.max(problem.rules.min_perigee_km),
                 ..*options
             };
-            match drift_leg(&problem.model, a, b, depart, t, &o) {
+            match optimised_drift_leg(&problem.model, a, b, depart, t, &o) {
                 // A leg dearer than this flew into a bad corner of the shooting (or the
                 // target's ephemeris is not smooth there): an alternative is tried.
                 Ok(leg) if leg.dv_km_s > MAX_LEG_KM_S => {

@@ -90,6 +90,13 @@ struct CostFile {
 struct FlightFile {
     final_revs: u32,
     polish_evaluations: usize,
+    /// Absent from files written before the impulses were optimised: none.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    impulse_evaluations: usize,
+}
+
+fn is_zero(n: &usize) -> bool {
+    *n == 0
 }
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -167,10 +174,11 @@ impl FleetScenario {
         let rules = check_rules(&file.rules).map_err(|(f, m)| field(f, m))?;
         let mass = check_spacecraft(&file.spacecraft).map_err(|(f, m)| field(f, m))?;
         let cost = check_cost(&file.cost).map_err(|(f, m)| field(f, m))?;
-        if file.flight.polish_evaluations > 10_000 || file.flight.final_revs > 20 {
+        let f = &file.flight;
+        if f.polish_evaluations > 10_000 || f.impulse_evaluations > 10_000 || f.final_revs > 20 {
             return Err(field(
                 "flight",
-                "polish_evaluations must be at most 10000 and final_revs at most 20".into(),
+                "polish_evaluations and impulse_evaluations must be at most 10000 and final_revs at most 20".into(),
             ));
         }
         let targets = file
@@ -190,6 +198,7 @@ impl FleetScenario {
             flight: kessler_transfers::drift_leg::DriftLegOptions {
                 final_revs: file.flight.final_revs,
                 polish_evaluations: file.flight.polish_evaluations,
+                impulse_evaluations: file.flight.impulse_evaluations,
                 ..crate::fleet::problem::DEFAULT_FLIGHT
             },
         };
@@ -231,6 +240,7 @@ impl FleetScenario {
             flight: FlightFile {
                 final_revs: p.flight.final_revs,
                 polish_evaluations: p.flight.polish_evaluations,
+                impulse_evaluations: p.flight.impulse_evaluations,
             },
             targets: p.targets.iter().map(target_file).collect(),
         };
