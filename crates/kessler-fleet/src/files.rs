@@ -50,12 +50,17 @@ const FIELDS: [&str; 11] = [
     "epoch", "x", "y", "z", "vx", "vy", "vz", "dvx", "dvy", "dvz", "id",
 ];
 
+/// The most a mission file may hold (a mission of every GTOC9 debris is about 60 kB).
+const MAX_MISSION_FILE_BYTES: u64 = 16 << 20;
+
 /// Reads a mission file.
 pub fn read_mission_file(path: &Path) -> Result<Vec<MissionEvent>, MissionFileError> {
     let shown = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|e| MissionFileError::Read {
-        path: shown.clone(),
-        message: e.to_string(),
+    let text = kessler_io::read_text_bounded(path, MAX_MISSION_FILE_BYTES).map_err(|e| {
+        MissionFileError::Read {
+            path: shown.clone(),
+            message: e.reason(),
+        }
     })?;
     parse_mission(&text, &shown)
 }

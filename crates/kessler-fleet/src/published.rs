@@ -79,8 +79,21 @@ fn read_block(text: &str, source: &str) -> Result<Block, PublishedError> {
         let head = head.trim();
         if head.starts_with("Removal total") {
             b.stated = numbers(source, line, tail)?.get(1).copied();
-        } else if head.starts_with("Removal num") {
-            b.ids.push((line, numbers(source, line, tail)?));
+        } else if let Some(count) = head.strip_prefix("Removal num") {
+            let ids = numbers(source, line, tail)?;
+            let announced = numbers(source, line, count)?;
+            if !ids.is_empty() && announced.len() == 1 && announced[0] != ids.len() as f64 {
+                return Err(fail(
+                    source,
+                    line,
+                    format!(
+                        "the line announces {} debris and lists {}",
+                        announced[0],
+                        ids.len()
+                    ),
+                ));
+            }
+            b.ids.push((line, ids));
         } else if head.starts_with("Epoch") {
             b.epochs.push((line, numbers(source, line, tail)?));
         } else if head.starts_with("Dv") {
@@ -88,6 +101,51 @@ fn read_block(text: &str, source: &str) -> Result<Block, PublishedError> {
         }
     }
     Ok(b)
+}
+
+/// GTOC9's window (days after [`MTSDP_EPOCH_MJD2000`]) and least stay at a debris, days.
+const WINDOW_DAYS: f64 = 26_419.0 - MTSDP_EPOCH_MJD2000;
+const STAY_DAYS: f64 = 5.0;
+
+/// A mission's epochs (rendezvous, departure, rendezvous, …) are said wrong before anything
+/// is flown: each inside the window, in order, and every stay at least GTOC9's.
+fn check_epochs(source: &str, line: usize, e: &[f64]) -> Result<(), PublishedError> {
+    for (k, t) in e.iter().enumerate() {
+        if !(0.0..=WINDOW_DAYS).contains(t) {
+            return Err(fail(
+                source,
+                line,
+                format!(
+                    "epoch {} ({t} days) is outside GTOC9's window, 0 to {WINDOW_DAYS} days",
+                    k + 1
+                ),
+            ));
+        }
+        if k > 0 && *t < e[k - 1] {
+            return Err(fail(
+                source,
+                line,
+                format!(
+                    "epoch {} ({t} days) is before the one before it ({})",
+                    k + 1,
+                    e[k - 1]
+                ),
+            ));
+        }
+        // Odd positions are departures: each follows its rendezvous by at least the stay.
+        if k % 2 == 1 && t - e[k - 1] < STAY_DAYS - 1e-9 {
+            return Err(fail(
+                source,
+                line,
+                format!(
+                    "the stay at debris {} of the mission is {:.4} days (departure − rendezvous); GTOC9 requires {STAY_DAYS}",
+                    k / 2 + 1,
+                    t - e[k - 1]
+                ),
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// One mission from its three lines.
@@ -115,9 +173,10 @@ fn mission_of(
             format!("{} Δv values for {n} debris, expected {}", d.len(), n - 1),
         ));
     }
+    check_epochs(source, le, &e)?;
     let mut ids = Vec::with_capacity(n);
     for x in &v {
-        if x.fract() != 0.0 || *x < 0.0 {
+        if x.fract() != 0.0 || *x < 0.0 || *x > f64::from(u32::MAX) {
             return Err(fail(
                 source,
                 li,
@@ -143,7 +202,14 @@ pub fn parse_mtsdp(text: &str, source: &str) -> Result<PublishedCampaign, Publis
     let stated_j_meur = b
         .stated
         .ok_or_else(|| fail(source, 1, "no `Removal total num and Total dv` line".into()))?;
-    if b.ids.is_empty() || b.ids.len() != b.epochs.len() || b.ids.len() != b.dvs.len() {
+    if b.ids.is_empty() {
+        return Err(fail(
+            source,
+            1,
+            "no mission: no `Removal num n : ids…` line (is it MTS-DP's final block?)".into(),
+        ));
+    }
+    if b.ids.len() != b.epochs.len() || b.ids.len() != b.dvs.len() {
         return Err(fail(
             source,
             1,
@@ -155,12 +221,28 @@ pub fn parse_mtsdp(text: &str, source: &str) -> Result<PublishedCampaign, Publis
             ),
         ));
     }
-    let missions = b
+    let lines: Vec<usize> = b.ids.iter().map(|(l, _)| *l).collect();
+    let missions: Vec<PublishedMission> = b
         .ids
         .into_iter()
         .zip(b.epochs.into_iter().zip(b.dvs))
         .map(|(ids, (e, d))| mission_of(source, ids, e, d))
         .collect::<Result<_, _>>()?;
+    let mut seen = std::collections::HashMap::new();
+    for (k, m) in missions.iter().enumerate() {
+        for id in &m.ids {
+            if let Some(first) = seen.insert(*id, k + 1) {
+                return Err(fail(
+                    source,
+                    lines[k],
+                    format!(
+                        "debris {id} is removed twice: by missions {first} and {}",
+                        k + 1
+                    ),
+                ));
+            }
+        }
+    }
     Ok(PublishedCampaign {
         stated_j_meur,
         missions,
@@ -225,5 +307,48 @@ mod tests {
         let e = parse_mtsdp(&text, "r741").unwrap_err();
         assert_eq!(e.line, 6);
         assert!(e.message.contains("names no debris"), "{e}");
+    }
+
+    /// Each edit of result741's block, and what the refusal must say: before anything flies.
+    #[test]
+    fn a_published_block_that_breaks_its_own_shape_or_the_rules_is_refused_at_its_line() {
+        let first_epochs = BLOCK
+            .lines()
+            .find(|l| l.starts_with("Epoch"))
+            .unwrap()
+            .to_string();
+        let (head, tail) = first_epochs.split_once(':').unwrap();
+        let mut epochs: Vec<String> = tail.split_whitespace().map(String::from).collect();
+        let with = |k: usize, v: &str, epochs: &mut Vec<String>| {
+            let old = std::mem::replace(&mut epochs[k], v.to_string());
+            let line = format!("{head}: {}", epochs.join(" "));
+            epochs[k] = old;
+            BLOCK.replacen(&first_epochs, &line, 1)
+        };
+        let last = epochs.len() - 1;
+        let cases = [
+            (
+                BLOCK.replacen("Removal num 8 : 101", "Removal num 7 : 101", 1),
+                "announces 7 debris and lists 8",
+            ),
+            (
+                BLOCK.replacen("Removal num 8 : 101", "Removal num 8 : 38", 1),
+                "debris 38 is removed twice: by missions 1 and 5",
+            ),
+            (with(last, "99999", &mut epochs), "outside GTOC9's window"),
+            (with(2, "1", &mut epochs), "before the one before it"),
+            (
+                with(1, "2", &mut epochs),
+                "the stay at debris 1 of the mission is 2.0000 days",
+            ),
+            (
+                "Removal total num and Total dv:  123 741.257\n".to_string(),
+                "no mission",
+            ),
+        ];
+        for (text, says) in cases {
+            let e = parse_mtsdp(&text, "r741").unwrap_err();
+            assert!(e.message.contains(says), "{e} (wanted: {says})");
+        }
     }
 }

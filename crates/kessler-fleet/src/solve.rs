@@ -39,6 +39,9 @@ fn io(what: &str, path: &Path, e: impl std::fmt::Display) -> SolveError {
     SolveError::Io(format!("{what} {}: {e}", path.display()))
 }
 
+/// The most `plan.json` or `problem.json` may hold (GTOC9's plan is about 40 kB).
+const MAX_STATE_FILE_BYTES: u64 = 64 << 20;
+
 /// A `fleet solve` folder as a [`CampaignStore`]: the plan in `.fleet/plan.json`, each flown
 /// mission as its mission file.
 #[derive(Debug)]
@@ -75,8 +78,9 @@ impl CampaignStore for FolderStore {
         if !path.exists() {
             return Ok(None);
         }
-        let bytes = std::fs::read(&path).map_err(|e| format!("reading {}: {e}", path.display()))?;
-        serde_json::from_slice(&bytes)
+        let text = kessler_io::read_text_bounded(&path, MAX_STATE_FILE_BYTES)
+            .map_err(|e| format!("reading {e}"))?;
+        serde_json::from_str(&text)
             .map(Some)
             .map_err(|e| format!("reading {}: {e}", path.display()))
     }
@@ -212,8 +216,9 @@ pub fn recorded_source(dir: &Path) -> Result<FleetSource, SolveError> {
     if !recorded.exists() {
         return Ok(FleetSource::gtoc9());
     }
-    let bytes = std::fs::read(&recorded).map_err(|e| io("reading", &recorded, e))?;
-    serde_json::from_slice(&bytes).map_err(|e| io("reading", &recorded, e))
+    let bytes = kessler_io::read_text_bounded(&recorded, MAX_STATE_FILE_BYTES)
+        .map_err(|e| io("reading", &recorded, e.reason()))?;
+    serde_json::from_str(&bytes).map_err(|e| io("reading", &recorded, e))
 }
 
 fn write_json<T: serde::Serialize>(path: &Path, value: &T) -> Result<(), SolveError> {

@@ -48,12 +48,18 @@ pub fn builtin_debris() -> Result<Vec<Gtoc9Debris>, Gtoc9Error> {
     parse_debris(BUILTIN_DEBRIS_TEXT, "the built-in GTOC9 debris")
 }
 
+/// The most a debris file may hold.
+const MAX_DEBRIS_FILE_BYTES: u64 = 16 << 20;
+
 /// Reads a debris file.
 pub fn load_debris(path: &Path) -> Result<Vec<Gtoc9Debris>, Gtoc9Error> {
     let shown = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|e| Gtoc9Error::Read {
-        path: shown.clone(),
-        message: e.to_string(),
+    // GTOC9's file is 30 kB; a byte-order mark is dropped.
+    let text = kessler_io::read_text_bounded(path, MAX_DEBRIS_FILE_BYTES).map_err(|e| {
+        Gtoc9Error::Read {
+            path: shown.clone(),
+            message: e.reason(),
+        }
     })?;
     parse_debris(&text, &shown)
 }
@@ -103,8 +109,9 @@ pub fn parse_debris(text: &str, source: &str) -> Result<Vec<Gtoc9Debris>, Gtoc9E
         if fields.is_empty() {
             continue;
         }
-        // The official file's header: the first line, not numbers.
-        if out.is_empty() && k == 0 && fields[0].parse::<f64>().is_err() {
+        // A header: the first line, and no number in it. (A first line that only starts with
+        // something else, a stray word, is a debris line with an error, not a header.)
+        if out.is_empty() && k == 0 && fields.iter().all(|f| f.parse::<f64>().is_err()) {
             continue;
         }
         if fields.len() != FIELDS.len() {

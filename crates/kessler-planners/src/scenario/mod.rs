@@ -634,13 +634,21 @@ impl Scenario {
 
 /// RFC 3339 with as many fractional digits as the instant needs (none for whole seconds), so a
 /// saved epoch reads back exactly.
+/// The most a scenario file may hold (GTOC9's 123 debris as a fleet scenario: 60 kB).
+const MAX_SCENARIO_FILE_BYTES: u64 = 256 << 20;
+
 /// A scenario file's text and its name for messages (the path as given).
 pub(crate) fn read_text(path: &Path) -> Result<(String, String), ScenarioError> {
     let name = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|error| ScenarioError::Io {
-        path: name.clone(),
-        action: "read",
-        error,
+    let text = kessler_io::read_text_bounded(path, MAX_SCENARIO_FILE_BYTES).map_err(|e| {
+        ScenarioError::Io {
+            path: name.clone(),
+            action: "read",
+            error: match e {
+                kessler_io::IoError::Io { source, .. } => source,
+                other => std::io::Error::other(other.reason()),
+            },
+        }
     })?;
     Ok((text, name))
 }
