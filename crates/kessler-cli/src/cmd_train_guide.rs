@@ -120,13 +120,14 @@ pub fn run(args: &TrainGuideArgs) -> Result<()> {
         &catalogs,
         args.resume,
         &command.join(" "),
-        &|p| show_progress(&bar, unit, p),
+        &|p| show_progress(&bar, unit, args.validation_fraction, p),
     )?;
     bar.finish_and_clear();
     eprintln!(
-        "wrote {}: {} pairs, held-out {} error {:.3} {unit} mean, {:.3} {unit} rms, {:.0} s{}",
+        "wrote {}: {} pairs, {} {} error {:.3} {unit} mean, {:.3} {unit} rms, {:.0} s{}",
         args.out.join(GUIDE_FILE).display(),
         outcome.pairs,
+        error_kind(args.validation_fraction),
         args.estimates,
         outcome.validation_mae,
         outcome.validation_rmse,
@@ -171,7 +172,7 @@ fn load_catalogs(args: &TrainGuideArgs) -> Result<(Vec<String>, Vec<Catalog>)> {
 }
 
 /// The progress bar's message, length and position for a step of the run.
-fn show_progress(bar: &ProgressBar, unit: &str, p: GuideProgress) {
+fn show_progress(bar: &ProgressBar, unit: &str, validation_fraction: f64, p: GuideProgress) {
     match p {
         GuideProgress::Pairs { done, total } => {
             bar.set_message("exact legs (scenarios)");
@@ -181,8 +182,10 @@ fn show_progress(bar: &ProgressBar, unit: &str, p: GuideProgress) {
         GuideProgress::Epoch { done, total, row } => {
             let msg = match row {
                 Some(r) => format!(
-                    "fitting: held-out error {:.3} {unit} mean, {:.3} {unit} rms; epochs",
-                    r.validation_mae, r.validation_rmse
+                    "fitting: {} error {:.3} {unit} mean, {:.3} {unit} rms; epochs",
+                    error_kind(validation_fraction),
+                    r.validation_mae,
+                    r.validation_rmse
                 ),
                 None => "fitting: epochs".into(),
             };
@@ -190,5 +193,15 @@ fn show_progress(bar: &ProgressBar, unit: &str, p: GuideProgress) {
             bar.set_length(total as u64);
             bar.set_position(done as u64);
         }
+    }
+}
+
+/// What the reported error is measured on: the held-out scenarios, or (none held out) the
+/// training ones.
+fn error_kind(validation_fraction: f64) -> &'static str {
+    if validation_fraction > 0.0 {
+        "held-out"
+    } else {
+        "training"
     }
 }

@@ -414,7 +414,9 @@ fn train_guide_writes_a_guide_that_ppo_search_plans_with_and_resumes() {
         &["--hidden", "4", "--resume"],
     ));
     assert!(!other.status.success());
-    assert!(String::from_utf8_lossy(&other.stderr).contains("hidden"));
+    // What the folder's run had, then what this one asks (issue 36: they were swapped).
+    let said = String::from_utf8_lossy(&other.stderr);
+    assert!(said.contains("hidden: entry 1 was 8, now 4"), "{said}");
     // The guide plans.
     let scen = tmp.path().join("scen");
     let s = kessler(&[

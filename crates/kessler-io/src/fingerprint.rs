@@ -128,7 +128,7 @@ fn describe_change(was: Option<&Value>, now: Option<&Value>) -> String {
             let count = if a.len() == b.len() {
                 String::new()
             } else {
-                format!("{} entries, was {}; ", b.len(), a.len())
+                format!("now {} entries, was {}; ", b.len(), a.len())
             };
             match a.iter().zip(b).position(|(x, y)| x != y) {
                 Some(i) => format!(
@@ -178,7 +178,7 @@ mod tests {
         let b = a.clone().with("seed", 1).with("planners", ["greedy"]);
         let e = b.check_or_store(&p, true, false).unwrap_err().to_string();
         assert!(e.contains("seed: was 0, now 1"), "{e}");
-        assert!(e.contains("planners: 1 entries, was 2"), "{e}");
+        assert!(e.contains("planners: now 1 entries, was 2"), "{e}");
         // --restart replaces it.
         b.check_or_store(&p, true, true).unwrap();
         b.check_or_store(&p, true, false).unwrap();

@@ -162,6 +162,17 @@ impl GuideSpec {
                 self.validation_fraction
             ));
         }
+        // A held-out share of one scenario would be the training scenario itself.
+        if self.validation_fraction > 0.0 && self.scenarios() < 2 {
+            return bad(format!(
+                "a validation fraction above 0 needs at least 2 scenarios to hold one out; {} \
+                 pairs at {} per scenario make {}: draw more pairs, or give a validation \
+                 fraction of 0 (the error is then the training error)",
+                self.pairs,
+                self.pairs_per_scenario,
+                self.scenarios()
+            ));
+        }
         self.estimate()?;
         if !(self.scale_s.is_finite() && self.scale_s > 0.0) {
             return bad(format!(
@@ -434,7 +445,7 @@ fn open_run(dir: &Path, spec: &GuideSpec, resume: bool) -> Result<bool, TrainErr
     if has_run {
         match Fingerprint::load(&dir.join(FINGERPRINT))? {
             Some(earlier) => {
-                let changes = earlier.changes(&fingerprint);
+                let changes = fingerprint.changes(&earlier);
                 if !changes.is_empty() {
                     return Err(TrainError::Resume(format!(
                         "{} holds a guide run of other settings ({}); only the epochs may change",

@@ -397,63 +397,71 @@ fn bad_training_settings_are_refused_before_any_work() {
         (
             GuideSpec {
                 pairs: 0,
-                ..spec(10, 1)
+                ..spec(80, 1)
             },
             "pairs",
         ),
         (
             GuideSpec {
                 epochs: 0,
-                ..spec(10, 1)
+                ..spec(80, 1)
             },
             "epochs",
         ),
         (
             GuideSpec {
                 batch_size: 0,
-                ..spec(10, 1)
+                ..spec(80, 1)
             },
             "batch",
         ),
         (
             GuideSpec {
                 learning_rate: f64::NAN,
-                ..spec(10, 1)
+                ..spec(80, 1)
             },
             "learning rate",
         ),
         (
             GuideSpec {
                 horizon_s: -1.0,
-                ..spec(10, 1)
+                ..spec(80, 1)
             },
             "horizon",
         ),
         (
             GuideSpec {
                 hidden: vec![],
-                ..spec(10, 1)
+                ..spec(80, 1)
             },
             "hidden",
         ),
         (
             GuideSpec {
                 parking_fraction: 2.0,
-                ..spec(10, 1)
+                ..spec(80, 1)
             },
             "parking",
         ),
         (
             GuideSpec {
                 validation_fraction: 1.0,
-                ..spec(10, 1)
+                ..spec(80, 1)
             },
             "validation",
+        ),
+        // One scenario: nothing to hold out but the training scenario itself.
+        (
+            GuideSpec {
+                pairs: 40,
+                ..spec(80, 1)
+            },
+            "at least 2 scenarios",
         ),
         (
             GuideSpec {
                 split: "trian".into(),
-                ..spec(10, 1)
+                ..spec(80, 1)
             },
             "split",
         ),
