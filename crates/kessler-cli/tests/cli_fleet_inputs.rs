@@ -106,3 +106,48 @@ fn check_report_never_writes_over_its_problem_file() {
     ];
     refused_and_intact(&args, &input, "input");
 }
+
+#[test]
+fn a_catalogue_edited_in_place_is_another_problem_and_a_folder_is_checked_from_anywhere() {
+    let dir = tempfile::tempdir().unwrap();
+    let cat = dir.path().join("cat.tle");
+    std::fs::copy(
+        repo("testdata/data/cosmos-2251-debris-2021-10-02.tle"),
+        &cat,
+    )
+    .unwrap();
+    // Run where the catalogue is, with a relative path (problem.json records it as given).
+    let solve = |extra: &[&str]| {
+        let mut args = vec!["fleet", "solve", "--problem", "cat.tle", "--first", "3"];
+        args.extend(["--window-days", "200", "--out", "fleet", "--quick"]);
+        args.extend(extra);
+        Command::new(env!("CARGO_BIN_EXE_kessler"))
+            .args(&args)
+            .current_dir(dir.path())
+            .output()
+            .unwrap()
+    };
+    let o = solve(&[]);
+    assert!(o.status.success(), "{}", text(&o));
+    // From another directory: the recorded relative path is found beside the folder.
+    let fleet = dir.path().join("fleet");
+    let o = Command::new(env!("CARGO_BIN_EXE_kessler"))
+        .args(["fleet", "check", fleet.to_str().unwrap()])
+        .current_dir("/")
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(text(&o).contains("J = "), "{}", text(&o));
+    // The same path, other content: a resume is refused, naming it.
+    let mut bytes = std::fs::read(&cat).unwrap();
+    bytes.extend_from_slice(b"\n");
+    std::fs::write(&cat, &bytes).unwrap();
+    let o = solve(&[]);
+    assert!(!o.status.success(), "{}", text(&o));
+    assert!(text(&o).contains("problem_sha256"), "{}", text(&o));
+    assert!(
+        text(&o).contains("--force") && !text(&o).contains("--restart"),
+        "{}",
+        text(&o)
+    );
+}

@@ -180,12 +180,23 @@ pub fn refuse_input_in_output(input: &Path, out: &Path, flag: &str) -> Result<()
     Ok(())
 }
 
+/// A refusal to resume, in `solve`'s words (its flag is `--force`, not `--restart`).
+fn changed(e: kessler_io::IoError) -> SolveError {
+    match e {
+        kessler_io::IoError::Mismatch { path, changes } => SolveError::Changed(format!(
+            "{path} holds a campaign of other inputs ({changes})"
+        )),
+        other => SolveError::Changed(other.to_string()),
+    }
+}
+
 /// Two stages, two fingerprints: the plan depends on the search's inputs, the mission files
 /// also on the flight's.
 fn check_fingerprints(spec: &SolveSpec, out: &Path) -> Result<(), SolveError> {
     let search_fp = Fingerprint::new()
         .with("kessler_version", env!("CARGO_PKG_VERSION"))
         .with("problem", &spec.source)
+        .with("problem_sha256", problem_digest(&spec.source.problem)?)
         .with("settings", &spec.settings);
     let flight_fp = search_fp
         .clone()
@@ -201,11 +212,11 @@ fn check_fingerprints(spec: &SolveSpec, out: &Path) -> Result<(), SolveError> {
             plan_exists && !spec.force,
             false,
         )
-        .map_err(|e| SolveError::Changed(e.to_string()))?;
+        .map_err(changed)?;
     let flown = !mission_files(out)?.is_empty();
     flight_fp
         .check_or_store(&state.join("flight.json"), flown && !spec.force, false)
-        .map_err(|e| SolveError::Changed(e.to_string()))?;
+        .map_err(changed)?;
     Ok(())
 }
 
@@ -218,8 +229,46 @@ pub fn recorded_source(dir: &Path) -> Result<FleetSource, SolveError> {
     }
     let bytes = kessler_io::read_text_bounded(&recorded, MAX_STATE_FILE_BYTES)
         .map_err(|e| io("reading", &recorded, e.reason()))?;
-    serde_json::from_str(&bytes).map_err(|e| io("reading", &recorded, e))
+    let mut source: FleetSource =
+        serde_json::from_str(&bytes).map_err(|e| io("reading", &recorded, e))?;
+    source.problem = located(&source.problem, dir);
+    Ok(source)
 }
+
+/// A recorded problem path as found: as written (from here), else relative to the folder or
+/// to a folder above it (`solve` records the path it was given, relative to where it ran:
+/// often the folder's parent, or the repository's root for a folder inside it).
+fn located(problem: &str, dir: &Path) -> String {
+    let given = Path::new(problem);
+    if problem == "gtoc9" || given.is_absolute() || given.exists() {
+        return problem.to_string();
+    }
+    let Ok(dir) = std::fs::canonicalize(dir) else {
+        return problem.to_string();
+    };
+    dir.ancestors()
+        .map(|d| d.join(given))
+        .find(|p| p.is_file())
+        .map_or_else(|| problem.to_string(), |p| p.display().to_string())
+}
+
+/// The content of a problem file, digested: a catalogue edited in place is another problem,
+/// though its path is the same. Empty for the built-in problem.
+fn problem_digest(problem: &str) -> Result<String, SolveError> {
+    let path = Path::new(problem);
+    if problem == "gtoc9" || !path.is_file() {
+        return Ok(String::new());
+    }
+    use std::io::Read as _;
+    let mut bytes = Vec::new();
+    std::fs::File::open(path)
+        .and_then(|f| f.take(MAX_PROBLEM_FILE_BYTES).read_to_end(&mut bytes))
+        .map_err(|e| io("reading", path, e))?;
+    Ok(kessler_io::digest_hex(&bytes))
+}
+
+/// How much of a problem file the digest reads (a catalogue is refused long before).
+const MAX_PROBLEM_FILE_BYTES: u64 = 1 << 30;
 
 fn write_json<T: serde::Serialize>(path: &Path, value: &T) -> Result<(), SolveError> {
     let text = serde_json::to_string_pretty(value).map_err(|e| io("writing", path, e))?;
