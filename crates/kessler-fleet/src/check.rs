@@ -556,18 +556,31 @@ pub fn report_text(r: &CampaignReport) -> String {
     for m in &r.missions {
         let ids: Vec<String> = m.targets.iter().map(|t| t.to_string()).collect();
         out.push_str(&format!(
-            "{}: {} debris ({}), days {:.3}–{:.3}, Δv {:.3} m/s, m0 {}, cost {}; worst rendezvous {:.3} m, {:.6} m/s — {}\n",
+            "{}: {} debris ({}), {}, Δv {:.3} m/s, m0 {}, cost {}; worst rendezvous {} — {}\n",
             m.file,
             m.targets.len(),
             ids.join(" "),
-            m.first_day(),
-            m.arrivals_day.last().copied().unwrap_or(f64::NAN),
+            match (m.arrivals_day.first(), m.arrivals_day.last()) {
+                (Some(a), Some(b)) => format!("days {a:.3}–{b:.3}"),
+                _ => "no rendezvous".into(),
+            },
             m.dv_km_s() * 1000.0,
             m.m0_kg.map_or("-".into(), |x| format!("{x:.3} kg")),
             m.cost_meur.map_or("-".into(), |x| format!("{x:.3} MEUR")),
-            m.worst_miss_km * 1000.0,
-            m.worst_dv_error_km_s * 1000.0,
-            if m.violations.is_empty() { "valid".to_string() } else { format!("{} broken rule(s)", m.violations.len()) }
+            if m.worst_miss_km.is_finite() && m.worst_dv_error_km_s.is_finite() {
+                format!(
+                    "{:.3} m, {:.6} m/s",
+                    m.worst_miss_km * 1000.0,
+                    m.worst_dv_error_km_s * 1000.0
+                )
+            } else {
+                "not flown".into()
+            },
+            if m.violations.is_empty() {
+                "valid".to_string()
+            } else {
+                format!("{} broken rule(s)", m.violations.len())
+            }
         ));
         for v in &m.violations {
             out.push_str(&format!("  BROKEN {v}\n"));
@@ -602,6 +615,7 @@ pub fn report_text(r: &CampaignReport) -> String {
             format!("{broken} broken rule(s)")
         }
     ));
-    out.push_str(&format!("J = {:.3} MEUR\n", r.j_meur));
+    // + 0.0: no mission's cost is −0, and "J = -0.000" says nothing.
+    out.push_str(&format!("J = {:.3} MEUR\n", r.j_meur + 0.0));
     out
 }

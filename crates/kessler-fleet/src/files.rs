@@ -65,6 +65,40 @@ pub fn read_mission_file(path: &Path) -> Result<Vec<MissionEvent>, MissionFileEr
     parse_mission(&text, &shown)
 }
 
+/// Bounds far outside any mission, so that a mistyped number is named at its line rather than
+/// printed with 300 digits: epochs (MJD2000 days, 1726–2273), positions (m) and velocities
+/// and impulses (m/s).
+const MAX_ABS_EPOCH_DAY: f64 = 100_000.0;
+const MAX_RADIUS_M: f64 = 1e9;
+const MAX_SPEED_M_S: f64 = 1e5;
+
+/// What is impossible in a line's numbers (epoch, position, velocity, impulse), if anything.
+fn impossible(v: &[f64; 10]) -> Option<String> {
+    let norm = |a: f64, b: f64, c: f64| (a * a + b * b + c * c).sqrt();
+    if v[0].abs() > MAX_ABS_EPOCH_DAY {
+        return Some(format!(
+            "field epoch {} is not an epoch of any mission (MJD2000 days within ±{MAX_ABS_EPOCH_DAY})",
+            v[0]
+        ));
+    }
+    let checks = [
+        (
+            "the position",
+            norm(v[1], v[2], v[3]),
+            MAX_RADIUS_M,
+            "m from the Earth's centre",
+        ),
+        ("the velocity", norm(v[4], v[5], v[6]), MAX_SPEED_M_S, "m/s"),
+        ("the impulse", norm(v[7], v[8], v[9]), MAX_SPEED_M_S, "m/s"),
+    ];
+    checks
+        .iter()
+        .find(|c| c.1 > c.2)
+        .map(|(what, x, max, unit)| {
+            format!("{what} is {x:e} {unit}, more than any orbit's ({max:e})")
+        })
+}
+
 /// Parses a mission file's text; `source` names it in errors.
 pub fn parse_mission(text: &str, source: &str) -> Result<Vec<MissionEvent>, MissionFileError> {
     let mut events = Vec::new();
@@ -103,6 +137,9 @@ pub fn parse_mission(text: &str, source: &str) -> Result<Vec<MissionEvent>, Miss
                         FIELDS[i], parts[i]
                     ))
                 })?;
+        }
+        if let Some(why) = impossible(&v) {
+            return Err(err(why));
         }
         let id: i64 = parts[10]
             .parse()

@@ -230,6 +230,16 @@ fn a_bad_line_is_named_with_its_field() {
         .to_string();
     assert!(e.contains("field id"), "{e}");
     assert!(parse_mission("# only comments\n", "m.txt").is_err());
+    // Numbers no mission has: named at their line, not printed with 300 digits.
+    for (line, says) in [
+        ("1e300 7e6 0 0 0 7500 0 0 0 0 5\n", "field epoch"),
+        ("23467 1e300 0 0 0 7500 0 0 0 0 5\n", "the position"),
+        ("23467 7e6 0 0 0 1e12 0 0 0 0 5\n", "the velocity"),
+        ("23467 7e6 0 0 0 7500 0 1e12 0 0 5\n", "the impulse"),
+    ] {
+        let e = parse_mission(line, "m.txt").unwrap_err().to_string();
+        assert!(e.contains("m.txt, line 1") && e.contains(says), "{e}");
+    }
     // A mission without events, given to the library directly: a broken rule, not a panic.
     let r = check_campaign(&problem(), &[("empty.txt".into(), vec![])]);
     assert!(!r.is_valid() && rules_broken(&r) == ["structure"]);
