@@ -35,6 +35,9 @@ pub enum FleetCommand {
     Refly(ReflyArgs),
 }
 
+/// A catalogue problem's window unless `--window-days` says otherwise, days.
+const DEFAULT_WINDOW_DAYS: f64 = 730.0;
+
 /// The most a published campaign's file may hold (result741's final block is 60 kB).
 const MAX_PUBLISHED_BYTES: u64 = 16 << 20;
 
@@ -74,9 +77,10 @@ pub struct SolveArgs {
     /// Only the N targets of lowest id (for a catalogue: the earliest catalogued pieces).
     #[arg(long, value_name = "N")]
     pub first: Option<usize>,
-    /// A catalogue problem's window, days from the day after its newest element set.
-    #[arg(long, default_value_t = 730.0)]
-    pub window_days: f64,
+    /// A catalogue problem's window, days from the day after its newest element set
+    /// [default: 730]; GTOC9's window is its own.
+    #[arg(long)]
+    pub window_days: Option<f64>,
     /// The folder of the mission files.
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
@@ -245,8 +249,15 @@ fn run_solve(a: &SolveArgs) -> Result<()> {
     let source = FleetSource {
         debris: a.debris.as_deref().map(parse_ids).transpose()?,
         first: a.first,
-        ..FleetSource::new(&a.problem, a.window_days)
+        ..FleetSource::new(&a.problem, a.window_days.unwrap_or(DEFAULT_WINDOW_DAYS))
     };
+    if a.window_days.is_some() && source.window_days.is_none() {
+        bail!(
+            "--window-days sets a catalogue problem's window; {}'s window is its own (GTOC9: \
+             MJD2000 23467 to 26419)",
+            a.problem
+        );
+    }
     let base = SearchOptions {
         beam_width: a.beam.unwrap_or(if a.quick { 24 } else { 64 }),
         pilot_candidates: a.pilot.unwrap_or(if a.quick { 4 } else { 8 }),

@@ -151,3 +151,39 @@ fn a_catalogue_edited_in_place_is_another_problem_and_a_folder_is_checked_from_a
         text(&o)
     );
 }
+
+#[test]
+fn a_stray_mission_file_and_a_window_for_gtoc9_are_refused_before_anything_is_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("fleet");
+    std::fs::create_dir_all(&out).unwrap();
+    std::fs::copy(
+        repo("docs/gtoc9/best/mission-01.txt"),
+        out.join("mission-07.txt"),
+    )
+    .unwrap();
+    let o = kessler(&[
+        "fleet",
+        "solve",
+        "--debris",
+        "81,62",
+        "--out",
+        out.to_str().unwrap(),
+        "--quick",
+    ]);
+    assert!(!o.status.success(), "{}", text(&o));
+    assert!(text(&o).contains("mission-07.txt"), "{}", text(&o));
+    assert!(!out.join(".fleet").join("fingerprint.json").exists());
+    let o = kessler(&[
+        "fleet",
+        "solve",
+        "--window-days",
+        "100",
+        "--out",
+        dir.path().join("g").to_str().unwrap(),
+        "--quick",
+    ]);
+    assert!(!o.status.success(), "{}", text(&o));
+    assert!(text(&o).contains("--window-days"), "{}", text(&o));
+    assert!(!dir.path().join("g").exists());
+}

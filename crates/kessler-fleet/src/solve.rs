@@ -206,6 +206,22 @@ fn check_fingerprints(spec: &SolveSpec, out: &Path) -> Result<(), SolveError> {
         .with("refine_shifts_days", &spec.flight.refine_shifts_days);
     let state = out.join(".fleet");
     let plan_exists = state.join("plan.json").exists();
+    // Mission files that no solve of this folder wrote: refused before any fingerprint is.
+    let missions = mission_files(out)?;
+    if !spec.force && !missions.is_empty() && !state.join("flight.json").exists() {
+        let names: Vec<String> = missions
+            .iter()
+            .take(3)
+            .filter_map(|p| p.file_name().map(|n| n.to_string_lossy().into_owned()))
+            .collect();
+        return Err(SolveError::Changed(format!(
+            "{} holds mission files ({}{}) that no `fleet solve` of this folder wrote (it has \
+             no .fleet/flight.json), so they cannot be resumed",
+            out.display(),
+            names.join(", "),
+            if missions.len() > 3 { ", …" } else { "" }
+        )));
+    }
     search_fp
         .check_or_store(
             &state.join("fingerprint.json"),
