@@ -101,6 +101,9 @@ impl PpoOptions {
                 .map(Decode::Guided)
                 .map_err(|e| e.to_string())
         };
+        // Every count is in range whichever decoding uses it: a setting is never accepted
+        // under one decoding and refused under another.
+        count("samples", self.samples)?;
         let decode = match self.decode.as_str() {
             "auto" if self.policy == "default" && !self.stochastic => guided()?,
             "auto" | "greedy" => Decode::Greedy,

@@ -153,6 +153,9 @@ fn guided_planners_refuse_what_they_cannot_plan() {
         "ppo-search[widht=3]",
         "ppo[decode=guided;expand=0]",
         "ppo[guide=/no/such/guide.json]",
+        // Refused whichever decoding is asked (issue 36: it was accepted with decode=auto).
+        "ppo[samples=0]",
+        "ppo[decode=greedy;samples=0]",
     ] {
         assert!(reg.build(bad, Objective::MinTime).is_err(), "{bad}");
     }
