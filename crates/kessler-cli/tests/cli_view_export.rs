@@ -161,8 +161,24 @@ fn bad_inputs_are_refused_with_a_reason() {
         &kessler(&["view", p(&edited), "--out", p(&d.join("e.html"))]),
         &["total_dv_km_s", "edited"],
     );
-    // An older plan file without its scenario, and with it.
+    // The TTR and a leg's Δv are figures too (issue 36: they were shown re-flown).
     json["plans"][0]["total_dv_km_s"] = serde_json::json!(dv);
+    for (field, says) in [("ttr_s", "ttr_s"), ("legs", "leg 1: the file says dv_km_s")] {
+        let mut e = json.clone();
+        if field == "legs" {
+            let v = e["plans"][0]["legs"][0]["dv_km_s"].as_f64().unwrap();
+            e["plans"][0]["legs"][0]["dv_km_s"] = serde_json::json!(v * 0.5);
+        } else {
+            let v = e["plans"][0]["ttr_s"].as_f64().unwrap();
+            e["plans"][0]["ttr_s"] = serde_json::json!(v - 60.0);
+        }
+        std::fs::write(&edited, e.to_string()).unwrap();
+        fails_with(
+            &kessler(&["export", p(&edited), "--format", "csv", "--out", o]),
+            &[says, "edited"],
+        );
+    }
+    // An older plan file without its scenario, and with it.
     json.as_object_mut().unwrap().remove("scenario");
     let old = d.join("old.json");
     std::fs::write(&old, json.to_string()).unwrap();

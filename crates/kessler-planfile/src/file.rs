@@ -69,6 +69,12 @@ struct PlanEntry {
     end_s: Option<f64>,
     #[serde(default)]
     cost_meur: Option<f64>,
+    /// A tour's TTR: its last arrival.
+    #[serde(default)]
+    ttr_s: Option<f64>,
+    /// A tour's or a campaign's legs (a fleet's are read as [`FleetLegEntry`]).
+    #[serde(default)]
+    legs: Option<Vec<Value>>,
 }
 
 /// Figures of the file and of the re-flight agree to within this (the JSON's 17 digits hold
@@ -268,6 +274,15 @@ fn check_figures(entry: &PlanEntry, flight: &Flight) -> Result<(), String> {
             flight.end_s
         ));
     }
+    if let Some(ttr) = entry.ttr_s
+        && !agree(flight.end_s, ttr)
+    {
+        return Err(format!(
+            "the file says ttr_s {ttr} but its sequence's last arrival is {} s on this scenario: the plan was made on another scenario or edited",
+            flight.end_s
+        ));
+    }
+    check_leg_figures(entry, flight)?;
     if let Some(cost) = entry.cost_meur
         && !agree(flight.cost_meur, cost)
     {
@@ -275,6 +290,35 @@ fn check_figures(entry: &PlanEntry, flight: &Flight) -> Result<(), String> {
             "the file says cost_meur {cost} but its plan costs {} MEUR on this scenario: the plan was made on another scenario or edited",
             flight.cost_meur
         ));
+    }
+    Ok(())
+}
+
+/// Each leg's Δv and arrival in the file against the re-flight's (where the file gives them):
+/// a view or an export shows the flight, so a file that says otherwise is refused.
+fn check_leg_figures(entry: &PlanEntry, flight: &Flight) -> Result<(), String> {
+    let Some(legs) = &entry.legs else {
+        return Ok(());
+    };
+    if legs.len() != flight.stops.len() {
+        return Err(format!(
+            "the file has {} legs but its sequence flies {}: the plan was edited",
+            legs.len(),
+            flight.stops.len()
+        ));
+    }
+    let agree = |a: f64, b: f64| (a - b).abs() <= AGREE * (1.0 + b.abs());
+    for (k, (given, (_, leg))) in legs.iter().zip(&flight.stops).enumerate() {
+        for (field, flown) in [("dv_km_s", leg.dv_km_s), ("arrive_s", leg.arrive_s)] {
+            if let Some(v) = given.get(field).and_then(Value::as_f64)
+                && !agree(flown, v)
+            {
+                return Err(format!(
+                    "leg {}: the file says {field} {v} but the leg flies {flown} on this scenario: the plan was made on another scenario or edited",
+                    k + 1
+                ));
+            }
+        }
     }
     Ok(())
 }
