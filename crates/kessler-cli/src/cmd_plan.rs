@@ -240,6 +240,7 @@ pub(crate) fn emit_plans_json<T: Serialize>(
 fn header(path: &Path, scenario: &Scenario) -> String {
     // The rules the plans are held to (a tour's model's budget and service time included).
     let m = scenario.rules();
+    let parking = scenario.parking();
     let mut limits = String::new();
     if m.dv_budget_km_s.is_finite() {
         limits += &format!(", budget {} km/s", m.dv_budget_km_s);
@@ -254,13 +255,16 @@ fn header(path: &Path, scenario: &Scenario) -> String {
         limits += &format!(", depot {} (refuel {} s)", r.depot, r.refuel_s);
     }
     format!(
-        "scenario {} — {} objects, t0 {}, {}{limits}, model {}, parking {}\n",
+        "scenario {} — {} objects, t0 {}, {}{limits}, model {}, parking {:.1} km, i {:.2}°, Ω {:.2}°, u {:.2}°\n",
         path.display(),
         scenario.objects().len(),
         format_utc(&scenario.t0()),
         m.objective,
         scenario.model().name(),
-        scenario.parking()
+        parking.alt_km,
+        parking.inc_deg,
+        parking.raan_deg,
+        parking.u_deg
     )
 }
 
