@@ -115,6 +115,16 @@ pub fn check_output(output: &Path, force: bool, inputs: &[&Path]) -> Result<(), 
     Ok(())
 }
 
+/// Whether `input` is `dir` or lies anywhere under it, both resolved (links, `..`); false
+/// when either does not exist. A command that writes, replaces or removes files in `dir`
+/// refuses such an input: it could be the file it replaces.
+pub fn lies_under(input: &Path, dir: &Path) -> bool {
+    match (std::fs::canonicalize(input), std::fs::canonicalize(dir)) {
+        (Ok(i), Ok(d)) => i.starts_with(d),
+        _ => false,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -178,15 +188,5 @@ mod tests {
             .to_string();
         assert!(e.contains("--force"), "{e}");
         check_output(&out, true, &[&input]).unwrap();
-    }
-}
-
-/// Whether `input` is `dir` or lies anywhere under it, both resolved (links, `..`); false
-/// when either does not exist. A command that writes, replaces or removes files in `dir`
-/// refuses such an input: it could be the file it replaces.
-pub fn lies_under(input: &Path, dir: &Path) -> bool {
-    match (std::fs::canonicalize(input), std::fs::canonicalize(dir)) {
-        (Ok(i), Ok(d)) => i.starts_with(d),
-        _ => false,
     }
 }

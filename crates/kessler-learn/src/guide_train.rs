@@ -22,8 +22,7 @@ use std::time::Instant;
 
 use burn::module::Module;
 use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
-use burn::store::ModuleRecord;
-use burn::tensor::{Bytes, Device, Tensor, TensorData};
+use burn::tensor::{Device, Tensor, TensorData};
 use kessler_io::{CsvJournal, Fingerprint, write_atomic};
 use kessler_orbits::Catalog;
 use kessler_planners::scenario::sampling::{DEFAULT_SPLIT_SEED, SplitName};
@@ -32,9 +31,9 @@ use kessler_transfers::Origin;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::checkpoint;
 use crate::error::TrainError;
 use crate::guide::{Estimate, GuideFile, GuideTraining, LegGuide, PAIR_FEATURES, pair_features};
+use crate::guide_checkpoint::{resume_from, save};
 use crate::policy::{Mlp, to_f32_vec};
 
 /// Objects of each scenario that pairs are drawn from.
@@ -49,7 +48,6 @@ const LOG: &str = "train_log.csv";
 const CHECKPOINT: &str = "checkpoint.bin";
 /// The guide file a finished run writes.
 pub const GUIDE_FILE: &str = "guide.json";
-const CHECKPOINT_MAGIC: &[u8] = b"kessler-guide-checkpoint-v1\n";
 
 /// Everything that decides a guide (recorded in `run.json`; a resumed run must match it, but
 /// for `epochs`).
@@ -673,7 +671,7 @@ fn fit(
     let optim: ModuleOptimizer = AdamConfig::new().init();
     let (log, logged) = CsvJournal::<EpochRow>::open(&dir.join(LOG))?;
     let checkpoint = dir.join(CHECKPOINT);
-    let (mut epoch, mut model, mut optim) = resume_from(&checkpoint, spec, model, optim)?;
+    let (mut epoch, mut model, mut optim) = resume_from(&checkpoint, spec.epochs, model, optim)?;
     // The wall time of earlier sessions: the last log row's (0 when none).
     let base_s = logged.last().map_or(0.0, |r| r.elapsed_s);
     // The log keeps the epochs the checkpoint holds, no more (a kill between the two).
@@ -726,30 +724,6 @@ fn fit(
     Ok((guide, layers, last))
 }
 
-/// The epoch, network and optimizer to go on from: the checkpoint's when there is one.
-fn resume_from(
-    checkpoint: &Path,
-    spec: &GuideSpec,
-    model: Mlp,
-    optim: ModuleOptimizer,
-) -> Result<(usize, Mlp, ModuleOptimizer), TrainError> {
-    if !checkpoint.exists() {
-        return Ok((0, model, optim));
-    }
-    let bytes = std::fs::read(checkpoint).map_err(|e| kessler_io::IoError::Io {
-        path: checkpoint.display().to_string(),
-        source: e,
-    })?;
-    let (e, m, o) = restore(&bytes, model)?;
-    if e > spec.epochs {
-        return Err(TrainError::Resume(format!(
-            "the run has done {e} epochs, more than the {} asked for: ask for at least {e}",
-            spec.epochs
-        )));
-    }
-    Ok((e, m, o))
-}
-
 /// One epoch's minibatches, in the order `rng` shuffles: the updated network and mean loss.
 fn train_epoch(
     spec: &GuideSpec,
@@ -776,35 +750,4 @@ fn train_epoch(
         model = optim.step(spec.learning_rate, model, grads);
     }
     Ok((model, sum / count.max(1) as f64))
-}
-
-fn save(epoch: usize, model: &Mlp, optim: &ModuleOptimizer) -> Result<Vec<u8>, TrainError> {
-    let m = model
-        .clone()
-        .into_record()
-        .into_bytes()
-        .map_err(|e| TrainError::Checkpoint(e.to_string()))?;
-    let o = optim
-        .into_bytes()
-        .map_err(|e| TrainError::Checkpoint(e.to_string()))?;
-    let epoch = (epoch as u64).to_le_bytes();
-    Ok(checkpoint::pack(CHECKPOINT_MAGIC, &[&epoch, &m, &o]))
-}
-
-fn restore(bytes: &[u8], model: Mlp) -> Result<(usize, Mlp, ModuleOptimizer), TrainError> {
-    let parts = checkpoint::unpack(bytes, CHECKPOINT_MAGIC, 3, "guide")?;
-    let epoch: [u8; 8] = parts[0]
-        .try_into()
-        .map_err(|_| TrainError::Checkpoint("epoch: not 8 bytes".into()))?;
-    let epoch = u64::from_le_bytes(epoch) as usize;
-    let record = ModuleRecord::from_bytes(Bytes::from_bytes_vec(parts[1].to_vec()))
-        .map_err(|e| TrainError::Checkpoint(format!("model: {e}")))?;
-    let model = model
-        .try_load_record(record)
-        .map_err(|e| TrainError::Checkpoint(format!("model: {e}")))?;
-    let optim = AdamConfig::new()
-        .init()
-        .from_bytes(Bytes::from_bytes_vec(parts[2].to_vec()))
-        .map_err(|e| TrainError::Checkpoint(format!("optimizer: {e}")))?;
-    Ok((epoch, model, optim))
 }

@@ -22,6 +22,7 @@ pub mod env;
 pub mod error;
 pub mod features;
 pub mod guide;
+mod guide_checkpoint;
 pub mod guide_train;
 pub mod guided;
 pub mod imitation;

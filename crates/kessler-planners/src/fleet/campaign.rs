@@ -227,66 +227,73 @@ pub fn fly_campaign<S: CampaignStore>(
             })
         };
         tell(false);
-        // The epochs are chosen with the built legs; the optimisation of their impulses (the
-        // dearest part of a flight) is spent once, on the mission's final epochs.
-        let built = DriftLegOptions {
-            impulse_evaluations: 0,
-            ..flight.legs
-        };
-        let flown = match fly_mission(problem, m, &built, &|| {
+        let leg_done = || {
             done.fetch_add(1, Ordering::Relaxed);
             tell(false);
-        }) {
-            Ok(f) => f,
-            // The optimised legs may bring it under the limit: at the planned epochs.
-            Err(RealizeError::Mass(_)) if flight.legs.impulse_evaluations > 0 => {
-                tell(true);
-                match fly_mission(problem, m, &flight.legs, &|| {}) {
-                    Ok(f) => {
-                        store
-                            .keep_mission(k, of, &f)
-                            .map_err(CampaignError::Store)?;
-                        continue;
-                    }
-                    Err(error) => return Ok(Some(Unflown::of(mission, error))),
-                }
-            }
-            Err(error) => return Ok(Some(Unflown::of(mission, error))),
         };
-        let flown = if flight.refine_shifts_days.is_empty() {
-            flown
-        } else {
-            tell(true);
-            let (_, latest) = mission_bounds(problem, &plan.missions, k);
-            refine_epochs(
-                problem,
-                flown,
-                latest,
-                &built,
-                &flight.refine_shifts_days,
-                &|| {},
-            )
-            .map_err(|error| CampaignError::Refine { mission, error })?
-        };
-        let flown = if flight.legs.impulse_evaluations == 0 {
-            flown
-        } else {
-            tell(true);
-            let chosen = PlannedMission {
-                targets: flown.targets.clone(),
-                arrivals_day: flown.arrivals_day.clone(),
-                est_dv_km_s: m.est_dv_km_s.clone(),
-            };
-            match fly_mission(problem, &chosen, &flight.legs, &|| {}) {
-                Ok(f) => f,
-                Err(error) => return Ok(Some(Unflown::of(mission, error))),
-            }
+        let flown = match fly_one(problem, plan, k, flight, &leg_done, &tell) {
+            Ok(Ok(f)) => f,
+            Ok(Err(error)) => return Ok(Some(Unflown::of(mission, error))),
+            Err(error) => return Err(CampaignError::Refine { mission, error }),
         };
         store
             .keep_mission(k, of, &flown)
             .map_err(CampaignError::Store)?;
     }
     Ok(None)
+}
+
+/// Mission `k` of `plan` flown: its epochs chosen with the built legs (and refined, if asked),
+/// then the optimisation of their impulses (the dearest part of a flight) spent once, on the
+/// mission's final epochs. A mission too heavy with the built legs is flown with the optimised
+/// ones at its planned epochs before it is given up. `Ok(Err(_))`: it cannot be flown;
+/// `Err(_)`: the refinement failed.
+fn fly_one(
+    problem: &FleetProblem,
+    plan: &PlannedCampaign,
+    k: usize,
+    flight: &FlightOptions,
+    leg_done: &(dyn Fn() + Sync),
+    tell: &dyn Fn(bool),
+) -> Result<Result<FlownMission, RealizeError>, RealizeError> {
+    let m = &plan.missions[k];
+    let built = DriftLegOptions {
+        impulse_evaluations: 0,
+        ..flight.legs
+    };
+    let optimised = flight.legs.impulse_evaluations > 0;
+    let flown = match fly_mission(problem, m, &built, leg_done) {
+        Ok(f) => f,
+        Err(RealizeError::Mass(_)) if optimised => {
+            tell(true);
+            return Ok(fly_mission(problem, m, &flight.legs, &|| {}));
+        }
+        Err(error) => return Ok(Err(error)),
+    };
+    let flown = if flight.refine_shifts_days.is_empty() {
+        flown
+    } else {
+        tell(true);
+        let (_, latest) = mission_bounds(problem, &plan.missions, k);
+        refine_epochs(
+            problem,
+            flown,
+            latest,
+            &built,
+            &flight.refine_shifts_days,
+            &|| {},
+        )?
+    };
+    if !optimised {
+        return Ok(Ok(flown));
+    }
+    tell(true);
+    let chosen = PlannedMission {
+        targets: flown.targets.clone(),
+        arrivals_day: flown.arrivals_day.clone(),
+        est_dv_km_s: m.est_dv_km_s.clone(),
+    };
+    Ok(fly_mission(problem, &chosen, &flight.legs, &|| {}))
 }
 
 /// A store in memory: what a planner flies into.
