@@ -73,12 +73,12 @@ def test_a_tour_planner_is_refused_on_a_fleet(fleet):
 def test_fleet_check_reads_the_shipped_campaign_and_a_broken_one(tmp_path):
     report = k.fleet_check(BEST)
     assert report.valid
-    assert report.j_meur == pytest.approx(977.510, abs=5e-4)
-    assert len(report.missions) == 16 and report.removed == report.targets == 123
+    assert report.j_meur == pytest.approx(934.748, abs=5e-4)
+    assert len(report.missions) == 14 and report.removed == report.targets == 123
     assert sum(len(m.debris) for m in report.missions) == 123
     assert sum(m.cost_meur for m in report.missions) == pytest.approx(report.j_meur, abs=1e-9)
     assert report.text.rstrip().splitlines()[-1].startswith("J = ")
-    assert len(report.to_pandas()) == 16
+    assert len(report.to_pandas()) == 14
 
     broken = tmp_path / "broken"
     shutil.copytree(BEST, broken)

@@ -35,6 +35,9 @@ pub enum FleetCommand {
     Refly(ReflyArgs),
 }
 
+/// The full search's price of a leg, in estimates (its legs are optimised by the NLP).
+const FULL_CALIBRATION: f64 = 1.2;
+
 /// A catalogue problem's window unless `--window-days` says otherwise, days.
 const DEFAULT_WINDOW_DAYS: f64 = 730.0;
 
@@ -96,7 +99,7 @@ pub struct SolveArgs {
     pub pilot: Option<usize>,
     /// The search prices each leg at this many times its estimate (flown legs cost more than
     /// the linear estimate; a mission flown over the propellant limit raises it and plans
-    /// again) [default: 1.45].
+    /// again) [default: 1.45 quick, 1.2].
     #[arg(long, value_name = "X")]
     pub calibration: Option<f64>,
     /// Flown-leg evaluations spent polishing each leg's drift orbit [default: 20 quick, 80].
@@ -261,9 +264,13 @@ fn run_solve(a: &SolveArgs) -> Result<()> {
     let base = SearchOptions {
         beam_width: a.beam.unwrap_or(if a.quick { 24 } else { 64 }),
         pilot_candidates: a.pilot.unwrap_or(if a.quick { 4 } else { 8 }),
-        dv_calibration: a
-            .calibration
-            .unwrap_or(SearchOptions::default().dv_calibration),
+        // Legs optimised by the NLP fly at 1.08–1.15 times their estimate (docs/gtoc9), the
+        // polished ones of --quick at about 1.2 (and its search re-plans less at 1.45).
+        dv_calibration: a.calibration.unwrap_or(if a.quick {
+            SearchOptions::default().dv_calibration
+        } else {
+            FULL_CALIBRATION
+        }),
         ..SearchOptions::default()
     };
     let settings = if a.quick {

@@ -104,7 +104,7 @@ fn least_perigee_km(leg: &DriftLeg) -> f64 {
 #[test]
 fn the_nlp_over_the_impulses_keeps_the_rendezvous_and_never_costs_more() {
     let debris = builtin_debris().unwrap();
-    // Legs of docs/gtoc9/best's mission 3 (debris, the stay's end, the next rendezvous, in
+    // Legs of mission 3 of the 994.4-MEUR campaign (debris, the stay's end, the next rendezvous, in
     // days after the window's start): 2, 12 and 25 days.
     let cases = [
         (45, 115, 357.119, 359.119),
