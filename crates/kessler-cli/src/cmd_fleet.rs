@@ -38,9 +38,6 @@ pub enum FleetCommand {
 /// The full search's price of a leg, in estimates (its legs are optimised by the NLP).
 const FULL_CALIBRATION: f64 = 1.2;
 
-/// A catalogue problem's window unless `--window-days` says otherwise, days.
-const DEFAULT_WINDOW_DAYS: f64 = 730.0;
-
 /// The most a published campaign's file may hold (result741's final block is 60 kB).
 const MAX_PUBLISHED_BYTES: u64 = 16 << 20;
 
@@ -252,7 +249,11 @@ fn run_solve(a: &SolveArgs) -> Result<()> {
     let source = FleetSource {
         debris: a.debris.as_deref().map(parse_ids).transpose()?,
         first: a.first,
-        ..FleetSource::new(&a.problem, a.window_days.unwrap_or(DEFAULT_WINDOW_DAYS))
+        ..FleetSource::new(
+            &a.problem,
+            a.window_days
+                .unwrap_or(kessler_planners::fleet::source::DEFAULT_WINDOW_DAYS),
+        )
     };
     if a.window_days.is_some() && source.window_days.is_none() {
         bail!(

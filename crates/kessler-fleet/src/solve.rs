@@ -229,9 +229,12 @@ fn check_fingerprints(spec: &SolveSpec, out: &Path) -> Result<(), SolveError> {
             false,
         )
         .map_err(changed)?;
-    let flown = !mission_files(out)?.is_empty();
     flight_fp
-        .check_or_store(&state.join("flight.json"), flown && !spec.force, false)
+        .check_or_store(
+            &state.join("flight.json"),
+            !missions.is_empty() && !spec.force,
+            false,
+        )
         .map_err(changed)?;
     Ok(())
 }

@@ -81,6 +81,11 @@ struct PlanEntry {
 /// far more; a hand-edited or foreign file does not).
 const AGREE: f64 = 1e-6;
 
+/// The re-flight's figure `flown` agrees with the file's `given`, to [`AGREE`].
+fn agree(flown: f64, given: f64) -> bool {
+    (flown - given).abs() <= AGREE * (1.0 + given.abs())
+}
+
 /// A fleet plan of the file, re-flown: its missions with every impulse.
 #[derive(Debug)]
 pub struct FleetFlownPlan {
@@ -257,7 +262,6 @@ fn legs_file(raw: RawFile, scenario: Scenario) -> Result<PlanFile, PlanFileError
 
 /// The file's figures against the re-flight's.
 fn check_figures(entry: &PlanEntry, flight: &Flight) -> Result<(), String> {
-    let agree = |a: f64, b: f64| (a - b).abs() <= AGREE * (1.0 + b.abs());
     if let Some(dv) = entry.total_dv_km_s
         && !agree(flight.dv_km_s, dv)
     {
@@ -307,7 +311,6 @@ fn check_leg_figures(entry: &PlanEntry, flight: &Flight) -> Result<(), String> {
             flight.stops.len()
         ));
     }
-    let agree = |a: f64, b: f64| (a - b).abs() <= AGREE * (1.0 + b.abs());
     for (k, (given, (_, leg))) in legs.iter().zip(&flight.stops).enumerate() {
         for (field, flown) in [("dv_km_s", leg.dv_km_s), ("arrive_s", leg.arrive_s)] {
             if let Some(v) = given.get(field).and_then(Value::as_f64)

@@ -126,7 +126,7 @@ fn eccentricity_gap(a: &KeplerElements, b: &KeplerElements) -> f64 {
     dx.hypot(dy)
 }
 
-fn wrap_pi(x: f64) -> f64 {
+pub(crate) fn wrap_pi(x: f64) -> f64 {
     let y = (x + PI).rem_euclid(TAU) - PI;
     if y <= -PI { y + TAU } else { y }
 }
@@ -138,6 +138,16 @@ pub struct Impulse {
     /// The spacecraft's state just before the impulse.
     pub state: StateVector,
     pub dv_km_s: DVec3,
+}
+
+impl Impulse {
+    /// The spacecraft's state just after the impulse.
+    pub fn after(&self) -> StateVector {
+        StateVector::new(
+            self.state.position_km,
+            self.state.velocity_km_s + self.dv_km_s,
+        )
+    }
 }
 
 /// A flown leg: departure burn, two deep-space manoeuvres, rendezvous burn.

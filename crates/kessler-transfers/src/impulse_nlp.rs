@@ -21,7 +21,7 @@ use kessler_orbits::elements::angle_about;
 use kessler_orbits::j2::J2Model;
 
 use crate::drift_leg::{
-    DriftLeg, DriftLegError, DriftLegOptions, Impulse, Target, check_perigees, drift_leg,
+    DriftLeg, DriftLegError, DriftLegOptions, Impulse, Target, check_perigees, drift_leg, wrap_pi,
 };
 use crate::j2_leg::{Shooting, shoot_from_guess};
 
@@ -192,6 +192,16 @@ struct Flight {
     arrive: Impulse,
 }
 
+impl Flight {
+    fn burns(&self) -> [&Impulse; 4] {
+        [&self.depart, &self.raise, &self.dsm, &self.arrive]
+    }
+
+    fn dv_km_s(&self) -> f64 {
+        self.burns().iter().map(|b| b.dv_km_s.length()).sum()
+    }
+}
+
 /// The local frame of a state: radial, along-track, normal.
 fn rtn(s: &StateVector) -> [DVec3; 3] {
     let r = s.position_km.normalize();
@@ -345,42 +355,33 @@ impl LegNlp<'_> {
         let Ok(f) = self.fly(x, &shooting) else {
             return (10.0 * self.warm.dv_km_s / DV_UNIT_KM_S + 1e3, false);
         };
-        let burns = [&f.depart, &f.raise, &f.dsm, &f.arrive];
-        let dv: f64 = burns.iter().map(|b| b.dv_km_s.length()).sum();
         let mut penalty = 0.0;
-        for b in &burns[..3] {
-            let after = StateVector::new(b.state.position_km, b.state.velocity_km_s + b.dv_km_s);
+        for b in &f.burns()[..3] {
             if let Err(DriftLegError::LowPerigee { perigee_km, min_km }) =
-                check_perigees(self.model.mu_km3_s2, &[after], self.min_perigee_km)
+                check_perigees(self.model.mu_km3_s2, &[b.after()], self.min_perigee_km)
             {
                 penalty += (min_km - perigee_km) * PERIGEE_PENALTY_M_S_PER_KM;
             }
         }
-        (dv / DV_UNIT_KM_S + penalty, penalty == 0.0)
+        (f.dv_km_s() / DV_UNIT_KM_S + penalty, penalty == 0.0)
     }
 
     /// The leg at `x` as a [`DriftLeg`], shot to `shooting` and held to the perigee rule.
     fn leg_at(&self, x: &[f64], shooting: &Shooting) -> Result<DriftLeg, DriftLegError> {
         let f = self.fly(x, shooting)?;
-        let after =
-            |b: &Impulse| StateVector::new(b.state.position_km, b.state.velocity_km_s + b.dv_km_s);
         check_perigees(
             self.model.mu_km3_s2,
-            &[after(&f.depart), after(&f.raise), after(&f.dsm)],
+            &[f.depart.after(), f.raise.after(), f.dsm.after()],
             self.min_perigee_km,
         )?;
         let mu = self.model.mu_km3_s2;
         let osc_a = |s: &StateVector| {
             1.0 / (2.0 / s.position_km.length() - s.velocity_km_s.length_squared() / mu)
         };
-        let dv_km_s = [&f.depart, &f.raise, &f.dsm, &f.arrive]
-            .iter()
-            .map(|b| b.dv_km_s.length())
-            .sum();
         Ok(DriftLeg {
-            dv_km_s,
+            dv_km_s: f.dv_km_s(),
             final_revs: self.warm.final_revs,
-            delta_a_km: osc_a(&after(&f.raise)) - osc_a(&f.depart.state),
+            delta_a_km: osc_a(&f.raise.after()) - osc_a(&f.depart.state),
             depart: f.depart,
             raise: f.raise,
             dsm: f.dsm,
@@ -433,8 +434,4 @@ impl Gradient for &LegNlp<'_> {
         }
         Ok(g)
     }
-}
-
-fn wrap_pi(x: f64) -> f64 {
-    (x + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI
 }

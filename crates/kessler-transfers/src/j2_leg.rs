@@ -85,20 +85,18 @@ pub fn j2_legs(
             let arc = arc?;
             let lambert_dv = (arc.v1_km_s - from.velocity_km_s).length()
                 + (to.velocity_km_s - arc.v2_km_s).length();
-            let (v, miss_km, iterations) = shoot(model, from, to, tof_s, arc.v1_km_s, shooting)?;
-            let end = model.propagate(&StateVector::new(from.position_km, v), tof_s)?;
-            let dv1 = v - from.velocity_km_s;
-            let dv2 = to.velocity_km_s - end.velocity_km_s;
+            let shot = shoot_from_guess(model, from, to, tof_s, arc.v1_km_s, shooting)?;
+            let (dv1, dv2) = (shot.dv_depart_km_s, shot.dv_arrive_km_s);
             Ok(J2Leg {
                 revs: arc.revs,
                 branch: arc.branch,
-                v_depart_km_s: v,
+                v_depart_km_s: shot.v_depart_km_s,
                 dv_depart_km_s: dv1,
                 dv_arrive_km_s: dv2,
                 dv_km_s: dv1.length() + dv2.length(),
                 lambert_dv_km_s: lambert_dv,
-                miss_km,
-                iterations,
+                miss_km: shot.miss_km,
+                iterations: shot.iterations,
             })
         })
         .collect())
@@ -119,12 +117,15 @@ pub fn best_j2_leg(
         .min_by(|a, b| a.dv_km_s.total_cmp(&b.dv_km_s)))
 }
 
-/// An arc shot from a guess: the velocity after its first impulse and its two impulses, km/s.
+/// An arc shot from a guess: the velocity after its first impulse and its two impulses, km/s,
+/// and how the shooting ended (its miss of the target, km, and its iterations).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ShotArc {
     pub v_depart_km_s: DVec3,
     pub dv_depart_km_s: DVec3,
     pub dv_arrive_km_s: DVec3,
+    pub miss_km: f64,
+    pub iterations: u32,
 }
 
 /// The arc from `from` to `to` in `tof_s` shot from a guessed departure velocity (a nearby
@@ -138,12 +139,14 @@ pub fn shoot_from_guess(
     guess_km_s: DVec3,
     shooting: &Shooting,
 ) -> Result<ShotArc, J2LegError> {
-    let (v, _, _) = shoot(model, from, to, tof_s, guess_km_s, shooting)?;
+    let (v, miss_km, iterations) = shoot(model, from, to, tof_s, guess_km_s, shooting)?;
     let end = model.propagate(&StateVector::new(from.position_km, v), tof_s)?;
     Ok(ShotArc {
         v_depart_km_s: v,
         dv_depart_km_s: v - from.velocity_km_s,
         dv_arrive_km_s: to.velocity_km_s - end.velocity_km_s,
+        miss_km,
+        iterations,
     })
 }
 

@@ -94,8 +94,7 @@ fn least_perigee_km(leg: &DriftLeg) -> f64 {
     [&leg.depart, &leg.raise, &leg.dsm]
         .iter()
         .map(|i| {
-            let after = StateVector::new(i.state.position_km, i.state.velocity_km_s + i.dv_km_s);
-            let e = KeplerElements::from_state(&after, GTOC9.mu_km3_s2).unwrap();
+            let e = KeplerElements::from_state(&i.after(), GTOC9.mu_km3_s2).unwrap();
             e.semi_major_axis_km * (1.0 - e.eccentricity)
         })
         .fold(f64::INFINITY, f64::min)

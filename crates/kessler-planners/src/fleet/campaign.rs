@@ -148,6 +148,11 @@ pub fn plan_and_fly<S: CampaignStore>(
     // store until it exists, so that a run killed while it is searched resumes from them
     // (it flies the failing mission again, and plans again) rather than from nothing.
     let mut replanned: Option<PlannedCampaign> = None;
+    let search = |settings: &[SearchOptions]| {
+        best_campaign(problem, settings, &|done, of| {
+            events(CampaignEvent::Searched { done, of })
+        })
+    };
     loop {
         let (plan, resumed) = match replanned.take() {
             Some(p) => {
@@ -166,9 +171,7 @@ pub fn plan_and_fly<S: CampaignStore>(
                     (p, true)
                 }
                 None => {
-                    let plan = best_campaign(problem, &settings, &|done, of| {
-                        events(CampaignEvent::Searched { done, of })
-                    })?;
+                    let plan = search(&settings)?;
                     store.keep_plan(&plan).map_err(CampaignError::Store)?;
                     (plan, false)
                 }
@@ -194,9 +197,7 @@ pub fn plan_and_fly<S: CampaignStore>(
             why: &why,
             remedy: &remedy,
         });
-        replanned = Some(best_campaign(problem, &settings, &|done, of| {
-            events(CampaignEvent::Searched { done, of })
-        })?);
+        replanned = Some(search(&settings)?);
     }
 }
 

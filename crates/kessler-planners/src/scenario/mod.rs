@@ -632,8 +632,6 @@ impl Scenario {
     }
 }
 
-/// RFC 3339 with as many fractional digits as the instant needs (none for whole seconds), so a
-/// saved epoch reads back exactly.
 /// The most a scenario file may hold (GTOC9's 123 debris as a fleet scenario: 60 kB).
 const MAX_SCENARIO_FILE_BYTES: u64 = 256 << 20;
 
