@@ -60,6 +60,10 @@ pub struct ReflyArgs {
     /// flight, warm-started from the polished leg); 0: none.
     #[arg(long, value_name = "N", default_value_t = DEFAULT_NLP_EVALUATIONS)]
     pub nlp: usize,
+    /// Fly only the first K missions of the file (a quick look; the campaign is then
+    /// partial, and the check says so) [default: all].
+    #[arg(long, value_name = "K", value_parser = clap::value_parser!(u64).range(1..))]
+    pub missions: Option<u64>,
     /// Replace what DIR holds.
     #[arg(long)]
     pub force: bool,
@@ -94,6 +98,14 @@ pub struct SolveArgs {
     /// completion of the campaign [default: 4 quick, 8 otherwise; 1: greedy].
     #[arg(long)]
     pub pilot: Option<usize>,
+    /// Nodes of the branch and bound that recombines every mission the synthesis judged into
+    /// the cheapest campaign (0: keep the synthesis' best) [default: 2000000].
+    #[arg(long, value_name = "N")]
+    pub pool_nodes: Option<usize>,
+    /// Rounds of the moves that plan runs of 2–6 consecutive missions again together in their
+    /// stretch of the window, the best move of each round kept [default: 0 quick, 12; 0: none].
+    #[arg(long, value_name = "N")]
+    pub reshape_rounds: Option<usize>,
     /// The search prices each leg at this many times its estimate (flown legs cost more than
     /// the linear estimate; a mission flown over the propellant limit raises it and plans
     /// again) [default: 1.45 quick, 1.2].
@@ -245,6 +257,9 @@ impl Progress {
     }
 }
 
+/// Rounds of reshaping moves in `--quick`: none (a round there costs about 25 s for 0.5 %).
+const QUICK_RESHAPE_ROUNDS: usize = 0;
+
 fn run_solve(a: &SolveArgs) -> Result<()> {
     let source = FleetSource {
         debris: a.debris.as_deref().map(parse_ids).transpose()?,
@@ -265,6 +280,14 @@ fn run_solve(a: &SolveArgs) -> Result<()> {
     let base = SearchOptions {
         beam_width: a.beam.unwrap_or(if a.quick { 24 } else { 64 }),
         pilot_candidates: a.pilot.unwrap_or(if a.quick { 4 } else { 8 }),
+        pool_nodes: a
+            .pool_nodes
+            .unwrap_or(kessler_planners::fleet::planned::DEFAULT_POOL_NODES),
+        reshape_rounds: a.reshape_rounds.unwrap_or(if a.quick {
+            QUICK_RESHAPE_ROUNDS
+        } else {
+            kessler_planners::fleet::planned::DEFAULT_RESHAPE_ROUNDS
+        }),
         // Legs optimised by the NLP fly at 1.08–1.15 times their estimate (docs/gtoc9), the
         // polished ones of --quick at about 1.2 (and its search re-plans less at 1.45).
         dv_calibration: a.calibration.unwrap_or(if a.quick {
@@ -353,7 +376,10 @@ fn run_refly(a: &ReflyArgs) -> Result<()> {
     let text = kessler_io::read_text_bounded(&a.mtsdp, MAX_PUBLISHED_BYTES)?;
     let published = parse_mtsdp(&text, &a.mtsdp.display().to_string())?;
     let problem = FleetSource::gtoc9().load()?;
-    let missions = as_plans(&problem, &published).map_err(anyhow::Error::msg)?;
+    let mut missions = as_plans(&problem, &published).map_err(anyhow::Error::msg)?;
+    if let Some(k) = a.missions {
+        missions.truncate(usize::try_from(k).unwrap_or(usize::MAX));
+    }
     let plan = PlannedCampaign {
         missions,
         est_j_meur: published.stated_j_meur,

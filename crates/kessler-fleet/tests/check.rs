@@ -25,7 +25,7 @@ fn solved(p: &FleetProblem) -> Vec<(String, String)> {
         pilot_candidates: 4,
         ..SearchOptions::default()
     };
-    let plan = synthesize(p, &o, &|_| {}).unwrap();
+    let plan = synthesize(p, &o, &Default::default(), &|_| {}).unwrap();
     let legs = DriftLegOptions {
         polish_evaluations: 20,
         ..DriftLegOptions::default()

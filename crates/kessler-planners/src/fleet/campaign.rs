@@ -15,7 +15,8 @@ use super::planned::{PlannedCampaign, PlannedMission, SearchOptions};
 use super::problem::FleetProblem;
 use super::realize::{FlownMission, RealizeError, fly_mission, refine_epochs};
 use super::repair::mission_bounds;
-use super::search::{SearchError, best_campaign};
+use super::search::SearchError;
+use super::whole::best_campaign;
 
 /// How often a campaign is planned again when its flight disagrees with the plan.
 pub const MAX_REPLANS: usize = 6;

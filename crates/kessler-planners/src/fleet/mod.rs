@@ -5,6 +5,9 @@
 //! - [`problem`]: targets with an ephemeris, the spacecraft, the rules; GTOC9 built in.
 //! - [`planned`]: the search's settings; missions and campaigns as planned.
 //! - [`search`]: chains by beam search on the leg estimate, then the campaign synthesis.
+//! - [`pool`]: the campaign recombined from every mission the synthesis judged.
+//! - [`reshape`]: runs of a campaign's missions planned again as fewer.
+//! - [`whole`]: the search over whole campaigns (synthesis, reshaping, the pool).
 //! - [`repair`]: leftovers and small missions inserted into the others.
 //! - [`fly`]: a fleet as a `min-cost` [`crate::Problem`], and its `fly`.
 //! - [`campaign`]: a campaign planned and flown, re-planned where the flight disagrees.
@@ -17,11 +20,14 @@ pub mod fly;
 pub mod mass;
 pub mod planned;
 pub mod planner;
+pub mod pool;
 pub mod problem;
 pub mod realize;
 pub mod repair;
+pub mod reshape;
 pub mod search;
 pub mod source;
+pub mod whole;
 
 pub use fly::{
     FleetStop, fleet_rules, fleet_stops, flight_of, parse_fleet_stops, parse_stop_token,

@@ -38,6 +38,24 @@ pub struct SearchOptions {
     /// greedy completion at this beam width.
     pub pilot_candidates: usize,
     pub pilot_beam_width: usize,
+    /// The campaign chosen from the pool of every mission the synthesis judged
+    /// ([`super::pool`]): the most nodes of its branch and bound (0: no pool).
+    #[serde(default = "default_pool_nodes")]
+    pub pool_nodes: usize,
+    /// Rounds of the moves that plan runs of the campaign's missions again
+    /// ([`super::reshape`]; 0: none).
+    #[serde(default)]
+    pub reshape_rounds: usize,
+}
+
+/// The pool selection's node budget by default: seconds on the GTOC9 pool.
+pub const DEFAULT_POOL_NODES: usize = 2_000_000;
+
+/// Rounds of reshaping moves by default (each lowers the estimated J by 0.5–2 % on GTOC9).
+pub const DEFAULT_RESHAPE_ROUNDS: usize = 12;
+
+fn default_pool_nodes() -> usize {
+    DEFAULT_POOL_NODES
 }
 
 /// A search setting out of its range: which field of [`SearchOptions`], its value, and the
@@ -70,6 +88,18 @@ impl SearchOptions {
         count("children_per_chain", self.children_per_chain, 256)?;
         count("pilot_candidates", self.pilot_candidates, 256)?;
         count("pilot_beam_width", self.pilot_beam_width, 4096)?;
+        for (field, v, max) in [
+            ("pool_nodes", self.pool_nodes, 1_000_000_000),
+            ("reshape_rounds", self.reshape_rounds, 1000),
+        ] {
+            if v > max {
+                return Err(SettingError {
+                    field,
+                    value: v.to_string(),
+                    range: format!("in 0..={max}"),
+                });
+            }
+        }
         let number = |field: &'static str, v: f64, lo: f64, hi: f64| {
             if v.is_finite() && (lo..=hi).contains(&v) {
                 Ok(())
@@ -108,6 +138,8 @@ impl Default for SearchOptions {
             time_slack: 1.1,
             pilot_candidates: 1,
             pilot_beam_width: 8,
+            pool_nodes: DEFAULT_POOL_NODES,
+            reshape_rounds: DEFAULT_RESHAPE_ROUNDS,
         }
     }
 }

@@ -42,6 +42,8 @@ pub struct FleetOptions {
     pub day_price_km_s: f64,
     /// The final refinement: each rendezvous epoch tried this many days earlier and later.
     pub refine_shifts_days: Vec<f64>,
+    /// Rounds of the moves that plan runs of the campaign's missions again (0: none).
+    pub reshape_rounds: usize,
 }
 
 impl Default for FleetOptions {
@@ -51,7 +53,7 @@ impl Default for FleetOptions {
 }
 
 impl FleetOptions {
-    fn with(beam: usize, pilot: usize) -> Self {
+    fn with(beam: usize, pilot: usize, reshape_rounds: usize) -> Self {
         let d = SearchOptions::default();
         Self {
             beam,
@@ -61,6 +63,7 @@ impl FleetOptions {
             targets_per_mission: d.targets_per_mission,
             day_price_km_s: d.day_price_km_s,
             refine_shifts_days: Vec::new(),
+            reshape_rounds,
         }
     }
 
@@ -73,6 +76,7 @@ impl FleetOptions {
             pilot_beam_width: self.pilot_beam,
             targets_per_mission: self.targets_per_mission,
             day_price_km_s: self.day_price_km_s,
+            reshape_rounds: self.reshape_rounds,
             ..SearchOptions::default()
         }
     }
@@ -119,17 +123,17 @@ pub struct PilotOptions(pub FleetOptions);
 
 impl Default for GreedyOptions {
     fn default() -> Self {
-        Self(FleetOptions::with(1, 1))
+        Self(FleetOptions::with(1, 1, 0))
     }
 }
 impl Default for BeamOptions {
     fn default() -> Self {
-        Self(FleetOptions::with(24, 1))
+        Self(FleetOptions::with(24, 1, 0))
     }
 }
 impl Default for PilotOptions {
     fn default() -> Self {
-        Self(FleetOptions::with(24, 4))
+        Self(FleetOptions::with(24, 4, 2))
     }
 }
 

@@ -10,6 +10,8 @@
 //!   deducted), and the next starts a mission gap after its end. Several settings of the planned
 //!   size and the time price are tried and the campaign of least estimated J is kept.
 
+use std::sync::Mutex;
+
 use rayon::prelude::*;
 
 use kessler_transfers::drift_leg::estimate_transfer;
@@ -19,6 +21,15 @@ use super::planned::{
 };
 use super::problem::FleetProblem;
 use super::repair::repair;
+
+/// Every mission of every whole campaign a search judged: the pool it recombines.
+pub type Judged = Mutex<Vec<PlannedMission>>;
+
+pub(super) fn keep(judged: &Judged, campaign: &PlannedCampaign) {
+    if let Ok(mut j) = judged.lock() {
+        j.extend(campaign.missions.iter().cloned());
+    }
+}
 
 /// Why no campaign was found.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -247,13 +258,15 @@ fn next_chains(
     )
 }
 
-/// Where a synthesis stands: the missions so far, the targets still free, the next start.
+/// Where a synthesis stands: the missions so far, the targets still free, the next start and
+/// the latest end.
 #[derive(Debug, Clone)]
-struct Partial {
-    missions: Vec<PlannedMission>,
-    free: Vec<bool>,
+pub(super) struct Partial {
+    pub(super) missions: Vec<PlannedMission>,
+    pub(super) free: Vec<bool>,
     left: usize,
     t: f64,
+    end: f64,
 }
 
 impl Partial {
@@ -265,15 +278,27 @@ impl Partial {
             free: vec![true; n],
             left: n,
             t: problem.rules.window_start_day + reserved as f64 * slot_days(problem),
+            end: problem.rules.window_end_day,
         }
     }
 
-    fn done(&self, problem: &FleetProblem) -> bool {
-        self.left == 0 || self.t + problem.rules.stay_days > problem.rules.window_end_day
+    /// A synthesis of the targets `free` between `start_day` and `end_day` only.
+    pub(super) fn within(free: Vec<bool>, start_day: f64, end_day: f64) -> Self {
+        Self {
+            left: free.iter().filter(|f| **f).count(),
+            missions: vec![],
+            free,
+            t: start_day,
+            end: end_day,
+        }
+    }
+
+    pub(super) fn done(&self, problem: &FleetProblem) -> bool {
+        self.left == 0 || self.t + problem.rules.stay_days > self.end
     }
 
     /// The next mission's candidates, best first.
-    fn candidates(
+    pub(super) fn candidates(
         &self,
         problem: &FleetProblem,
         count: usize,
@@ -282,15 +307,14 @@ impl Partial {
         let rules = &problem.rules;
         let (left, t) = (self.left, self.t);
         let k_left = (left as f64 / o.targets_per_mission).ceil().max(1.0);
-        let share = (rules.window_end_day - t - (k_left - 1.0) * rules.mission_gap_days) / k_left;
+        let share = (self.end - t - (k_left - 1.0) * rules.mission_gap_days) / k_left;
         let end = if k_left <= 1.0 {
-            rules.window_end_day
+            self.end
         } else {
-            (t + share * o.time_slack).min(rules.window_end_day)
+            (t + share * o.time_slack).min(self.end)
         };
         // Enough targets per mission that the missions still possible can take the rest.
-        let possible = ((rules.window_end_day - t + rules.mission_gap_days)
-            / (share + rules.mission_gap_days))
+        let possible = ((self.end - t + rules.mission_gap_days) / (share + rules.mission_gap_days))
             .floor()
             .max(1.0);
         let min_targets = (left as f64 / possible.min(k_left)).ceil() as usize;
@@ -307,7 +331,7 @@ impl Partial {
         }]
     }
 
-    fn push(&mut self, problem: &FleetProblem, mission: PlannedMission) {
+    pub(super) fn push(&mut self, problem: &FleetProblem, mission: PlannedMission) {
         for &i in &mission.targets {
             self.free[i] = false;
         }
@@ -372,13 +396,15 @@ impl Partial {
 /// A campaign that visits every target, mission after mission, with these settings: the
 /// greedy synthesis when `o.pilot_candidates` ≤ 1, else the pilot method — each mission is
 /// the candidate whose greedy completion (at `o.pilot_beam_width`) gives the least J.
-/// `progress` is told the number of targets planned so far.
+/// `progress` is told the number of targets planned so far; `judged` gets the missions of
+/// every whole campaign judged (the completions and the result).
 ///
 /// Targets that fit nowhere are flown alone at the window's start: the synthesis is run again
 /// leaving that many one-target slots there (up to [`MAX_RESERVED`]).
 pub fn synthesize(
     problem: &FleetProblem,
     o: &SearchOptions,
+    judged: &Judged,
     progress: &(dyn Fn(usize) + Sync),
 ) -> Result<PlannedCampaign, SearchError> {
     if problem.targets.is_empty() {
@@ -386,7 +412,7 @@ pub fn synthesize(
     }
     let mut reserved = 0;
     loop {
-        match synthesize_with(problem, reserved, o, progress) {
+        match synthesize_with(problem, reserved, o, judged, progress) {
             Err(SearchError::WindowTooShort { left, .. }) if reserved < MAX_RESERVED => {
                 reserved = (reserved + left).min(MAX_RESERVED);
             }
@@ -407,6 +433,7 @@ fn synthesize_with(
     problem: &FleetProblem,
     reserved: usize,
     o: &SearchOptions,
+    judged: &Judged,
     progress: &(dyn Fn(usize) + Sync),
 ) -> Result<PlannedCampaign, SearchError> {
     let n = problem.targets.len();
@@ -425,9 +452,13 @@ fn synthesize_with(
                 .map(|c| {
                     let mut trial = partial.clone();
                     trial.push(problem, c.clone());
-                    let j = trial
-                        .complete(problem, reserved, &rollout)
-                        .map_or(f64::INFINITY, |r| r.est_j_meur);
+                    let j = match trial.complete(problem, reserved, &rollout) {
+                        Ok(r) => {
+                            keep(judged, &r);
+                            r.est_j_meur
+                        }
+                        Err(_) => f64::INFINITY,
+                    };
                     (j, c)
                 })
                 .collect::<Vec<_>>()
@@ -439,7 +470,9 @@ fn synthesize_with(
         partial.push(problem, next);
         progress(n - partial.left);
     }
-    partial.finish(problem, reserved, o)
+    let done = partial.finish(problem, reserved, o)?;
+    keep(judged, &done);
+    Ok(done)
 }
 
 /// The settings tried by [`best_campaign`]: planned targets per mission × price of a day.
@@ -457,16 +490,18 @@ pub fn variants(base: &SearchOptions, sizes: &[f64], day_prices: &[f64]) -> Vec<
     out
 }
 
-/// The campaign of least estimated J over these settings.
-pub fn best_campaign(
+/// The campaign of least estimated J over these settings, synthesised; `judged` gets every
+/// whole campaign judged.
+pub fn best_synthesis(
     problem: &FleetProblem,
     settings: &[SearchOptions],
+    judged: &Judged,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<PlannedCampaign, SearchError> {
     let mut best: Option<PlannedCampaign> = None;
     let mut last_err = SearchError::NoTargets;
     for (k, o) in settings.iter().enumerate() {
-        match synthesize(problem, o, &|_| {}) {
+        match synthesize(problem, o, judged, &|_| {}) {
             Ok(c) => {
                 if best.as_ref().is_none_or(|b| c.est_j_meur < b.est_j_meur) {
                     best = Some(c);
