@@ -54,16 +54,17 @@ pub struct ReflyArgs {
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
     /// Flown-leg evaluations spent polishing each leg's drift orbit.
-    #[arg(long, default_value_t = 80)]
+    #[arg(long, default_value_t = 80, value_parser = flight_budget)]
     pub polish: usize,
     /// Flights of each leg spent by the NLP over all its impulses (L-BFGS under the J2
     /// flight, warm-started from the polished leg); 0: none.
-    #[arg(long, value_name = "N", default_value_t = DEFAULT_NLP_EVALUATIONS)]
+    #[arg(long, value_name = "N", default_value_t = DEFAULT_NLP_EVALUATIONS, value_parser = flight_budget)]
     pub nlp: usize,
-    /// Fly only the first K missions of the file (a quick look; the campaign is then
-    /// partial, and the check says so) [default: all].
-    #[arg(long, value_name = "K", value_parser = clap::value_parser!(u64).range(1..))]
-    pub missions: Option<u64>,
+    /// Fly only these missions of the file, 1-based (`5`, `1-3`, `2,7`): a quick look. The
+    /// campaign is then partial: the check says so, and only a broken rule fails [default:
+    /// all].
+    #[arg(long, value_name = "LIST")]
+    pub missions: Option<String>,
     /// Replace what DIR holds.
     #[arg(long)]
     pub force: bool,
@@ -112,12 +113,12 @@ pub struct SolveArgs {
     #[arg(long, value_name = "X")]
     pub calibration: Option<f64>,
     /// Flown-leg evaluations spent polishing each leg's drift orbit [default: 20 quick, 80].
-    #[arg(long)]
+    #[arg(long, value_parser = flight_budget)]
     pub polish: Option<usize>,
     /// Flights of each leg spent by the NLP over all its impulses, once each mission's
     /// epochs are chosen (L-BFGS under the J2 flight, warm-started from the polished leg)
     /// [default: 0 quick, 300]; 0: none.
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", value_parser = flight_budget)]
     pub nlp: Option<usize>,
     /// The final refinement: each rendezvous epoch is tried this many days earlier and later
     /// (comma-separated), its two legs flown again [default: none quick, "-1,1" otherwise].
@@ -297,6 +298,18 @@ fn run_solve(a: &SolveArgs) -> Result<()> {
         }),
         ..SearchOptions::default()
     };
+    // Said with the flag's name (the library names the setting's field).
+    base.validate().map_err(|e| {
+        let flag = match e.field {
+            "dv_calibration" => "--calibration",
+            "beam_width" => "--beam",
+            "pilot_candidates" => "--pilot",
+            "pool_nodes" => "--pool-nodes",
+            "reshape_rounds" => "--reshape-rounds",
+            field => field,
+        };
+        anyhow::anyhow!("{flag} {}: it must be {}", e.value, e.range)
+    })?;
     let settings = if a.quick {
         vec![base]
     } else {
@@ -371,14 +384,59 @@ fn parse_shifts(t: &str) -> Result<Vec<f64>> {
         .collect()
 }
 
+/// `--missions`: 1-based numbers and ranges (`1-3,5`) of the `of` missions, as 0-based
+/// indices in order, without repeats.
+fn parse_mission_list(list: &str, of: usize) -> Result<Vec<usize>> {
+    let mut out = Vec::new();
+    for item in list.split(',').map(str::trim).filter(|s| !s.is_empty()) {
+        let number = |s: &str| -> Result<usize> {
+            match s.trim().parse::<usize>() {
+                Ok(k) if (1..=of).contains(&k) => Ok(k - 1),
+                _ => bail!("--missions: `{s}` is not a mission of the file (1 to {of})"),
+            }
+        };
+        let (lo, hi) = match item.split_once('-') {
+            Some((lo, hi)) => (number(lo)?, number(hi)?),
+            None => (number(item)?, number(item)?),
+        };
+        if lo > hi {
+            bail!("--missions: `{item}` is an empty range");
+        }
+        out.extend(lo..=hi);
+    }
+    out.sort_unstable();
+    out.dedup();
+    if out.is_empty() {
+        bail!("--missions: no mission named");
+    }
+    Ok(out)
+}
+
+/// The most flights a leg's polish or NLP may spend: about 5 minutes of one leg.
+const MAX_FLIGHT_BUDGET: usize = 100_000;
+
+/// `--polish` and `--nlp`: a count of flights per leg, bounded.
+fn flight_budget(s: &str) -> Result<usize, String> {
+    let n: usize = s
+        .parse()
+        .map_err(|_| format!("`{s}` is not a count of flights"))?;
+    if n > MAX_FLIGHT_BUDGET {
+        return Err(format!(
+            "{n} flights per leg: at most {MAX_FLIGHT_BUDGET} (about 5 minutes a leg)"
+        ));
+    }
+    Ok(n)
+}
+
 fn run_refly(a: &ReflyArgs) -> Result<()> {
     refuse_input_in_output(&a.mtsdp, &a.out, "--mtsdp").map_err(anyhow::Error::msg)?;
     let text = kessler_io::read_text_bounded(&a.mtsdp, MAX_PUBLISHED_BYTES)?;
     let published = parse_mtsdp(&text, &a.mtsdp.display().to_string())?;
     let problem = FleetSource::gtoc9().load()?;
     let mut missions = as_plans(&problem, &published).map_err(anyhow::Error::msg)?;
-    if let Some(k) = a.missions {
-        missions.truncate(usize::try_from(k).unwrap_or(usize::MAX));
+    if let Some(list) = &a.missions {
+        let chosen = parse_mission_list(list, missions.len())?;
+        missions = chosen.into_iter().map(|k| missions[k].clone()).collect();
     }
     let plan = PlannedCampaign {
         missions,
@@ -406,6 +464,24 @@ fn run_refly(a: &ReflyArgs) -> Result<()> {
         published.stated_j_meur, report.j_meur
     );
     emit(&text)?;
+    // As `fleet check` of the folder would: a campaign that breaks a rule, or (unless only
+    // the first missions were asked for) misses targets, is not a valid one.
+    let accepted = if a.missions.is_some() {
+        report.rules_kept()
+    } else {
+        report.is_valid()
+    };
+    if !accepted {
+        bail!(
+            "flown with kessler's legs, the campaign {} (above; {})",
+            if report.rules_kept() {
+                "is incomplete"
+            } else {
+                "breaks rules"
+            },
+            a.out.join("check.txt").display()
+        );
+    }
     Ok(())
 }
 

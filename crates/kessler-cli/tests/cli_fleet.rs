@@ -140,8 +140,9 @@ fn solve_check_resume_and_refuse() {
 
     // Bad input: a clear error, no panic.
     for (flag, value, says) in [
-        ("--beam", "0", "beam_width is 0"),
-        ("--pilot", "0", "pilot_candidates is 0"),
+        ("--beam", "0", "--beam 0"),
+        ("--pilot", "0", "--pilot 0"),
+        ("--calibration", "1e308", "--calibration 1e308"),
     ] {
         let o = kessler(&[
             "fleet", "solve", "--debris", IDS, "--out", out_s, "--quick", flag, value,
@@ -546,6 +547,15 @@ fn a_catalogue_edited_in_place_is_another_problem_and_a_folder_is_checked_from_a
         .unwrap();
     assert!(o.status.success(), "{}", text(&o));
     assert!(text(&o).contains("J = "), "{}", text(&o));
+    // The same file spelled otherwise is the same input: the resume goes on.
+    let mut args = vec!["fleet", "solve", "--problem", "./cat.tle", "--first", "3"];
+    args.extend(["--window-days", "200", "--out", "fleet", "--quick"]);
+    let o = Command::new(env!("CARGO_BIN_EXE_kessler"))
+        .args(&args)
+        .current_dir(dir.path())
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", text(&o));
     // The same path, other content: a resume is refused, naming it.
     let mut bytes = std::fs::read(&cat).unwrap();
     bytes.extend_from_slice(b"\n");
@@ -581,7 +591,7 @@ fn a_stray_mission_file_and_a_window_for_gtoc9_are_refused_before_anything_is_wr
     ]);
     assert!(!o.status.success(), "{}", text(&o));
     assert!(text(&o).contains("mission-07.txt"), "{}", text(&o));
-    assert!(!out.join(".fleet").join("fingerprint.json").exists());
+    assert!(!out.join(".fleet").exists());
     let o = kessler(&[
         "fleet",
         "solve",
@@ -594,4 +604,83 @@ fn a_stray_mission_file_and_a_window_for_gtoc9_are_refused_before_anything_is_wr
     assert!(!o.status.success(), "{}", text(&o));
     assert!(text(&o).contains("--window-days"), "{}", text(&o));
     assert!(!dir.path().join("g").exists());
+}
+
+#[test]
+fn a_tampered_plan_a_foreign_folder_and_endless_budgets_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("fleet");
+    let out_s = out.to_str().unwrap();
+    let solve = |extra: &[&str]| {
+        let mut args = vec!["fleet", "solve", "--debris", "81,62,57,95", "--out", out_s];
+        args.push("--quick");
+        args.extend(extra);
+        kessler(&args)
+    };
+    let o = solve(&[]);
+    assert!(o.status.success(), "{}", text(&o));
+    let plan_path = out.join(".fleet").join("plan.json");
+    let good = std::fs::read_to_string(&plan_path).unwrap();
+    let plan: serde_json::Value = serde_json::from_str(&good).unwrap();
+    // Each edit of the plan, and what the refusal names.
+    let edits: [(&str, fn(&mut serde_json::Value)); 5] = [
+        ("the problem has 4", |p| {
+            p["missions"][0]["targets"][0] = 99.into()
+        }),
+        ("outside the window", |p| {
+            p["missions"][0]["arrivals_day"][0] = 1e308.into()
+        }),
+        ("holds no missions", |p| {
+            p["missions"] = serde_json::json!([])
+        }),
+        ("est_j_meur is -1e308", |p| {
+            p["est_j_meur"] = (-1e308).into()
+        }),
+        ("beam_width is 0", |p| p["options"]["beam_width"] = 0.into()),
+    ];
+    for (says, edit) in edits {
+        let mut p = plan.clone();
+        edit(&mut p);
+        std::fs::write(&plan_path, p.to_string()).unwrap();
+        for f in std::fs::read_dir(&out).unwrap().filter_map(|e| e.ok()) {
+            if f.file_name().to_string_lossy().starts_with("mission-") {
+                std::fs::remove_file(f.path()).unwrap();
+            }
+        }
+        let o = solve(&[]);
+        assert!(
+            o.status.code() == Some(1) && text(&o).contains(says) && text(&o).contains("plan.json"),
+            "{says}: {}",
+            text(&o)
+        );
+    }
+    // A folder a solve did not make: its files of a solve's names are not written over.
+    let foreign = dir.path().join("mine");
+    std::fs::create_dir_all(&foreign).unwrap();
+    std::fs::write(foreign.join("report.md"), "my notes").unwrap();
+    let o = kessler(&[
+        "fleet",
+        "solve",
+        "--debris",
+        "81,62",
+        "--out",
+        foreign.to_str().unwrap(),
+        "--quick",
+    ]);
+    assert!(!o.status.success(), "{}", text(&o));
+    assert!(text(&o).contains("report.md"), "{}", text(&o));
+    assert_eq!(
+        std::fs::read_to_string(foreign.join("report.md")).unwrap(),
+        "my notes"
+    );
+    assert!(!foreign.join(".fleet").exists());
+    // Flight budgets are bounded before any work.
+    for flag in ["--nlp", "--polish"] {
+        let o = solve(&[flag, "18446744073709551615"]);
+        assert!(
+            !o.status.success() && text(&o).contains("at most"),
+            "{}",
+            text(&o)
+        );
+    }
 }

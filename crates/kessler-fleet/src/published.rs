@@ -7,6 +7,7 @@
 //! 23467) and one `Dv total : dv…` line per mission (each transfer's Δv, m/s, from MTS-DP's
 //! analytic model).
 
+use kessler_orbits::display::shown;
 use kessler_planners::fleet::FleetProblem;
 use kessler_planners::fleet::planned::PlannedMission;
 
@@ -57,6 +58,9 @@ fn fail(source: &str, line: usize, message: String) -> PublishedError {
         message,
     }
 }
+
+/// The largest Δv a published leg may state, m/s (GTOC9's legs are hundreds of m/s).
+const MAX_LEG_DV_M_S: f64 = 20_000.0;
 
 fn numbers(source: &str, line: usize, s: &str) -> Result<Vec<f64>, PublishedError> {
     s.split_whitespace()
@@ -116,8 +120,9 @@ fn check_epochs(source: &str, line: usize, e: &[f64]) -> Result<(), PublishedErr
                 source,
                 line,
                 format!(
-                    "epoch {} ({t} days) is outside GTOC9's window, 0 to {WINDOW_DAYS} days",
-                    k + 1
+                    "epoch {} ({} days) is outside GTOC9's window, 0 to {WINDOW_DAYS} days",
+                    k + 1,
+                    shown(*t)
                 ),
             ));
         }
@@ -126,8 +131,9 @@ fn check_epochs(source: &str, line: usize, e: &[f64]) -> Result<(), PublishedErr
                 source,
                 line,
                 format!(
-                    "epoch {} ({t} days) is before the one before it ({})",
+                    "epoch {} ({} days) is before the one before it ({})",
                     k + 1,
+                    shown(*t),
                     e[k - 1]
                 ),
             ));
@@ -174,6 +180,16 @@ fn mission_of(
         ));
     }
     check_epochs(source, le, &e)?;
+    if let Some(x) = d.iter().find(|x| !(0.0..=MAX_LEG_DV_M_S).contains(*x)) {
+        return Err(fail(
+            source,
+            ld,
+            format!(
+                "a Δv of {} m/s: a leg's Δv is at least 0 and at most {MAX_LEG_DV_M_S} m/s",
+                shown(*x)
+            ),
+        ));
+    }
     let mut ids = Vec::with_capacity(n);
     for x in &v {
         if x.fract() != 0.0 || *x < 0.0 || *x > f64::from(u32::MAX) {
@@ -202,6 +218,16 @@ pub fn parse_mtsdp(text: &str, source: &str) -> Result<PublishedCampaign, Publis
     let stated_j_meur = b
         .stated
         .ok_or_else(|| fail(source, 1, "no `Removal total num and Total dv` line".into()))?;
+    if !(0.0..=1e6).contains(&stated_j_meur) {
+        return Err(fail(
+            source,
+            1,
+            format!(
+                "the stated total {} is not a cost (0 to 1e6 MEUR)",
+                shown(stated_j_meur)
+            ),
+        ));
+    }
     if b.ids.is_empty() {
         return Err(fail(
             source,
@@ -344,6 +370,29 @@ mod tests {
             (
                 "Removal total num and Total dv:  123 741.257\n".to_string(),
                 "no mission",
+            ),
+            (with(last, "1e308", &mut epochs), "epoch 23 (1e308 days)"),
+            (
+                BLOCK.replacen(
+                    "Removal total num and Total dv:  123 741.257",
+                    "Removal total num and Total dv:  123 -1e308",
+                    1,
+                ),
+                "the stated total -1e308 is not a cost",
+            ),
+            (
+                {
+                    let dv = BLOCK.lines().find(|l| l.starts_with("Dv")).unwrap_or("");
+                    let first = dv
+                        .split(':')
+                        .nth(1)
+                        .unwrap_or("")
+                        .split_whitespace()
+                        .next()
+                        .unwrap_or("");
+                    BLOCK.replacen(&format!(": {first} "), &format!(": -{first} "), 1)
+                },
+                "a leg's Δv is at least 0",
             ),
         ];
         for (text, says) in cases {

@@ -80,9 +80,15 @@ impl CampaignStore for FolderStore {
         }
         let text = kessler_io::read_text_bounded(&path, MAX_STATE_FILE_BYTES)
             .map_err(|e| format!("reading {e}"))?;
-        serde_json::from_str(&text)
-            .map(Some)
-            .map_err(|e| format!("reading {}: {e}", path.display()))
+        let plan: PlannedCampaign =
+            serde_json::from_str(&text).map_err(|e| format!("reading {}: {e}", path.display()))?;
+        plan.check(&self.problem).map_err(|e| {
+            format!(
+                "{}: {e}: not a plan `kessler fleet` wrote for this problem (--force starts afresh)",
+                path.display()
+            )
+        })?;
+        Ok(Some(plan))
     }
 
     fn keep_plan(&mut self, plan: &PlannedCampaign) -> Result<(), String> {
@@ -153,6 +159,7 @@ pub fn solve(
             std::fs::remove_file(&plan_path).map_err(|e| io("removing", &plan_path, e))?;
         }
     }
+    refuse_foreign_files(spec, out)?;
     std::fs::create_dir_all(&state).map_err(|e| io("creating", &state, e))?;
     check_fingerprints(spec, out)?;
     write_json(&out.join("problem.json"), &spec.source)?;
@@ -193,9 +200,17 @@ fn changed(e: kessler_io::IoError) -> SolveError {
 /// Two stages, two fingerprints: the plan depends on the search's inputs, the mission files
 /// also on the flight's.
 fn check_fingerprints(spec: &SolveSpec, out: &Path) -> Result<(), SolveError> {
+    // The problem file by where it is, not how it was spelled (`./cat.tle`, or the same file
+    // from another folder, is the same input).
+    let mut source = spec.source.clone();
+    if Path::new(&source.problem).is_file()
+        && let Ok(p) = std::fs::canonicalize(&source.problem)
+    {
+        source.problem = p.display().to_string();
+    }
     let search_fp = Fingerprint::new()
         .with("kessler_version", env!("CARGO_PKG_VERSION"))
-        .with("problem", &spec.source)
+        .with("problem", &source)
         .with("problem_sha256", problem_digest(&spec.source.problem)?)
         .with("settings", &spec.settings);
     let flight_fp = search_fp
@@ -206,22 +221,7 @@ fn check_fingerprints(spec: &SolveSpec, out: &Path) -> Result<(), SolveError> {
         .with("refine_shifts_days", &spec.flight.refine_shifts_days);
     let state = out.join(".fleet");
     let plan_exists = state.join("plan.json").exists();
-    // Mission files that no solve of this folder wrote: refused before any fingerprint is.
     let missions = mission_files(out)?;
-    if !spec.force && !missions.is_empty() && !state.join("flight.json").exists() {
-        let names: Vec<String> = missions
-            .iter()
-            .take(3)
-            .filter_map(|p| p.file_name().map(|n| n.to_string_lossy().into_owned()))
-            .collect();
-        return Err(SolveError::Changed(format!(
-            "{} holds mission files ({}{}) that no `fleet solve` of this folder wrote (it has \
-             no .fleet/flight.json), so they cannot be resumed",
-            out.display(),
-            names.join(", "),
-            if missions.len() > 3 { ", …" } else { "" }
-        )));
-    }
     search_fp
         .check_or_store(
             &state.join("fingerprint.json"),
@@ -237,6 +237,57 @@ fn check_fingerprints(spec: &SolveSpec, out: &Path) -> Result<(), SolveError> {
         )
         .map_err(changed)?;
     Ok(())
+}
+
+/// Files in `out` that no `fleet solve` of this folder wrote, refused (without `--force`)
+/// before anything is created there: mission files with no `.fleet/flight.json` (they cannot
+/// be resumed), and in a folder with no `.fleet/` at all, the files a solve writes
+/// (problem.json, scenario.json, check.txt, report.md and its figures), which it would
+/// replace.
+fn refuse_foreign_files(spec: &SolveSpec, out: &Path) -> Result<(), SolveError> {
+    if spec.force || !out.is_dir() {
+        return Ok(());
+    }
+    let state = out.join(".fleet");
+    let missions = mission_files(out)?;
+    if !missions.is_empty() && !state.join("flight.json").exists() {
+        let names: Vec<String> = missions
+            .iter()
+            .take(3)
+            .filter_map(|p| p.file_name().map(|n| n.to_string_lossy().into_owned()))
+            .collect();
+        return Err(SolveError::Changed(format!(
+            "{} holds mission files ({}{}) that no `fleet solve` of this folder wrote (it has \
+             no .fleet/flight.json), so they cannot be resumed",
+            out.display(),
+            names.join(", "),
+            if missions.len() > 3 { ", …" } else { "" }
+        )));
+    }
+    if state.exists() {
+        return Ok(());
+    }
+    let outputs = [
+        "problem.json",
+        "scenario.json",
+        "check.txt",
+        "report.md",
+        "gantt.png",
+        "raan.png",
+    ];
+    let found: Vec<&str> = outputs
+        .into_iter()
+        .filter(|n| out.join(n).exists())
+        .collect();
+    if found.is_empty() {
+        return Ok(());
+    }
+    Err(SolveError::Changed(format!(
+        "{} holds {} that no `fleet solve` wrote (it has no .fleet/), and a solve writes files \
+         of those names: write elsewhere",
+        out.display(),
+        found.join(", ")
+    )))
 }
 
 /// The problem a folder of mission files records in its `problem.json` (`fleet solve` and

@@ -9,6 +9,7 @@ use crate::IoError;
 /// The file at `path` as UTF-8 text (a leading byte-order mark removed), refused when it holds
 /// more than `max_bytes`.
 pub fn read_text_bounded(path: &Path, max_bytes: u64) -> Result<String, IoError> {
+    refuse_pipes(path)?;
     let file = std::fs::File::open(path).map_err(|e| IoError::io(path, e))?;
     let mut bytes = Vec::new();
     file.take(max_bytes.saturating_add(1))
@@ -36,6 +37,32 @@ pub fn read_text_bounded(path: &Path, max_bytes: u64) -> Result<String, IoError>
     })
 }
 
+/// A named pipe or a socket is refused before it is opened: opening one waits, without end,
+/// for a writer that may never come.
+fn refuse_pipes(path: &Path) -> Result<(), IoError> {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileTypeExt;
+        if let Ok(meta) = std::fs::metadata(path) {
+            let t = meta.file_type();
+            let kind = if t.is_fifo() {
+                Some("a named pipe (FIFO)")
+            } else if t.is_socket() {
+                Some("a socket")
+            } else {
+                None
+            };
+            if let Some(kind) = kind {
+                return Err(IoError::Other {
+                    path: path.display().to_string(),
+                    message: format!("{kind}, not a file: kessler reads regular files"),
+                });
+            }
+        }
+    }
+    Ok(())
+}
+
 fn shown_size(bytes: u64) -> String {
     if bytes >= 1 << 20 {
         format!("{} MiB", bytes >> 20)
@@ -47,6 +74,20 @@ fn shown_size(bytes: u64) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[cfg(unix)]
+    #[test]
+    fn a_named_pipe_is_refused_at_once_not_waited_on() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("mission-03.txt");
+        let made = std::process::Command::new("mkfifo").arg(&p).status();
+        assert!(made.is_ok_and(|s| s.success()), "mkfifo failed");
+        let e = read_text_bounded(&p, 100).unwrap_err().to_string();
+        assert!(
+            e.contains("mission-03.txt") && e.contains("named pipe"),
+            "{e}"
+        );
+    }
 
     #[test]
     fn a_file_past_the_bound_is_refused_and_a_bom_dropped() {

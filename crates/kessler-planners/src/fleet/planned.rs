@@ -106,7 +106,7 @@ impl SearchOptions {
             } else {
                 Err(SettingError {
                     field,
-                    value: v.to_string(),
+                    value: kessler_orbits::display::shown(v),
                     range: format!("a number in {lo}..={hi}"),
                 })
             }
@@ -189,4 +189,68 @@ pub struct PlannedCampaign {
     pub est_j_meur: f64,
     /// The settings that found it.
     pub options: SearchOptions,
+}
+
+impl PlannedCampaign {
+    /// Whether this can be a plan of `problem` (one read back from a file): settings in range,
+    /// at least one mission, each of targets of the problem visited at most once, as many
+    /// epochs as targets and one estimate per transfer, epochs increasing within the window,
+    /// estimates and J finite and not negative. The first flaw, in words (mission 1-based).
+    pub fn check(&self, problem: &FleetProblem) -> Result<(), String> {
+        self.options
+            .validate()
+            .map_err(|e| format!("options: {e}"))?;
+        if self.missions.is_empty() {
+            return Err("it holds no missions".into());
+        }
+        if !(self.est_j_meur.is_finite() && self.est_j_meur >= 0.0 && self.est_j_meur < 1e9) {
+            return Err(format!(
+                "est_j_meur is {:e}, not a cost in MEUR",
+                self.est_j_meur
+            ));
+        }
+        let (n, r) = (problem.targets.len(), &problem.rules);
+        let mut seen = vec![false; n];
+        for (k, m) in self.missions.iter().enumerate() {
+            let at = |what: String| format!("mission {}: {what}", k + 1);
+            if m.targets.is_empty()
+                || m.arrivals_day.len() != m.targets.len()
+                || m.est_dv_km_s.len() + 1 != m.targets.len()
+            {
+                return Err(at(format!(
+                    "{} targets, {} epochs and {} estimates (as many epochs, one estimate fewer)",
+                    m.targets.len(),
+                    m.arrivals_day.len(),
+                    m.est_dv_km_s.len()
+                )));
+            }
+            for &t in &m.targets {
+                match seen.get_mut(t) {
+                    None => return Err(at(format!("target {t}: the problem has {n}"))),
+                    Some(true) => return Err(at(format!("target {t} is visited twice"))),
+                    Some(s) => *s = true,
+                }
+            }
+            let window = r.window_start_day - 1.0..=r.window_end_day + 1.0;
+            for (j, d) in m.arrivals_day.iter().enumerate() {
+                if !window.contains(d) {
+                    return Err(at(format!(
+                        "epoch {} ({d:e} d) is outside the window",
+                        j + 1
+                    )));
+                }
+                if j > 0 && *d <= m.arrivals_day[j - 1] {
+                    return Err(at(format!("epoch {} is not after the one before", j + 1)));
+                }
+            }
+            if let Some(v) = m
+                .est_dv_km_s
+                .iter()
+                .find(|v| !(v.is_finite() && (0.0..=100.0).contains(*v)))
+            {
+                return Err(at(format!("a transfer estimated at {v:e} km/s")));
+            }
+        }
+        Ok(())
+    }
 }
