@@ -623,7 +623,8 @@ fn a_tampered_plan_a_foreign_folder_and_endless_budgets_are_refused() {
     let good = std::fs::read_to_string(&plan_path).unwrap();
     let plan: serde_json::Value = serde_json::from_str(&good).unwrap();
     // Each edit of the plan, and what the refusal names.
-    let edits: [(&str, fn(&mut serde_json::Value)); 5] = [
+    type Edit = fn(&mut serde_json::Value);
+    let edits: [(&str, Edit); 5] = [
         ("the problem has 4", |p| {
             p["missions"][0]["targets"][0] = 99.into()
         }),
