@@ -655,6 +655,30 @@ fn a_tampered_plan_a_foreign_folder_and_endless_budgets_are_refused() {
             text(&o)
         );
     }
+    // problem.json's values are named as its own, not as flags.
+    let recorded = out.join("problem.json");
+    let source: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&recorded).unwrap()).unwrap();
+    for (field, value, says) in [
+        (
+            "window_days",
+            serde_json::json!(-5.0),
+            "window_days: -5 is not",
+        ),
+        ("first", serde_json::json!(0), "first: 0"),
+        ("problem", serde_json::json!(""), "problem: empty"),
+        ("debirs", serde_json::json!([1]), "unknown field `debirs`"),
+    ] {
+        let mut p = source.clone();
+        p[field] = value;
+        std::fs::write(&recorded, p.to_string()).unwrap();
+        let o = kessler(&["fleet", "check", out_s]);
+        assert!(
+            !o.status.success() && text(&o).contains(says) && text(&o).contains("problem.json"),
+            "{field}: {}",
+            text(&o)
+        );
+    }
     // A folder a solve did not make: its files of a solve's names are not written over.
     let foreign = dir.path().join("mine");
     std::fs::create_dir_all(&foreign).unwrap();

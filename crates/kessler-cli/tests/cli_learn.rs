@@ -417,6 +417,26 @@ fn train_guide_writes_a_guide_that_ppo_search_plans_with_and_resumes() {
     // What the folder's run had, then what this one asks (issue 36: they were swapped).
     let said = String::from_utf8_lossy(&other.stderr);
     assert!(said.contains("hidden: entry 1 was 8, now 4"), "{said}");
+    // An edited journal row is named, file, line and field, not blamed on the training.
+    let pairs = out.join("pairs.csv");
+    let journal = std::fs::read_to_string(&pairs).unwrap();
+    let mut lines: Vec<String> = journal.lines().map(String::from).collect();
+    let header: Vec<&str> = lines[0].split(',').collect();
+    let tau = header.iter().position(|h| *h == "tau_s").unwrap();
+    let mut row: Vec<String> = lines[4].split(',').map(String::from).collect();
+    row[tau] = "NaN".into();
+    lines[4] = row.join(",");
+    std::fs::write(&pairs, lines.join("\n") + "\n").unwrap();
+    let edited = run(&guide_args(
+        out.to_str().unwrap(),
+        &["--epochs", "4", "--resume"],
+    ));
+    let said = String::from_utf8_lossy(&edited.stderr);
+    assert!(
+        !edited.status.success() && said.contains("pairs.csv, line 5: field tau_s is NaN"),
+        "{said}"
+    );
+    std::fs::write(&pairs, &journal).unwrap();
     // The guide plans.
     let scen = tmp.path().join("scen");
     let s = kessler(&[

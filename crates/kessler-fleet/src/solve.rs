@@ -301,6 +301,25 @@ pub fn recorded_source(dir: &Path) -> Result<FleetSource, SolveError> {
         .map_err(|e| io("reading", &recorded, e.reason()))?;
     let mut source: FleetSource =
         serde_json::from_str(&bytes).map_err(|e| io("reading", &recorded, e))?;
+    // Its values are the file's, not flags the user gave: said so.
+    let bad = |field: &str, what: String| io("reading", &recorded, format!("{field}: {what}"));
+    if source.problem.trim().is_empty() {
+        return Err(bad("problem", "empty: it names `gtoc9` or a file".into()));
+    }
+    if source.first == Some(0) {
+        return Err(bad("first", "0: a problem of no targets".into()));
+    }
+    if let Some(w) = source.window_days
+        && !(w.is_finite() && w > 0.0 && w <= 36525.0)
+    {
+        return Err(bad(
+            "window_days",
+            format!(
+                "{} is not a number of days in (0, 36525]",
+                kessler_orbits::display::shown(w)
+            ),
+        ));
+    }
     source.problem = located(&source.problem, dir);
     Ok(source)
 }

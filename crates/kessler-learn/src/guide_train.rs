@@ -285,6 +285,23 @@ impl PairRow {
         }
     }
 
+    /// What is wrong with a row read back from the journal, if anything: every value finite,
+    /// the time and the Δv not negative (as computed rows are).
+    fn flaw(&self) -> Option<String> {
+        if let Some(k) = self.features().iter().position(|f| !f.is_finite()) {
+            return Some(format!("field f{k} is {}", self.features()[k]));
+        }
+        for (field, v) in [("tau_s", self.tau_s), ("dv_km_s", self.dv_km_s)] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Some(format!(
+                    "field {field} is {}: not a leg's figure",
+                    kessler_orbits::display::shown(v)
+                ));
+            }
+        }
+        None
+    }
+
     fn features(&self) -> [f32; PAIR_FEATURES] {
         [
             self.f0, self.f1, self.f2, self.f3, self.f4, self.f5, self.f6, self.f7, self.f8,
@@ -477,6 +494,17 @@ fn compute_pairs(
 ) -> Result<Vec<PairRow>, TrainError> {
     let (chunks, done_rows) = CsvJournal::<ChunkRow>::open(&dir.join(CHUNKS))?;
     let (pairs, pair_rows) = CsvJournal::<PairRow>::open(&dir.join(PAIRS))?;
+    if let Some((k, what)) = pair_rows
+        .iter()
+        .enumerate()
+        .find_map(|(k, r)| r.flaw().map(|w| (k, w)))
+    {
+        return Err(TrainError::Resume(format!(
+            "{}, line {}: {what}: the journal was edited; start another output directory",
+            pairs.path().display(),
+            k + 2
+        )));
+    }
     let total = spec.scenarios();
     let done = done_scenarios(chunks.path(), &done_rows, total)?;
     // Rows of a batch whose scenarios were never recorded (a kill between the two appends)

@@ -206,6 +206,19 @@ impl PlannerSpec {
                     .ok_or_else(|| bad(format!("{k} = {v} is not a finite number")))?
             } else if v.eq_ignore_ascii_case("none") || v.eq_ignore_ascii_case("null") {
                 Value::Null
+            } else if v.contains(char::is_whitespace) {
+                // A list: numbers separated by spaces (`refine_shifts_days=-1 1`).
+                let items = v
+                    .split_whitespace()
+                    .map(|w| {
+                        w.parse::<f64>()
+                            .ok()
+                            .and_then(serde_json::Number::from_f64)
+                            .map(Value::Number)
+                            .ok_or_else(|| bad(format!("{k} = {v}: `{w}` is not a finite number")))
+                    })
+                    .collect::<Result<Vec<_>, _>>()?;
+                Value::Array(items)
             } else {
                 Value::String(v.to_string())
             };
@@ -634,6 +647,20 @@ impl<P: ?Sized> std::fmt::Debug for NamedPlanner<P> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_list_option_is_numbers_separated_by_spaces() {
+        let spec = PlannerSpec::parse("fleet-pilot[refine_shifts_days=-1 0.5 1]").unwrap();
+        assert_eq!(
+            spec.options.get("refine_shifts_days"),
+            Some(&serde_json::json!([-1.0, 0.5, 1.0]))
+        );
+        let e = PlannerSpec::parse("fleet-pilot[refine_shifts_days=1 x]").unwrap_err();
+        assert!(e.to_string().contains("`x` is not a finite number"), "{e}");
+        let one: crate::fleet::FleetOptions =
+            serde_json::from_value(serde_json::json!({"refine_shifts_days": 2.0})).unwrap();
+        assert_eq!(one.refine_shifts_days, vec![2.0]);
+    }
 
     #[test]
     fn options_override_defaults_and_bad_ones_are_errors() {

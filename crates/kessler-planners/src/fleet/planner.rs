@@ -40,10 +40,26 @@ pub struct FleetOptions {
     pub targets_per_mission: f64,
     /// The price of a day of mission time, km/s per day.
     pub day_price_km_s: f64,
-    /// The final refinement: each rendezvous epoch tried this many days earlier and later.
+    /// The final refinement: each rendezvous epoch tried this many days earlier and later
+    /// (in an option string, numbers separated by spaces: `refine_shifts_days=-1 1`).
+    #[serde(deserialize_with = "one_or_many")]
     pub refine_shifts_days: Vec<f64>,
     /// Rounds of the moves that plan runs of the campaign's missions again (0: none).
     pub reshape_rounds: usize,
+}
+
+/// A list of numbers, or one number as a list of one (an option string's `key=1`).
+fn one_or_many<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Vec<f64>, D::Error> {
+    #[derive(Deserialize)]
+    #[serde(untagged)]
+    enum OneOrMany {
+        One(f64),
+        Many(Vec<f64>),
+    }
+    Ok(match OneOrMany::deserialize(d)? {
+        OneOrMany::One(x) => vec![x],
+        OneOrMany::Many(v) => v,
+    })
 }
 
 impl Default for FleetOptions {
@@ -101,7 +117,10 @@ impl FleetOptions {
             return Err(bad_option(
                 planner,
                 "refine_shifts_days",
-                format!("{x} is not a number of days within ±10"),
+                format!(
+                    "{} is not a number of days within ±10",
+                    kessler_orbits::display::shown(*x)
+                ),
             ));
         }
         Ok(())

@@ -16,6 +16,7 @@ pub const DEFAULT_WINDOW_DAYS: f64 = 730.0;
 
 /// A fleet problem by source (the fields of `problem.json`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct FleetSource {
     /// `gtoc9`, a GTOC9-format debris file, or a catalogue file.
     pub problem: String,
@@ -40,7 +41,7 @@ pub enum SourceError {
     UnknownId { id: u32, problem: String },
     #[error("{problem}: no targets")]
     NoTargets { problem: String },
-    #[error("--window-days: {0} must be a number of days in (0, 36525]")]
+    #[error("--window-days: {} must be a number of days in (0, 36525]", kessler_orbits::display::shown(*.0))]
     Window(f64),
 }
 
