@@ -202,6 +202,7 @@ pub fn run_view(args: &ViewArgs) -> Result<()> {
     inputs.extend(args.policy.as_deref());
     inputs.extend(named.iter().map(PathBuf::as_path));
     kessler_io::check_output(&args.out, args.force, &inputs)?;
+    refuse_mission_file_in_folder(&args.out, &inputs)?;
     let (shown, source) = match (&args.plan, &args.scenario, &args.planner) {
         (Some(_), _, Some(_)) => bail!(
             "give either PLAN.json or --scenario with --planner, not both: --planner plans the scenario now"
@@ -312,12 +313,46 @@ pub struct ExportArgs {
     pub force: bool,
 }
 
+/// An output named like a mission file (`mission-NN.txt`) inside a fleet folder that is read
+/// is refused: the folder would then hold a "mission" that `fleet check` cannot read.
+fn refuse_mission_file_in_folder(out: &Path, inputs: &[&Path]) -> Result<()> {
+    let name = out
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let mission_like = name.starts_with("mission-") && name.ends_with(".txt");
+    // `out` need not exist yet: its folder is compared.
+    let parent = match out.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    let inside = |dir: &Path| {
+        matches!(
+            (std::fs::canonicalize(parent), std::fs::canonicalize(dir)),
+            (Ok(p), Ok(d)) if p.starts_with(&d)
+        )
+    };
+    if let Some(dir) = inputs
+        .iter()
+        .find(|i| mission_like && i.is_dir() && inside(i))
+    {
+        anyhow::bail!(
+            "--out {}: a mission file's name inside the fleet folder {} that is read; write \
+             elsewhere, or under another name",
+            out.display(),
+            dir.display()
+        );
+    }
+    Ok(())
+}
+
 pub fn run_export(args: &ExportArgs) -> Result<()> {
     // Before any reading: a bad step is the first thing said.
     kessler_trajectory::export::check_step(args.step_s)?;
     let mut inputs: Vec<&Path> = vec![&args.plan];
     inputs.extend(args.scenario.as_deref());
     kessler_io::check_output(&args.out, args.force, &inputs)?;
+    refuse_mission_file_in_folder(&args.out, &inputs)?;
     let (format, extensions) = match args.format {
         FormatArg::Oem => (ExportFormat::Oem, &["oem", "txt", "kvn"][..]),
         FormatArg::Czml => (ExportFormat::Czml, &["czml", "json"][..]),

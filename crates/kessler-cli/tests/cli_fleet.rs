@@ -709,3 +709,26 @@ fn a_tampered_plan_a_foreign_folder_and_endless_budgets_are_refused() {
         );
     }
 }
+
+#[test]
+fn an_export_named_like_a_mission_file_inside_the_folder_it_reads_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let fleet = dir.path().join("best");
+    std::fs::create_dir_all(&fleet).unwrap();
+    for e in std::fs::read_dir(repo("docs/gtoc9/best")).unwrap() {
+        let e = e.unwrap();
+        std::fs::copy(e.path(), fleet.join(e.file_name())).unwrap();
+    }
+    let out = fleet.join("mission-15.txt");
+    let o = kessler(&[
+        "export",
+        fleet.to_str().unwrap(),
+        "--format",
+        "csv",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(!o.status.success(), "{}", text(&o));
+    assert!(text(&o).contains("mission file's name"), "{}", text(&o));
+    assert!(!out.exists());
+}
