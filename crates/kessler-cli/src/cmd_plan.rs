@@ -178,8 +178,8 @@ pub struct PlanArgs {
     /// policy]; `ppo[policy=FILE]` sets it for one planner.
     #[arg(long, value_name = "FILE")]
     pub policy: Option<PathBuf>,
-    /// Draw the plan (of the first planner given) as a PNG: its timeline and the objects'
-    /// orbital planes with the visiting order.
+    /// Draw each plan as a PNG: its timeline and the objects' orbital planes with the visiting
+    /// order. The first planner's at FILE.png, the others' beside it (FILE-beam.png, …).
     #[arg(long, value_name = "FILE.png")]
     pub plot: Option<PathBuf>,
     /// Replace the --plot image if it exists (the scenario is never replaced).
@@ -318,6 +318,24 @@ fn plans_table(plans: &[PlanJson], scenario: &Scenario) -> String {
     text
 }
 
+/// The picture of another planner beside `first`: `plan.png` → `plan-beam_width_32_.png`.
+fn plot_beside(first: &Path, label: &str) -> PathBuf {
+    let stem = first
+        .file_stem()
+        .map_or_else(|| "plan".into(), |s| s.to_string_lossy().into_owned());
+    let name: String = label
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '-' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    first.with_file_name(format!("{stem}-{name}.png"))
+}
+
 pub fn run_plan(args: &PlanArgs) -> Result<()> {
     if let Some(plot) = &args.plot {
         // Checked before any planning: the picture is drawn last.
@@ -353,9 +371,27 @@ pub fn run_plan(args: &PlanArgs) -> Result<()> {
         args.policy.as_deref(),
         scenario.objective(),
     )?;
+    // One picture per planner: the first at --plot, the others beside it.
+    let plots: Vec<PathBuf> = match &args.plot {
+        Some(first) => planners
+            .iter()
+            .enumerate()
+            .map(|(k, p)| {
+                if k == 0 {
+                    first.clone()
+                } else {
+                    plot_beside(first, &p.label)
+                }
+            })
+            .collect(),
+        None => Vec::new(),
+    };
+    for extra in plots.iter().skip(1) {
+        kessler_io::check_output(extra, args.force, &[args.scenario.as_path()])?;
+    }
     let mut outs = Vec::new();
     let mut failures = Vec::new();
-    let mut first_plan = None;
+    let mut drawn = Vec::new();
     for NamedPlanner {
         label: name,
         planner,
@@ -370,22 +406,20 @@ pub fn run_plan(args: &PlanArgs) -> Result<()> {
                     &plan,
                     timing,
                 ));
-                if first_plan.is_none() {
+                if let Some(path) = plots.get(outs.len() - 1 + failures.len()) {
                     plan.planner = name.clone();
-                    first_plan = Some(plan);
+                    drawn.push((path.clone(), plan));
                 }
             }
             Err(e) => failures.push(format!("{name}: {e:#}")),
         }
     }
-    if let Some(path) = &args.plot {
-        match &first_plan {
-            Some(plan) => {
-                kessler_eval::plan_plot::plot_plan(path, &scenario, plan)?;
-                eprintln!("wrote {} ({})", path.display(), plan.planner);
-            }
-            None => bail!("no plan to draw: every planner failed"),
-        }
+    if args.plot.is_some() && drawn.is_empty() {
+        bail!("no plan to draw: every planner failed");
+    }
+    for (path, plan) in &drawn {
+        kessler_eval::plan_plot::plot_plan(path, &scenario, plan)?;
+        eprintln!("wrote {} ({})", path.display(), plan.planner);
     }
     if args.json {
         emit_plans_json(&outs, &failures, &scenario)?;

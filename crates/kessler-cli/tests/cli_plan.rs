@@ -377,6 +377,14 @@ fn campaigns_plan_score_and_plot() {
         png.to_str().unwrap(),
     ]));
     assert!(std::fs::metadata(&png).unwrap().len() > 10_000);
+    // Every planner's plan is drawn, not only the first's (issue 36).
+    for other in ["campaign-beam.png", "campaign-exact.png"] {
+        let p = dir.path().join(other);
+        assert!(
+            std::fs::metadata(&p).is_ok_and(|m| m.len() > 10_000),
+            "{other}"
+        );
+    }
     let plans = v["plans"].as_array().unwrap();
     assert_eq!(plans.len(), 3);
     for p in plans {
