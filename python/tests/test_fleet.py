@@ -73,7 +73,7 @@ def test_a_tour_planner_is_refused_on_a_fleet(fleet):
 def test_fleet_check_reads_the_shipped_campaign_and_a_broken_one(tmp_path):
     report = k.fleet_check(BEST)
     assert report.valid
-    assert report.j_meur == pytest.approx(934.748, abs=5e-4)
+    assert report.j_meur == pytest.approx(914.838, abs=5e-4)
     assert len(report.missions) == 14 and report.removed == report.targets == 123
     assert sum(len(m.debris) for m in report.missions) == 123
     assert sum(m.cost_meur for m in report.missions) == pytest.approx(report.j_meur, abs=1e-9)

@@ -192,7 +192,7 @@ pub fn reproduce(
     }
     let view = crate::summary::write_view_section(&evaluation.rows, &labels, &scenarios, out)?;
     if !view.is_empty() {
-        md += &format!("\n{view}");
+        md = crate::summary::with_view_near_the_top(&md, &view);
         kessler_io::write_atomic(&out.join("summary.md"), md.as_bytes())?;
     }
     write_html(out, &md)?;

@@ -421,6 +421,19 @@ fn findings_section(rows: &[ResultRow], planners: &[String], out: &Path) -> Resu
     }
 }
 
+/// `md` with the 3D view's section right after its findings (the report's first section), not
+/// at its end where a reader never gets to it.
+pub fn with_view_near_the_top(md: &str, view: &str) -> String {
+    let after = md.find("## Findings").map_or(0, |f| f + 1);
+    match md[after..].find("\n## ") {
+        Some(k) => {
+            let at = after + k + 1;
+            format!("{}{view}\n{}", &md[..at], &md[at..])
+        }
+        None => format!("{md}\n{view}"),
+    }
+}
+
 /// File name of the 3D view of a report's scenario.
 pub fn view_file(scenario: &str) -> String {
     format!("view-{scenario}.html")
@@ -481,7 +494,7 @@ pub fn write_evaluation_report(
     if let Some(scenarios) = scenarios {
         let view = write_view_section(&done.rows, planners, scenarios, out)?;
         if !view.is_empty() {
-            md += &format!("\n{view}");
+            md = with_view_near_the_top(&md, &view);
             write_atomic(&out.join("summary.md"), md.as_bytes())?;
         }
     }
@@ -549,6 +562,20 @@ fn evaluation_markdown(
 
 #[cfg(test)]
 mod tests {
+
+    #[test]
+    fn the_3d_view_comes_right_after_the_findings() {
+        let md = "# R\n\n## Findings\n\nbest\n\n## Table\n\nrows\n";
+        let out = super::with_view_near_the_top(md, "## 3D view\n\nlink\n");
+        let (f, v, t) = (
+            out.find("## Findings").unwrap(),
+            out.find("## 3D view").unwrap(),
+            out.find("## Table").unwrap(),
+        );
+        assert!(f < v && v < t, "{out}");
+        assert_eq!(super::with_view_near_the_top("# R\n", "V\n"), "# R\n\nV\n");
+    }
+
     use super::*;
 
     fn row(s: &str, p: &str, ttr: f64) -> ResultRow {
