@@ -258,26 +258,8 @@ impl Progress {
     }
 }
 
-/// Rounds of reshaping moves in `--quick`: none (a round there costs about 25 s for 0.5 %).
-const QUICK_RESHAPE_ROUNDS: usize = 0;
-
-fn run_solve(a: &SolveArgs) -> Result<()> {
-    let source = FleetSource {
-        debris: a.debris.as_deref().map(parse_ids).transpose()?,
-        first: a.first,
-        ..FleetSource::new(
-            &a.problem,
-            a.window_days
-                .unwrap_or(kessler_planners::fleet::source::DEFAULT_WINDOW_DAYS),
-        )
-    };
-    if a.window_days.is_some() && source.window_days.is_none() {
-        bail!(
-            "--window-days sets a catalogue problem's window; {}'s window is its own (GTOC9: \
-             MJD2000 23467 to 26419)",
-            a.problem
-        );
-    }
+/// `fleet solve`'s search settings, checked (an error says the flag, not the field).
+fn search_settings(a: &SolveArgs) -> Result<SearchOptions> {
     let base = SearchOptions {
         beam_width: a.beam.unwrap_or(if a.quick { 24 } else { 64 }),
         pilot_candidates: a.pilot.unwrap_or(if a.quick { 4 } else { 8 }),
@@ -310,6 +292,30 @@ fn run_solve(a: &SolveArgs) -> Result<()> {
         };
         anyhow::anyhow!("{flag} {}: it must be {}", e.value, e.range)
     })?;
+    Ok(base)
+}
+
+/// Rounds of reshaping moves in `--quick`: none (a round there costs about 25 s for 0.5 %).
+const QUICK_RESHAPE_ROUNDS: usize = 0;
+
+fn run_solve(a: &SolveArgs) -> Result<()> {
+    let source = FleetSource {
+        debris: a.debris.as_deref().map(parse_ids).transpose()?,
+        first: a.first,
+        ..FleetSource::new(
+            &a.problem,
+            a.window_days
+                .unwrap_or(kessler_planners::fleet::source::DEFAULT_WINDOW_DAYS),
+        )
+    };
+    if a.window_days.is_some() && source.window_days.is_none() {
+        bail!(
+            "--window-days sets a catalogue problem's window; {}'s window is its own (GTOC9: \
+             MJD2000 23467 to 26419)",
+            a.problem
+        );
+    }
+    let base = search_settings(a)?;
     let settings = if a.quick {
         vec![base]
     } else {

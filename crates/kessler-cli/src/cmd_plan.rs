@@ -336,7 +336,8 @@ fn plot_beside(first: &Path, label: &str) -> PathBuf {
     first.with_file_name(format!("{stem}-{name}.png"))
 }
 
-pub fn run_plan(args: &PlanArgs) -> Result<()> {
+/// `--plot`, checked before any planning (the picture is drawn last).
+fn check_plot_output(args: &PlanArgs) -> Result<()> {
     if let Some(plot) = &args.plot {
         // Checked before any planning: the picture is drawn last.
         let png = plot
@@ -354,6 +355,11 @@ pub fn run_plan(args: &PlanArgs) -> Result<()> {
         inputs.extend(named.iter().map(PathBuf::as_path));
         kessler_io::check_output(plot, args.force, &inputs)?;
     }
+    Ok(())
+}
+
+pub fn run_plan(args: &PlanArgs) -> Result<()> {
+    check_plot_output(args)?;
     if let Some(fleet) = fleet_scenario(&args.scenario)? {
         let ask = crate::cmd_plan_fleet::PlanAsk {
             path: &args.scenario,

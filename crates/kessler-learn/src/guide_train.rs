@@ -484,6 +484,23 @@ fn open_run(dir: &Path, spec: &GuideSpec, resume: bool) -> Result<bool, TrainErr
     Ok(has_run)
 }
 
+/// The journal's rows as computed ones are (finite, not negative), or the first that is not,
+/// named by its file and line.
+fn check_rows(path: &Path, rows: &[PairRow]) -> Result<(), TrainError> {
+    match rows
+        .iter()
+        .enumerate()
+        .find_map(|(k, r)| r.flaw().map(|w| (k, w)))
+    {
+        Some((k, what)) => Err(TrainError::Resume(format!(
+            "{}, line {}: {what}: the journal was edited; start another output directory",
+            path.display(),
+            k + 2
+        ))),
+        None => Ok(()),
+    }
+}
+
 /// The labelled pairs of every scenario, computing those not yet journalled.
 fn compute_pairs(
     dir: &Path,
@@ -494,17 +511,7 @@ fn compute_pairs(
 ) -> Result<Vec<PairRow>, TrainError> {
     let (chunks, done_rows) = CsvJournal::<ChunkRow>::open(&dir.join(CHUNKS))?;
     let (pairs, pair_rows) = CsvJournal::<PairRow>::open(&dir.join(PAIRS))?;
-    if let Some((k, what)) = pair_rows
-        .iter()
-        .enumerate()
-        .find_map(|(k, r)| r.flaw().map(|w| (k, w)))
-    {
-        return Err(TrainError::Resume(format!(
-            "{}, line {}: {what}: the journal was edited; start another output directory",
-            pairs.path().display(),
-            k + 2
-        )));
-    }
+    check_rows(pairs.path(), &pair_rows)?;
     let total = spec.scenarios();
     let done = done_scenarios(chunks.path(), &done_rows, total)?;
     // Rows of a batch whose scenarios were never recorded (a kill between the two appends)
