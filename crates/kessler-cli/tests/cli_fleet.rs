@@ -16,6 +16,14 @@ fn kessler(args: &[&str]) -> Output {
         .unwrap()
 }
 
+/// `fleet solve --quick` of two GTOC9 debris into `out`.
+fn solve_two_quickly(out: &Path) -> Output {
+    let out = out.to_str().unwrap();
+    kessler(&[
+        "fleet", "solve", "--debris", "81,62", "--out", out, "--quick",
+    ])
+}
+
 fn text(o: &Output) -> String {
     format!(
         "{}{}",
@@ -580,15 +588,7 @@ fn a_stray_mission_file_and_a_window_for_gtoc9_are_refused_before_anything_is_wr
         out.join("mission-07.txt"),
     )
     .unwrap();
-    let o = kessler(&[
-        "fleet",
-        "solve",
-        "--debris",
-        "81,62",
-        "--out",
-        out.to_str().unwrap(),
-        "--quick",
-    ]);
+    let o = solve_two_quickly(&out);
     assert!(!o.status.success(), "{}", text(&o));
     assert!(text(&o).contains("mission-07.txt"), "{}", text(&o));
     assert!(!out.join(".fleet").exists());
@@ -683,15 +683,7 @@ fn a_tampered_plan_a_foreign_folder_and_endless_budgets_are_refused() {
     let foreign = dir.path().join("mine");
     std::fs::create_dir_all(&foreign).unwrap();
     std::fs::write(foreign.join("report.md"), "my notes").unwrap();
-    let o = kessler(&[
-        "fleet",
-        "solve",
-        "--debris",
-        "81,62",
-        "--out",
-        foreign.to_str().unwrap(),
-        "--quick",
-    ]);
+    let o = solve_two_quickly(&foreign);
     assert!(!o.status.success(), "{}", text(&o));
     assert!(text(&o).contains("report.md"), "{}", text(&o));
     assert_eq!(
