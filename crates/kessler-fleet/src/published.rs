@@ -48,6 +48,8 @@ struct Block {
     stated: Option<f64>,
     ids: Vec<NumberLine>,
     epochs: Vec<NumberLine>,
+    /// Each `Epoch a~b` line's label, beside its epochs.
+    labels: Vec<String>,
     dvs: Vec<NumberLine>,
 }
 
@@ -77,8 +79,20 @@ fn read_block(text: &str, source: &str) -> Result<Block, PublishedError> {
     let mut b = Block::default();
     for (k, raw) in text.lines().enumerate() {
         let line = k + 1;
-        let Some((head, tail)) = raw.split_once(':') else {
+        if raw.trim().is_empty() {
             continue;
+        }
+        let not_ours = || {
+            fail(
+                source,
+                line,
+                "not a line of MTS-DP's final block (`Removal …`, `Epoch a~b : …` or \
+                 `Dv total : …`)"
+                    .into(),
+            )
+        };
+        let Some((head, tail)) = raw.split_once(':') else {
+            return Err(not_ours());
         };
         let head = head.trim();
         if head.starts_with("Removal total") {
@@ -98,13 +112,74 @@ fn read_block(text: &str, source: &str) -> Result<Block, PublishedError> {
                 ));
             }
             b.ids.push((line, ids));
-        } else if head.starts_with("Epoch") {
+        } else if let Some(range) = head.strip_prefix("Epoch") {
             b.epochs.push((line, numbers(source, line, tail)?));
-        } else if head.starts_with("Dv") {
-            b.dvs.push((line, numbers(source, line, tail)?));
+            b.labels.push(range.to_string());
+        } else if let Some(total) = head.strip_prefix("Dv") {
+            let dvs = numbers(source, line, tail)?;
+            if let Some(x) = dvs.iter().find(|x| !(0.0..=MAX_LEG_DV_M_S).contains(*x)) {
+                return Err(fail(
+                    source,
+                    line,
+                    format!(
+                        "a Δv of {} m/s: a leg's Δv is at least 0 and at most {MAX_LEG_DV_M_S} m/s",
+                        shown(*x)
+                    ),
+                ));
+            }
+            let stated = numbers(source, line, total)?;
+            let sum: f64 = dvs.iter().sum();
+            if let [t] = stated[..]
+                && (t - sum).abs() > 0.05 + 1e-4 * t.abs()
+            {
+                return Err(fail(
+                    source,
+                    line,
+                    format!(
+                        "the line states a total of {} m/s and its values sum to {sum:.3}",
+                        shown(t)
+                    ),
+                ));
+            }
+            b.dvs.push((line, dvs));
+        } else {
+            return Err(not_ours());
         }
     }
     Ok(b)
+}
+
+/// An `Epoch a~b` line's label names its first and last epochs: a label that says otherwise
+/// is an edited line.
+fn agree_with_label(
+    source: &str,
+    line: usize,
+    label: &str,
+    epochs: &[f64],
+) -> Result<(), PublishedError> {
+    let Some((a, b)) = label.trim().split_once('~') else {
+        return Ok(());
+    };
+    let (Ok(a), Ok(b)) = (a.trim().parse::<f64>(), b.trim().parse::<f64>()) else {
+        return Err(fail(
+            source,
+            line,
+            format!("the epoch range `{}` is not `a~b` in days", label.trim()),
+        ));
+    };
+    let near = |x: f64, y: Option<&f64>| y.is_some_and(|y| (x - y).abs() <= 0.05);
+    if !near(a, epochs.first()) || !near(b, epochs.last()) {
+        return Err(fail(
+            source,
+            line,
+            format!(
+                "the line's range {}~{} is not its first and last epochs",
+                shown(a),
+                shown(b)
+            ),
+        ));
+    }
+    Ok(())
 }
 
 /// GTOC9's window (days after [`MTSDP_EPOCH_MJD2000`]) and least stay at a debris, days.
@@ -180,16 +255,6 @@ fn mission_of(
         ));
     }
     check_epochs(source, le, &e)?;
-    if let Some(x) = d.iter().find(|x| !(0.0..=MAX_LEG_DV_M_S).contains(*x)) {
-        return Err(fail(
-            source,
-            ld,
-            format!(
-                "a Δv of {} m/s: a leg's Δv is at least 0 and at most {MAX_LEG_DV_M_S} m/s",
-                shown(*x)
-            ),
-        ));
-    }
     let mut ids = Vec::with_capacity(n);
     for x in &v {
         if x.fract() != 0.0 || *x < 0.0 || *x > f64::from(u32::MAX) {
@@ -214,7 +279,7 @@ fn mission_of(
 
 /// Parses MTS-DP's final block.
 pub fn parse_mtsdp(text: &str, source: &str) -> Result<PublishedCampaign, PublishedError> {
-    let b = read_block(text, source)?;
+    let mut b = read_block(text, source)?;
     let stated_j_meur = b
         .stated
         .ok_or_else(|| fail(source, 1, "no `Removal total num and Total dv` line".into()))?;
@@ -248,12 +313,18 @@ pub fn parse_mtsdp(text: &str, source: &str) -> Result<PublishedCampaign, Publis
         ));
     }
     let lines: Vec<usize> = b.ids.iter().map(|(l, _)| *l).collect();
+    let labelled: Vec<(usize, Vec<f64>)> = b.epochs.clone();
+    let labels = std::mem::take(&mut b.labels);
     let missions: Vec<PublishedMission> = b
         .ids
         .into_iter()
         .zip(b.epochs.into_iter().zip(b.dvs))
         .map(|(ids, (e, d))| mission_of(source, ids, e, d))
         .collect::<Result<_, _>>()?;
+    // After the epochs' own checks (window, order, stays), whether each line's label agrees.
+    for ((line, epochs), label) in labelled.iter().zip(&labels) {
+        agree_with_label(source, *line, label, epochs)?;
+    }
     let mut seen = std::collections::HashMap::new();
     for (k, m) in missions.iter().enumerate() {
         for id in &m.ids {
@@ -372,6 +443,18 @@ mod tests {
                 "no mission",
             ),
             (with(last, "1e308", &mut epochs), "epoch 23 (1e308 days)"),
+            (
+                BLOCK.replacen("Epoch  0~202 :", "Epoch  0~99 :", 1),
+                "range 0~99 is not its first and last epochs",
+            ),
+            (
+                BLOCK.replacen("Dv 3158.21 :", "Dv 99999 :", 1),
+                "states a total of 99999 m/s and its values sum to 3158.211",
+            ),
+            (
+                format!("{BLOCK}trailing garbage\n"),
+                "not a line of MTS-DP's final block",
+            ),
             (
                 BLOCK.replacen(
                     "Removal total num and Total dv:  123 741.257",
