@@ -503,7 +503,7 @@ fn run_check(a: &CheckArgs) -> Result<()> {
     // (the problem file) is never written over.
     if a.report {
         let problem_file = Path::new(&reference.problem);
-        for name in ["report.md", "gantt.png", "raan.png"] {
+        for name in kessler_fleet::report::REPORT_FILES {
             kessler_io::check_output(&a.dir.join(name), a.force, &[problem_file])?;
         }
     }

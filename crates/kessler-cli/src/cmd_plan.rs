@@ -336,30 +336,46 @@ fn plot_beside(first: &Path, label: &str) -> PathBuf {
     first.with_file_name(format!("{stem}-{name}.png"))
 }
 
-/// `--plot`, checked before any planning (the picture is drawn last).
-fn check_plot_output(args: &PlanArgs) -> Result<()> {
-    if let Some(plot) = &args.plot {
-        // Checked before any planning: the picture is drawn last.
-        let png = plot
-            .extension()
-            .is_some_and(|e| e.eq_ignore_ascii_case("png"));
-        if !png {
-            bail!(
-                "--plot {}: kessler draws PNG images; give a file name ending in .png",
-                plot.display()
-            );
-        }
-        let named = crate::planner_spec::option_files(&args.planner);
-        let mut inputs: Vec<&Path> = vec![&args.scenario];
-        inputs.extend(args.policy.as_deref());
-        inputs.extend(named.iter().map(PathBuf::as_path));
-        kessler_io::check_output(plot, args.force, &inputs)?;
+/// A picture `plot` may be written: a PNG name, not an input (the scenario, a policy or an
+/// option's file), not an existing file unless `--force`. Checked before any planning: the
+/// pictures are drawn last.
+fn check_plot_output(args: &PlanArgs, plot: &Path) -> Result<()> {
+    let png = plot
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("png"));
+    if !png {
+        bail!(
+            "--plot {}: kessler draws PNG images; give a file name ending in .png",
+            plot.display()
+        );
     }
+    let named = crate::planner_spec::option_files(&args.planner);
+    let mut inputs: Vec<&Path> = vec![&args.scenario];
+    inputs.extend(args.policy.as_deref());
+    inputs.extend(named.iter().map(PathBuf::as_path));
+    kessler_io::check_output(plot, args.force, &inputs)?;
     Ok(())
 }
 
+/// One picture per planner: the first at `--plot` (checked already), the others beside it,
+/// each checked as the first was. None without `--plot`.
+fn plot_paths<P: ?Sized>(args: &PlanArgs, planners: &[NamedPlanner<P>]) -> Result<Vec<PathBuf>> {
+    let Some(first) = &args.plot else {
+        return Ok(Vec::new());
+    };
+    let mut paths = vec![first.clone()];
+    for p in planners.iter().skip(1) {
+        let path = plot_beside(first, &p.label);
+        check_plot_output(args, &path)?;
+        paths.push(path);
+    }
+    Ok(paths)
+}
+
 pub fn run_plan(args: &PlanArgs) -> Result<()> {
-    check_plot_output(args)?;
+    if let Some(plot) = &args.plot {
+        check_plot_output(args, plot)?;
+    }
     if let Some(fleet) = fleet_scenario(&args.scenario)? {
         let ask = crate::cmd_plan_fleet::PlanAsk {
             path: &args.scenario,
@@ -377,32 +393,18 @@ pub fn run_plan(args: &PlanArgs) -> Result<()> {
         args.policy.as_deref(),
         scenario.objective(),
     )?;
-    // One picture per planner: the first at --plot, the others beside it.
-    let plots: Vec<PathBuf> = match &args.plot {
-        Some(first) => planners
-            .iter()
-            .enumerate()
-            .map(|(k, p)| {
-                if k == 0 {
-                    first.clone()
-                } else {
-                    plot_beside(first, &p.label)
-                }
-            })
-            .collect(),
-        None => Vec::new(),
-    };
-    for extra in plots.iter().skip(1) {
-        kessler_io::check_output(extra, args.force, &[args.scenario.as_path()])?;
-    }
+    let plots = plot_paths(args, &planners)?;
     let mut outs = Vec::new();
     let mut failures = Vec::new();
     let mut drawn = Vec::new();
-    for NamedPlanner {
-        label: name,
-        planner,
-        ..
-    } in &planners
+    for (
+        k,
+        NamedPlanner {
+            label: name,
+            planner,
+            ..
+        },
+    ) in planners.iter().enumerate()
     {
         match kessler_eval::run_planner(&scenario, planner.as_ref(), args.seed) {
             Ok((mut plan, timing)) => {
@@ -412,7 +414,7 @@ pub fn run_plan(args: &PlanArgs) -> Result<()> {
                     &plan,
                     timing,
                 ));
-                if let Some(path) = plots.get(outs.len() - 1 + failures.len()) {
+                if let Some(path) = plots.get(k) {
                     plan.planner = name.clone();
                     drawn.push((path.clone(), plan));
                 }

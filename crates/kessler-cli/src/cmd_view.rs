@@ -316,25 +316,10 @@ pub struct ExportArgs {
 /// An output named like a mission file (`mission-NN.txt`) inside a fleet folder that is read
 /// is refused: the folder would then hold a "mission" that `fleet check` cannot read.
 fn refuse_mission_file_in_folder(out: &Path, inputs: &[&Path]) -> Result<()> {
-    let name = out
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let mission_like = name.starts_with("mission-") && name.ends_with(".txt");
-    // `out` need not exist yet: its folder is compared.
-    let parent = match out.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => Path::new("."),
-    };
-    let inside = |dir: &Path| {
-        matches!(
-            (std::fs::canonicalize(parent), std::fs::canonicalize(dir)),
-            (Ok(p), Ok(d)) if p.starts_with(&d)
-        )
-    };
+    let mission_like = kessler_fleet::check::is_mission_file(out);
     if let Some(dir) = inputs
         .iter()
-        .find(|i| mission_like && i.is_dir() && inside(i))
+        .find(|i| mission_like && i.is_dir() && kessler_io::lies_under(out, i))
     {
         anyhow::bail!(
             "--out {}: a mission file's name inside the fleet folder {} that is read; write \

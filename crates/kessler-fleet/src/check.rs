@@ -514,6 +514,13 @@ pub fn check_campaign(
     }
 }
 
+/// Whether `path` is named as a mission file is: `mission-*.txt`.
+pub fn is_mission_file(path: &Path) -> bool {
+    path.file_name()
+        .and_then(|n| n.to_str())
+        .is_some_and(|n| n.starts_with("mission-") && n.ends_with(".txt"))
+}
+
 /// The mission files of a directory: every `mission-*.txt`, by name.
 pub fn mission_files(dir: &Path) -> Result<Vec<std::path::PathBuf>, MissionFileError> {
     let read = std::fs::read_dir(dir).map_err(|e| MissionFileError::Read {
@@ -522,11 +529,7 @@ pub fn mission_files(dir: &Path) -> Result<Vec<std::path::PathBuf>, MissionFileE
     })?;
     let mut files: Vec<_> = read
         .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| {
-            p.file_name()
-                .and_then(|n| n.to_str())
-                .is_some_and(|n| n.starts_with("mission-") && n.ends_with(".txt"))
-        })
+        .filter(|p| is_mission_file(p))
         .collect();
     files.sort();
     Ok(files)

@@ -13,6 +13,9 @@ use crate::check::CampaignReport;
 use kessler_eval::Result;
 use kessler_eval::plot::{Drawn, FONT, color, draw_png};
 
+/// The files [`write_fleet_report`] writes in the folder: the report and its two figures.
+pub const REPORT_FILES: [&str; 3] = ["report.md", "gantt.png", "raan.png"];
+
 /// Writes `report.md`, `gantt.png` and `raan.png` in `dir`.
 pub fn write_fleet_report(
     problem: &FleetProblem,
@@ -84,9 +87,10 @@ pub fn write_fleet_report(
             let _ = writeln!(md, "- BROKEN: {v}");
         }
     }
-    kessler_io::write_atomic(&dir.join("report.md"), md.as_bytes())?;
-    gantt(problem, r, &dir.join("gantt.png"))?;
-    raan(problem, r, &dir.join("raan.png"))?;
+    let [report, gantt_png, raan_png] = REPORT_FILES;
+    kessler_io::write_atomic(&dir.join(report), md.as_bytes())?;
+    gantt(problem, r, &dir.join(gantt_png))?;
+    raan(problem, r, &dir.join(raan_png))?;
     Ok(())
 }
 

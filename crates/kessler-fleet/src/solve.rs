@@ -267,16 +267,9 @@ fn refuse_foreign_files(spec: &SolveSpec, out: &Path) -> Result<(), SolveError> 
     if state.exists() {
         return Ok(());
     }
-    let outputs = [
-        "problem.json",
-        "scenario.json",
-        "check.txt",
-        "report.md",
-        "gantt.png",
-        "raan.png",
-    ];
-    let found: Vec<&str> = outputs
+    let found: Vec<&str> = ["problem.json", "scenario.json", "check.txt"]
         .into_iter()
+        .chain(crate::report::REPORT_FILES)
         .filter(|n| out.join(n).exists())
         .collect();
     if found.is_empty() {
@@ -310,7 +303,7 @@ pub fn recorded_source(dir: &Path) -> Result<FleetSource, SolveError> {
         return Err(bad("first", "0: a problem of no targets".into()));
     }
     if let Some(w) = source.window_days
-        && !(w.is_finite() && w > 0.0 && w <= 36525.0)
+        && !kessler_planners::fleet::source::window_days_in_range(w)
     {
         return Err(bad(
             "window_days",

@@ -115,11 +115,22 @@ pub fn check_output(output: &Path, force: bool, inputs: &[&Path]) -> Result<(), 
     Ok(())
 }
 
-/// Whether `input` is `dir` or lies anywhere under it, both resolved (links, `..`); false
-/// when either does not exist. A command that writes, replaces or removes files in `dir`
+/// Whether `input` is `dir` or lies anywhere under it, both resolved (links, `..`); an
+/// `input` that does not exist yet (an output to be written) by its folder. False when `dir`
+/// (or that folder) does not exist. A command that writes, replaces or removes files in `dir`
 /// refuses such an input: it could be the file it replaces.
 pub fn lies_under(input: &Path, dir: &Path) -> bool {
-    match (std::fs::canonicalize(input), std::fs::canonicalize(dir)) {
+    let resolved = std::fs::canonicalize(input).or_else(|e| {
+        let folder = match input.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p,
+            _ => Path::new("."),
+        };
+        match input.file_name() {
+            Some(name) => std::fs::canonicalize(folder).map(|f| f.join(name)),
+            None => Err(e),
+        }
+    });
+    match (resolved, std::fs::canonicalize(dir)) {
         (Ok(i), Ok(d)) => i.starts_with(d),
         _ => false,
     }
@@ -128,6 +139,20 @@ pub fn lies_under(input: &Path, dir: &Path) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn lies_under_resolves_links_and_outputs_not_yet_written() {
+        let dir = tempfile::tempdir().unwrap();
+        let inner = dir.path().join("fleet");
+        std::fs::create_dir_all(&inner).unwrap();
+        std::fs::write(inner.join("a.txt"), "x").unwrap();
+        assert!(lies_under(&inner.join("a.txt"), &inner));
+        assert!(lies_under(&inner.join("../fleet/a.txt"), &inner));
+        // Not written yet: judged by its folder.
+        assert!(lies_under(&inner.join("mission-15.txt"), &inner));
+        assert!(!lies_under(&dir.path().join("b.txt"), &inner));
+        assert!(!lies_under(&inner.join("a.txt"), &dir.path().join("none")));
+    }
 
     #[test]
     fn writes_replace_whole_files_and_failures_leave_nothing() {

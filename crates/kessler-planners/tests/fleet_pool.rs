@@ -4,8 +4,9 @@
 //! dearer nor break its rules.
 
 use kessler_orbits::gtoc9::builtin_debris;
+use kessler_planners::fleet::planned::estimated_j;
 use kessler_planners::fleet::pool::{dedupe, select_campaign, with_sub_chains};
-use kessler_planners::fleet::reshape::{estimated_j, improve};
+use kessler_planners::fleet::reshape::improve;
 use kessler_planners::fleet::search::{Judged, best_synthesis};
 use kessler_planners::fleet::{FleetProblem, PlannedMission, SearchOptions};
 

@@ -6,7 +6,7 @@
 //! - [`planned`]: the search's settings; missions and campaigns as planned.
 //! - [`search`]: chains by beam search on the leg estimate, then the campaign synthesis.
 //! - [`pool`]: the campaign recombined from every mission the synthesis judged.
-//! - [`reshape`]: runs of a campaign's missions planned again as fewer.
+//! - [`reshape`]: runs of a campaign's missions planned again together.
 //! - [`whole`]: the search over whole campaigns (synthesis, reshaping, the pool).
 //! - [`repair`]: leftovers and small missions inserted into the others.
 //! - [`fly`]: a fleet as a `min-cost` [`crate::Problem`], and its `fly`.

@@ -191,6 +191,17 @@ pub struct PlannedCampaign {
     pub options: SearchOptions,
 }
 
+/// Σ of the missions' estimated costs at `calibration`, MEUR (infinite if one cannot fly).
+pub fn estimated_j(problem: &FleetProblem, missions: &[PlannedMission], calibration: f64) -> f64 {
+    missions
+        .iter()
+        .map(|m| {
+            m.estimated_cost(problem, calibration)
+                .map_or(f64::INFINITY, |c| c.1)
+        })
+        .sum()
+}
+
 impl PlannedCampaign {
     /// Whether this can be a plan of `problem` (one read back from a file): settings in range,
     /// at least one mission, each of targets of the problem visited at most once, as many

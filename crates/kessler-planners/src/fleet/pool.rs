@@ -17,6 +17,11 @@
 use super::planned::PlannedMission;
 use super::problem::FleetProblem;
 
+/// Whether target `t` is in the set `bits` (64 targets a word).
+fn has(bits: &[u64], t: usize) -> bool {
+    bits[t / 64] >> (t % 64) & 1 == 1
+}
+
 /// The pool's missions priced and placed in time, for the selection.
 #[derive(Debug, Clone)]
 struct Column {
@@ -106,7 +111,7 @@ pub fn select_campaign(
         let mut bits = vec![0u64; words];
         let mut repeated = false;
         for &t in &m.targets {
-            if t >= n || bits[t / 64] >> (t % 64) & 1 == 1 {
+            if t >= n || has(&bits, t) {
                 repeated = true;
             } else {
                 bits[t / 64] |= 1 << (t % 64);
@@ -168,7 +173,7 @@ impl BranchAndBound {
         let mut by_target: Vec<Vec<usize>> = vec![Vec::new(); n];
         for (c, col) in cols.iter().enumerate() {
             for (t, list) in by_target.iter_mut().enumerate() {
-                if col.bits[t / 64] >> (t % 64) & 1 == 1 {
+                if has(&col.bits, t) {
                     list.push(c);
                 }
             }
@@ -183,7 +188,7 @@ impl BranchAndBound {
             .iter()
             .map(|col| {
                 (0..n)
-                    .filter(|&u| col.bits[u / 64] >> (u % 64) & 1 == 1)
+                    .filter(|&u| has(&col.bits, u))
                     .map(|u| share[u])
                     .sum()
             })
@@ -217,11 +222,7 @@ impl BranchAndBound {
         if self.nodes > self.node_limit {
             return;
         }
-        let next = self
-            .order
-            .iter()
-            .copied()
-            .find(|&t| self.covered[t / 64] >> (t % 64) & 1 == 0);
+        let next = self.order.iter().copied().find(|&t| !has(&self.covered, t));
         let Some(t) = next else {
             if cost < self.best_cost - 1e-9 {
                 self.best_cost = cost;

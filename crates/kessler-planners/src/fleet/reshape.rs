@@ -6,9 +6,9 @@
 //! paying the launch's base cost). A move here sees the whole stretch at once: the targets of
 //! missions `i..j` between the end of mission `i − 1` and the start of mission `j`, planned
 //! again as at most `j − i` missions, each in its share of the stretch, what is left inserted
-//! where it costs least ([`super::repair`]). The best move of each round is kept while one lowers the estimated J;
-//! every campaign a move makes goes to the pool ([`super::pool`]), where moves on different
-//! stretches combine.
+//! where it costs least ([`super::repair`]). The best move of each round is kept while one
+//! lowers the estimated J; every campaign a move makes goes to the pool ([`super::pool`]),
+//! where moves on different stretches combine.
 
 use std::collections::HashMap;
 use std::ops::Range;
@@ -16,9 +16,9 @@ use std::sync::Mutex;
 
 use rayon::prelude::*;
 
-use super::planned::{PlannedCampaign, PlannedMission, SearchOptions};
+use super::planned::{PlannedCampaign, PlannedMission, SearchOptions, estimated_j};
 use super::problem::FleetProblem;
-use super::repair::repair;
+use super::repair::{mission_bounds, repair};
 use super::search::{Judged, Partial, keep};
 
 /// The longest run of missions a move plans again.
@@ -68,17 +68,6 @@ impl Stretches {
     }
 }
 
-/// Σ of the missions' estimated costs at `calibration`, MEUR (infinite if one cannot fly).
-pub fn estimated_j(problem: &FleetProblem, missions: &[PlannedMission], calibration: f64) -> f64 {
-    missions
-        .iter()
-        .map(|m| {
-            m.estimated_cost(problem, calibration)
-                .map_or(f64::INFINITY, |c| c.1)
-        })
-        .sum()
-}
-
 /// The campaign with missions `run` planned again as at most `count` missions in their stretch
 /// of the window; `None` when what is left fits in no mission.
 pub fn reshape(
@@ -89,17 +78,13 @@ pub fn reshape(
     o: &SearchOptions,
     stretches: &Stretches,
 ) -> Option<PlannedCampaign> {
-    let (rules, ms) = (&problem.rules, &campaign.missions);
+    let ms = &campaign.missions;
     if run.start >= run.end || run.end > ms.len() || count == 0 {
         return None;
     }
-    let lo = match run.start {
-        0 => rules.window_start_day,
-        i => ms[i - 1].end_day(problem) + rules.mission_gap_days,
-    };
-    let hi = ms.get(run.end).map_or(rules.window_end_day, |m| {
-        m.arrivals_day[0] - rules.mission_gap_days
-    });
+    // The stretch: from the first mission's earliest start to the last one's latest end.
+    let (lo, _) = mission_bounds(problem, ms, run.start);
+    let (_, hi) = mission_bounds(problem, ms, run.end - 1);
     let mut free = vec![false; problem.targets.len()];
     for m in &ms[run.clone()] {
         for &t in &m.targets {
@@ -142,14 +127,14 @@ pub fn improve(
         let k = best.missions.len();
         // Each run planned again in one stretch as as many missions. (As one mission fewer,
         // with what is left inserted elsewhere, it never won a round on GTOC9: docs/gtoc9.)
-        let moves: Vec<(Range<usize>, usize)> = (2..=MAX_RUN.min(k))
-            .flat_map(|w| (0..=k - w).map(move |i| (i..i + w, w)))
+        let runs: Vec<Range<usize>> = (2..=MAX_RUN.min(k))
+            .flat_map(|w| (0..=k - w).map(move |i| i..i + w))
             .collect();
-        let found = moves
+        let found = runs
             .par_iter()
             .enumerate()
-            .filter_map(|(n, (run, count))| {
-                let c = reshape(problem, &best, run.clone(), *count, o, &stretches)?;
+            .filter_map(|(n, run)| {
+                let c = reshape(problem, &best, run.clone(), run.len(), o, &stretches)?;
                 keep(judged, &c);
                 Some((n, c))
             })

@@ -18,6 +18,7 @@ use kessler_transfers::drift_leg::estimate_transfer;
 
 use super::planned::{
     GAP_MARGIN_DAYS, PlannedCampaign, PlannedMission, SearchOptions, calibrated_launch_mass,
+    estimated_j,
 };
 use super::problem::FleetProblem;
 use super::repair::repair;
@@ -363,17 +364,9 @@ impl Partial {
             est_dv_km_s: vec![],
         });
         self.missions.splice(0..0, singles);
-        let est_j_meur = self
-            .missions
-            .iter()
-            .map(|m| {
-                m.estimated_cost(problem, o.dv_calibration)
-                    .map_or(f64::INFINITY, |c| c.1)
-            })
-            .sum();
         Ok(PlannedCampaign {
+            est_j_meur: estimated_j(problem, &self.missions, o.dv_calibration),
             missions: self.missions,
-            est_j_meur,
             options: o.clone(),
         })
     }

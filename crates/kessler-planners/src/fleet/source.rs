@@ -14,6 +14,11 @@ use super::problem::FleetProblem;
 /// A catalogue problem's window unless it says otherwise, days.
 pub const DEFAULT_WINDOW_DAYS: f64 = 730.0;
 
+/// Whether a catalogue problem's window may be `days` long: in (0, 36525], a century.
+pub fn window_days_in_range(days: f64) -> bool {
+    days.is_finite() && days > 0.0 && days <= 36_525.0
+}
+
 /// A fleet problem by source (the fields of `problem.json`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -78,7 +83,7 @@ impl FleetSource {
             FleetProblem::gtoc9(&builtin_debris()?)
         } else if self.is_catalog() {
             let days = self.window_days.unwrap_or(DEFAULT_WINDOW_DAYS);
-            if !(days.is_finite() && days > 0.0 && days <= 36_525.0) {
+            if !window_days_in_range(days) {
                 return Err(SourceError::Window(days));
             }
             let catalog = Catalog::load(Path::new(&self.problem), LoadOptions::default())?;

@@ -1,5 +1,5 @@
 //! The search over whole campaigns: the synthesis over several settings
-//! ([`super::search`]), moves that plan runs of its missions again as fewer
+//! ([`super::search`]), moves that plan runs of its missions again together
 //! ([`super::reshape`]), then the cheapest recombination of every mission judged on the way
 //! ([`super::pool`]).
 
